@@ -1,0 +1,50 @@
+//! Compiles the C++ shim in `cpp/` against Debian's double-precision Bullet.
+//!
+//! Flags and libraries come from pkg-config `bullet-float64`, which defines
+//! BT_USE_DOUBLE_PRECISION: compiling the shim without it against the float64
+//! libraries would silently corrupt memory (btScalar would differ in size).
+
+const INSTALL_HINT: &str = "gaitlab needs Bullet built in double precision: \
+install the Debian packages `libbullet-dev pkg-config` \
+(sudo apt-get install -y libbullet-dev pkg-config)";
+
+fn main() {
+    println!("cargo:rerun-if-changed=cpp/bullet_world.h");
+    println!("cargo:rerun-if-changed=cpp/bullet_world.cc");
+    println!("cargo:rerun-if-changed=src/sim/ffi.rs");
+
+    let bullet = match pkg_config::Config::new()
+        .atleast_version("3.0")
+        .probe("bullet-float64")
+    {
+        Ok(lib) => lib,
+        Err(err) => {
+            // One clear line instead of a wall of compiler and linker errors.
+            eprintln!("error: {INSTALL_HINT} ({err})");
+            println!("cargo:warning={INSTALL_HINT}");
+            std::process::exit(1);
+        }
+    };
+    if !bullet.defines.contains_key("BT_USE_DOUBLE_PRECISION") {
+        eprintln!("error: pkg-config bullet-float64 does not define BT_USE_DOUBLE_PRECISION; {INSTALL_HINT}");
+        std::process::exit(1);
+    }
+
+    let mut build = cxx_build::bridge("src/sim/ffi.rs");
+    build
+        .file("cpp/bullet_world.cc")
+        .std("c++17")
+        .flag_if_supported("-Wno-unused-parameter")
+        .flag_if_supported("-Wno-deprecated-copy")
+        .flag_if_supported("-Wno-overloaded-virtual");
+    for path in &bullet.include_paths {
+        build.include(path);
+    }
+    for (key, value) in &bullet.defines {
+        match value {
+            Some(v) => build.define(key, v.as_str()),
+            None => build.define(key, None),
+        };
+    }
+    build.compile("gaitlab_bullet");
+}

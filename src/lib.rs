@@ -1,0 +1,7 @@
+//! gaitlab: a reproduction harness for quadruped gait learning (EEPPO, SAC)
+//! on the Bullet physics engine.
+
+pub mod bench;
+pub mod io;
+pub mod robot;
+pub mod sim;

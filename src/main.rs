@@ -1,0 +1,181 @@
+//! The gaitlab command line.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand, ValueEnum};
+
+use gaitlab::robot::run::{run_drive, summarize, write_trajectory_csv};
+use gaitlab::robot::scenario::{self, Drive};
+use gaitlab::robot::{A1Setup, A1Sim};
+
+#[derive(Parser)]
+#[command(
+    name = "gaitlab",
+    version,
+    about = "Quadruped gait learning reproduction on Bullet"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Clone, Copy, Debug, ValueEnum)]
+enum Scenario {
+    /// Hold the default pose from the default start height.
+    Stand,
+    /// Open-loop diagonal trot of joint targets.
+    Trot,
+    /// Drop from 0.4 m and settle under the PD toward the default pose.
+    Drop,
+    /// Zero torque: the robot collapses.
+    Collapse,
+    /// Smooth random joint targets from --seed.
+    Random,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Simulate the A1 on a scenario or a targets CSV; write one CSV row per
+    /// control step and print a one-line JSON summary.
+    Sim {
+        #[arg(long, value_enum, default_value = "trot")]
+        scenario: Scenario,
+        /// Replay joint targets (one row per control step, 12 columns in
+        /// motor order) instead of a scenario.
+        #[arg(long)]
+        targets: Option<PathBuf>,
+        /// Engine, motor and start settings (YAML, `A1Setup`); the paper's by default.
+        #[arg(long)]
+        settings: Option<PathBuf>,
+        /// Another URDF with the same joint names.
+        #[arg(long)]
+        urdf: Option<PathBuf>,
+        #[arg(long)]
+        substeps: Option<u32>,
+        /// Simulation time step, s.
+        #[arg(long)]
+        dt: Option<f64>,
+        /// Control steps for a scenario.
+        #[arg(long, default_value_t = 300)]
+        steps: usize,
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Trajectory CSV to write.
+        #[arg(long, default_value = "results/sim/trajectory.csv")]
+        out: PathBuf,
+        /// Also write the scenario's joint targets to this CSV.
+        #[arg(long)]
+        write_targets: Option<PathBuf>,
+    },
+    /// Benchmarks.
+    Bench {
+        #[command(subcommand)]
+        what: BenchWhat,
+    },
+}
+
+#[derive(Subcommand)]
+enum BenchWhat {
+    /// A1 under the PD at the paper's settings: sim and control steps/s on one core.
+    Sim {
+        #[arg(long, default_value_t = 2000)]
+        steps: usize,
+    },
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Sim {
+            scenario,
+            targets,
+            settings,
+            urdf,
+            substeps,
+            dt,
+            steps,
+            seed,
+            out,
+            write_targets,
+        } => cmd_sim(SimArgs {
+            scenario,
+            targets,
+            settings,
+            urdf,
+            substeps,
+            dt,
+            steps,
+            seed,
+            out,
+            write_targets,
+        }),
+        Command::Bench { what } => match what {
+            BenchWhat::Sim { steps } => gaitlab::bench::bench_sim(steps).map_err(|e| e.to_string()),
+        },
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(message) => {
+            eprintln!("error: {message}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+struct SimArgs {
+    scenario: Scenario,
+    targets: Option<PathBuf>,
+    settings: Option<PathBuf>,
+    urdf: Option<PathBuf>,
+    substeps: Option<u32>,
+    dt: Option<f64>,
+    steps: usize,
+    seed: u64,
+    out: PathBuf,
+    write_targets: Option<PathBuf>,
+}
+
+fn cmd_sim(args: SimArgs) -> Result<(), String> {
+    let mut setup = match &args.settings {
+        Some(path) => A1Setup::from_yaml_file(path).map_err(|e| e.to_string())?,
+        None => A1Setup::default(),
+    };
+    if let Some(urdf) = args.urdf {
+        setup.urdf = urdf;
+    }
+    if let Some(n) = args.substeps {
+        setup.substeps = n;
+    }
+    if let Some(dt) = args.dt {
+        setup.engine.time_step = dt;
+    }
+    let control_dt = setup.control_dt();
+    let drive = match (&args.targets, args.scenario) {
+        (Some(path), _) => {
+            Drive::Targets(scenario::read_targets_csv(path).map_err(|e| e.to_string())?)
+        }
+        (None, Scenario::Stand) => Drive::Targets(scenario::stand(args.steps)),
+        (None, Scenario::Trot) => Drive::Targets(scenario::trot(args.steps, control_dt, 0.5)),
+        (None, Scenario::Drop) => {
+            setup.base_height = 0.4;
+            Drive::Targets(scenario::stand(args.steps))
+        }
+        (None, Scenario::Collapse) => Drive::Limp(args.steps),
+        (None, Scenario::Random) => {
+            Drive::Targets(scenario::smooth_random(args.steps, control_dt, args.seed))
+        }
+    };
+    if let (Some(path), Drive::Targets(rows)) = (&args.write_targets, &drive) {
+        scenario::write_targets_csv(path, rows).map_err(|e| format!("{}: {e}", path.display()))?;
+    }
+    let mut sim = A1Sim::from_setup(&setup).map_err(|e| e.to_string())?;
+    let states = run_drive(&mut sim, &drive).map_err(|e| e.to_string())?;
+    write_trajectory_csv(&args.out, &states).map_err(|e| format!("{}: {e}", args.out.display()))?;
+    let summary = summarize(&states, 0.0);
+    println!(
+        "{}",
+        serde_json::to_string(&summary).map_err(|e| e.to_string())?
+    );
+    Ok(())
+}

@@ -1,0 +1,10 @@
+//! The Unitree A1: joints, the PD motor, leg kinematics.
+
+pub mod a1;
+pub mod kinematics;
+pub mod pd;
+pub mod run;
+pub mod scenario;
+
+pub use a1::{A1Setup, A1Sim, A1State, A1, DEFAULT_POSE, FOOT_LINKS, MOTOR_NAMES};
+pub use pd::PdConfig;

@@ -1,0 +1,12 @@
+//! The Bullet bridge: engine settings, URDF models, and worlds that step them.
+
+pub mod engine;
+pub mod error;
+mod ffi;
+pub mod urdf;
+pub mod world;
+
+pub use engine::{EngineSettings, GroundSettings, ImportOptions};
+pub use error::SimError;
+pub use urdf::{ModelLink, RobotModel};
+pub use world::{BaseState, BodyId, LinkState, World};

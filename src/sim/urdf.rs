@@ -1,0 +1,397 @@
+//! URDF to robot description, in the link order pybullet builds.
+//!
+//! `urdf-rs` parses the standard elements; pybullet's `<contact>` tag (which
+//! urdf-rs drops) and the presence of `<inertial>` are read with roxmltree.
+//! Link order follows bullet3's UrdfParser and URDF2Bullet: links and joints
+//! in file order, children in joint order, depth first from the root.
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+use super::engine::{GroundSettings, ImportOptions};
+use super::error::SimError;
+use super::ffi::ffi::{BodyDesc, ContactDesc, JointKind, LinkDesc, ShapeDesc, ShapeKind};
+
+/// One link of the model, in Bullet order (index 0 is the base).
+#[derive(Debug, Clone)]
+pub struct ModelLink {
+    pub name: String,
+    /// Name of the joint to the parent; `None` for the base.
+    pub joint_name: Option<String>,
+    pub desc: LinkDesc,
+}
+
+/// A robot description built once from URDF: what the robot is. Worlds
+/// (`World`) instantiate it and hold the state that steps.
+#[derive(Debug, Clone)]
+pub struct RobotModel {
+    pub source: PathBuf,
+    pub name: String,
+    pub links: Vec<ModelLink>,
+    pub shapes: Vec<ShapeDesc>,
+}
+
+fn element_err(path: &Path, element: impl Into<String>, message: impl Into<String>) -> SimError {
+    SimError::UrdfElement {
+        path: path.to_path_buf(),
+        element: element.into(),
+        message: message.into(),
+    }
+}
+
+fn parse_contact(path: &Path, link: roxmltree::Node) -> Result<ContactDesc, SimError> {
+    let mut c = ContactDesc::default();
+    let Some(contact) = link.children().find(|n| n.has_tag_name("contact")) else {
+        return Ok(c);
+    };
+    for item in contact.children().filter(|n| n.is_element()) {
+        let tag = item.tag_name().name();
+        let Some(raw) = item.attribute("value") else {
+            continue;
+        };
+        let value: f64 = raw.trim().parse().map_err(|_| {
+            element_err(
+                path,
+                format!(
+                    "link '{}' <contact><{tag}>",
+                    link.attribute("name").unwrap_or("?")
+                ),
+                format!("value '{raw}' is not a number"),
+            )
+        })?;
+        match tag {
+            "lateral_friction" => (c.has_lateral_friction, c.lateral_friction) = (true, value),
+            "rolling_friction" => (c.has_rolling_friction, c.rolling_friction) = (true, value),
+            "spinning_friction" => (c.has_spinning_friction, c.spinning_friction) = (true, value),
+            "restitution" => (c.has_restitution, c.restitution) = (true, value),
+            "inertia_scaling" => (c.has_inertia_scaling, c.inertia_scaling) = (true, value),
+            _ => {} // stiffness, damping, friction_anchor: not used by gaitlab's assets
+        }
+    }
+    Ok(c)
+}
+
+fn shape_of(path: &Path, link: &str, c: &urdf_rs::Collision) -> Result<ShapeDesc, SimError> {
+    let (kind, size) = match &c.geometry {
+        urdf_rs::Geometry::Box { size } => (ShapeKind::Box, size.0),
+        urdf_rs::Geometry::Sphere { radius } => (ShapeKind::Sphere, [*radius, 0.0, 0.0]),
+        urdf_rs::Geometry::Cylinder { radius, length } => {
+            (ShapeKind::Cylinder, [*radius, *length, 0.0])
+        }
+        urdf_rs::Geometry::Capsule { radius, length } => {
+            (ShapeKind::Capsule, [*radius, *length, 0.0])
+        }
+        urdf_rs::Geometry::Mesh { filename, .. } => {
+            return Err(element_err(
+                path,
+                format!("link '{link}' <collision>"),
+                format!("mesh '{filename}' is not supported; use box, sphere, cylinder or capsule"),
+            ))
+        }
+    };
+    Ok(ShapeDesc {
+        kind,
+        size,
+        xyz: c.origin.xyz.0,
+        rpy: c.origin.rpy.0,
+    })
+}
+
+impl RobotModel {
+    /// Parses a URDF file. Errors name the file and the element.
+    pub fn from_urdf(path: impl AsRef<Path>) -> Result<Self, SimError> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|source| SimError::UrdfRead {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Self::from_urdf_str(&text, path)
+    }
+
+    /// Parses URDF text; `path` is used in messages only.
+    pub fn from_urdf_str(text: &str, path: &Path) -> Result<Self, SimError> {
+        let malformed = |message: String| SimError::UrdfMalformed {
+            path: path.to_path_buf(),
+            message,
+        };
+        let doc = roxmltree::Document::parse(text).map_err(|e| malformed(e.to_string()))?;
+        let robot = urdf_rs::read_from_string(text).map_err(|e| malformed(e.to_string()))?;
+
+        let xml_links: HashMap<&str, roxmltree::Node> = doc
+            .root_element()
+            .children()
+            .filter(|n| n.has_tag_name("link"))
+            .filter_map(|n| n.attribute("name").map(|name| (name, n)))
+            .collect();
+
+        let index_of: HashMap<&str, usize> = robot
+            .links
+            .iter()
+            .enumerate()
+            .map(|(i, l)| (l.name.as_str(), i))
+            .collect();
+        if index_of.len() != robot.links.len() {
+            return Err(malformed("two links share a name".into()));
+        }
+        // Children in joint (file) order, as UrdfParser::initTreeAndRoot.
+        let mut children: Vec<Vec<usize>> = vec![Vec::new(); robot.links.len()];
+        let mut parent_joint: Vec<Option<usize>> = vec![None; robot.links.len()];
+        for (j, joint) in robot.joints.iter().enumerate() {
+            let find = |role: &str, name: &str| {
+                index_of.get(name).copied().ok_or_else(|| {
+                    element_err(
+                        path,
+                        format!("joint '{}'", joint.name),
+                        format!("{role} link '{name}' is not there"),
+                    )
+                })
+            };
+            let parent = find("parent", &joint.parent.link)?;
+            let child = find("child", &joint.child.link)?;
+            if parent_joint[child].is_some() {
+                return Err(element_err(
+                    path,
+                    format!("joint '{}'", joint.name),
+                    format!("link '{}' has two parent joints", joint.child.link),
+                ));
+            }
+            parent_joint[child] = Some(j);
+            children[parent].push(child);
+        }
+        let roots: Vec<usize> = (0..robot.links.len())
+            .filter(|&i| parent_joint[i].is_none())
+            .collect();
+        let root = match roots.as_slice() {
+            [r] => *r,
+            [] => return Err(malformed("no root link (the joints form a loop)".into())),
+            many => {
+                let names: Vec<&str> = many.iter().map(|&i| robot.links[i].name.as_str()).collect();
+                return Err(malformed(format!(
+                    "several root links: {}",
+                    names.join(", ")
+                )));
+            }
+        };
+
+        // Depth-first order from the root (URDF2Bullet's ComputeParentIndices).
+        let mut order: Vec<(usize, i32)> = Vec::new(); // (urdf link, bullet parent)
+        let mut stack = vec![(root, -2i32)];
+        while let Some((link, parent)) = stack.pop() {
+            let bullet_index = order.len() as i32 - 1;
+            order.push((link, parent));
+            for &c in children[link].iter().rev() {
+                stack.push((c, bullet_index));
+            }
+        }
+
+        let mut links = Vec::with_capacity(order.len());
+        let mut shapes = Vec::new();
+        for &(li, parent) in &order {
+            let link = &robot.links[li];
+            let xml = xml_links.get(link.name.as_str());
+            let contact = match xml {
+                Some(node) => parse_contact(path, *node)?,
+                None => ContactDesc::default(),
+            };
+            let has_inertial = xml
+                .map(|n| n.children().any(|c| c.has_tag_name("inertial")))
+                .unwrap_or(false);
+            // pybullet: a link without <inertial> gets mass 1, unit inertia.
+            let (mass, inertial_xyz, inertial_rpy, inertia) = if has_inertial {
+                let i = &link.inertial;
+                let t = &i.inertia;
+                (
+                    i.mass.value,
+                    i.origin.xyz.0,
+                    i.origin.rpy.0,
+                    [t.ixx, t.ixy, t.ixz, t.iyy, t.iyz, t.izz],
+                )
+            } else {
+                (1.0, [0.0; 3], [0.0; 3], [1.0, 0.0, 0.0, 1.0, 0.0, 1.0])
+            };
+            if !(mass.is_finite() && mass >= 0.0) {
+                return Err(element_err(
+                    path,
+                    format!("link '{}' <inertial><mass>", link.name),
+                    format!("mass must be finite and >= 0, got {mass}"),
+                ));
+            }
+            let first_shape = shapes.len() as u32;
+            for c in &link.collision {
+                shapes.push(shape_of(path, &link.name, c)?);
+            }
+            let num_shapes = shapes.len() as u32 - first_shape;
+
+            let mut desc = LinkDesc {
+                parent: parent.max(-1),
+                joint: JointKind::Fixed,
+                joint_xyz: [0.0; 3],
+                joint_rpy: [0.0; 3],
+                axis: [1.0, 0.0, 0.0],
+                lower: 0.0,
+                upper: 0.0,
+                damping: 0.0,
+                friction: 0.0,
+                max_force: 0.0,
+                max_velocity: 0.0,
+                mass,
+                inertial_xyz,
+                inertial_rpy,
+                inertia,
+                first_shape,
+                num_shapes,
+                contact,
+            };
+            let mut joint_name = None;
+            if let Some(j) = parent_joint[li] {
+                let joint = &robot.joints[j];
+                joint_name = Some(joint.name.clone());
+                desc.joint = match joint.joint_type {
+                    urdf_rs::JointType::Fixed => JointKind::Fixed,
+                    urdf_rs::JointType::Revolute => JointKind::Revolute,
+                    urdf_rs::JointType::Continuous => JointKind::Continuous,
+                    ref other => {
+                        return Err(element_err(
+                            path,
+                            format!("joint '{}'", joint.name),
+                            format!(
+                                "type {other:?} is not supported (revolute, continuous, fixed)"
+                            ),
+                        ))
+                    }
+                };
+                desc.joint_xyz = joint.origin.xyz.0;
+                desc.joint_rpy = joint.origin.rpy.0;
+                desc.axis = joint.axis.xyz.0;
+                if desc.joint != JointKind::Fixed && desc.axis.iter().all(|a| *a == 0.0) {
+                    return Err(element_err(
+                        path,
+                        format!("joint '{}' <axis>", joint.name),
+                        "axis is zero",
+                    ));
+                }
+                desc.lower = joint.limit.lower;
+                desc.upper = joint.limit.upper;
+                desc.max_force = joint.limit.effort;
+                desc.max_velocity = joint.limit.velocity;
+                if let Some(d) = &joint.dynamics {
+                    desc.damping = d.damping;
+                    desc.friction = d.friction;
+                }
+            }
+            links.push(ModelLink {
+                name: link.name.clone(),
+                joint_name,
+                desc,
+            });
+        }
+        Ok(Self {
+            source: path.to_path_buf(),
+            name: robot.name,
+            links,
+            shapes,
+        })
+    }
+
+    /// pybullet's plane.urdf as a model: one static link, a box whose top
+    /// face is z = 0.
+    pub fn ground(settings: &GroundSettings) -> Self {
+        let contact = ContactDesc {
+            has_lateral_friction: true,
+            lateral_friction: settings.lateral_friction,
+            ..Default::default()
+        };
+        let desc = LinkDesc {
+            parent: -1,
+            joint: JointKind::Fixed,
+            joint_xyz: [0.0; 3],
+            joint_rpy: [0.0; 3],
+            axis: [1.0, 0.0, 0.0],
+            lower: 0.0,
+            upper: 0.0,
+            damping: 0.0,
+            friction: 0.0,
+            max_force: 0.0,
+            max_velocity: 0.0,
+            mass: 0.0,
+            inertial_xyz: [0.0; 3],
+            inertial_rpy: [0.0; 3],
+            inertia: [0.0; 6],
+            first_shape: 0,
+            num_shapes: 1,
+            contact,
+        };
+        Self {
+            source: PathBuf::from("<ground>"),
+            name: "plane".into(),
+            links: vec![ModelLink {
+                name: "planeLink".into(),
+                joint_name: None,
+                desc,
+            }],
+            shapes: vec![ShapeDesc {
+                kind: ShapeKind::Box,
+                size: settings.size,
+                xyz: [0.0, 0.0, -0.5 * settings.size[2]],
+                rpy: [0.0; 3],
+            }],
+        }
+    }
+
+    /// Model link index (0 = base) of a link name.
+    pub fn link_index(&self, name: &str) -> Result<usize, SimError> {
+        self.links
+            .iter()
+            .position(|l| l.name == name)
+            .ok_or_else(|| SimError::MissingLink {
+                path: self.source.clone(),
+                link: name.into(),
+            })
+    }
+
+    /// Joint names of the degrees of freedom, in Bullet's dof order.
+    pub fn dof_names(&self) -> Vec<&str> {
+        self.links
+            .iter()
+            .filter(|l| l.desc.joint != JointKind::Fixed)
+            .filter_map(|l| l.joint_name.as_deref())
+            .collect()
+    }
+
+    /// Dof index of a named joint; the error lists the joints that exist.
+    pub fn dof_index(&self, joint: &str) -> Result<usize, SimError> {
+        let names = self.dof_names();
+        names
+            .iter()
+            .position(|n| *n == joint)
+            .ok_or_else(|| SimError::MissingJoint {
+                path: self.source.clone(),
+                joint: joint.into(),
+                available: names.join(", "),
+            })
+    }
+
+    /// The description the shim builds, at a base pose (quat x y z w).
+    pub fn body_desc(
+        &self,
+        options: &ImportOptions,
+        base_xyz: [f64; 3],
+        base_quat: [f64; 4],
+    ) -> BodyDesc {
+        BodyDesc {
+            links: self.links.iter().map(|l| l.desc).collect(),
+            shapes: self.shapes.clone(),
+            base_xyz,
+            base_quat,
+            self_collision: options.self_collision,
+            inertia_from_file: options.inertia_from_file,
+            implicit_cylinder: options.implicit_cylinder,
+            cylinder_hull_segments: options.cylinder_hull_segments,
+            collision_margin: options.collision_margin,
+            linear_damping: options.linear_damping,
+            angular_damping: options.angular_damping,
+            max_applied_impulse: options.max_applied_impulse,
+            max_coordinate_velocity: options.max_coordinate_velocity,
+        }
+    }
+}
