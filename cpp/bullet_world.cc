@@ -17,6 +17,7 @@
 #include <BulletDynamics/Featherstone/btMultiBodyConstraintSolver.h>
 #include <BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
 #include <BulletDynamics/Featherstone/btMultiBodyJointLimitConstraint.h>
+#include <BulletDynamics/Featherstone/btMultiBodyJointMotor.h>
 #include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
 #include <cmath>
 #include <stdexcept>
@@ -339,6 +340,21 @@ int32_t World::add_body(const BodyDesc& desc) {
   mb->forwardKinematics(scratch_q, scratch_m);
   mb->updateCollisionObjectWorldTransforms(scratch_q, scratch_m);
   m.world->addMultiBody(mb);
+  if (desc.disabled_motor_rows) {
+    // pybullet's default velocity motors, created after the body and switched
+    // off (max impulse 0) as the paper's code does. They add nothing, but
+    // they are constraints: their presence changes the order in which the
+    // solver visits the joint-limit rows, which shows once limits engage.
+    for (int link : body.dof_links) {
+      auto* motor = new btMultiBodyJointMotor(mb, link, 0, 0.0, 1.0);
+      motor->setPositionTarget(0, 0);
+      motor->setVelocityTarget(0, 1);
+      m.world->addMultiBodyConstraint(motor);
+      motor->finalizeMultiDof();
+      motor->setMaxAppliedImpulse(0);
+      body.constraints.push_back(motor);
+    }
+  }
   m.bodies.push_back(std::move(body));
   return static_cast<int32_t>(m.bodies.size()) - 1;
 }
@@ -379,9 +395,9 @@ void World::step() {
 void World::base_state(int32_t body, rust::Slice<double> out) const {
   const Body& b = impl_->body(body);
   if (out.size() != 13) throw std::invalid_argument("base state needs 13 values");
-  const btTransform tr = b.mb->getBaseWorldTransform() * b.root_inertial_frame.inverse();
-  const btVector3 p = tr.getOrigin();
-  const btQuaternion q = tr.getRotation();
+  // The base's centre-of-mass frame, as pybullet reports it.
+  const btVector3 p = b.mb->getBasePos();
+  const btQuaternion q = b.mb->getWorldToBaseRot().inverse();
   const btVector3 v = b.mb->getBaseVel();
   const btVector3 w = b.mb->getBaseOmega();
   const double vals[13] = {p[0], p[1], p[2], q.x(), q.y(), q.z(), q.w(),
@@ -463,13 +479,11 @@ void World::reset_base(int32_t body, rust::Slice<const double> pose,
   if (pose.size() != 7 || velocity.size() != 6) {
     throw std::invalid_argument("base reset needs a 7-D pose and 6-D velocity");
   }
-  btTransform tr;
-  tr.setIdentity();
-  tr.setOrigin(btVector3(pose[0], pose[1], pose[2]));
-  tr.setRotation(btQuaternion(pose[3], pose[4], pose[5], pose[6]));
-  b.mb->setBaseWorldTransform(tr * b.root_inertial_frame);
+  // The centre-of-mass frame, as pybullet's resetBasePositionAndOrientation.
   b.mb->setBaseVel(btVector3(velocity[0], velocity[1], velocity[2]));
+  b.mb->setBasePos(btVector3(pose[0], pose[1], pose[2]));
   b.mb->setBaseOmega(btVector3(velocity[3], velocity[4], velocity[5]));
+  b.mb->setWorldToBaseRot(btQuaternion(pose[3], pose[4], pose[5], pose[6]).inverse());
   btAlignedObjectArray<btQuaternion> scratch_q;
   btAlignedObjectArray<btVector3> scratch_m;
   b.mb->forwardKinematics(scratch_q, scratch_m);

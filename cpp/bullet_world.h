@@ -30,9 +30,9 @@ class World {
   // One simulation step of the configured time step.
   void step();
 
-  // pos(3) quat xyzw(4) of the URDF base frame; COM linear(3) and angular(3)
-  // velocity in the world frame (as pybullet's getBasePositionAndOrientation
-  // and getBaseVelocity).
+  // pos(3) quat xyzw(4) of the base's centre-of-mass frame; linear(3) and
+  // angular(3) velocity in the world frame (as pybullet's
+  // getBasePositionAndOrientation and getBaseVelocity).
   void base_state(int32_t body, rust::Slice<double> out13) const;
   void joint_state(int32_t body, rust::Slice<double> q,
                    rust::Slice<double> qd) const;
@@ -44,7 +44,8 @@ class World {
   void contacts(int32_t body, int32_t other, rust::Slice<int32_t> counts,
                 rust::Slice<double> normal_forces) const;
 
-  // Base pose of the URDF base frame (pos, quat xyzw) and COM velocities.
+  // Base centre-of-mass pose (pos, quat xyzw) and velocities, as pybullet's
+  // resetBasePositionAndOrientation and resetBaseVelocity.
   void reset_base(int32_t body, rust::Slice<const double> pose7,
                   rust::Slice<const double> velocity6);
   void reset_joints(int32_t body, rust::Slice<const double> q,

@@ -47,6 +47,10 @@ pub struct A1Setup {
     pub import: ImportOptions,
     pub ground: GroundSettings,
     pub motor: PdConfig,
+    /// Lateral friction of the four toe links, set after loading as
+    /// pybullet's changeDynamics does (motion_imitation/MetaGym: 1). `null`
+    /// keeps the URDF's value (Bullet's default 0.5 without a `<contact>`).
+    pub foot_lateral_friction: Option<f64>,
     /// Simulation substeps per control step. ETG-RL: 13 (0.026 s at 0.002 s).
     pub substeps: u32,
     /// Initial base height of the URDF base frame, m. ETG-RL: 0.28
@@ -76,6 +80,7 @@ impl Default for A1Setup {
                 ..GroundSettings::default()
             },
             motor: PdConfig::default(),
+            foot_lateral_friction: Some(1.0),
             substeps: 13,
             base_height: 0.28,
             initial_pose: DEFAULT_POSE,
@@ -236,8 +241,14 @@ impl A1Sim {
             [0.0; 3],
             [0.0, 0.0, 0.0, 1.0],
         )?;
+        let mut model = a1.model.clone();
+        if let Some(friction) = setup.foot_lateral_friction {
+            for &k in &a1.foot_links {
+                model.set_lateral_friction(k, friction);
+            }
+        }
         let robot = world.add_body(
-            &a1.model,
+            &model,
             &setup.import,
             [0.0, 0.0, setup.base_height],
             [0.0, 0.0, 0.0, 1.0],
@@ -280,7 +291,7 @@ impl A1Sim {
         self.world.reset_joints(self.robot, &q_dof, &qd_dof)
     }
 
-    /// Puts the robot back at the origin: base at (x, y, base_height) with
+    /// Puts the robot back at the origin: base COM at (0, 0, base_height) with
     /// identity orientation and zero velocity, joints at `q`, still.
     pub fn reset(&mut self, q: &[f64; 12]) -> Result<(), SimError> {
         let h = self.setup.base_height;

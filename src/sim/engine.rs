@@ -139,6 +139,11 @@ pub struct ImportOptions {
     pub max_applied_impulse: f64,
     /// btMultiBody max joint velocity, rad/s. pybullet: 100.
     pub max_coordinate_velocity: f64,
+    /// Add pybullet's default joint motors, switched off (max impulse 0), as
+    /// solver rows. They apply nothing but change the order in which the
+    /// solver visits joint-limit rows; with them the cross-check agrees to
+    /// round-off when limits engage. pybullet: present (createJointMotors).
+    pub disabled_motor_rows: bool,
 }
 
 impl Default for ImportOptions {
@@ -153,6 +158,7 @@ impl Default for ImportOptions {
             angular_damping: 0.04,
             max_applied_impulse: 1000.0,
             max_coordinate_velocity: 100.0,
+            disabled_motor_rows: true,
         }
     }
 }

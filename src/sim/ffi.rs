@@ -107,6 +107,7 @@ pub mod ffi {
         angular_damping: f64,
         max_applied_impulse: f64,
         max_coordinate_velocity: f64,
+        disabled_motor_rows: bool,
     }
 
     unsafe extern "C++" {

@@ -338,6 +338,13 @@ impl RobotModel {
         }
     }
 
+    /// Overrides a link's lateral friction (pybullet's changeDynamics).
+    pub fn set_lateral_friction(&mut self, link: usize, friction: f64) {
+        let c = &mut self.links[link].desc.contact;
+        c.has_lateral_friction = true;
+        c.lateral_friction = friction;
+    }
+
     /// Model link index (0 = base) of a link name.
     pub fn link_index(&self, name: &str) -> Result<usize, SimError> {
         self.links
@@ -392,6 +399,7 @@ impl RobotModel {
             angular_damping: options.angular_damping,
             max_applied_impulse: options.max_applied_impulse,
             max_coordinate_velocity: options.max_coordinate_velocity,
+            disabled_motor_rows: options.disabled_motor_rows,
         }
     }
 }

@@ -12,8 +12,10 @@ use super::urdf::RobotModel;
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct BodyId(pub i32);
 
-/// Base state: the URDF base frame's pose and the base COM velocity, world
-/// frame (pybullet's getBasePositionAndOrientation / getBaseVelocity).
+/// Base state: the pose of the base's centre-of-mass frame and its velocity,
+/// world frame. This is pybullet's convention (getBasePositionAndOrientation
+/// reports the COM, not the URDF base frame); the A1's COM is 12.7 mm ahead
+/// of its URDF frame.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct BaseState {
     pub position: [f64; 3],
@@ -145,7 +147,8 @@ impl World {
             .contacts(body.0, other.0, counts, normal_forces)?)
     }
 
-    /// Resets the base pose (URDF base frame, quat x y z w) and COM velocity.
+    /// Resets the base's centre-of-mass pose (quat x y z w) and velocity, as
+    /// pybullet's resetBasePositionAndOrientation does.
     pub fn reset_base(
         &mut self,
         body: BodyId,
