@@ -11,7 +11,7 @@ install the Debian packages `libbullet-dev pkg-config` \
 fn main() {
     println!("cargo:rerun-if-changed=cpp/bullet_world.h");
     println!("cargo:rerun-if-changed=cpp/bullet_world.cc");
-    println!("cargo:rerun-if-changed=src/sim/ffi.rs");
+    println!("cargo:rerun-if-changed=src/sim/bridge.rs");
 
     let bullet = match pkg_config::Config::new()
         .atleast_version("3.0")
@@ -30,7 +30,7 @@ fn main() {
         std::process::exit(1);
     }
 
-    let mut build = cxx_build::bridge("src/sim/ffi.rs");
+    let mut build = cxx_build::bridge("src/sim/bridge.rs");
     build
         .file("cpp/bullet_world.cc")
         .std("c++17")

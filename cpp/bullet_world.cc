@@ -24,7 +24,7 @@
 #include <string>
 #include <vector>
 
-#include "gaitlab/src/sim/ffi.rs.h"
+#include "gaitlab/src/sim/bridge.rs.h"
 
 namespace gaitlab {
 
@@ -429,7 +429,11 @@ void World::link_states(int32_t body, rust::Slice<double> out) const {
   vel.resize(n + 1);
   b.mb->compTreeLinkVelocities(&omega[0], &vel[0]);
   for (int l = 0; l < n; l++) {
-    const btTransform& com = b.mb->getLink(l).m_cachedWorldTransform;
+    // The collider holds the link's COM frame after the last step; the
+    // link's m_cachedWorldTransform is one step old (Bullet refreshes it at
+    // the start of a step; pybullet's getLinkState returns it unless asked
+    // for computeForwardKinematics).
+    const btTransform& com = b.colliders[l + 1]->getWorldTransform();
     const btTransform frame = com * b.inertial_frames[l + 1].inverse();
     const btVector3 p = frame.getOrigin();
     const btQuaternion q = frame.getRotation();

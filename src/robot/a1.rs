@@ -112,7 +112,7 @@ impl A1Setup {
         if self.substeps == 0 {
             return Err("substeps must be >= 1".into());
         }
-        if !(self.motor.torque_limit > 0.0) {
+        if self.motor.torque_limit.is_nan() || self.motor.torque_limit <= 0.0 {
             return Err(format!(
                 "motor.torque_limit must be > 0, got {}",
                 self.motor.torque_limit

@@ -7,7 +7,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::ffi::ffi;
+use super::bridge::ffi;
 
 /// World-level settings of the Bullet multibody world.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

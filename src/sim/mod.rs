@@ -1,8 +1,8 @@
 //! The Bullet bridge: engine settings, URDF models, and worlds that step them.
 
+mod bridge;
 pub mod engine;
 pub mod error;
-mod ffi;
 pub mod urdf;
 pub mod world;
 

@@ -8,9 +8,9 @@
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
+use super::bridge::ffi::{BodyDesc, ContactDesc, JointKind, LinkDesc, ShapeDesc, ShapeKind};
 use super::engine::{GroundSettings, ImportOptions};
 use super::error::SimError;
-use super::ffi::ffi::{BodyDesc, ContactDesc, JointKind, LinkDesc, ShapeDesc, ShapeKind};
 
 /// One link of the model, in Bullet order (index 0 is the base).
 #[derive(Debug, Clone)]

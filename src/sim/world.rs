@@ -3,9 +3,9 @@
 
 use cxx::UniquePtr;
 
+use super::bridge::ffi;
 use super::engine::{EngineSettings, ImportOptions};
 use super::error::SimError;
-use super::ffi::ffi;
 use super::urdf::RobotModel;
 
 /// Index of a body in its world.

@@ -172,7 +172,8 @@ class Robot:
         states = pb.getJointStates(self.id, self.motors, physicsClientId=c)
         contacts = set(cp[3] for cp in pb.getContactPoints(bodyA=self.id, bodyB=self.ground,
                                                             physicsClientId=c))
-        feet = pb.getLinkStates(self.id, self.feet, computeLinkVelocity=1, physicsClientId=c)
+        feet = pb.getLinkStates(self.id, self.feet, computeLinkVelocity=1,
+                               computeForwardKinematics=1, physicsClientId=c)
         values = [self.steps * self.dt, *pos, *rpy, *lin, *ang]
         values += [s[0] for s in states] + [s[1] for s in states]
         values += [1.0 if f in contacts else 0.0 for f in self.feet]

@@ -1,0 +1,334 @@
+#![allow(clippy::field_reassign_with_default, clippy::needless_range_loop)]
+//! Simulation core: physics sanity, contacts, determinism and bad input.
+
+use std::path::Path;
+
+use gaitlab::robot::kinematics::A1_LEGS;
+use gaitlab::robot::run::run_drive;
+use gaitlab::robot::scenario::{self, Drive};
+use gaitlab::robot::{A1Setup, A1Sim, DEFAULT_POSE, MOTOR_NAMES};
+use gaitlab::sim::{RobotModel, SimError};
+
+fn sim() -> A1Sim {
+    A1Sim::from_setup(&A1Setup::default()).expect("A1 world")
+}
+
+#[test]
+fn free_fall_matches_gravity() {
+    // No damping, high above the ground: the base COM falls freely. Bullet
+    // integrates semi-implicitly (v += g dt, then z += v dt), so after n
+    // steps z = z0 - g t^2/2 - g dt t/2: g t^2/2 plus the integrator's
+    // first-order term, which vanishes as dt -> 0.
+    let mut setup = A1Setup::default();
+    setup.base_height = 5.0;
+    setup.import.linear_damping = 0.0;
+    setup.import.angular_damping = 0.0;
+    let mut sim = A1Sim::from_setup(&setup).unwrap();
+    let z0 = sim.state().unwrap().base.position[2];
+    let g = 9.81;
+    let dt = setup.engine.time_step;
+    for n in 1..=300 {
+        sim.substep_torques(&[0.0; 12]).unwrap();
+        let t = n as f64 * dt;
+        let z = sim.world().base_state(sim.robot()).unwrap().position[2];
+        let expected = z0 - 0.5 * g * t * t - 0.5 * g * dt * t;
+        assert!(
+            (z - expected).abs() < 1e-6,
+            "step {n}: z {z} expected {expected}"
+        );
+    }
+    let s = sim.state().unwrap();
+    assert!(s.foot_contact.iter().all(|c| !c), "no contact in the air");
+    assert!(s.link_contacts.iter().all(|&c| c == 0));
+}
+
+#[test]
+fn stands_still_on_four_feet() {
+    let mut sim = sim();
+    let setup = sim.setup.clone();
+    let settle = (1.0 / setup.control_dt()).round() as usize;
+    for _ in 0..settle {
+        sim.control_step(&DEFAULT_POSE).unwrap();
+    }
+    let h0 = sim.state().unwrap().base.position[2];
+    assert!((0.25..=0.32).contains(&h0), "settled height {h0}");
+    let hold = (5.0 / setup.control_dt()).round() as usize;
+    for k in 0..hold {
+        sim.control_step(&DEFAULT_POSE).unwrap();
+        let s = sim.state().unwrap();
+        assert!(
+            (s.base.position[2] - h0).abs() < 0.005,
+            "step {k}: height {}",
+            s.base.position[2]
+        );
+        assert!(
+            s.foot_contact.iter().all(|&c| c),
+            "step {k}: contacts {:?}",
+            s.foot_contact
+        );
+    }
+}
+
+/// Worst violation (rad) of any joint limit while one joint class
+/// (0 abduction, 1 hip, 2 knee) of every leg is driven by a saturating
+/// torque toward a limit, in the air for 1.2 s.
+fn limit_violation(class: usize, split_impulse: bool) -> (f64, f64) {
+    let mut setup = A1Setup::default();
+    setup.base_height = 10.0;
+    setup.engine.split_impulse = split_impulse;
+    let mut sim = A1Sim::from_setup(&setup).unwrap();
+    let model = &sim.a1.model;
+    let limits: Vec<(f64, f64)> = MOTOR_NAMES
+        .iter()
+        .map(|n| {
+            let l = model
+                .links
+                .iter()
+                .find(|l| l.joint_name.as_deref() == Some(*n))
+                .unwrap();
+            (l.desc.lower, l.desc.upper)
+        })
+        .collect();
+    // Knees toward their lower limit, hips and abductions toward their upper.
+    let push = if class == 2 { -33.5 } else { 33.5 };
+    let tau: [f64; 12] = std::array::from_fn(|i| if i % 3 == class { push } else { 0.0 });
+    let mut worst: f64 = 0.0;
+    for _ in 0..600 {
+        sim.substep_torques(&tau).unwrap();
+        let (q, _) = sim.joints().unwrap();
+        for (i, &(lo, hi)) in limits.iter().enumerate() {
+            worst = worst.max(lo - q[i]).max(q[i] - hi);
+        }
+    }
+    let (q, _) = sim.joints().unwrap();
+    let rest = (0..4)
+        .map(|leg| {
+            let i = 3 * leg + class;
+            let limit = if class == 2 { limits[i].0 } else { limits[i].1 };
+            (q[i] - limit).abs()
+        })
+        .fold(0.0, f64::max);
+    (worst, rest)
+}
+
+#[test]
+fn joint_limits_hold_under_saturating_torque() {
+    // Bullet creates a limit row only once a joint is past its limit, so a
+    // joint slamming into it overshoots by up to one step's travel, at most
+    // the joint velocity cap times dt (100 rad/s x 2 ms: an unloaded thigh
+    // swinging through 240 degrees in the air gets near it), before the row
+    // pushes it back. Without split impulse it then rests at the limit.
+    let one_step = 100.0 * 0.002;
+    for class in 0..3 {
+        let (worst, rest) = limit_violation(class, false);
+        assert!(
+            worst < one_step,
+            "class {class}: transient overshoot {worst} rad"
+        );
+        assert!(
+            rest < 0.005,
+            "class {class}: rests {rest} rad from its limit"
+        );
+    }
+    // With split impulse (pybullet's default) an overshoot deeper than the
+    // split threshold (0.04) is not corrected afterwards, in pybullet too (the
+    // cross-check agrees to round-off); it stays bounded by the overshoot.
+    for class in 0..3 {
+        let (worst, rest) = limit_violation(class, true);
+        assert!(
+            worst < one_step && rest < one_step,
+            "class {class}: overshoot {worst}, rest {rest}"
+        );
+    }
+}
+
+#[test]
+fn identical_runs_are_bit_identical() {
+    let run = || {
+        let mut sim = sim();
+        let rows = scenario::smooth_random(150, sim.setup.control_dt(), 7);
+        run_drive(&mut sim, &Drive::Targets(rows)).unwrap()
+    };
+    assert_eq!(run(), run());
+}
+
+#[test]
+fn leg_kinematics_match_the_simulated_toes() {
+    let mut sim = sim();
+    let rows = scenario::smooth_random(40, sim.setup.control_dt(), 3);
+    for row in rows {
+        sim.control_step(&row).unwrap();
+        let s = sim.state().unwrap();
+        // Toe positions into the URDF base frame (COM offset undone).
+        let links = sim.world().link_states(sim.robot()).unwrap();
+        let base_link = &links[sim.a1.model.link_index("imu_link").unwrap() - 1];
+        let [x, y, z, w] = base_link.orientation;
+        let r = nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(w, x, y, z));
+        for leg in 0..4 {
+            let world = nalgebra::Vector3::from(s.foot_position[leg])
+                - nalgebra::Vector3::from(base_link.position);
+            let local = r.inverse() * world;
+            let q = [s.q[3 * leg], s.q[3 * leg + 1], s.q[3 * leg + 2]];
+            let fk = A1_LEGS[leg].foot_position(q);
+            for a in 0..3 {
+                assert!(
+                    (fk[a] - local[a]).abs() < 1e-9,
+                    "leg {leg} axis {a}: fk {fk:?} sim {local:?}"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn links_in_pybullet_order() {
+    let model = RobotModel::from_urdf("assets/a1/a1.urdf").unwrap();
+    let names: Vec<&str> = model.links.iter().map(|l| l.name.as_str()).collect();
+    assert_eq!(
+        &names[..8],
+        &[
+            "trunk",
+            "imu_link",
+            "FR_hip",
+            "FR_upper_shoulder",
+            "FR_upper",
+            "FR_lower",
+            "FR_toe",
+            "FL_hip"
+        ]
+    );
+    assert_eq!(model.links.len(), 22);
+    assert_eq!(model.dof_names(), MOTOR_NAMES.to_vec());
+}
+
+fn write(dir: &Path, name: &str, text: &str) -> std::path::PathBuf {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+fn temp_dir(tag: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("gaitlab-test-{tag}-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+#[test]
+fn bad_urdf_inputs_name_the_file_and_element() {
+    let dir = temp_dir("urdf");
+    let missing = dir.join("nope.urdf");
+    let e = RobotModel::from_urdf(&missing).unwrap_err().to_string();
+    assert!(e.contains("nope.urdf") && e.contains("cannot read"), "{e}");
+
+    let bad = write(&dir, "bad.urdf", "<robot name='x'><link name='a'></robot>");
+    let e = RobotModel::from_urdf(&bad).unwrap_err().to_string();
+    assert!(e.contains("bad.urdf") && e.contains("malformed"), "{e}");
+
+    let dangling = write(
+        &dir,
+        "dangling.urdf",
+        "<robot name='x'><link name='a'/><joint name='j' type='revolute'><parent link='a'/>\
+         <child link='ghost'/><axis xyz='0 1 0'/><limit lower='-1' upper='1' effort='1' velocity='1'/></joint></robot>",
+    );
+    let e = RobotModel::from_urdf(&dangling).unwrap_err().to_string();
+    assert!(
+        e.contains("dangling.urdf") && e.contains("joint 'j'") && e.contains("ghost"),
+        "{e}"
+    );
+
+    let text = std::fs::read_to_string("assets/a1/a1.urdf")
+        .unwrap()
+        .replace("RL_lower_joint", "RL_knee_joint");
+    let renamed = write(&dir, "renamed.urdf", &text);
+    let mut setup = A1Setup::default();
+    setup.urdf = renamed;
+    let e = A1Sim::from_setup(&setup).err().unwrap().to_string();
+    assert!(
+        e.contains("renamed.urdf") && e.contains("'RL_lower_joint'") && e.contains("RL_knee_joint"),
+        "{e}"
+    );
+
+    let e = A1Sim::from_setup(&A1Setup {
+        urdf: dir.join("absent.urdf"),
+        ..A1Setup::default()
+    })
+    .err()
+    .unwrap()
+    .to_string();
+    assert!(e.contains("absent.urdf"), "{e}");
+}
+
+#[test]
+fn bad_settings_file_names_the_key() {
+    let dir = temp_dir("settings");
+    let p = write(&dir, "s.yaml", "engine:\n  time_stpe: 0.002\n");
+    let e = A1Setup::from_yaml_file(&p).unwrap_err().to_string();
+    assert!(e.contains("s.yaml") && e.contains("time_stpe"), "{e}");
+    let p = write(&dir, "t.yaml", "substeps: 0\n");
+    let e = A1Setup::from_yaml_file(&p).unwrap_err().to_string();
+    assert!(e.contains("t.yaml") && e.contains("substeps"), "{e}");
+    let paper = A1Setup::from_yaml_file(Path::new("experiments/sim/paper.yaml")).unwrap();
+    assert_eq!(
+        paper,
+        A1Setup::default(),
+        "experiments/sim/paper.yaml spells out the defaults"
+    );
+}
+
+#[test]
+fn nan_inputs_are_errors() {
+    let mut sim = sim();
+    let mut target = DEFAULT_POSE;
+    target[4] = f64::NAN;
+    assert!(matches!(
+        sim.control_step(&target),
+        Err(SimError::NonFinite { .. })
+    ));
+    let mut tau = [0.0; 12];
+    tau[0] = f64::INFINITY;
+    assert!(matches!(
+        sim.substep_torques(&tau),
+        Err(SimError::NonFinite { .. })
+    ));
+    // Nothing reached Bullet: the robot still stands normally afterwards.
+    sim.control_step(&DEFAULT_POSE).unwrap();
+    assert!(sim.state().unwrap().base.position[2].is_finite());
+}
+
+#[test]
+fn a_blown_up_simulation_is_reported() {
+    // An absurdly stiff, unclipped PD at a coarse time step diverges.
+    let mut setup = A1Setup::default();
+    setup.engine.time_step = 0.02;
+    setup.motor.kp = [1e7; 12];
+    setup.motor.torque_limit = 1e12;
+    let mut sim = A1Sim::from_setup(&setup).unwrap();
+    let mut target = DEFAULT_POSE;
+    target[1] = 2.0;
+    let mut result = Ok(());
+    for _ in 0..50 {
+        result = sim.control_step(&target);
+        if result.is_err() {
+            break;
+        }
+    }
+    match result {
+        Err(SimError::BlownUp { message, .. }) => assert!(!message.is_empty()),
+        other => panic!("expected a blow-up, got {other:?}"),
+    }
+}
+
+#[test]
+fn targets_csv_errors_name_the_line() {
+    let dir = temp_dir("targets");
+    let p = write(&dir, "short.csv", "a,b\n1,2,3\n");
+    let e = scenario::read_targets_csv(&p).unwrap_err().to_string();
+    assert!(
+        e.contains("short.csv") && e.contains("line 2") && e.contains("3 columns"),
+        "{e}"
+    );
+    let rows = scenario::trot(10, 0.026, 0.5);
+    let ok = dir.join("ok.csv");
+    scenario::write_targets_csv(&ok, &rows).unwrap();
+    assert_eq!(scenario::read_targets_csv(&ok).unwrap(), rows);
+}
