@@ -64,6 +64,9 @@ struct GroupOrMaskFilter : public btOverlapFilterCallback {
   }
 };
 
+// Broadphase group of bodies whose links skip pairing with each other.
+constexpr int kNoSelfPairGroup = 1 << 6;
+
 struct Body {
   btMultiBody* mb = nullptr;
   btTransform root_inertial_frame;
@@ -309,11 +312,17 @@ int32_t World::add_body(const BodyDesc& desc) {
     col->setCollisionShape(shape);
     col->setWorldTransform(link_world[i]);
     const bool dynamic = !(mb_index < 0 && mb->hasFixedBase());
-    const int group = dynamic ? int(btBroadphaseProxy::DefaultFilter)
-                              : int(btBroadphaseProxy::StaticFilter);
-    const int mask = dynamic ? int(btBroadphaseProxy::AllFilter)
-                             : int(btBroadphaseProxy::AllFilter ^
-                                   btBroadphaseProxy::StaticFilter);
+    int group = dynamic ? int(btBroadphaseProxy::DefaultFilter)
+                        : int(btBroadphaseProxy::StaticFilter);
+    int mask = dynamic ? int(btBroadphaseProxy::AllFilter)
+                       : int(btBroadphaseProxy::AllFilter ^
+                             btBroadphaseProxy::StaticFilter);
+    if (dynamic && !desc.self_collision && !desc.broadphase_self_pairs) {
+      // Links of this body never pair with each other in the broadphase
+      // (pybullet pairs them and rejects them later, in the dispatcher).
+      group = kNoSelfPairGroup;
+      mask = int(btBroadphaseProxy::AllFilter) ^ kNoSelfPairGroup;
+    }
     m.world->addCollisionObject(col, group, mask);
     Impl::apply_contact(l.contact, col);
     if (mb_index >= 0) {

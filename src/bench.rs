@@ -8,8 +8,7 @@ use crate::sim::SimError;
 
 /// Control steps/s and simulation steps/s of the A1 under the PD, standing
 /// and trotting, at the paper's settings, on the calling thread.
-pub fn bench_sim(control_steps: usize) -> Result<(), SimError> {
-    let setup = A1Setup::default();
+pub fn bench_sim(setup: &A1Setup, control_steps: usize) -> Result<(), SimError> {
     println!(
         "A1 under the PD: dt {} s, {} solver iterations, {} substeps a control step, one core",
         setup.engine.time_step, setup.engine.solver_iterations, setup.substeps
@@ -17,7 +16,7 @@ pub fn bench_sim(control_steps: usize) -> Result<(), SimError> {
     let trot = scenario::trot(control_steps, setup.control_dt(), 0.5);
     let stand = vec![DEFAULT_POSE; control_steps];
     for (name, rows) in [("stand", &stand), ("trot", &trot)] {
-        let mut sim = A1Sim::from_setup(&setup)?;
+        let mut sim = A1Sim::from_setup(setup)?;
         let start = Instant::now();
         for row in rows.iter() {
             sim.control_step(row)?;

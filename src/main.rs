@@ -81,6 +81,9 @@ enum BenchWhat {
     Sim {
         #[arg(long, default_value_t = 2000)]
         steps: usize,
+        /// Settings (YAML, `A1Setup`); the paper's by default.
+        #[arg(long)]
+        settings: Option<PathBuf>,
     },
 }
 
@@ -111,7 +114,11 @@ fn main() -> ExitCode {
             write_targets,
         }),
         Command::Bench { what } => match what {
-            BenchWhat::Sim { steps } => gaitlab::bench::bench_sim(steps).map_err(|e| e.to_string()),
+            BenchWhat::Sim { steps, settings } => {
+                load_setup(settings.as_deref()).and_then(|setup| {
+                    gaitlab::bench::bench_sim(&setup, steps).map_err(|e| e.to_string())
+                })
+            }
         },
     };
     match result {
@@ -136,11 +143,15 @@ struct SimArgs {
     write_targets: Option<PathBuf>,
 }
 
+fn load_setup(path: Option<&std::path::Path>) -> Result<A1Setup, String> {
+    match path {
+        Some(path) => A1Setup::from_yaml_file(path).map_err(|e| e.to_string()),
+        None => Ok(A1Setup::default()),
+    }
+}
+
 fn cmd_sim(args: SimArgs) -> Result<(), String> {
-    let mut setup = match &args.settings {
-        Some(path) => A1Setup::from_yaml_file(path).map_err(|e| e.to_string())?,
-        None => A1Setup::default(),
-    };
+    let mut setup = load_setup(args.settings.as_deref())?;
     if let Some(urdf) = args.urdf {
         setup.urdf = urdf;
     }

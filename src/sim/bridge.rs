@@ -108,6 +108,7 @@ pub mod ffi {
         max_applied_impulse: f64,
         max_coordinate_velocity: f64,
         disabled_motor_rows: bool,
+        broadphase_self_pairs: bool,
     }
 
     unsafe extern "C++" {

@@ -144,6 +144,11 @@ pub struct ImportOptions {
     /// solver visits joint-limit rows; with them the cross-check agrees to
     /// round-off when limits engage. pybullet: present (createJointMotors).
     pub disabled_motor_rows: bool,
+    /// Let the broadphase pair links of the same body when self-collision
+    /// is off (the dispatcher then rejects the pairs). pybullet: yes. Off
+    /// saves broadphase work; pair bookkeeping order then differs from
+    /// pybullet's, which changes the contact solve order (round-off).
+    pub broadphase_self_pairs: bool,
 }
 
 impl Default for ImportOptions {
@@ -159,6 +164,7 @@ impl Default for ImportOptions {
             max_applied_impulse: 1000.0,
             max_coordinate_velocity: 100.0,
             disabled_motor_rows: true,
+            broadphase_self_pairs: true,
         }
     }
 }

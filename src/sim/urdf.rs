@@ -400,6 +400,7 @@ impl RobotModel {
             max_applied_impulse: options.max_applied_impulse,
             max_coordinate_velocity: options.max_coordinate_velocity,
             disabled_motor_rows: options.disabled_motor_rows,
+            broadphase_self_pairs: options.broadphase_self_pairs,
         }
     }
 }
