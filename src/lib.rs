@@ -2,6 +2,8 @@
 //! on the Bullet physics engine.
 
 pub mod bench;
+pub mod crosscheck;
 pub mod io;
+pub mod plot;
 pub mod robot;
 pub mod sim;

@@ -68,6 +68,22 @@ enum Command {
         #[arg(long)]
         write_targets: Option<PathBuf>,
     },
+    /// Cross-check against pybullet: the same URDF, settings and targets on
+    /// both sides; writes a Markdown report, a JSON summary and a plot.
+    Crosscheck {
+        /// Base settings (YAML, `A1Setup`); the paper's by default.
+        #[arg(long)]
+        settings: Option<PathBuf>,
+        /// Output directory.
+        #[arg(long, default_value = "results/crosscheck")]
+        out: PathBuf,
+        /// Seed of the random target sequence.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Python with pybullet installed.
+        #[arg(long, default_value = "python3")]
+        python: String,
+    },
     /// Benchmarks.
     Bench {
         #[command(subcommand)]
@@ -84,6 +100,13 @@ enum BenchWhat {
         /// Settings (YAML, `A1Setup`); the paper's by default.
         #[arg(long)]
         settings: Option<PathBuf>,
+        /// Runs per measurement; the best is reported.
+        #[arg(long, default_value_t = 3)]
+        repeats: usize,
+        /// Also run pybullet on the same scenario in the same run (this
+        /// replay script) and print the ratios.
+        #[arg(long)]
+        pybullet: Option<PathBuf>,
     },
 }
 
@@ -113,12 +136,21 @@ fn main() -> ExitCode {
             out,
             write_targets,
         }),
+        Command::Crosscheck {
+            settings,
+            out,
+            seed,
+            python,
+        } => cmd_crosscheck(settings.as_deref(), &out, seed, python),
         Command::Bench { what } => match what {
-            BenchWhat::Sim { steps, settings } => {
-                load_setup(settings.as_deref()).and_then(|setup| {
-                    gaitlab::bench::bench_sim(&setup, steps).map_err(|e| e.to_string())
-                })
-            }
+            BenchWhat::Sim {
+                steps,
+                settings,
+                repeats,
+                pybullet,
+            } => load_setup(settings.as_deref()).and_then(|setup| {
+                gaitlab::bench::bench_sim(&setup, steps, repeats, pybullet.as_deref())
+            }),
         },
     };
     match result {
@@ -128,6 +160,36 @@ fn main() -> ExitCode {
             ExitCode::FAILURE
         }
     }
+}
+
+fn cmd_crosscheck(
+    settings: Option<&std::path::Path>,
+    out: &std::path::Path,
+    seed: u64,
+    python: String,
+) -> Result<(), String> {
+    use gaitlab::crosscheck;
+    let setup = load_setup(settings)?;
+    let pybullet = crosscheck::Pybullet {
+        python,
+        ..Default::default()
+    };
+    let data_a1 = pybullet.data_a1_urdf()?;
+    let comparisons = crosscheck::standard_comparisons(&setup, &data_a1);
+    let scenarios = crosscheck::scenarios(&setup, seed);
+    let results = crosscheck::run(&comparisons, &scenarios, &out.join("runs"), &pybullet)?;
+    let command = std::env::args().collect::<Vec<_>>().join(" ");
+    crosscheck::write_report(&results, out, &command)?;
+    for r in &results {
+        let worst = r
+            .scenarios
+            .iter()
+            .map(|s| s.max_position_error)
+            .fold(0.0, f64::max);
+        println!("{:<70} max base position error {worst:.2e} m", r.label);
+    }
+    println!("report: {}", out.join("crosscheck.md").display());
+    Ok(())
 }
 
 struct SimArgs {

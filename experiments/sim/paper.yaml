@@ -29,6 +29,7 @@ import:
   max_applied_impulse: 1000.0
   max_coordinate_velocity: 100.0
   disabled_motor_rows: true
+  broadphase_self_pairs: true
 ground:
   lateral_friction: 5.0       # plane.urdf 1; MetaGym 5
   size: [200.0, 200.0, 10.0]

@@ -18,6 +18,7 @@ _upper_joint, _lower_joint, _toe).
 import argparse
 import json
 import os
+import re
 import sys
 import time
 
@@ -28,56 +29,46 @@ import yaml
 MOTORS = [f"{leg}_{j}_joint" for leg in ("FR", "FL", "RR", "RL") for j in ("hip", "upper", "lower")]
 FEET = ["FR_toe", "FL_toe", "RR_toe", "RL_toe"]
 
-# gaitlab's defaults (src/sim/engine.rs, src/robot/a1.rs); the settings file
-# overrides them key by key, as serde does on the Rust side.
-DEFAULTS = {
-    "urdf": "assets/a1/a1.urdf",
-    "engine": {
-        "time_step": 0.002, "gravity": [0.0, 0.0, -9.81], "solver_iterations": 23,
-        "erp": 0.2, "contact_erp": 0.08, "friction_erp": 0.2, "global_cfm": 0.0,
-        "split_impulse": True, "split_impulse_penetration_threshold": -0.04,
-        "linear_slop": 1e-5, "warmstarting_factor": 0.1,
-        "restitution_velocity_threshold": 0.2, "least_squares_residual_threshold": 1e-7,
-        "contact_breaking_threshold": 0.02, "broadphase_margin": 0.0,
-    },
-    "import": {
-        "self_collision": False, "inertia_from_file": False, "implicit_cylinder": False,
-        "cylinder_hull_segments": 32, "collision_margin": 0.001, "linear_damping": 0.04,
-        "angular_damping": 0.04, "max_applied_impulse": 1000.0, "max_coordinate_velocity": 100.0,
-        "disabled_motor_rows": True,
-    },
-    "ground": {"lateral_friction": 5.0, "size": [200.0, 200.0, 10.0]},
-    "motor": {"kp": [80.0] * 12, "kd": [1.0, 2.0, 2.0] * 4, "torque_limit": 33.5},
-    "foot_lateral_friction": 1.0,
-    "substeps": 13,
-    "base_height": 0.28,
-    "initial_pose": [0.0, 0.9, -1.8] * 4,
-    "blow_up_speed": 100.0,
+# The sections and keys of a settings file (`A1Setup` in src/robot/a1.rs).
+# Defaults live on the Rust side only: this script takes complete files, as
+# `gaitlab crosscheck` writes them and experiments/sim/paper.yaml spells out.
+KEYS = {
+    "urdf": None, "engine": None, "import": None, "ground": None, "motor": None,
+    "foot_lateral_friction": None, "substeps": None, "base_height": None,
+    "initial_pose": None, "blow_up_speed": None,
 }
 
 
+class Yaml12Loader(yaml.SafeLoader):
+    """PyYAML follows YAML 1.1, where `1e-5` is a string; Rust's serde
+    writes YAML 1.2, where it is a float. Resolve floats the 1.2 way."""
+
+
+Yaml12Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(\.[0-9]+|[0-9]+(\.[0-9]*)?)([eE][-+]?[0-9]+)?$|^[-+]?\.(inf|Inf|INF)$|^\.(nan|NaN|NAN)$"),
+    list("-+0123456789."))
+
+
 def load_settings(path):
-    settings = json.loads(json.dumps(DEFAULTS))
-    if path:
-        with open(path) as f:
-            given = yaml.safe_load(f) or {}
-        for key, value in given.items():
-            if key not in settings:
-                sys.exit(f"error: settings file {path}: unknown key '{key}'")
-            if isinstance(settings[key], dict):
-                for k, v in value.items():
-                    if k not in settings[key]:
-                        sys.exit(f"error: settings file {path}: unknown key '{key}.{k}'")
-                    settings[key][k] = v
-            else:
-                settings[key] = value
-    # Settings pybullet fixes and does not expose: they must be its values.
+    with open(path) as f:
+        settings = yaml.load(f, Loader=Yaml12Loader) or {}
+    for key in settings:
+        if key not in KEYS:
+            sys.exit(f"error: settings file {path}: unknown key '{key}'")
+    for key in KEYS:
+        if key not in settings:
+            sys.exit(f"error: settings file {path}: missing key '{key}' (this script takes "
+                     "complete files, as `gaitlab crosscheck` writes them)")
+    # What pybullet fixes and does not expose must be its values.
     fixed = {("engine", "broadphase_margin"): 0.0, ("import", "cylinder_hull_segments"): 32,
              ("import", "collision_margin"): 0.001, ("import", "max_applied_impulse"): 1000.0,
-             ("ground", "size"): [200.0, 200.0, 10.0], ("import", "disabled_motor_rows"): True}
+             ("import", "disabled_motor_rows"): True, ("import", "broadphase_self_pairs"): True,
+             ("ground", "size"): [200.0, 200.0, 10.0]}
     for (section, key), value in fixed.items():
-        if settings[section][key] != value:
-            sys.exit(f"error: pybullet cannot set {section}.{key} (fixed at {value})")
+        if settings[section].get(key) != value:
+            sys.exit(f"error: settings file {path}: pybullet cannot set {section}.{key} "
+                     f"(fixed at {value}, file has {settings[section].get(key)})")
     return settings
 
 
@@ -213,44 +204,57 @@ def write_atomic(path, text):
     os.replace(tmp, path)
 
 
-def bench(settings, steps):
-    """Control steps/s of the paper-style loop (Python PD every substep plus
-    the observation reads an RL env does each control step), and the time
-    spent inside stepSimulation alone."""
-    robot = Robot(settings)
+def bench(settings, steps, repeats):
+    """Standing A1 under the PD, the way the paper's code runs it
+    (motion_imitation's A1 via ETG-RL): every 2 ms substep reads the robot
+    state (ReceiveObservation: base pose, base velocity, joint states),
+    computes the PD torque in Python, sends it and steps; every control step
+    reads what the RL observation needs (contacts, foot states). Reports the
+    control steps/s of that loop and of the time inside stepSimulation alone
+    (pybullet's engine), best of `repeats` runs."""
     targets = [0.0, 0.9, -1.8] * 4
-    inside = 0.0
-    start = time.perf_counter()
-    for k in range(steps):
-        for _ in range(settings["substeps"]):
-            states = pb.getJointStates(robot.id, robot.motors, physicsClientId=robot.client)
-            tau = [min(max(robot.kp[i] * (targets[i] - s[0]) - robot.kd[i] * s[1], -robot.limit),
-                       robot.limit) for i, s in enumerate(states)]
-            pb.setJointMotorControlArray(robot.id, robot.motors, pb.TORQUE_CONTROL, forces=tau,
-                                         physicsClientId=robot.client)
-            t0 = time.perf_counter()
-            pb.stepSimulation(physicsClientId=robot.client)
-            inside += time.perf_counter() - t0
-        robot.row()
-    total = time.perf_counter() - start
-    print(json.dumps({"steps": steps, "loop_control_steps_per_s": steps / total,
-                      "engine_control_steps_per_s": steps / inside}))
+    best_loop, best_engine = 0.0, 0.0
+    for _ in range(repeats):
+        robot = Robot(settings)
+        c = robot.client
+        inside = 0.0
+        start = time.perf_counter()
+        for _ in range(steps):
+            for _ in range(settings["substeps"]):
+                pb.getBasePositionAndOrientation(robot.id, physicsClientId=c)
+                pb.getBaseVelocity(robot.id, physicsClientId=c)
+                states = pb.getJointStates(robot.id, robot.motors, physicsClientId=c)
+                tau = [min(max(robot.kp[i] * (targets[i] - s[0]) - robot.kd[i] * s[1], -robot.limit),
+                           robot.limit) for i, s in enumerate(states)]
+                pb.setJointMotorControlArray(robot.id, robot.motors, pb.TORQUE_CONTROL, forces=tau,
+                                             physicsClientId=c)
+                t0 = time.perf_counter()
+                pb.stepSimulation(physicsClientId=c)
+                inside += time.perf_counter() - t0
+            robot.row()
+        total = time.perf_counter() - start
+        best_loop = max(best_loop, steps / total)
+        best_engine = max(best_engine, steps / inside)
+        pb.disconnect(physicsClientId=c)
+    print(json.dumps({"steps": steps, "repeats": repeats, "loop_control_steps_per_s": best_loop,
+                      "engine_control_steps_per_s": best_engine}))
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--settings")
+    ap.add_argument("--settings", required=True)
     ap.add_argument("--urdf", help="override the settings' URDF")
     ap.add_argument("--targets")
     ap.add_argument("--limp", type=int, help="zero torque for this many control steps")
     ap.add_argument("--out")
     ap.add_argument("--bench", type=int, help="benchmark this many standing control steps")
+    ap.add_argument("--repeats", type=int, default=3, help="benchmark runs (best is reported)")
     args = ap.parse_args()
     settings = load_settings(args.settings)
     if args.urdf:
         settings["urdf"] = args.urdf
     if args.bench:
-        bench(settings, args.bench)
+        bench(settings, args.bench, args.repeats)
         return
     if (args.targets is None) == (args.limp is None):
         sys.exit("error: give exactly one of --targets and --limp")

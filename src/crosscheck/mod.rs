@@ -1,0 +1,429 @@
+//! The cross-check against pybullet: the same URDF, engine settings and joint
+//! targets, run by gaitlab and by pybullet (`tests/pybullet/replay.py`), and
+//! the divergence between the two trajectories over time.
+
+mod report;
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use serde::Serialize;
+
+use crate::robot::run::{run_drive, write_trajectory_csv};
+use crate::robot::scenario::{self, Drive};
+use crate::robot::{A1Setup, A1Sim};
+
+pub use report::write_report;
+
+/// One scenario: a start height and what drives the joints.
+#[derive(Debug, Clone)]
+pub struct Scenario {
+    pub name: &'static str,
+    pub base_height: f64,
+    pub drive: Drive,
+}
+
+/// The cross-check's scenarios at the setup's control step.
+pub fn scenarios(setup: &A1Setup, seed: u64) -> Vec<Scenario> {
+    let dt = setup.control_dt();
+    let steps = |seconds: f64| (seconds / dt).round() as usize;
+    vec![
+        Scenario {
+            name: "drop",
+            base_height: 0.4,
+            drive: Drive::Targets(scenario::stand(steps(2.0))),
+        },
+        Scenario {
+            name: "stand",
+            base_height: setup.base_height,
+            drive: Drive::Targets(scenario::stand(steps(2.0))),
+        },
+        Scenario {
+            name: "trot",
+            base_height: setup.base_height,
+            drive: Drive::Targets(scenario::trot(steps(5.0), dt, 0.5)),
+        },
+        Scenario {
+            name: "collapse",
+            base_height: setup.base_height,
+            drive: Drive::Limp(steps(2.0)),
+        },
+        Scenario {
+            name: "random",
+            base_height: setup.base_height,
+            drive: Drive::Targets(scenario::smooth_random(steps(5.0), dt, seed)),
+        },
+    ]
+}
+
+/// Which simulator, with which settings, on which URDF.
+#[derive(Debug, Clone)]
+pub struct Side {
+    pub label: String,
+    pub pybullet: bool,
+    pub setup: A1Setup,
+}
+
+/// A comparison of two sides.
+#[derive(Debug, Clone)]
+pub struct Comparison {
+    pub label: String,
+    pub a: Side,
+    pub b: Side,
+    /// Whether the tests hold this comparison to the tight bounds.
+    pub asserted: bool,
+}
+
+/// Per-step divergence between two trajectories of one scenario.
+#[derive(Debug, Clone, Serialize)]
+pub struct Divergence {
+    pub time: Vec<f64>,
+    /// |base position difference|, m.
+    pub position: Vec<f64>,
+    /// max over roll, pitch, yaw of |difference|, rad (yaw wrapped).
+    pub orientation: Vec<f64>,
+    /// RMS over the 12 joints of the angle difference, rad.
+    pub joint_rms: Vec<f64>,
+    /// Feet whose contact flag agrees, out of 4.
+    pub contacts_agree: Vec<u8>,
+}
+
+/// Summary of one scenario of one comparison.
+#[derive(Debug, Clone, Serialize)]
+pub struct ScenarioSummary {
+    pub scenario: String,
+    pub steps: usize,
+    pub max_position_error: f64,
+    pub max_orientation_error: f64,
+    pub max_joint_rms: f64,
+    pub final_height_error: f64,
+    pub forward_a: f64,
+    pub forward_b: f64,
+    /// |forward_a - forward_b| / max(|forward_b|, 1 cm).
+    pub forward_relative_error: f64,
+    pub mean_height_a: f64,
+    pub mean_height_b: f64,
+    pub contact_agreement: f64,
+    #[serde(skip)]
+    pub divergence: Divergence,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct ComparisonResult {
+    pub label: String,
+    pub a: String,
+    pub b: String,
+    pub asserted: bool,
+    pub scenarios: Vec<ScenarioSummary>,
+}
+
+/// A trajectory CSV as written by `gaitlab sim` and replay.py.
+#[derive(Debug, Clone)]
+pub struct Trajectory {
+    pub header: Vec<String>,
+    pub rows: Vec<Vec<f64>>,
+}
+
+impl Trajectory {
+    pub fn read(path: &Path) -> Result<Self, String> {
+        let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+        let mut lines = text.lines();
+        let header: Vec<String> = lines
+            .next()
+            .ok_or_else(|| format!("{}: empty", path.display()))?
+            .split(',')
+            .map(str::to_string)
+            .collect();
+        let mut rows = Vec::new();
+        for (i, line) in lines.enumerate() {
+            let row: Result<Vec<f64>, _> = line.split(',').map(str::parse::<f64>).collect();
+            let row = row.map_err(|e| format!("{}: line {}: {e}", path.display(), i + 2))?;
+            if row.len() != header.len() {
+                return Err(format!(
+                    "{}: line {}: {} columns, header has {}",
+                    path.display(),
+                    i + 2,
+                    row.len(),
+                    header.len()
+                ));
+            }
+            rows.push(row);
+        }
+        Ok(Self { header, rows })
+    }
+
+    fn col(&self, name: &str) -> Result<usize, String> {
+        self.header
+            .iter()
+            .position(|h| h == name)
+            .ok_or_else(|| format!("trajectory has no column '{name}'"))
+    }
+}
+
+fn wrap(a: f64) -> f64 {
+    (a + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI
+}
+
+/// Divergence and summary of trajectory `a` against `b`.
+pub fn compare(name: &str, a: &Trajectory, b: &Trajectory) -> Result<ScenarioSummary, String> {
+    if a.header != b.header {
+        return Err(format!(
+            "{name}: the two trajectories have different columns"
+        ));
+    }
+    if a.rows.len() != b.rows.len() {
+        return Err(format!(
+            "{name}: {} rows against {}",
+            a.rows.len(),
+            b.rows.len()
+        ));
+    }
+    let (x, z, roll, q0, c0) = (
+        a.col("x")?,
+        a.col("z")?,
+        a.col("roll")?,
+        a.col("q0")?,
+        a.col("c_FR")?,
+    );
+    let mut d = Divergence {
+        time: vec![],
+        position: vec![],
+        orientation: vec![],
+        joint_rms: vec![],
+        contacts_agree: vec![],
+    };
+    for (ra, rb) in a.rows.iter().zip(&b.rows) {
+        d.time.push(ra[0]);
+        d.position.push(
+            (0..3)
+                .map(|i| (ra[x + i] - rb[x + i]).powi(2))
+                .sum::<f64>()
+                .sqrt(),
+        );
+        d.orientation.push(
+            (0..3)
+                .map(|i| wrap(ra[roll + i] - rb[roll + i]).abs())
+                .fold(0.0, f64::max),
+        );
+        d.joint_rms.push(
+            ((0..12)
+                .map(|i| (ra[q0 + i] - rb[q0 + i]).powi(2))
+                .sum::<f64>()
+                / 12.0)
+                .sqrt(),
+        );
+        d.contacts_agree
+            .push((0..4).filter(|&i| ra[c0 + i] == rb[c0 + i]).count() as u8);
+    }
+    let n = a.rows.len().max(1) as f64;
+    let max = |v: &[f64]| v.iter().copied().fold(0.0, f64::max);
+    let start_x = |t: &Trajectory| t.rows.first().map(|r| r[x]).unwrap_or(0.0);
+    let forward = |t: &Trajectory| t.rows.last().map(|r| r[x]).unwrap_or(0.0) - start_x(t);
+    let mean_height = |t: &Trajectory| t.rows.iter().map(|r| r[z]).sum::<f64>() / n;
+    let (fa, fb) = (forward(a), forward(b));
+    Ok(ScenarioSummary {
+        scenario: name.to_string(),
+        steps: a.rows.len(),
+        max_position_error: max(&d.position),
+        max_orientation_error: max(&d.orientation),
+        max_joint_rms: max(&d.joint_rms),
+        final_height_error: a
+            .rows
+            .last()
+            .zip(b.rows.last())
+            .map(|(ra, rb)| (ra[z] - rb[z]).abs())
+            .unwrap_or(0.0),
+        forward_a: fa,
+        forward_b: fb,
+        forward_relative_error: (fa - fb).abs() / fb.abs().max(0.01),
+        mean_height_a: mean_height(a),
+        mean_height_b: mean_height(b),
+        contact_agreement: d.contacts_agree.iter().map(|&c| c as f64).sum::<f64>() / (4.0 * n),
+        divergence: d,
+    })
+}
+
+/// Where the pybullet side lives and how to call it.
+#[derive(Debug, Clone)]
+pub struct Pybullet {
+    pub python: String,
+    pub script: PathBuf,
+}
+
+impl Default for Pybullet {
+    fn default() -> Self {
+        Self {
+            python: "python3".into(),
+            script: PathBuf::from("tests/pybullet/replay.py"),
+        }
+    }
+}
+
+impl Pybullet {
+    /// pybullet's own A1 description, from the installed wheel.
+    pub fn data_a1_urdf(&self) -> Result<PathBuf, String> {
+        let out = Command::new(&self.python)
+            .args(["-c", "import pybullet_data, os; print(os.path.join(pybullet_data.getDataPath(), 'a1', 'a1.urdf'))"])
+            .output()
+            .map_err(|e| format!("cannot run {}: {e}", self.python))?;
+        if !out.status.success() {
+            return Err(format!(
+                "pybullet is not installed for {} (run `bash .ci/setup`): {}",
+                self.python,
+                String::from_utf8_lossy(&out.stderr).trim()
+            ));
+        }
+        Ok(PathBuf::from(String::from_utf8_lossy(&out.stdout).trim()))
+    }
+
+    fn replay(
+        &self,
+        settings: &Path,
+        drive: &Drive,
+        targets: &Path,
+        out: &Path,
+    ) -> Result<(), String> {
+        let mut cmd = Command::new(&self.python);
+        cmd.arg(&self.script)
+            .arg("--settings")
+            .arg(settings)
+            .arg("--out")
+            .arg(out);
+        match drive {
+            Drive::Targets(_) => cmd.arg("--targets").arg(targets),
+            Drive::Limp(n) => cmd.arg("--limp").arg(n.to_string()),
+        };
+        let result = cmd
+            .output()
+            .map_err(|e| format!("cannot run {}: {e}", self.python))?;
+        if !result.status.success() {
+            return Err(format!(
+                "pybullet replay failed ({}): {}",
+                self.script.display(),
+                String::from_utf8_lossy(&result.stderr).trim()
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// Runs one side on one scenario; returns the trajectory CSV path.
+fn run_side(
+    side: &Side,
+    scenario: &Scenario,
+    dir: &Path,
+    pybullet: &Pybullet,
+) -> Result<PathBuf, String> {
+    let tag = format!("{}_{}", side.label, scenario.name);
+    let mut setup = side.setup.clone();
+    setup.base_height = scenario.base_height;
+    let settings = dir.join(format!("{tag}.settings.yaml"));
+    let yaml = serde_yaml_ng::to_string(&setup).map_err(|e| e.to_string())?;
+    crate::io::write_atomic(&settings, yaml.as_bytes())
+        .map_err(|e| format!("{}: {e}", settings.display()))?;
+    let targets = dir.join(format!("{}.targets.csv", scenario.name));
+    if let Drive::Targets(rows) = &scenario.drive {
+        scenario::write_targets_csv(&targets, rows)
+            .map_err(|e| format!("{}: {e}", targets.display()))?;
+    }
+    let out = dir.join(format!("{tag}.csv"));
+    if side.pybullet {
+        pybullet.replay(&settings, &scenario.drive, &targets, &out)?;
+    } else {
+        let mut sim = A1Sim::from_setup(&setup).map_err(|e| e.to_string())?;
+        let states = run_drive(&mut sim, &scenario.drive).map_err(|e| e.to_string())?;
+        write_trajectory_csv(&out, &states).map_err(|e| format!("{}: {e}", out.display()))?;
+    }
+    Ok(out)
+}
+
+/// The standard comparisons: gaitlab against pybullet on the project's A1
+/// asset and on pybullet's own A1 description; the asset against the
+/// description; and gaitlab's fast build (no broadphase self pairs, no
+/// disabled motor rows) against pybullet, reported but not asserted.
+pub fn standard_comparisons(base: &A1Setup, pybullet_a1: &Path) -> Vec<Comparison> {
+    let asset = base.clone();
+    let description = A1Setup {
+        urdf: pybullet_a1.to_path_buf(),
+        ..base.clone()
+    };
+    let mut fast = base.clone();
+    fast.import.broadphase_self_pairs = false;
+    fast.import.disabled_motor_rows = false;
+    let side = |label: &str, pybullet: bool, setup: &A1Setup| Side {
+        label: label.into(),
+        pybullet,
+        setup: setup.clone(),
+    };
+    vec![
+        Comparison {
+            label: "gaitlab vs pybullet, assets/a1/a1.urdf".into(),
+            a: side("gaitlab-asset", false, &asset),
+            b: side("pybullet-asset", true, &asset),
+            asserted: true,
+        },
+        Comparison {
+            label: "gaitlab vs pybullet, pybullet_data/a1/a1.urdf".into(),
+            a: side("gaitlab-pbdata", false, &description),
+            b: side("pybullet-pbdata", true, &description),
+            asserted: true,
+        },
+        Comparison {
+            label: "assets/a1/a1.urdf vs pybullet_data/a1/a1.urdf, both in pybullet".into(),
+            a: side("pybullet-asset", true, &asset),
+            b: side("pybullet-pbdata", true, &description),
+            asserted: true,
+        },
+        Comparison {
+            label: "gaitlab fast build vs pybullet, assets/a1/a1.urdf".into(),
+            a: side("gaitlab-fast", false, &fast),
+            b: side("pybullet-asset", true, &asset),
+            asserted: false,
+        },
+    ]
+}
+
+/// Runs every comparison on every scenario, writing trajectories under `dir`.
+pub fn run(
+    comparisons: &[Comparison],
+    scenarios: &[Scenario],
+    dir: &Path,
+    pybullet: &Pybullet,
+) -> Result<Vec<ComparisonResult>, String> {
+    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let mut cache: std::collections::HashMap<String, Trajectory> = Default::default();
+    let progress = indicatif::ProgressBar::new((comparisons.len() * scenarios.len()) as u64);
+    progress.set_style(
+        indicatif::ProgressStyle::with_template("cross-check {bar:30} {pos}/{len} {msg}")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    let mut results = Vec::new();
+    for c in comparisons {
+        let mut summaries = Vec::new();
+        for s in scenarios {
+            progress.set_message(format!("{} / {}", c.label, s.name));
+            let mut load = |side: &Side| -> Result<Trajectory, String> {
+                let key = format!("{}_{}", side.label, s.name);
+                if let Some(t) = cache.get(&key) {
+                    return Ok(t.clone());
+                }
+                let t = Trajectory::read(&run_side(side, s, dir, pybullet)?)?;
+                cache.insert(key, t.clone());
+                Ok(t)
+            };
+            let ta = load(&c.a)?;
+            let tb = load(&c.b)?;
+            summaries.push(compare(s.name, &ta, &tb)?);
+            progress.inc(1);
+        }
+        results.push(ComparisonResult {
+            label: c.label.clone(),
+            a: c.a.label.clone(),
+            b: c.b.label.clone(),
+            asserted: c.asserted,
+            scenarios: summaries,
+        });
+    }
+    progress.finish_and_clear();
+    Ok(results)
+}

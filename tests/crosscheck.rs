@@ -1,0 +1,89 @@
+//! The cross-check against pybullet, through the CLI a user runs. Needs
+//! pybullet (`bash .ci/setup` installs it).
+
+use std::path::PathBuf;
+use std::process::Command;
+
+use serde_json::Value;
+
+#[test]
+fn gaitlab_agrees_with_pybullet_on_both_urdfs() {
+    let out = std::env::temp_dir().join(format!("gaitlab-crosscheck-{}", std::process::id()));
+    let status = Command::new(env!("CARGO_BIN_EXE_gaitlab"))
+        .args(["crosscheck", "--out"])
+        .arg(&out)
+        .status()
+        .expect("run gaitlab crosscheck");
+    assert!(status.success(), "gaitlab crosscheck failed");
+    for file in [
+        "crosscheck.md",
+        "crosscheck.json",
+        "divergence.svg",
+        "divergence.png",
+    ] {
+        assert!(out.join(file).is_file(), "{file} written");
+    }
+    let json: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("crosscheck.json")).unwrap())
+            .unwrap();
+    let comparisons = json.as_array().unwrap();
+    let asserted: Vec<&Value> = comparisons
+        .iter()
+        .filter(|c| c["asserted"].as_bool().unwrap())
+        .collect();
+    assert_eq!(
+        asserted.len(),
+        3,
+        "both URDFs, and the asset against pybullet's description"
+    );
+    for c in asserted {
+        let label = c["label"].as_str().unwrap();
+        let scenarios = c["scenarios"].as_array().unwrap();
+        let names: Vec<&str> = scenarios
+            .iter()
+            .map(|s| s["scenario"].as_str().unwrap())
+            .collect();
+        assert_eq!(names, ["drop", "stand", "trot", "collapse", "random"]);
+        for s in scenarios {
+            let name = s["scenario"].as_str().unwrap();
+            let f = |k: &str| s[k].as_f64().unwrap();
+            // The bound reached: built as pybullet builds it, gaitlab agrees
+            // to round-off (bitwise on this machine).
+            for key in [
+                "max_position_error",
+                "max_orientation_error",
+                "max_joint_rms",
+            ] {
+                assert!(f(key) < 1e-9, "{label} / {name}: {key} = {:e}", f(key));
+            }
+            assert_eq!(
+                f("contact_agreement"),
+                1.0,
+                "{label} / {name}: contacts agree"
+            );
+            // The minimum bounds.
+            match name {
+                "drop" => assert!(f("final_height_error") < 0.002, "{label}: settle height"),
+                "stand" => assert!(f("max_joint_rms") < 0.01, "{label}: standing joints"),
+                "trot" => {
+                    assert!(
+                        f("forward_b").abs() > 0.5,
+                        "{label}: the open-loop trot moves forward"
+                    );
+                    assert!(
+                        f("forward_relative_error") < 0.1,
+                        "{label}: trot forward displacement"
+                    );
+                    assert!(
+                        (f("mean_height_a") - f("mean_height_b")).abs() < 0.005,
+                        "{label}: trot mean height"
+                    );
+                }
+                _ => {}
+            }
+        }
+    }
+    let report = std::fs::read_to_string(out.join("crosscheck.md")).unwrap();
+    assert!(report.contains("| trot |") && report.contains("pybullet_data/a1/a1.urdf"));
+    let _ = std::fs::remove_dir_all(PathBuf::from(&out));
+}
