@@ -3,6 +3,7 @@
 
 pub mod bench;
 pub mod crosscheck;
+pub mod env;
 pub mod io;
 pub mod plot;
 pub mod robot;

@@ -292,12 +292,14 @@ impl A1Sim {
     }
 
     /// Puts the robot back at the origin: base COM at (0, 0, base_height) with
-    /// identity orientation and zero velocity, joints at `q`, still.
+    /// identity orientation and zero velocity, joints at `q`, still; cached
+    /// contacts are dropped, so an episode does not depend on the last one.
     pub fn reset(&mut self, q: &[f64; 12]) -> Result<(), SimError> {
         let h = self.setup.base_height;
         self.world
             .reset_base(self.robot, [0.0, 0.0, h, 0.0, 0.0, 0.0, 1.0], [0.0; 6])?;
         self.set_joints(q, &[0.0; 12])?;
+        self.world.clear_contacts(self.robot)?;
         self.last_tau = [0.0; 12];
         Ok(())
     }
@@ -325,7 +327,9 @@ impl A1Sim {
 
     /// One control step: the PD toward `targets` (motor order), recomputed
     /// every substep. Non-finite targets and a blown-up state are errors.
-    pub fn control_step(&mut self, targets: &[f64; 12]) -> Result<(), SimError> {
+    /// Returns the motor energy of the step, sum over substeps and joints of
+    /// |tau . qdot| dt (J), with qdot the velocity the PD saw.
+    pub fn control_step(&mut self, targets: &[f64; 12]) -> Result<f64, SimError> {
         if targets.iter().any(|t| !t.is_finite()) {
             return Err(SimError::NonFinite {
                 what: "joint target".into(),
@@ -333,12 +337,16 @@ impl A1Sim {
                 values: targets.to_vec(),
             });
         }
+        let dt = self.setup.engine.time_step;
+        let mut energy = 0.0;
         for _ in 0..self.setup.substeps {
             let (q, qd) = self.joints()?;
             let tau = self.setup.motor.torques(targets, &q, &qd);
+            energy += tau.iter().zip(&qd).map(|(t, v)| t * v).sum::<f64>().abs() * dt;
             self.substep_torques(&tau)?;
         }
-        self.check_blow_up()
+        self.check_blow_up()?;
+        Ok(energy)
     }
 
     /// One control step with zero torque (the motors limp).

@@ -1,0 +1,150 @@
+//! The gait environment's configuration: the paper's values by default, each
+//! with its source.
+
+use serde::{Deserialize, Serialize};
+
+use crate::robot::A1Setup;
+
+/// How observations are scaled.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Normalization {
+    /// Physical units (m/s, rad, rad/s).
+    Raw,
+    /// ETG-RL's scaling, slice by slice (see `observation.rs`).
+    Etg,
+}
+
+/// Which reward.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RewardKind {
+    /// The paper's eq. 5-8.
+    Paper,
+    /// ETG-RL's shaped reward (MetaGym MonitorEnv.RewardShaping).
+    Etg,
+}
+
+/// Reward weights. Defaults: the paper's eq. 5-8 (= ETG-RL's Param_Dict).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RewardConfig {
+    pub kind: RewardKind,
+    /// Weight of the base forward velocity (paper: 1.0).
+    pub base_velocity: f64,
+    /// Weight of the sum of the four toes' forward velocities (paper: 0.2).
+    pub feet_velocity: f64,
+    /// Weight of sqrt(roll^2 + pitch^2) (paper: 0.3).
+    pub posture: f64,
+    /// Weight of the number of non-foot links touching the ground (paper: 0.1).
+    pub collision: f64,
+    /// Weight of max(feet off the ground - 2, 0) (paper: 0.1).
+    pub lost_contact: f64,
+    /// Weight of the energy |tau . qdot| dt (paper: 0.1).
+    pub energy: f64,
+    /// ETG only: penalty on termination (Param_Dict 'done': 1).
+    pub termination: f64,
+    /// ETG only: desired speed that caps the velocity terms, m/s (train.py: 0.6).
+    pub desired_speed: f64,
+    /// Multiplies the total (1; ETG-RL's train.py: 5, the paper's ~3300 scale).
+    pub scale: f64,
+}
+
+impl Default for RewardConfig {
+    fn default() -> Self {
+        Self {
+            kind: RewardKind::Paper,
+            base_velocity: 1.0,
+            feet_velocity: 0.2,
+            posture: 0.3,
+            collision: 0.1,
+            lost_contact: 0.1,
+            energy: 0.1,
+            termination: 1.0,
+            desired_speed: 0.6,
+            scale: 1.0,
+        }
+    }
+}
+
+/// Fall rules (ETG-RL's MonitorEnv.terminate), each a value.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TerminationConfig {
+    /// Body z-axis tilt beyond which the robot has fallen, degrees (60:
+    /// R[2][2] < 0.5).
+    pub max_tilt_deg: f64,
+    /// The base is too low when the mean foot height in the base frame is
+    /// above -this, m (0.1).
+    pub min_foot_depth: f64,
+    /// A foot above the base counts as a fall (ETG: yes).
+    pub foot_above_base: bool,
+    /// |yaw| beyond which the episode ends, rad (0.6).
+    pub max_abs_yaw: f64,
+    /// ETG's "stuck" rule: the summed std of the last N base positions at or
+    /// below `stuck_std` ends the episode. 0 disables it (ETG: 10, 2e-4).
+    pub stuck_window: usize,
+    pub stuck_std: f64,
+}
+
+impl Default for TerminationConfig {
+    fn default() -> Self {
+        Self {
+            max_tilt_deg: 60.0,
+            min_foot_depth: 0.1,
+            foot_above_base: true,
+            max_abs_yaw: 0.6,
+            stuck_window: 0,
+            stuck_std: 2e-4,
+        }
+    }
+}
+
+/// The environment.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct EnvConfig {
+    pub sim: A1Setup,
+    /// Control steps an episode (paper: 600 x 0.026 s = 15.6 s).
+    pub episode_steps: usize,
+    /// Residual bound: policy output in [-1, 1] times this, rad (ETG: 0.3).
+    pub residual_bound: f64,
+    pub observation: Normalization,
+    pub reward: RewardConfig,
+    pub termination: TerminationConfig,
+    /// Uniform perturbation of the initial joint angles, +- rad (0: none).
+    pub initial_joint_noise: f64,
+}
+
+impl Default for EnvConfig {
+    fn default() -> Self {
+        Self {
+            sim: A1Setup::default(),
+            episode_steps: 600,
+            residual_bound: 0.3,
+            observation: Normalization::Etg,
+            reward: RewardConfig::default(),
+            termination: TerminationConfig::default(),
+            initial_joint_noise: 0.0,
+        }
+    }
+}
+
+impl EnvConfig {
+    pub fn validate(&self) -> Result<(), String> {
+        self.sim.validate()?;
+        if self.episode_steps == 0 {
+            return Err("episode_steps must be >= 1".into());
+        }
+        for (name, v) in [
+            ("residual_bound", self.residual_bound),
+            ("reward.scale", self.reward.scale),
+            ("initial_joint_noise", self.initial_joint_noise),
+        ] {
+            if !v.is_finite() || v < 0.0 {
+                return Err(format!("{name} must be finite and >= 0, got {v}"));
+            }
+        }
+        Ok(())
+    }
+}

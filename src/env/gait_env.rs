@@ -1,0 +1,301 @@
+//! `GaitEnv`: the paper's MDP on one A1 world (sec. 1.2-1.3, 2.1).
+
+use std::sync::Arc;
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+use super::config::{EnvConfig, TerminationConfig};
+use super::observation::{base_rotation, observe, OBS_DIM};
+use super::reward::{reward, RewardInput, RewardTerms};
+use crate::robot::{A1Sim, A1State, A1, DEFAULT_POSE};
+use crate::sim::SimError;
+
+/// A source of the 12-D joint-offset signal at time t since reset (the FTG).
+pub trait TrajectoryGenerator: Send + Sync {
+    fn joint_offsets(&self, t: f64) -> [f64; 12];
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum EnvError {
+    #[error("environment {env}, step {step}: action has {got} values, expected 12")]
+    ActionLength { env: usize, step: usize, got: usize },
+    #[error("environment {env}, step {step}: action {index} is {value} (not finite)")]
+    NonFiniteAction {
+        env: usize,
+        step: usize,
+        index: usize,
+        value: f64,
+    },
+    #[error("environment {env}, step {step}: {source}")]
+    Sim {
+        env: usize,
+        step: usize,
+        source: SimError,
+    },
+    #[error("invalid environment config: {0}")]
+    Config(String),
+}
+
+/// Why an episode ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+pub enum EndReason {
+    Tilt,
+    BaseTooLow,
+    FootAboveBase,
+    Yaw,
+    Stuck,
+    /// The 600-step limit: a truncation, not a termination.
+    TimeLimit,
+}
+
+/// The fall rules (ETG-RL's MonitorEnv.terminate) on a state, with the base
+/// positions of the episode so far (for the stuck rule).
+pub fn fall_reason(
+    t: &TerminationConfig,
+    s: &A1State,
+    base_history: &[[f64; 3]],
+) -> Option<EndReason> {
+    let r = base_rotation(s);
+    let up_z = (r * nalgebra::Vector3::z())[2];
+    if up_z < t.max_tilt_deg.to_radians().cos() {
+        return Some(EndReason::Tilt);
+    }
+    let base = nalgebra::Vector3::from(s.base.position);
+    let foot_z: Vec<f64> = s
+        .foot_position
+        .iter()
+        .map(|p| (r.inverse() * (nalgebra::Vector3::from(*p) - base))[2])
+        .collect();
+    if foot_z.iter().sum::<f64>() / 4.0 > -t.min_foot_depth {
+        return Some(EndReason::BaseTooLow);
+    }
+    if t.foot_above_base && foot_z.iter().any(|z| *z > 0.0) {
+        return Some(EndReason::FootAboveBase);
+    }
+    if s.rpy[2].abs() > t.max_abs_yaw {
+        return Some(EndReason::Yaw);
+    }
+    if t.stuck_window > 0 && base_history.len() >= t.stuck_window {
+        let h = &base_history[base_history.len() - t.stuck_window..];
+        let n = h.len() as f64;
+        let std_sum: f64 = (0..3)
+            .map(|a| {
+                let m = h.iter().map(|p| p[a]).sum::<f64>() / n;
+                (h.iter().map(|p| (p[a] - m).powi(2)).sum::<f64>() / n).sqrt()
+            })
+            .sum();
+        if std_sum <= t.stuck_std {
+            return Some(EndReason::Stuck);
+        }
+    }
+    None
+}
+
+/// The outcome of one control step.
+#[derive(Debug, Clone)]
+pub struct Step {
+    pub obs: [f64; OBS_DIM],
+    /// Total reward (scaled).
+    pub reward: f64,
+    /// Weighted terms before scaling.
+    pub terms: RewardTerms,
+    /// A fall: learners must not bootstrap.
+    pub terminated: bool,
+    /// The time limit: learners bootstrap from `obs`.
+    pub truncated: bool,
+    pub end: Option<EndReason>,
+}
+
+pub struct GaitEnv {
+    pub config: EnvConfig,
+    /// Index in its VecEnv (for error messages).
+    pub index: usize,
+    sim: A1Sim,
+    generator: Option<Arc<dyn TrajectoryGenerator>>,
+    rng: ChaCha8Rng,
+    step_count: usize,
+    state: A1State,
+    ftg: [f64; 12],
+    base_history: Vec<[f64; 3]>,
+    collisions: usize,
+}
+
+impl GaitEnv {
+    /// Builds the world; call `reset` before stepping.
+    pub fn new(config: EnvConfig, a1: Arc<A1>, seed: u64, index: usize) -> Result<Self, EnvError> {
+        config.validate().map_err(EnvError::Config)?;
+        let sim = A1Sim::new(&config.sim, a1).map_err(|source| EnvError::Sim {
+            env: index,
+            step: 0,
+            source,
+        })?;
+        Ok(Self {
+            config,
+            index,
+            sim,
+            generator: None,
+            rng: ChaCha8Rng::seed_from_u64(seed),
+            step_count: 0,
+            state: A1State::default(),
+            ftg: [0.0; 12],
+            base_history: Vec::new(),
+            collisions: 0,
+        })
+    }
+
+    /// Loads the A1 from the config's URDF.
+    pub fn from_config(config: EnvConfig, seed: u64) -> Result<Self, EnvError> {
+        let a1 = A1::from_urdf(&config.sim.urdf).map_err(|source| EnvError::Sim {
+            env: 0,
+            step: 0,
+            source,
+        })?;
+        Self::new(config, Arc::new(a1), seed, 0)
+    }
+
+    pub fn set_generator(&mut self, generator: Option<Arc<dyn TrajectoryGenerator>>) {
+        self.generator = generator;
+    }
+
+    pub fn control_dt(&self) -> f64 {
+        self.config.sim.control_dt()
+    }
+
+    pub fn steps_in_episode(&self) -> usize {
+        self.step_count
+    }
+
+    pub fn state(&self) -> &A1State {
+        &self.state
+    }
+
+    pub fn sim(&self) -> &A1Sim {
+        &self.sim
+    }
+
+    /// The current FTG joint offsets (zero without a generator).
+    pub fn ftg_signal(&self) -> [f64; 12] {
+        self.ftg
+    }
+
+    fn sim_err(&self, source: SimError) -> EnvError {
+        EnvError::Sim {
+            env: self.index,
+            step: self.step_count,
+            source,
+        }
+    }
+
+    fn refresh(&mut self) -> Result<(), EnvError> {
+        self.state = self.sim.state().map_err(|e| self.sim_err(e))?;
+        let t = self.step_count as f64 * self.control_dt();
+        self.ftg = self
+            .generator
+            .as_ref()
+            .map(|g| g.joint_offsets(t))
+            .unwrap_or([0.0; 12]);
+        let feet: std::collections::HashSet<usize> =
+            self.sim.a1.foot_links.iter().copied().collect();
+        let n = self.sim.a1.model.links.len();
+        self.collisions = (0..n)
+            .filter(|k| !feet.contains(k) && self.state.link_contacts[*k] > 0)
+            .count();
+        Ok(())
+    }
+
+    pub fn observation(&self) -> [f64; OBS_DIM] {
+        let mut obs = [0.0; OBS_DIM];
+        observe(&self.state, &self.ftg, self.config.observation, &mut obs);
+        obs
+    }
+
+    /// Back to the origin in the default pose (plus the seeded perturbation).
+    pub fn reset(&mut self) -> Result<[f64; OBS_DIM], EnvError> {
+        let noise = self.config.initial_joint_noise;
+        let mut q = DEFAULT_POSE;
+        if noise > 0.0 {
+            for v in q.iter_mut() {
+                *v += self.rng.gen_range(-noise..=noise);
+            }
+        }
+        self.step_count = 0;
+        self.sim.reset(&q).map_err(|e| self.sim_err(e))?;
+        self.refresh()?;
+        self.base_history.clear();
+        Ok(self.observation())
+    }
+
+    /// Joint targets for a policy action: default pose + FTG offset +
+    /// clip(action, -1, 1) x residual bound.
+    pub fn targets(&self, action: &[f64; 12]) -> [f64; 12] {
+        std::array::from_fn(|i| {
+            DEFAULT_POSE[i] + self.ftg[i] + action[i].clamp(-1.0, 1.0) * self.config.residual_bound
+        })
+    }
+
+    fn check_action(&self, action: &[f64]) -> Result<[f64; 12], EnvError> {
+        if action.len() != 12 {
+            return Err(EnvError::ActionLength {
+                env: self.index,
+                step: self.step_count,
+                got: action.len(),
+            });
+        }
+        if let Some((index, &value)) = action.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+            return Err(EnvError::NonFiniteAction {
+                env: self.index,
+                step: self.step_count,
+                index,
+                value,
+            });
+        }
+        Ok(std::array::from_fn(|i| action[i]))
+    }
+
+    fn fall(&self) -> Option<EndReason> {
+        fall_reason(&self.config.termination, &self.state, &self.base_history)
+    }
+
+    /// One control step with a policy action in [-1, 1]^12 (clipped).
+    pub fn step(&mut self, action: &[f64]) -> Result<Step, EnvError> {
+        let action = self.check_action(action)?;
+        let targets = self.targets(&action);
+        let previous_base = self.state.base.position;
+        let previous_feet = self.state.foot_position;
+        let energy = self
+            .sim
+            .control_step(&targets)
+            .map_err(|e| self.sim_err(e))?;
+        self.step_count += 1;
+        self.refresh()?;
+        self.base_history.push(self.state.base.position);
+        let fall = self.fall();
+        let terminated = fall.is_some();
+        let truncated = !terminated && self.step_count >= self.config.episode_steps;
+        let terms = reward(
+            &self.config.reward,
+            &RewardInput {
+                state: &self.state,
+                previous_base,
+                previous_feet,
+                control_dt: self.control_dt(),
+                energy,
+                collisions: self.collisions,
+                terminated,
+            },
+        );
+        Ok(Step {
+            obs: self.observation(),
+            reward: self.config.reward.scale * terms.sum(),
+            terms,
+            terminated,
+            truncated,
+            end: fall.or(if truncated {
+                Some(EndReason::TimeLimit)
+            } else {
+                None
+            }),
+        })
+    }
+}
