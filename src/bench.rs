@@ -5,6 +5,7 @@ use std::path::Path;
 use std::process::Command;
 use std::time::Instant;
 
+use crate::env::{EnvConfig, VecEnv};
 use crate::robot::scenario;
 use crate::robot::{A1Setup, A1Sim, DEFAULT_POSE};
 use crate::sim::SimError;
@@ -75,39 +76,19 @@ pub fn bench_sim(
     let Some(script) = pybullet else {
         return Ok(());
     };
-    let settings = std::env::temp_dir().join(format!("gaitlab-bench-{}.yaml", std::process::id()));
-    let yaml = serde_yaml_ng::to_string(setup).map_err(|e| e.to_string())?;
-    crate::io::write_atomic(&settings, yaml.as_bytes()).map_err(|e| e.to_string())?;
-    let out = Command::new("python3")
-        .arg(script)
-        .arg("--settings")
-        .arg(&settings)
-        .args([
+    let json = python_bench(
+        script,
+        setup,
+        &[
             "--bench",
             &control_steps.to_string(),
             "--repeats",
             &repeats.to_string(),
-        ])
-        .output()
-        .map_err(|e| format!("cannot run python3: {e}"))?;
-    let _ = std::fs::remove_file(&settings);
-    if !out.status.success() {
-        return Err(format!(
-            "pybullet benchmark failed: {}",
-            String::from_utf8_lossy(&out.stderr).trim()
-        ));
-    }
-    let line = String::from_utf8_lossy(&out.stdout);
-    let json: serde_json::Value = serde_json::from_str(line.trim())
-        .map_err(|e| format!("pybullet benchmark output: {e}: {line}"))?;
-    let field = |k: &str| {
-        json[k]
-            .as_f64()
-            .ok_or_else(|| format!("pybullet benchmark output lacks {k}"))
-    };
+        ],
+    )?;
     let (pb_loop, pb_engine) = (
-        field("loop_control_steps_per_s")?,
-        field("engine_control_steps_per_s")?,
+        json_f64(&json, "loop_control_steps_per_s")?,
+        json_f64(&json, "engine_control_steps_per_s")?,
     );
     println!("pybullet, Python PD loop + RL state reads  stand: {pb_loop:8.0} control steps/s");
     println!(
@@ -119,6 +100,98 @@ pub fn bench_sim(
             standing[b] / pb_loop,
             standing[b] / pb_engine
         );
+    }
+    Ok(())
+}
+
+/// Runs the pybullet replay script's benchmark mode on a settings file
+/// written from `setup`; returns its one-line JSON.
+fn python_bench(
+    script: &Path,
+    setup: &A1Setup,
+    args: &[&str],
+) -> Result<serde_json::Value, String> {
+    let settings = std::env::temp_dir().join(format!("gaitlab-bench-{}.yaml", std::process::id()));
+    let yaml = serde_yaml_ng::to_string(setup).map_err(|e| e.to_string())?;
+    crate::io::write_atomic(&settings, yaml.as_bytes()).map_err(|e| e.to_string())?;
+    let out = Command::new("python3")
+        .arg(script)
+        .arg("--settings")
+        .arg(&settings)
+        .args(args)
+        .output()
+        .map_err(|e| format!("cannot run python3: {e}"))?;
+    let _ = std::fs::remove_file(&settings);
+    if !out.status.success() {
+        return Err(format!(
+            "pybullet benchmark failed: {}",
+            String::from_utf8_lossy(&out.stderr).trim()
+        ));
+    }
+    let line = String::from_utf8_lossy(&out.stdout);
+    serde_json::from_str(line.trim()).map_err(|e| format!("pybullet benchmark output: {e}: {line}"))
+}
+
+fn json_f64(json: &serde_json::Value, key: &str) -> Result<f64, String> {
+    json[key]
+        .as_f64()
+        .ok_or_else(|| format!("pybullet benchmark output lacks {key}"))
+}
+
+/// Control steps/s of a VecEnv of `n` standing environments (zero action,
+/// auto-reset), best of `repeats`.
+fn env_steps_per_s(
+    config: &EnvConfig,
+    n: usize,
+    threads: usize,
+    steps: usize,
+    repeats: usize,
+) -> Result<f64, String> {
+    let mut best: f64 = 0.0;
+    for _ in 0..repeats.max(1) {
+        let mut envs = VecEnv::new(config, n, 0, threads).map_err(|e| e.to_string())?;
+        envs.reset().map_err(|e| e.to_string())?;
+        let actions = vec![[0.0; 12]; n];
+        let start = Instant::now();
+        for _ in 0..steps {
+            std::hint::black_box(envs.step(&actions).map_err(|e| e.to_string())?);
+        }
+        best = best.max((steps * n) as f64 / start.elapsed().as_secs_f64());
+    }
+    Ok(best)
+}
+
+/// The gait environment: control steps/s on one thread and on two, and
+/// with `pybullet`, the same work in pybullet's Python loop, with ratios.
+pub fn bench_env(
+    config: &EnvConfig,
+    n: usize,
+    steps: usize,
+    repeats: usize,
+    pybullet: Option<&Path>,
+) -> Result<(), String> {
+    println!("GaitEnv, {n} environments standing (zero action, auto-reset), {steps} steps each, best of {repeats}");
+    let one = env_steps_per_s(config, n, 1, steps, repeats)?;
+    let two = env_steps_per_s(config, n, 2, steps, repeats)?;
+    println!("gaitlab 1 thread : {one:8.0} control steps/s");
+    println!(
+        "gaitlab 2 threads: {two:8.0} control steps/s   scaling {:.2}x",
+        two / one
+    );
+    if let Some(script) = pybullet {
+        let json = python_bench(
+            script,
+            &config.sim,
+            &[
+                "--bench-env",
+                &steps.to_string(),
+                "--repeats",
+                &repeats.to_string(),
+            ],
+        )?;
+        let pb = json_f64(&json, "env_control_steps_per_s")?;
+        println!("pybullet Python env loop, 1 core: {pb:8.0} control steps/s");
+        println!("ratio gaitlab / pybullet per core: {:.2}x", one / pb);
     }
     Ok(())
 }

@@ -93,6 +93,18 @@ enum Command {
 
 #[derive(Subcommand)]
 enum BenchWhat {
+    /// The gait environment: control steps/s on one and two threads, and
+    /// against pybullet's Python env loop.
+    Env {
+        #[arg(long, default_value_t = 8)]
+        envs: usize,
+        #[arg(long, default_value_t = 300)]
+        steps: usize,
+        #[arg(long, default_value_t = 3)]
+        repeats: usize,
+        #[arg(long)]
+        pybullet: Option<PathBuf>,
+    },
     /// A1 under the PD at the paper's settings: sim and control steps/s on one core.
     Sim {
         #[arg(long, default_value_t = 2000)]
@@ -143,6 +155,18 @@ fn main() -> ExitCode {
             python,
         } => cmd_crosscheck(settings.as_deref(), &out, seed, python),
         Command::Bench { what } => match what {
+            BenchWhat::Env {
+                envs,
+                steps,
+                repeats,
+                pybullet,
+            } => gaitlab::bench::bench_env(
+                &gaitlab::env::EnvConfig::default(),
+                envs,
+                steps,
+                repeats,
+                pybullet.as_deref(),
+            ),
             BenchWhat::Sim {
                 steps,
                 settings,

@@ -2,7 +2,7 @@
 //! statistics. Each environment owns its world and RNG, so results do not
 //! depend on the thread count.
 
-use std::sync::Arc;
+use std::sync::{mpsc, Arc, Mutex, MutexGuard};
 
 use super::config::EnvConfig;
 use super::gait_env::{EndReason, EnvError, GaitEnv, Step, TrajectoryGenerator};
@@ -46,10 +46,36 @@ struct Tracker {
     start_x: f64,
 }
 
+type Chunk = Arc<Mutex<Vec<GaitEnv>>>;
+
+/// A long-lived worker stepping one chunk of environments on request.
+/// (Threads live as long as the VecEnv: spawning per step costs more than
+/// it saves, and Bullet's profiler numbers every new thread.)
+struct Worker {
+    jobs: mpsc::Sender<Vec<[f64; 12]>>,
+    results: mpsc::Receiver<Vec<Result<Outcome, EnvError>>>,
+    handle: Option<std::thread::JoinHandle<()>>,
+}
+
+impl Drop for Worker {
+    fn drop(&mut self) {
+        // Closing the job channel ends the worker's loop.
+        let (dead, _) = mpsc::channel();
+        self.jobs = dead;
+        if let Some(h) = self.handle.take() {
+            let _ = h.join();
+        }
+    }
+}
+
 pub struct VecEnv {
-    envs: Vec<GaitEnv>,
+    /// Environments in contiguous chunks; chunk 0 is stepped by the caller's
+    /// thread, chunk k > 0 by worker k - 1.
+    chunks: Vec<Chunk>,
+    workers: Vec<Worker>,
     trackers: Vec<Tracker>,
-    threads: usize,
+    n: usize,
+    control_dt: f64,
 }
 
 /// Seed of environment `i` from a run seed (SplitMix64 of both).
@@ -61,8 +87,9 @@ pub fn env_seed(seed: u64, i: usize) -> u64 {
 }
 
 impl VecEnv {
-    /// `n` environments of one config; worlds are built one after the other
-    /// (Bullet's few global settings are written at world creation).
+    /// `n` environments of one config on `threads` threads; worlds are built
+    /// one after the other (Bullet's few global settings are written at
+    /// world creation).
     pub fn new(config: &EnvConfig, n: usize, seed: u64, threads: usize) -> Result<Self, EnvError> {
         let a1 = Arc::new(
             A1::from_urdf(&config.sim.urdf).map_err(|source| EnvError::Sim {
@@ -71,7 +98,7 @@ impl VecEnv {
                 source,
             })?,
         );
-        let envs = (0..n)
+        let mut envs = (0..n)
             .map(|i| GaitEnv::new(config.clone(), a1.clone(), env_seed(seed, i), i))
             .collect::<Result<Vec<_>, _>>()?;
         let trackers = (0..n)
@@ -81,76 +108,95 @@ impl VecEnv {
                 start_x: 0.0,
             })
             .collect();
+        let threads = threads.clamp(1, n.max(1));
+        let per = n.div_ceil(threads).max(1);
+        let mut chunks = Vec::new();
+        while !envs.is_empty() {
+            let rest = envs.split_off(per.min(envs.len()));
+            chunks.push(Arc::new(Mutex::new(std::mem::replace(&mut envs, rest))));
+        }
+        let workers = chunks
+            .iter()
+            .skip(1)
+            .map(|c| spawn_worker(c.clone()))
+            .collect();
         Ok(Self {
-            envs,
+            chunks,
+            workers,
             trackers,
-            threads: threads.max(1),
+            n,
+            control_dt: config.sim.control_dt(),
         })
     }
 
     pub fn len(&self) -> usize {
-        self.envs.len()
+        self.n
     }
 
     pub fn is_empty(&self) -> bool {
-        self.envs.is_empty()
+        self.n == 0
     }
 
-    pub fn envs(&self) -> &[GaitEnv] {
-        &self.envs
+    fn lock(chunk: &Chunk) -> MutexGuard<'_, Vec<GaitEnv>> {
+        chunk
+            .lock()
+            .unwrap_or_else(|poisoned| poisoned.into_inner())
     }
 
-    pub fn set_threads(&mut self, threads: usize) {
-        self.threads = threads.max(1);
+    /// Runs `f` on environment `i`.
+    pub fn with_env<R>(&self, i: usize, f: impl FnOnce(&GaitEnv) -> R) -> R {
+        let per = Self::lock(&self.chunks[0]).len();
+        let guard = Self::lock(&self.chunks[i / per]);
+        f(&guard[i % per])
     }
 
     pub fn set_generator(&mut self, generator: Option<Arc<dyn TrajectoryGenerator>>) {
-        for env in &mut self.envs {
-            env.set_generator(generator.clone());
+        for chunk in &self.chunks {
+            for env in Self::lock(chunk).iter_mut() {
+                env.set_generator(generator.clone());
+            }
         }
     }
 
     pub fn reset(&mut self) -> Result<Vec<[f64; OBS_DIM]>, EnvError> {
-        let mut out = Vec::with_capacity(self.envs.len());
-        for (env, t) in self.envs.iter_mut().zip(&mut self.trackers) {
-            out.push(env.reset()?);
-            *t = Tracker {
-                episode_return: 0.0,
-                terms: RewardTerms::default(),
-                start_x: env.state().base.position[0],
-            };
+        let mut out = Vec::with_capacity(self.n);
+        for chunk in &self.chunks {
+            for env in Self::lock(chunk).iter_mut() {
+                let obs = env.reset()?;
+                self.trackers[out.len()] = Tracker {
+                    episode_return: 0.0,
+                    terms: RewardTerms::default(),
+                    start_x: env.state().base.position[0],
+                };
+                out.push(obs);
+            }
         }
         Ok(out)
     }
 
     /// Steps every environment with its action (row i of `actions`).
     pub fn step(&mut self, actions: &[[f64; 12]]) -> Result<VecStep, EnvError> {
-        if actions.len() != self.envs.len() {
+        if actions.len() != self.n {
             return Err(EnvError::Config(format!(
                 "{} actions for {} environments",
                 actions.len(),
-                self.envs.len()
+                self.n
             )));
         }
-        let chunk = self.envs.len().div_ceil(self.threads).max(1);
-        let mut results: Vec<Result<Outcome, EnvError>> = Vec::with_capacity(self.envs.len());
-        if self.threads == 1 || self.envs.len() == 1 {
-            results = step_all(&mut self.envs, actions);
-        } else {
-            std::thread::scope(|scope| {
-                let handles: Vec<_> = self
-                    .envs
-                    .chunks_mut(chunk)
-                    .zip(actions.chunks(chunk))
-                    .map(|(envs, acts)| scope.spawn(move || step_all(envs, acts)))
-                    .collect();
-                for h in handles {
-                    results.extend(h.join().expect("environment thread panicked"));
-                }
-            });
+        let sizes: Vec<usize> = self.chunks.iter().map(|c| Self::lock(c).len()).collect();
+        let mut offset = sizes[0];
+        for (w, size) in self.workers.iter().zip(&sizes[1..]) {
+            w.jobs
+                .send(actions[offset..offset + size].to_vec())
+                .expect("environment worker is gone");
+            offset += size;
+        }
+        let mut results = step_all(&mut Self::lock(&self.chunks[0]), &actions[..sizes[0]]);
+        for w in &self.workers {
+            results.extend(w.results.recv().expect("environment worker panicked"));
         }
         let mut out = VecStep::default();
-        let dt = self.envs.first().map(|e| e.control_dt()).unwrap_or(1.0);
+        let dt = self.control_dt;
         for (i, r) in results.into_iter().enumerate() {
             let Outcome { step, ended } = r?;
             let t = &mut self.trackers[i];
@@ -187,6 +233,24 @@ impl VecEnv {
             }
         }
         Ok(out)
+    }
+}
+
+fn spawn_worker(chunk: Chunk) -> Worker {
+    let (jobs, job_rx) = mpsc::channel::<Vec<[f64; 12]>>();
+    let (result_tx, results) = mpsc::channel();
+    let handle = std::thread::spawn(move || {
+        while let Ok(actions) = job_rx.recv() {
+            let mut envs = chunk.lock().unwrap_or_else(|p| p.into_inner());
+            if result_tx.send(step_all(&mut envs, &actions)).is_err() {
+                break;
+            }
+        }
+    });
+    Worker {
+        jobs,
+        results,
+        handle: Some(handle),
     }
 }
 

@@ -240,6 +240,60 @@ def bench(settings, steps, repeats):
                       "engine_control_steps_per_s": best_engine}))
 
 
+def bench_env(settings, steps, repeats):
+    """The gait environment's work in pybullet, one env on one core: the
+    paper-style loop of `bench`, plus every control step the 49-D
+    observation (yaw-frame velocity, contacts, rpy, body rates, joints, a
+    zero FTG slice) and the eq. 5-8 reward (toe velocities, non-foot
+    contacts, energy). Best control steps/s of `repeats` runs."""
+    import math
+    targets = [0.0, 0.9, -1.8] * 4
+    dt = settings["engine"]["time_step"]
+    best = 0.0
+    for _ in range(repeats):
+        robot = Robot(settings)
+        c = robot.client
+        n_links = pb.getNumJoints(robot.id, physicsClientId=c)
+        start = time.perf_counter()
+        for _ in range(steps):
+            energy = 0.0
+            for _ in range(settings["substeps"]):
+                pb.getBasePositionAndOrientation(robot.id, physicsClientId=c)
+                pb.getBaseVelocity(robot.id, physicsClientId=c)
+                states = pb.getJointStates(robot.id, robot.motors, physicsClientId=c)
+                tau = [min(max(robot.kp[i] * (targets[i] - s[0]) - robot.kd[i] * s[1], -robot.limit),
+                           robot.limit) for i, s in enumerate(states)]
+                energy += abs(sum(t * s[1] for t, s in zip(tau, states))) * dt
+                pb.setJointMotorControlArray(robot.id, robot.motors, pb.TORQUE_CONTROL, forces=tau,
+                                             physicsClientId=c)
+                pb.stepSimulation(physicsClientId=c)
+            pos, orn = pb.getBasePositionAndOrientation(robot.id, physicsClientId=c)
+            lin, ang = pb.getBaseVelocity(robot.id, physicsClientId=c)
+            roll, pitch, yaw = pb.getEulerFromQuaternion(orn)
+            m = pb.getMatrixFromQuaternion(orn)
+            rates = [m[0] * ang[0] + m[3] * ang[1] + m[6] * ang[2],
+                     m[1] * ang[0] + m[4] * ang[1] + m[7] * ang[2],
+                     m[2] * ang[0] + m[5] * ang[1] + m[8] * ang[2]]
+            cy, sy = math.cos(yaw), math.sin(yaw)
+            vel = [cy * lin[0] + sy * lin[1], -sy * lin[0] + cy * lin[1], lin[2]]
+            states = pb.getJointStates(robot.id, robot.motors, physicsClientId=c)
+            touching = set(cp[3] for cp in pb.getContactPoints(bodyA=robot.id, bodyB=robot.ground,
+                                                                physicsClientId=c))
+            contacts = [1.0 if f in touching else 0.0 for f in robot.feet]
+            feet = pb.getLinkStates(robot.id, robot.feet, computeLinkVelocity=1,
+                                    computeForwardKinematics=1, physicsClientId=c)
+            obs = vel + contacts + [roll, pitch, yaw] + rates
+            obs += [s[0] for s in states] + [s[1] for s in states] + [0.0] * 12
+            collisions = sum(1 for k in touching if k not in robot.feet and k < n_links)
+            r = (1.0 * lin[0] + 0.2 * sum(f[6][0] for f in feet)
+                 - 0.3 * math.sqrt(roll * roll + pitch * pitch) - 0.1 * collisions
+                 - 0.1 * max(4 - sum(contacts) - 2, 0) - 0.1 * energy)
+            assert len(obs) == 49 and math.isfinite(r)
+        best = max(best, steps / (time.perf_counter() - start))
+        pb.disconnect(physicsClientId=c)
+    print(json.dumps({"steps": steps, "repeats": repeats, "env_control_steps_per_s": best}))
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--settings", required=True)
@@ -248,6 +302,7 @@ def main():
     ap.add_argument("--limp", type=int, help="zero torque for this many control steps")
     ap.add_argument("--out")
     ap.add_argument("--bench", type=int, help="benchmark this many standing control steps")
+    ap.add_argument("--bench-env", type=int, help="benchmark the gait env's work for this many steps")
     ap.add_argument("--repeats", type=int, default=3, help="benchmark runs (best is reported)")
     args = ap.parse_args()
     settings = load_settings(args.settings)
@@ -255,6 +310,9 @@ def main():
         settings["urdf"] = args.urdf
     if args.bench:
         bench(settings, args.bench, args.repeats)
+        return
+    if args.bench_env:
+        bench_env(settings, args.bench_env, args.repeats)
         return
     if (args.targets is None) == (args.limp is None):
         sys.exit("error: give exactly one of --targets and --limp")
