@@ -305,7 +305,7 @@ fn a_blown_up_simulation_is_reported() {
     let mut sim = A1Sim::from_setup(&setup).unwrap();
     let mut target = DEFAULT_POSE;
     target[1] = 2.0;
-    let mut result = Ok(());
+    let mut result = Ok(0.0);
     for _ in 0..50 {
         result = sim.control_step(&target);
         if result.is_err() {
