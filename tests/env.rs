@@ -1,6 +1,6 @@
 //! The gait environment: observation slices, reward terms, termination,
 //! episodes, vectorised stepping and bad input.
-#![allow(clippy::field_reassign_with_default)]
+#![allow(clippy::field_reassign_with_default, clippy::needless_range_loop)]
 
 use gaitlab::env::observation::{self, observe, OBS_DIM};
 use gaitlab::env::reward::{reward, RewardInput};
