@@ -6,5 +6,6 @@ pub mod crosscheck;
 pub mod env;
 pub mod io;
 pub mod plot;
+pub mod rl;
 pub mod robot;
 pub mod sim;

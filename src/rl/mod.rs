@@ -1,0 +1,14 @@
+//! Learners on candle (CPU, f32): networks, PPO, SAC, rollout and replay
+//! storage, checkpoints, and small control tasks to prove them on.
+
+pub mod checkpoint;
+pub mod gae;
+pub mod nn;
+pub mod normalizer;
+pub mod optim;
+pub mod ppo;
+pub mod tasks;
+pub mod vec_env;
+
+pub use ppo::{Ppo, PpoConfig};
+pub use vec_env::{Transition, VecEnvironment};

@@ -1,0 +1,610 @@
+//! PPO for continuous actions (Schulman et al. 2017; the paper's eq. 17),
+//! read top to bottom as in CleanRL's `ppo_continuous_action.py`: diagonal
+//! Gaussian policy with a state-independent log-std, a value network, GAE,
+//! the clipped surrogate, clipped value loss, entropy bonus, minibatch
+//! epochs, advantage normalisation, gradient-norm clipping, running
+//! observation normalisation and return-based reward scaling.
+
+use std::collections::HashMap;
+use std::path::Path;
+
+use candle_core::{Device, Tensor, Var, D};
+use rand::seq::SliceRandom;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+use super::checkpoint;
+use super::gae::gae;
+use super::nn::{rand_distr_normal, Activation, Mlp, Params};
+use super::normalizer::RunningStats;
+use super::optim::Adam;
+use super::vec_env::VecEnvironment;
+
+type R<T> = Result<T, String>;
+
+fn e<E: std::fmt::Display>(err: E) -> String {
+    err.to_string()
+}
+
+/// Every PPO hyperparameter, with its source. Defaults: CleanRL's
+/// `ppo_continuous_action.py` (MuJoCo) unless noted; the paper gives none.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PpoConfig {
+    /// Hidden layer sizes of actor and critic (CleanRL: 64, 64; the paper's
+    /// gait networks: 256, 256).
+    pub hidden: Vec<usize>,
+    /// CleanRL: tanh.
+    pub activation: Activation,
+    /// CleanRL: 3e-4.
+    pub learning_rate: f64,
+    /// Linear decay of the learning rate to 0 over `total_steps` (CleanRL: on).
+    pub anneal_lr: bool,
+    /// Rollout length per environment (CleanRL: 2048 with 1 env).
+    pub num_steps: usize,
+    /// CleanRL: 0.99.
+    pub gamma: f64,
+    /// CleanRL: 0.95.
+    pub gae_lambda: f64,
+    /// CleanRL: 10.
+    pub update_epochs: usize,
+    /// Minibatch size (CleanRL: 2048 / 32 = 64).
+    pub minibatch_size: usize,
+    /// CleanRL: 0.2.
+    pub clip_coef: f64,
+    /// CleanRL: on.
+    pub clip_vloss: bool,
+    /// CleanRL: 0.
+    pub ent_coef: f64,
+    /// CleanRL: 0.5.
+    pub vf_coef: f64,
+    /// CleanRL: 0.5.
+    pub max_grad_norm: f64,
+    /// CleanRL: on.
+    pub norm_adv: bool,
+    /// Running observation normalisation (CleanRL: gym NormalizeObservation).
+    pub normalize_obs: bool,
+    /// Clip of normalised observations (CleanRL: 10).
+    pub obs_clip: f64,
+    /// Divide rewards by the running std of the discounted return (CleanRL:
+    /// gym NormalizeReward), clipped to +-10.
+    pub normalize_rewards: bool,
+    /// Initial log-std of the policy (CleanRL: 0).
+    pub init_log_std: f64,
+    /// Adam epsilon (CleanRL: 1e-5).
+    pub adam_eps: f64,
+    /// Environment steps in all (over all environments).
+    pub total_steps: u64,
+}
+
+impl Default for PpoConfig {
+    fn default() -> Self {
+        Self {
+            hidden: vec![64, 64],
+            activation: Activation::Tanh,
+            learning_rate: 3e-4,
+            anneal_lr: true,
+            num_steps: 2048,
+            gamma: 0.99,
+            gae_lambda: 0.95,
+            update_epochs: 10,
+            minibatch_size: 64,
+            clip_coef: 0.2,
+            clip_vloss: true,
+            ent_coef: 0.0,
+            vf_coef: 0.5,
+            max_grad_norm: 0.5,
+            norm_adv: true,
+            normalize_obs: true,
+            obs_clip: 10.0,
+            normalize_rewards: true,
+            init_log_std: 0.0,
+            adam_eps: 1e-5,
+            total_steps: 1_000_000,
+        }
+    }
+}
+
+/// The clipped surrogate objective (eq. 17), as a loss to minimise:
+/// mean(max(-A r, -A clip(r, 1 - c, 1 + c))), r = exp(logp_new - logp_old).
+pub fn clipped_surrogate_loss(
+    logp_new: &Tensor,
+    logp_old: &Tensor,
+    adv: &Tensor,
+    clip: f64,
+) -> candle_core::Result<Tensor> {
+    let ratio = (logp_new - logp_old)?.exp()?;
+    let unclipped = (adv.neg()? * &ratio)?;
+    let clipped = (adv.neg()? * ratio.clamp(1.0 - clip, 1.0 + clip)?)?;
+    unclipped.maximum(&clipped)?.mean_all()
+}
+
+/// Log-density of a diagonal Gaussian, summed over the last dimension.
+pub fn gaussian_log_prob(
+    x: &Tensor,
+    mean: &Tensor,
+    log_std: &Tensor,
+) -> candle_core::Result<Tensor> {
+    let std = log_std.exp()?;
+    let z = x.broadcast_sub(mean)?.broadcast_div(&std)?;
+    let per_dim =
+        ((z.sqr()? * -0.5)?.broadcast_sub(log_std)? - 0.5 * (std::f64::consts::TAU).ln())?;
+    per_dim.sum(D::Minus1)
+}
+
+/// Statistics of one PPO iteration.
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
+pub struct IterationStats {
+    pub global_step: u64,
+    pub policy_loss: f64,
+    pub value_loss: f64,
+    pub entropy: f64,
+    pub approx_kl: f64,
+    pub clip_fraction: f64,
+    pub learning_rate: f64,
+    /// Episodes finished during the rollout: (return, length).
+    pub episodes: Vec<(f64, usize)>,
+}
+
+/// Everything of a PPO run that a checkpoint must hold besides the weights.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+struct PpoState {
+    config: PpoConfig,
+    obs_dim: usize,
+    action_dim: usize,
+    num_envs: usize,
+    global_step: u64,
+    iteration: u64,
+    adam_step: u64,
+    rng: ChaCha8Rng,
+    obs_stats: RunningStats,
+    return_stats: RunningStats,
+    discounted_returns: Vec<f64>,
+}
+
+pub struct Ppo {
+    pub config: PpoConfig,
+    pub obs_dim: usize,
+    pub action_dim: usize,
+    pub num_envs: usize,
+    params: Params,
+    actor: Mlp,
+    critic: Mlp,
+    log_std: Var,
+    opt: Adam,
+    rng: ChaCha8Rng,
+    pub obs_stats: RunningStats,
+    return_stats: RunningStats,
+    discounted_returns: Vec<f64>,
+    pub global_step: u64,
+    pub iteration: u64,
+    /// The environments' current (raw) observations.
+    obs: Vec<f32>,
+}
+
+impl Ppo {
+    pub fn new(
+        config: PpoConfig,
+        obs_dim: usize,
+        action_dim: usize,
+        num_envs: usize,
+        seed: u64,
+    ) -> R<Self> {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let mut params = Params::default();
+        let sizes = |out: usize| [vec![obs_dim], config.hidden.clone(), vec![out]].concat();
+        let actor = Mlp::new(
+            &mut params,
+            "actor",
+            &sizes(action_dim),
+            config.activation,
+            0.01,
+            &mut rng,
+        )
+        .map_err(e)?;
+        let critic = Mlp::new(
+            &mut params,
+            "critic",
+            &sizes(1),
+            config.activation,
+            1.0,
+            &mut rng,
+        )
+        .map_err(e)?;
+        let log_std = params
+            .add(
+                "actor.log_std",
+                Tensor::full(config.init_log_std as f32, action_dim, &Device::Cpu).map_err(e)?,
+            )
+            .map_err(e)?;
+        let opt = Adam::new(&params, config.learning_rate, config.adam_eps).map_err(e)?;
+        Ok(Self {
+            obs_stats: RunningStats::new(obs_dim),
+            return_stats: RunningStats::new(1),
+            discounted_returns: vec![0.0; num_envs],
+            config,
+            obs_dim,
+            action_dim,
+            num_envs,
+            params,
+            actor,
+            critic,
+            log_std,
+            opt,
+            rng,
+            global_step: 0,
+            iteration: 0,
+            obs: Vec::new(),
+        })
+    }
+
+    fn tensor(&self, rows: &[f32], width: usize) -> R<Tensor> {
+        Tensor::from_slice(rows, (rows.len() / width, width), &Device::Cpu).map_err(e)
+    }
+
+    fn normalized(&self, raw: &[f32]) -> Vec<f32> {
+        let mut x = raw.to_vec();
+        if self.config.normalize_obs {
+            self.obs_stats.normalize(&mut x, self.config.obs_clip);
+        }
+        x
+    }
+
+    fn values(&self, obs_norm: &[f32]) -> R<Vec<f32>> {
+        let v = self
+            .critic
+            .forward(&self.tensor(obs_norm, self.obs_dim)?)
+            .map_err(e)?;
+        v.flatten_all().map_err(e)?.to_vec1::<f32>().map_err(e)
+    }
+
+    /// The deterministic action (the policy mean) for raw observations, one
+    /// row per environment.
+    pub fn act_deterministic(&self, raw_obs: &[f32]) -> R<Vec<f32>> {
+        let x = self.tensor(&self.normalized(raw_obs), self.obs_dim)?;
+        self.actor
+            .forward(&x)
+            .map_err(e)?
+            .flatten_all()
+            .map_err(e)?
+            .to_vec1::<f32>()
+            .map_err(e)
+    }
+
+    /// Starts (or restarts, after a checkpoint boundary) the environments.
+    pub fn begin(&mut self, env: &mut dyn VecEnvironment, seed: u64) -> R<()> {
+        if env.num_envs() != self.num_envs
+            || env.obs_dim() != self.obs_dim
+            || env.action_dim() != self.action_dim
+        {
+            return Err(format!(
+                "environment is {} x (obs {}, action {}), PPO was built for {} x (obs {}, action {})",
+                env.num_envs(),
+                env.obs_dim(),
+                env.action_dim(),
+                self.num_envs,
+                self.obs_dim,
+                self.action_dim
+            ));
+        }
+        self.obs = env.reset(seed)?;
+        self.discounted_returns = vec![0.0; self.num_envs];
+        Ok(())
+    }
+
+    /// One iteration: a rollout of `num_steps` per environment, then the
+    /// update. `begin` must have been called.
+    pub fn iterate(&mut self, env: &mut dyn VecEnvironment) -> R<IterationStats> {
+        let (n, t, od, ad) = (
+            self.num_envs,
+            self.config.num_steps,
+            self.obs_dim,
+            self.action_dim,
+        );
+        let mut stats = IterationStats::default();
+        // Learning-rate annealing (CleanRL): linear in the iteration.
+        let total_iters = (self.config.total_steps / (n * t) as u64).max(1);
+        let frac = 1.0 - (self.iteration as f64 / total_iters as f64).min(1.0);
+        self.opt.lr = if self.config.anneal_lr {
+            frac * self.config.learning_rate
+        } else {
+            self.config.learning_rate
+        };
+        stats.learning_rate = self.opt.lr;
+
+        // ---- rollout ----
+        let mut b_obs = Vec::with_capacity(t * n * od);
+        let mut b_act = Vec::with_capacity(t * n * ad);
+        let mut b_logp = Vec::with_capacity(t * n);
+        let mut b_val = Vec::with_capacity(t * n);
+        let mut b_rew = Vec::with_capacity(t * n);
+        let mut b_term = Vec::with_capacity(t * n);
+        let mut b_trunc = Vec::with_capacity(t * n);
+        let mut b_trunc_val = vec![0f32; t * n];
+        let log_std = self.log_std.as_tensor().to_vec1::<f32>().map_err(e)?;
+        for step in 0..t {
+            if self.config.normalize_obs {
+                self.obs_stats.update(&self.obs);
+            }
+            let obs_norm = self.normalized(&self.obs);
+            let mean = self
+                .actor
+                .forward(&self.tensor(&obs_norm, od)?)
+                .map_err(e)?;
+            let mean = mean.flatten_all().map_err(e)?.to_vec1::<f32>().map_err(e)?;
+            let noise = rand_distr_normal(&mut self.rng, n * ad);
+            let action: Vec<f32> = (0..n * ad)
+                .map(|k| mean[k] + (log_std[k % ad] as f64).exp() as f32 * noise[k] as f32)
+                .collect();
+            let logp: Vec<f32> = (0..n)
+                .map(|i| {
+                    (0..ad)
+                        .map(|j| {
+                            let z = noise[i * ad + j];
+                            -0.5 * z * z - log_std[j] as f64 - 0.5 * std::f64::consts::TAU.ln()
+                        })
+                        .sum::<f64>() as f32
+                })
+                .collect();
+            let values = self.values(&obs_norm)?;
+            let tr = env.step(&action)?;
+            self.global_step += n as u64;
+            let mut rewards = tr.rewards.clone();
+            if self.config.normalize_rewards {
+                for (i, r) in rewards.iter_mut().enumerate() {
+                    self.discounted_returns[i] =
+                        self.discounted_returns[i] * self.config.gamma + *r as f64;
+                }
+                let returns: Vec<f32> = self.discounted_returns.iter().map(|&x| x as f32).collect();
+                self.return_stats.update(&returns);
+                let scale = (self.return_stats.var[0] + 1e-8).sqrt();
+                for r in rewards.iter_mut() {
+                    *r = ((*r as f64) / scale).clamp(-10.0, 10.0) as f32;
+                }
+            }
+            for i in 0..n {
+                if tr.terminated[i] || tr.truncated[i] {
+                    self.discounted_returns[i] = 0.0;
+                }
+                if tr.truncated[i] && !tr.terminated[i] {
+                    let final_obs = tr.final_obs[i]
+                        .as_ref()
+                        .ok_or("truncated episode without a final observation")?;
+                    b_trunc_val[step * n + i] = self.values(&self.normalized(final_obs))?[0];
+                }
+            }
+            b_obs.extend_from_slice(&obs_norm);
+            b_act.extend_from_slice(&action);
+            b_logp.extend_from_slice(&logp);
+            b_val.extend_from_slice(&values);
+            b_rew.extend_from_slice(&rewards);
+            b_term.extend_from_slice(&tr.terminated);
+            b_trunc.extend_from_slice(&tr.truncated);
+            stats.episodes.extend(tr.episodes.iter().copied());
+            self.obs = tr.obs;
+        }
+        let last_values = self.values(&self.normalized(&self.obs))?;
+        let (adv, returns) = gae(
+            n,
+            &b_rew,
+            &b_val,
+            &b_term,
+            &b_trunc,
+            &b_trunc_val,
+            &last_values,
+            self.config.gamma,
+            self.config.gae_lambda,
+        );
+
+        // ---- update ----
+        let batch = t * n;
+        let mb = self.config.minibatch_size.min(batch).max(1);
+        let obs_t = self.tensor(&b_obs, od)?;
+        let act_t = self.tensor(&b_act, ad)?;
+        let vec1 = |v: &[f32]| Tensor::from_slice(v, v.len(), &Device::Cpu).map_err(e);
+        let (logp_t, adv_t, ret_t, val_t) =
+            (vec1(&b_logp)?, vec1(&adv)?, vec1(&returns)?, vec1(&b_val)?);
+        let mut index: Vec<u32> = (0..batch as u32).collect();
+        let (mut pl, mut vl, mut ent, mut kl, mut cf, mut count) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+        let c = self.config.clip_coef;
+        for _ in 0..self.config.update_epochs {
+            index.shuffle(&mut self.rng);
+            for chunk in index.chunks(mb) {
+                let idx = Tensor::from_slice(chunk, chunk.len(), &Device::Cpu).map_err(e)?;
+                let o = obs_t.index_select(&idx, 0).map_err(e)?;
+                let a = act_t.index_select(&idx, 0).map_err(e)?;
+                let old_logp = logp_t.index_select(&idx, 0).map_err(e)?;
+                let mut mb_adv = adv_t.index_select(&idx, 0).map_err(e)?;
+                let mb_ret = ret_t.index_select(&idx, 0).map_err(e)?;
+                let mb_val = val_t.index_select(&idx, 0).map_err(e)?;
+                if self.config.norm_adv && chunk.len() > 1 {
+                    let m = mb_adv.mean_all().map_err(e)?;
+                    let centered = mb_adv.broadcast_sub(&m).map_err(e)?;
+                    let std = centered.sqr().map_err(e)?.sum_all().map_err(e)?;
+                    let std = (std / (chunk.len() as f64 - 1.0))
+                        .map_err(e)?
+                        .sqrt()
+                        .map_err(e)?;
+                    mb_adv = centered
+                        .broadcast_div(&(std + 1e-8).map_err(e)?)
+                        .map_err(e)?;
+                }
+                let mean = self.actor.forward(&o).map_err(e)?;
+                let log_std = self.log_std.as_tensor();
+                let new_logp = gaussian_log_prob(&a, &mean, log_std).map_err(e)?;
+                let pg_loss =
+                    clipped_surrogate_loss(&new_logp, &old_logp, &mb_adv, c).map_err(e)?;
+                let new_v = self
+                    .critic
+                    .forward(&o)
+                    .map_err(e)?
+                    .flatten_all()
+                    .map_err(e)?;
+                let v_loss = if self.config.clip_vloss {
+                    let unclipped = (&new_v - &mb_ret).map_err(e)?.sqr().map_err(e)?;
+                    let clipped_v = (&mb_val
+                        + (&new_v - &mb_val).map_err(e)?.clamp(-c, c).map_err(e)?)
+                    .map_err(e)?;
+                    let clipped = (clipped_v - &mb_ret).map_err(e)?.sqr().map_err(e)?;
+                    (unclipped
+                        .maximum(&clipped)
+                        .map_err(e)?
+                        .mean_all()
+                        .map_err(e)?
+                        * 0.5)
+                        .map_err(e)?
+                } else {
+                    ((&new_v - &mb_ret)
+                        .map_err(e)?
+                        .sqr()
+                        .map_err(e)?
+                        .mean_all()
+                        .map_err(e)?
+                        * 0.5)
+                        .map_err(e)?
+                };
+                // Entropy of the diagonal Gaussian: sum(log_std + 0.5 ln(2 pi e)).
+                let entropy = (log_std.sum_all().map_err(e)?
+                    + 0.5 * (1.0 + std::f64::consts::TAU.ln()) * self.action_dim as f64)
+                    .map_err(e)?;
+                let loss = ((&pg_loss - (&entropy * self.config.ent_coef).map_err(e)?)
+                    .map_err(e)?
+                    + (&v_loss * self.config.vf_coef).map_err(e)?)
+                .map_err(e)?;
+                let grads = loss.backward().map_err(e)?;
+                self.opt
+                    .step(&grads, Some(self.config.max_grad_norm))
+                    .map_err(e)?;
+                // Diagnostics (CleanRL's approx_kl and clip fraction).
+                let log_ratio = (&new_logp - &old_logp)
+                    .map_err(e)?
+                    .to_vec1::<f32>()
+                    .map_err(e)?;
+                let m = log_ratio.len() as f64;
+                kl += log_ratio
+                    .iter()
+                    .map(|&lr| ((lr as f64).exp() - 1.0) - lr as f64)
+                    .sum::<f64>()
+                    / m;
+                cf += log_ratio
+                    .iter()
+                    .filter(|&&lr| ((lr as f64).exp() - 1.0).abs() > c)
+                    .count() as f64
+                    / m;
+                pl += pg_loss.to_scalar::<f32>().map_err(e)? as f64;
+                vl += v_loss.to_scalar::<f32>().map_err(e)? as f64;
+                ent += entropy.to_scalar::<f32>().map_err(e)? as f64;
+                count += 1.0;
+            }
+        }
+        self.iteration += 1;
+        stats.global_step = self.global_step;
+        stats.policy_loss = pl / count;
+        stats.value_loss = vl / count;
+        stats.entropy = ent / count;
+        stats.approx_kl = kl / count;
+        stats.clip_fraction = cf / count;
+        Ok(stats)
+    }
+
+    fn state(&self) -> PpoState {
+        PpoState {
+            config: self.config.clone(),
+            obs_dim: self.obs_dim,
+            action_dim: self.action_dim,
+            num_envs: self.num_envs,
+            global_step: self.global_step,
+            iteration: self.iteration,
+            adam_step: self.opt.step,
+            rng: self.rng.clone(),
+            obs_stats: self.obs_stats.clone(),
+            return_stats: self.return_stats.clone(),
+            discounted_returns: self.discounted_returns.clone(),
+        }
+    }
+
+    /// Saves weights, optimiser moments and state (atomically). Call at an
+    /// iteration boundary; the run continues after `begin` with the boundary
+    /// seed, in the saved run and in the resumed one alike.
+    pub fn save(&self, dir: &Path, extra: serde_json::Value) -> R<()> {
+        let mut tensors: HashMap<String, Tensor> = self
+            .params
+            .vars
+            .iter()
+            .map(|(k, v)| (k.clone(), v.as_tensor().clone()))
+            .collect();
+        tensors.extend(self.opt.state_tensors("adam"));
+        let mut state = serde_json::to_value(self.state()).map_err(e)?;
+        state["extra"] = extra;
+        checkpoint::save(dir, &tensors, &state)
+    }
+
+    /// Rebuilds a PPO from a checkpoint; `config` must match the saved one
+    /// in every network size. Returns the `extra` value saved with it.
+    pub fn load(dir: &Path, num_envs: usize) -> R<(Self, serde_json::Value)> {
+        let (tensors, state_json) = checkpoint::load(dir)?;
+        let state: PpoState = serde_json::from_value(state_json.clone())
+            .map_err(|err| format!("checkpoint {}: state.json: {err}", dir.display()))?;
+        if state.num_envs != num_envs {
+            return Err(format!(
+                "checkpoint {} was made with {} environments, not {num_envs}",
+                dir.display(),
+                state.num_envs
+            ));
+        }
+        let mut ppo = Ppo::new(
+            state.config.clone(),
+            state.obs_dim,
+            state.action_dim,
+            num_envs,
+            0,
+        )?;
+        checkpoint::restore_params(&ppo.params, &tensors, dir)?;
+        ppo.opt
+            .load_state("adam", &tensors, state.adam_step)
+            .map_err(|m| format!("checkpoint {}: {m}", dir.display()))?;
+        ppo.global_step = state.global_step;
+        ppo.iteration = state.iteration;
+        ppo.rng = state.rng;
+        ppo.obs_stats = state.obs_stats;
+        ppo.return_stats = state.return_stats;
+        ppo.discounted_returns = state.discounted_returns;
+        Ok((
+            ppo,
+            state_json
+                .get("extra")
+                .cloned()
+                .unwrap_or(serde_json::Value::Null),
+        ))
+    }
+
+    /// Checks a checkpoint against a config (sizes must match).
+    pub fn check_config(dir: &Path, config: &PpoConfig) -> R<()> {
+        let (_, state_json) = checkpoint::load(dir)?;
+        let state: PpoState = serde_json::from_value(state_json).map_err(e)?;
+        if state.config.hidden != config.hidden {
+            return Err(format!(
+                "checkpoint {} has hidden sizes {:?}, the config asks for {:?}",
+                dir.display(),
+                state.config.hidden,
+                config.hidden
+            ));
+        }
+        Ok(())
+    }
+
+    /// Parameter values, for tests and diagnostics.
+    pub fn param_vector(&self) -> Vec<f32> {
+        self.params
+            .vars
+            .values()
+            .flat_map(|v| {
+                v.as_tensor()
+                    .flatten_all()
+                    .and_then(|t| t.to_vec1::<f32>())
+                    .unwrap_or_default()
+            })
+            .collect()
+    }
+}

@@ -1,0 +1,192 @@
+//! PPO on a small control task, GAE and the clipped surrogate, and exact
+//! checkpoint/resume.
+
+use candle_core::{Device, Tensor, Var};
+use gaitlab::rl::gae::gae;
+use gaitlab::rl::ppo::clipped_surrogate_loss;
+use gaitlab::rl::tasks::PointMass;
+use gaitlab::rl::{Ppo, PpoConfig, VecEnvironment};
+
+fn point_mass_config() -> PpoConfig {
+    PpoConfig {
+        num_steps: 128,
+        minibatch_size: 256,
+        update_epochs: 4,
+        total_steps: 60_000,
+        ..PpoConfig::default()
+    }
+}
+
+fn mean_return(episodes: &[(f64, usize)]) -> f64 {
+    episodes.iter().map(|e| e.0).sum::<f64>() / episodes.len().max(1) as f64
+}
+
+#[test]
+fn ppo_reaches_the_goal_on_point_mass() {
+    // Random actions score about -30 (the goal is ~0.8 away and the point
+    // wanders for 50 steps); reaching it directly scores about -3.
+    let mut env = PointMass::new(8);
+    let mut ppo = Ppo::new(point_mass_config(), env.obs_dim(), env.action_dim(), 8, 1).unwrap();
+    ppo.begin(&mut env, 1).unwrap();
+    let mut first = None;
+    let mut last = Vec::new();
+    while ppo.global_step < 60_000 {
+        let s = ppo.iterate(&mut env).unwrap();
+        first.get_or_insert(mean_return(&s.episodes));
+        last = s.episodes;
+    }
+    let (first, last) = (first.unwrap(), mean_return(&last));
+    eprintln!("point mass PPO: first iteration {first:.2}, last {last:.2}");
+    assert!(
+        last > -8.0,
+        "PPO return {last} after 60k steps (first iteration {first})"
+    );
+}
+
+#[test]
+fn gae_by_hand_with_a_termination_and_a_truncation() {
+    // One env, 4 steps: step 1 ends in a fall, step 3 is cut by the time
+    // limit with V(final obs) = 2; the last value 3 must not be used.
+    let (adv, ret) = gae(
+        1,
+        &[1.0, 1.0, 1.0, 1.0],
+        &[0.5, 0.5, 0.5, 0.5],
+        &[false, true, false, false],
+        &[false, false, false, true],
+        &[0.0, 0.0, 0.0, 2.0],
+        &[3.0],
+        0.9,
+        0.8,
+    );
+    let expected = [0.95 + 0.72 * 0.5, 0.5, 0.95 + 0.72 * 2.3, 2.3];
+    for k in 0..4 {
+        assert!(
+            (adv[k] as f64 - expected[k]).abs() < 1e-6,
+            "step {k}: {} vs {}",
+            adv[k],
+            expected[k]
+        );
+        assert!((ret[k] as f64 - expected[k] - 0.5).abs() < 1e-6);
+    }
+    // Without the cut, the bootstrap comes from the last value.
+    let (adv, _) = gae(
+        1,
+        &[1.0],
+        &[0.5],
+        &[false],
+        &[false],
+        &[0.0],
+        &[3.0],
+        0.9,
+        0.8,
+    );
+    assert!((adv[0] as f64 - (1.0 + 2.7 - 0.5)).abs() < 1e-6);
+}
+
+fn surrogate_grad(ratio: f64, adv: f32) -> f32 {
+    let logp = Var::new(&[ratio.ln() as f32], &Device::Cpu).unwrap();
+    let old = Tensor::new(&[0f32], &Device::Cpu).unwrap();
+    let a = Tensor::new(&[adv], &Device::Cpu).unwrap();
+    let loss = clipped_surrogate_loss(logp.as_tensor(), &old, &a, 0.2).unwrap();
+    let grads = loss.backward().unwrap();
+    grads
+        .get(logp.as_tensor())
+        .unwrap()
+        .to_vec1::<f32>()
+        .unwrap()[0]
+}
+
+#[test]
+fn the_clip_stops_the_gradient_beyond_the_clip() {
+    // Positive advantage: pushing the ratio past 1 + eps gains nothing.
+    assert_eq!(surrogate_grad(1.5, 1.0), 0.0);
+    assert!(
+        (surrogate_grad(1.1, 1.0) + 1.1).abs() < 1e-5,
+        "inside the clip: d(-A r)/dlogp = -A r"
+    );
+    // Negative advantage: pushing the ratio below 1 - eps gains nothing...
+    assert_eq!(surrogate_grad(0.5, -1.0), 0.0);
+    // ...but a ratio grown the wrong way keeps its (pessimistic) gradient.
+    assert!((surrogate_grad(1.5, -1.0) - 1.5).abs() < 1e-5);
+}
+
+/// Runs `iterations` PPO iterations; at `boundary` saves a checkpoint and
+/// restarts the environments from the boundary seed (the runner's protocol).
+fn run_with_boundary(
+    iterations: u64,
+    boundary: u64,
+    dir: &std::path::Path,
+) -> (Vec<f32>, Vec<f64>) {
+    let cfg = PpoConfig {
+        num_steps: 32,
+        minibatch_size: 64,
+        update_epochs: 2,
+        total_steps: 10_000,
+        ..PpoConfig::default()
+    };
+    let mut env = PointMass::new(4);
+    let mut ppo = Ppo::new(cfg, 4, 2, 4, 9).unwrap();
+    ppo.begin(&mut env, 9).unwrap();
+    let mut losses = vec![];
+    while ppo.iteration < iterations {
+        losses.push(ppo.iterate(&mut env).unwrap().value_loss);
+        if ppo.iteration == boundary {
+            ppo.save(dir, serde_json::json!({"note": "test"})).unwrap();
+            ppo.begin(&mut env, 1000 + boundary).unwrap();
+        }
+    }
+    (ppo.param_vector(), losses)
+}
+
+#[test]
+fn resume_continues_exactly() {
+    let dir = std::env::temp_dir().join(format!("gaitlab-ppo-ckpt-{}", std::process::id()));
+    let (full_params, full_losses) = run_with_boundary(6, 3, &dir);
+    // Resume from the checkpoint written at iteration 3.
+    let (mut ppo, extra) = Ppo::load(&dir, 4).unwrap();
+    assert_eq!(extra["note"], "test");
+    assert_eq!(ppo.iteration, 3);
+    let mut env = PointMass::new(4);
+    ppo.begin(&mut env, 1003).unwrap();
+    let mut losses = vec![];
+    while ppo.iteration < 6 {
+        losses.push(ppo.iterate(&mut env).unwrap().value_loss);
+    }
+    assert_eq!(losses, full_losses[3..].to_vec(), "losses after resume");
+    assert_eq!(ppo.param_vector(), full_params, "parameters after resume");
+    // A checkpoint that does not match: wrong environment count, missing tensor.
+    let err = Ppo::load(&dir, 5).err().unwrap();
+    assert!(err.contains("4 environments"), "{err}");
+    let weights = dir.join("weights.safetensors");
+    let mut tensors = candle_core::safetensors::load(&weights, &Device::Cpu).unwrap();
+    tensors.remove("critic.0.weight");
+    candle_core::safetensors::save(&tensors, &weights).unwrap();
+    let err = Ppo::load(&dir, 4).err().unwrap();
+    assert!(err.contains("critic.0.weight"), "{err}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn same_numbers_whatever_the_thread_count() {
+    let run = |threads: &str| {
+        std::env::set_var("RAYON_NUM_THREADS", threads);
+        let cfg = PpoConfig {
+            hidden: vec![256, 256],
+            num_steps: 64,
+            minibatch_size: 128,
+            update_epochs: 2,
+            ..PpoConfig::default()
+        };
+        let mut env = PointMass::new(4);
+        let mut ppo = Ppo::new(cfg, 4, 2, 4, 3).unwrap();
+        ppo.begin(&mut env, 3).unwrap();
+        for _ in 0..2 {
+            ppo.iterate(&mut env).unwrap();
+        }
+        ppo.param_vector()
+    };
+    let one = run("1");
+    let two = run("2");
+    std::env::remove_var("RAYON_NUM_THREADS");
+    assert_eq!(one, two);
+}
