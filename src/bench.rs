@@ -195,3 +195,75 @@ pub fn bench_env(
     }
     Ok(())
 }
+
+/// PPO update throughput and SAC updates/s with the paper-sized networks
+/// (49 -> 256 -> 256 -> 12), on one and two threads (candle's matmuls run on
+/// rayon; RAYON_NUM_THREADS sets the count).
+pub fn bench_learners(repeats: usize) -> Result<(), String> {
+    use crate::rl::ppo::{IterationStats, Rollout};
+    use crate::rl::{Ppo, PpoConfig, Sac, SacConfig};
+    use rand::{Rng, SeedableRng};
+    let (od, ad, batch) = (49, 12, 2048);
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0);
+    let mut rows = |n: usize| {
+        (0..n)
+            .map(|_| rng.gen_range(-1.0f32..1.0))
+            .collect::<Vec<f32>>()
+    };
+    let rollout = Rollout {
+        obs: rows(batch * od),
+        actions: rows(batch * ad),
+        logp: rows(batch),
+        values: rows(batch),
+        advantages: rows(batch),
+        returns: rows(batch),
+    };
+    let transitions: Vec<(Vec<f32>, Vec<f32>, Vec<f32>)> = (0..10_000)
+        .map(|_| (rows(od), rows(ad), rows(od)))
+        .collect();
+    println!("paper-sized networks 49 -> 256 -> 256 -> 12 (ReLU for SAC, tanh for PPO), f32, best of {repeats}");
+    let saved = std::env::var("RAYON_NUM_THREADS").ok();
+    for threads in [1, 2] {
+        std::env::set_var("RAYON_NUM_THREADS", threads.to_string());
+        for mb in [64, 256] {
+            let cfg = PpoConfig {
+                hidden: vec![256, 256],
+                minibatch_size: mb,
+                update_epochs: 10,
+                ..PpoConfig::default()
+            };
+            let mut best: f64 = 0.0;
+            for _ in 0..repeats.max(1) {
+                let mut ppo = Ppo::new(cfg.clone(), od, ad, 1, 0)?;
+                let start = Instant::now();
+                ppo.update(&rollout, &mut IterationStats::default())?;
+                best = best.max((batch * 10) as f64 / start.elapsed().as_secs_f64());
+            }
+            println!("PPO  {threads} thread(s): minibatch {mb:>3}, 10 epochs of {batch}: {best:9.0} samples/s");
+        }
+        let cfg = SacConfig {
+            learning_starts: 0,
+            batch_size: 256,
+            ..SacConfig::default()
+        };
+        let mut best: f64 = 0.0;
+        for _ in 0..repeats.max(1) {
+            let mut sac = Sac::new(cfg.clone(), od, ad, 1, 0)?;
+            for (o, a, n) in &transitions {
+                sac.buffer.push(o, a, 0.1, n, false);
+            }
+            let updates = 200;
+            let start = Instant::now();
+            for _ in 0..updates {
+                sac.update()?;
+            }
+            best = best.max(updates as f64 / start.elapsed().as_secs_f64());
+        }
+        println!("SAC  {threads} thread(s): batch 256: {best:9.0} updates/s");
+    }
+    match saved {
+        Some(v) => std::env::set_var("RAYON_NUM_THREADS", v),
+        None => std::env::remove_var("RAYON_NUM_THREADS"),
+    }
+    Ok(())
+}

@@ -93,6 +93,11 @@ enum Command {
 
 #[derive(Subcommand)]
 enum BenchWhat {
+    /// PPO update throughput and SAC updates/s, paper-sized networks, 1 and 2 threads.
+    Learners {
+        #[arg(long, default_value_t = 3)]
+        repeats: usize,
+    },
     /// The gait environment: control steps/s on one and two threads, and
     /// against pybullet's Python env loop.
     Env {
@@ -155,6 +160,7 @@ fn main() -> ExitCode {
             python,
         } => cmd_crosscheck(settings.as_deref(), &out, seed, python),
         Command::Bench { what } => match what {
+            BenchWhat::Learners { repeats } => gaitlab::bench::bench_learners(repeats),
             BenchWhat::Env {
                 envs,
                 steps,

@@ -25,6 +25,7 @@ pub fn gae(
     let len = rewards.len();
     let t = len / n;
     let mut adv = vec![0f32; len];
+    #[allow(clippy::needless_range_loop)]
     for i in 0..n {
         let mut running = 0.0f64;
         for s in (0..t).rev() {

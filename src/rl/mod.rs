@@ -7,8 +7,10 @@ pub mod nn;
 pub mod normalizer;
 pub mod optim;
 pub mod ppo;
+pub mod sac;
 pub mod tasks;
 pub mod vec_env;
 
 pub use ppo::{Ppo, PpoConfig};
+pub use sac::{Sac, SacConfig};
 pub use vec_env::{Transition, VecEnvironment};

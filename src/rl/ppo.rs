@@ -120,17 +120,24 @@ pub fn clipped_surrogate_loss(
     unclipped.maximum(&clipped)?.mean_all()
 }
 
-/// Log-density of a diagonal Gaussian, summed over the last dimension.
-pub fn gaussian_log_prob(
+/// Log-density of a diagonal Gaussian, per dimension.
+pub fn gaussian_log_prob_per_dim(
     x: &Tensor,
     mean: &Tensor,
     log_std: &Tensor,
 ) -> candle_core::Result<Tensor> {
     let std = log_std.exp()?;
     let z = x.broadcast_sub(mean)?.broadcast_div(&std)?;
-    let per_dim =
-        ((z.sqr()? * -0.5)?.broadcast_sub(log_std)? - 0.5 * (std::f64::consts::TAU).ln())?;
-    per_dim.sum(D::Minus1)
+    (z.sqr()? * -0.5)?.broadcast_sub(log_std)? - 0.5 * (std::f64::consts::TAU).ln()
+}
+
+/// Log-density of a diagonal Gaussian, summed over the last dimension.
+pub fn gaussian_log_prob(
+    x: &Tensor,
+    mean: &Tensor,
+    log_std: &Tensor,
+) -> candle_core::Result<Tensor> {
+    gaussian_log_prob_per_dim(x, mean, log_std)?.sum(D::Minus1)
 }
 
 /// Statistics of one PPO iteration.
@@ -145,6 +152,18 @@ pub struct IterationStats {
     pub learning_rate: f64,
     /// Episodes finished during the rollout: (return, length).
     pub episodes: Vec<(f64, usize)>,
+}
+
+/// A collected rollout, flattened time-major: normalised observations,
+/// actions, their log-probabilities and values, GAE advantages and returns.
+#[derive(Debug, Clone, Default)]
+pub struct Rollout {
+    pub obs: Vec<f32>,
+    pub actions: Vec<f32>,
+    pub logp: Vec<f32>,
+    pub values: Vec<f32>,
+    pub advantages: Vec<f32>,
+    pub returns: Vec<f32>,
 }
 
 /// Everything of a PPO run that a checkpoint must hold besides the weights.
@@ -397,14 +416,39 @@ impl Ppo {
             self.config.gae_lambda,
         );
 
-        // ---- update ----
-        let batch = t * n;
+        let rollout = Rollout {
+            obs: b_obs,
+            actions: b_act,
+            logp: b_logp,
+            values: b_val,
+            advantages: adv,
+            returns,
+        };
+        self.update(&rollout, &mut stats)?;
+        self.iteration += 1;
+        stats.global_step = self.global_step;
+        Ok(stats)
+    }
+
+    /// The PPO update on a collected rollout: `update_epochs` passes of
+    /// shuffled minibatches. Fills the loss fields of `stats`.
+    pub fn update(&mut self, rollout: &Rollout, stats: &mut IterationStats) -> R<()> {
+        let (od, ad) = (self.obs_dim, self.action_dim);
+        let Rollout {
+            obs: b_obs,
+            actions: b_act,
+            logp: b_logp,
+            values: b_val,
+            advantages: adv,
+            returns,
+        } = rollout;
+        let batch = b_logp.len();
         let mb = self.config.minibatch_size.min(batch).max(1);
-        let obs_t = self.tensor(&b_obs, od)?;
-        let act_t = self.tensor(&b_act, ad)?;
+        let obs_t = self.tensor(b_obs, od)?;
+        let act_t = self.tensor(b_act, ad)?;
         let vec1 = |v: &[f32]| Tensor::from_slice(v, v.len(), &Device::Cpu).map_err(e);
         let (logp_t, adv_t, ret_t, val_t) =
-            (vec1(&b_logp)?, vec1(&adv)?, vec1(&returns)?, vec1(&b_val)?);
+            (vec1(b_logp)?, vec1(adv)?, vec1(returns)?, vec1(b_val)?);
         let mut index: Vec<u32> = (0..batch as u32).collect();
         let (mut pl, mut vl, mut ent, mut kl, mut cf, mut count) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
         let c = self.config.clip_coef;
@@ -498,14 +542,12 @@ impl Ppo {
                 count += 1.0;
             }
         }
-        self.iteration += 1;
-        stats.global_step = self.global_step;
         stats.policy_loss = pl / count;
         stats.value_loss = vl / count;
         stats.entropy = ent / count;
         stats.approx_kl = kl / count;
         stats.clip_fraction = cf / count;
-        Ok(stats)
+        Ok(())
     }
 
     fn state(&self) -> PpoState {

@@ -171,6 +171,7 @@ impl VecEnvironment for Pendulum {
     fn step(&mut self, actions: &[f32]) -> Result<Transition, String> {
         let (g, m, l, dt) = (10.0, 1.0, 1.0, 0.05);
         let mut tr = Transition::default();
+        #[allow(clippy::needless_range_loop)]
         for i in 0..self.n {
             let u = 2.0 * (actions[i] as f64).clamp(-1.0, 1.0);
             let th = self.th[i];
