@@ -15,8 +15,8 @@ fn squashed_log_prob_matches_a_numerical_density() {
     let gauss = |u: f64| {
         (-(u - mean).powi(2) / (2.0 * std * std)).exp() / (std * std::f64::consts::TAU.sqrt())
     };
-    for a in [-0.9, -0.3, 0.0, 0.5, 0.95] {
-        let h = 1e-4;
+    for a in [-0.9f64, -0.3, 0.0, 0.5, 0.95] {
+        let h = 1e-4f64;
         let (lo, hi) = ((a - h).atanh(), (a + h).atanh());
         let steps = 200;
         let w = (hi - lo) / steps as f64;
