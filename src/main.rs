@@ -84,6 +84,25 @@ enum Command {
         #[arg(long, default_value = "python3")]
         python: String,
     },
+    /// The evolution strategy alone on the foot trajectory generator (zero
+    /// residual): writes the best FTG (YAML), the ES log and a plot of the
+    /// four foot trajectories in the body xOz plane.
+    Ftg {
+        #[arg(long, default_value_t = 10)]
+        iterations: usize,
+        /// Samples per iteration (the paper: 50).
+        #[arg(long, default_value_t = 50)]
+        population: usize,
+        /// Control steps per evaluation episode (the paper: 600).
+        #[arg(long, default_value_t = 600)]
+        episode_steps: usize,
+        #[arg(long, default_value_t = 2)]
+        threads: usize,
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        #[arg(long, default_value = "results/ftg")]
+        out: PathBuf,
+    },
     /// Benchmarks.
     Bench {
         #[command(subcommand)]
@@ -159,6 +178,37 @@ fn main() -> ExitCode {
             seed,
             python,
         } => cmd_crosscheck(settings.as_deref(), &out, seed, python),
+        Command::Ftg {
+            iterations,
+            population,
+            episode_steps,
+            threads,
+            seed,
+            out,
+        } => {
+            let es = gaitlab::ftg::es::EsConfig {
+                population,
+                episode_steps,
+                threads,
+                ..Default::default()
+            };
+            let env = gaitlab::env::EnvConfig::default();
+            gaitlab::ftg::run::run_ftg_es(
+                &env,
+                gaitlab::ftg::FtgConfig::default(),
+                es,
+                iterations,
+                seed,
+                &out,
+            )
+            .map(|s| {
+                println!("{s}");
+                println!(
+                    "wrote {}/ftg.yaml, es.csv, foot_trajectories.svg/png",
+                    out.display()
+                );
+            })
+        }
         Command::Bench { what } => match what {
             BenchWhat::Learners { repeats } => gaitlab::bench::bench_learners(repeats),
             BenchWhat::Env {

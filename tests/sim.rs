@@ -332,3 +332,51 @@ fn targets_csv_errors_name_the_line() {
     scenario::write_targets_csv(&ok, &rows).unwrap();
     assert_eq!(scenario::read_targets_csv(&ok).unwrap(), rows);
 }
+
+#[test]
+fn leg_inverse_kinematics_round_trips() {
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+    let mut checked = 0;
+    for _ in 0..20_000 {
+        let leg = &A1_LEGS[rng.gen_range(0..4)];
+        let q: [f64; 3] = [
+            rng.gen_range(-0.8..0.8),
+            rng.gen_range(-1.0..2.5),
+            rng.gen_range(-2.69..-0.92),
+        ];
+        // The A1 branch: foot below the hip pitch axis.
+        let below = 0.2 * q[1].cos() + 0.2 * (q[1] + q[2]).cos() > 0.01;
+        if !below {
+            continue;
+        }
+        let p = leg.foot_position(q);
+        let ik = leg.inverse(p);
+        assert!(!ik.clamped, "reachable target flagged: q {q:?}");
+        let back = leg.foot_position(ik.q);
+        for a in 0..3 {
+            assert!(
+                (back[a] - p[a]).abs() < 1e-9,
+                "FK(IK(p)) != p for q {q:?}: {back:?} vs {p:?}"
+            );
+            assert!(
+                (ik.q[a] - q[a]).abs() < 1e-7,
+                "IK(FK(q)) != q: {:?} vs {q:?}",
+                ik.q
+            );
+        }
+        checked += 1;
+    }
+    assert!(checked > 5_000);
+    // Out of reach: clamped and flagged, never NaN.
+    for target in [
+        [0.183, -0.13, -1.0],
+        [0.183, -0.13, 0.0],
+        [0.183, -0.047, 0.0],
+        [5.0, 5.0, 5.0],
+    ] {
+        let ik = A1_LEGS[0].inverse(target);
+        assert!(ik.clamped, "{target:?} is out of reach");
+        assert!(ik.q.iter().all(|v| v.is_finite()), "{target:?}: {:?}", ik.q);
+    }
+}

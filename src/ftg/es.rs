@@ -1,0 +1,289 @@
+//! The evolution strategy over the trajectory space (paper sec. 1.4): each
+//! iteration adds Gaussian noise to the key points, scores each sampled
+//! trajectory by an episode return in `GaitEnv` under a given residual
+//! policy, and keeps the best; it is adopted only when it beats the current
+//! trajectory. PI^BB reward-weighted averaging (Thor et al.) is an option.
+//!
+//! Every evaluation runs in a freshly built world, so a score depends only on
+//! the trajectory, the policy and the seed, never on which thread ran it.
+
+use std::sync::{Arc, Mutex};
+
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+use super::Ftg;
+use crate::env::{EnvConfig, GaitEnv, OBS_DIM};
+use crate::rl::nn::rand_distr_normal;
+use crate::robot::A1;
+
+/// How a generation's samples update the trajectory.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum EsMethod {
+    /// The paper: keep the best sample if it beats the current trajectory.
+    Best,
+    /// PI^BB: theta += sum_k p_k eps_k, p_k ~ exp(h (F_k - F_min)/(F_max - F_min)).
+    Pibb,
+}
+
+/// ES settings. Defaults: the paper's 50 samples an iteration; noise as
+/// ETG-RL (sigma 0.02 decaying x0.99 to 0.005).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct EsConfig {
+    pub method: EsMethod,
+    pub population: usize,
+    /// Noise std on each key-point coordinate, m.
+    pub sigma: f64,
+    pub sigma_decay: f64,
+    pub sigma_min: f64,
+    /// PI^BB's h (Thor et al.: 10).
+    pub pibb_h: f64,
+    /// Control steps an evaluation episode (paper: 600; ETG-RL: 400).
+    pub episode_steps: usize,
+    /// Worker threads for evaluations.
+    pub threads: usize,
+}
+
+impl Default for EsConfig {
+    fn default() -> Self {
+        Self {
+            method: EsMethod::Best,
+            population: 50,
+            sigma: 0.02,
+            sigma_decay: 0.99,
+            sigma_min: 0.005,
+            pibb_h: 10.0,
+            episode_steps: 600,
+            threads: 2,
+        }
+    }
+}
+
+/// A residual policy: observation to action in [-1, 1]^12.
+pub type Policy<'a> = &'a (dyn Fn(&[f64; OBS_DIM]) -> [f64; 12] + Sync);
+
+/// The zero residual: the FTG alone.
+pub fn zero_policy(_: &[f64; OBS_DIM]) -> [f64; 12] {
+    [0.0; 12]
+}
+
+/// The outcome of one evaluation episode.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Evaluation {
+    pub episode_return: f64,
+    pub steps: usize,
+    pub fell: bool,
+    pub distance: f64,
+}
+
+/// Runs one episode of `steps` control steps (or until a fall) with the FTG
+/// and the residual policy, in a fresh world.
+pub fn evaluate(
+    env_config: &EnvConfig,
+    a1: &Arc<A1>,
+    ftg: &Ftg,
+    policy: Policy,
+    steps: usize,
+) -> Result<Evaluation, String> {
+    let mut config = env_config.clone();
+    config.episode_steps = steps;
+    let mut env = GaitEnv::new(config, a1.clone(), 0, 0).map_err(|e| e.to_string())?;
+    env.set_generator(Some(Arc::new(ftg.clone())));
+    let mut obs = env.reset().map_err(|e| e.to_string())?;
+    let start_x = env.state().base.position[0];
+    let mut ret = 0.0;
+    for k in 1..=steps {
+        let s = env.step(&policy(&obs)).map_err(|e| e.to_string())?;
+        ret += s.reward;
+        obs = s.obs;
+        if s.terminated || s.truncated {
+            return Ok(Evaluation {
+                episode_return: ret,
+                steps: k,
+                fell: s.terminated,
+                distance: env.state().base.position[0] - start_x,
+            });
+        }
+    }
+    Ok(Evaluation {
+        episode_return: ret,
+        steps,
+        fell: false,
+        distance: env.state().base.position[0] - start_x,
+    })
+}
+
+/// Progress of one ES iteration.
+#[derive(Debug, Clone, Serialize)]
+pub struct EsIteration {
+    pub iteration: usize,
+    pub best_sample: f64,
+    pub mean_sample: f64,
+    pub current: f64,
+    pub sigma: f64,
+    pub adopted: bool,
+    /// Environment steps spent in this iteration's evaluations.
+    pub env_steps: usize,
+}
+
+/// The ES state: key-point offsets from the prior, current score, noise.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Es {
+    pub config: EsConfig,
+    /// Offsets (x, z) of each key point from the prior key points.
+    pub theta: Vec<[f64; 2]>,
+    pub sigma: f64,
+    pub iteration: usize,
+    pub rng: ChaCha8Rng,
+    /// Total environment steps spent in evaluations.
+    pub env_steps: u64,
+}
+
+impl Es {
+    pub fn new(config: EsConfig, key_points: usize, seed: u64) -> Self {
+        Self {
+            sigma: config.sigma,
+            config,
+            theta: vec![[0.0; 2]; key_points],
+            iteration: 0,
+            rng: ChaCha8Rng::seed_from_u64(seed),
+            env_steps: 0,
+        }
+    }
+
+    /// The generator of offsets `theta` on the base generator's prior points.
+    pub fn generator(base: &Ftg, theta: &[[f64; 2]]) -> Result<Ftg, String> {
+        let points: Vec<[f64; 2]> = base
+            .config
+            .key_points
+            .iter()
+            .zip(theta)
+            .map(|(p, d)| [p[0] + d[0], p[1] + d[1]])
+            .collect();
+        Ftg::fit_points(base.config.clone(), &points)
+    }
+
+    /// Scores generators in parallel; results in input order.
+    fn score_all(
+        &self,
+        env: &EnvConfig,
+        a1: &Arc<A1>,
+        ftgs: &[Ftg],
+        policy: Policy,
+    ) -> Result<Vec<Evaluation>, String> {
+        let steps = self.config.episode_steps;
+        let results: Mutex<Vec<Option<Result<Evaluation, String>>>> =
+            Mutex::new(vec![None; ftgs.len()]);
+        let next = std::sync::atomic::AtomicUsize::new(0);
+        std::thread::scope(|scope| {
+            for _ in 0..self.config.threads.max(1).min(ftgs.len().max(1)) {
+                scope.spawn(|| loop {
+                    let k = next.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+                    if k >= ftgs.len() {
+                        break;
+                    }
+                    let r = evaluate(env, a1, &ftgs[k], policy, steps);
+                    results.lock().unwrap_or_else(|p| p.into_inner())[k] = Some(r);
+                });
+            }
+        });
+        results
+            .into_inner()
+            .unwrap_or_else(|p| p.into_inner())
+            .into_iter()
+            .map(|r| r.unwrap_or_else(|| Err("evaluation did not run".into())))
+            .collect()
+    }
+
+    /// One iteration: samples, scores, update. `base` carries the config and
+    /// prior key points; returns the (possibly new) current generator.
+    pub fn iterate(
+        &mut self,
+        base: &Ftg,
+        env: &EnvConfig,
+        a1: &Arc<A1>,
+        policy: Policy,
+    ) -> Result<(Ftg, EsIteration), String> {
+        let k = self.theta.len();
+        let n = self.config.population.max(1);
+        let eps: Vec<Vec<[f64; 2]>> = (0..n)
+            .map(|_| {
+                let z = rand_distr_normal(&mut self.rng, 2 * k);
+                (0..k)
+                    .map(|i| [z[2 * i] * self.sigma, z[2 * i + 1] * self.sigma])
+                    .collect()
+            })
+            .collect();
+        let mut candidates = vec![Self::generator(base, &self.theta)?];
+        for e in &eps {
+            let theta: Vec<[f64; 2]> = self
+                .theta
+                .iter()
+                .zip(e)
+                .map(|(t, d)| [t[0] + d[0], t[1] + d[1]])
+                .collect();
+            candidates.push(Self::generator(base, &theta)?);
+        }
+        let scores = self.score_all(env, a1, &candidates, policy)?;
+        let used: usize = scores.iter().map(|s| s.steps).sum();
+        self.env_steps += used as u64;
+        let current = scores[0].episode_return;
+        let samples: Vec<f64> = scores[1..].iter().map(|s| s.episode_return).collect();
+        let (best_i, best) =
+            samples
+                .iter()
+                .copied()
+                .enumerate()
+                .fold(
+                    (0, f64::NEG_INFINITY),
+                    |a, (i, v)| if v > a.1 { (i, v) } else { a },
+                );
+        let mut adopted = false;
+        match self.config.method {
+            EsMethod::Best => {
+                if best > current {
+                    for (t, d) in self.theta.iter_mut().zip(&eps[best_i]) {
+                        t[0] += d[0];
+                        t[1] += d[1];
+                    }
+                    adopted = true;
+                }
+            }
+            EsMethod::Pibb => {
+                let (lo, hi) = samples
+                    .iter()
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |a, &v| {
+                        (a.0.min(v), a.1.max(v))
+                    });
+                let span = (hi - lo).max(1e-12);
+                let w: Vec<f64> = samples
+                    .iter()
+                    .map(|&f| (self.config.pibb_h * (f - lo) / span).exp())
+                    .collect();
+                let total: f64 = w.iter().sum();
+                for (wk, e) in w.iter().zip(&eps) {
+                    for (t, d) in self.theta.iter_mut().zip(e) {
+                        t[0] += wk / total * d[0];
+                        t[1] += wk / total * d[1];
+                    }
+                }
+                adopted = true;
+            }
+        }
+        self.sigma = (self.sigma * self.config.sigma_decay).max(self.config.sigma_min);
+        self.iteration += 1;
+        let report = EsIteration {
+            iteration: self.iteration,
+            best_sample: best,
+            mean_sample: samples.iter().sum::<f64>() / samples.len() as f64,
+            current,
+            sigma: self.sigma,
+            adopted,
+            env_steps: used,
+        };
+        Ok((Self::generator(base, &self.theta)?, report))
+    }
+}

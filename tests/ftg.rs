@@ -1,0 +1,71 @@
+//! The foot trajectory generator and its evolution strategy.
+
+use std::sync::Arc;
+
+use gaitlab::env::EnvConfig;
+use gaitlab::ftg::es::{evaluate, zero_policy, Es, EsConfig};
+use gaitlab::ftg::{Ftg, FtgConfig};
+use gaitlab::robot::A1;
+
+fn a1() -> Arc<A1> {
+    Arc::new(A1::from_urdf(std::path::Path::new("assets/a1/a1.urdf")).unwrap())
+}
+
+#[test]
+fn the_fit_reproduces_the_key_points() {
+    let cfg = FtgConfig::default();
+    assert!(cfg.kernels >= cfg.key_points.len());
+    let ftg = Ftg::fit(cfg.clone()).unwrap();
+    for (p, &t) in cfg.key_points.iter().zip(&cfg.key_times) {
+        let o = ftg.offset(t);
+        assert!(
+            (o[0] - p[0]).abs() < 1e-6 && (o[1] - p[1]).abs() < 1e-6,
+            "t {t}: {o:?} vs {p:?}"
+        );
+    }
+}
+
+#[test]
+fn the_default_ftg_walks_forward_open_loop() {
+    // Open loop, the default FTG's heading drifts (pybullet: to about
+    // 0.5 rad in 600 steps; here past the 0.6 rad episode limit at about
+    // step 250), so this check lifts the yaw limit and keeps the physical
+    // fall rules (tilt, base too low, foot above the base).
+    let ftg = Ftg::fit(FtgConfig::default()).unwrap();
+    let mut env = EnvConfig::default();
+    env.termination.max_abs_yaw = f64::INFINITY;
+    let e = evaluate(&env, &a1(), &ftg, &zero_policy, 600).unwrap();
+    let speed = e.distance / (600.0 * env.sim.control_dt());
+    eprintln!("default FTG open loop: {e:?}, {speed:.3} m/s");
+    assert!(
+        !e.fell && e.steps == 600,
+        "walks 600 steps without a fall: {e:?}"
+    );
+    assert!(speed >= 0.05, "forward speed {speed} m/s");
+}
+
+#[test]
+fn a_short_es_run_improves_on_the_default_trajectory() {
+    let base = Ftg::fit(FtgConfig::default()).unwrap();
+    let env = EnvConfig::default();
+    let a1 = a1();
+    let cfg = EsConfig {
+        population: 8,
+        episode_steps: 200,
+        sigma: 0.02,
+        ..EsConfig::default()
+    };
+    let mut es = Es::new(cfg, base.config.key_points.len(), 3);
+    let before = evaluate(&env, &a1, &base, &zero_policy, 200)
+        .unwrap()
+        .episode_return;
+    let mut current = base.clone();
+    for _ in 0..3 {
+        current = es.iterate(&base, &env, &a1, &zero_policy).unwrap().0;
+    }
+    let after = evaluate(&env, &a1, &current, &zero_policy, 200)
+        .unwrap()
+        .episode_return;
+    eprintln!("ES: return {before:.3} -> {after:.3}");
+    assert!(after > before, "ES return {after} vs default {before}");
+}
