@@ -4,6 +4,7 @@
 pub mod bench;
 pub mod crosscheck;
 pub mod env;
+pub mod experiment;
 pub mod ftg;
 pub mod io;
 pub mod plot;

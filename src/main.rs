@@ -103,6 +103,30 @@ enum Command {
         #[arg(long, default_value = "results/ftg")]
         out: PathBuf,
     },
+    /// Run an experiment file: the algorithm x seed jobs in parallel, each
+    /// resuming from its checkpoint; finished jobs are not redone. Then the
+    /// tables and figures.
+    Experiment {
+        file: PathBuf,
+        /// Print the job ids and exit.
+        #[arg(long)]
+        list: bool,
+        /// Run only this job (an id from --list, or its index).
+        #[arg(long)]
+        job: Option<String>,
+        /// Write a cluster script instead of running (`slurm`).
+        #[arg(long)]
+        emit: Option<String>,
+    },
+    /// Regenerate the tables and figures of an experiment from its stored results.
+    Tables { dir: PathBuf },
+    /// Animated GIF and side, rear and top snapshots of a trained policy
+    /// walking (a job directory or its final_policy checkpoint).
+    Render {
+        checkpoint: PathBuf,
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// Benchmarks.
     Bench {
         #[command(subcommand)]
@@ -209,6 +233,24 @@ fn main() -> ExitCode {
                 );
             })
         }
+        Command::Experiment {
+            file,
+            list,
+            job,
+            emit,
+        } => cmd_experiment(&file, list, job.as_deref(), emit.as_deref()),
+        Command::Tables { dir } => gaitlab::experiment::tables::write_all(&dir).map(|files| {
+            for f in files {
+                println!("wrote {}", f.display());
+            }
+        }),
+        Command::Render { checkpoint, out } => {
+            gaitlab::experiment::render::render(&checkpoint, out.as_deref()).map(|files| {
+                for f in files {
+                    println!("wrote {}", f.display());
+                }
+            })
+        }
         Command::Bench { what } => match what {
             BenchWhat::Learners { repeats } => gaitlab::bench::bench_learners(repeats),
             BenchWhat::Env {
@@ -240,6 +282,55 @@ fn main() -> ExitCode {
             ExitCode::FAILURE
         }
     }
+}
+
+fn cmd_experiment(
+    file: &std::path::Path,
+    list: bool,
+    job: Option<&str>,
+    emit: Option<&str>,
+) -> Result<(), String> {
+    use gaitlab::experiment::{runner, ExperimentConfig};
+    let cfg = ExperimentConfig::from_file(file)?;
+    if list {
+        for (i, j) in cfg.jobs().iter().enumerate() {
+            println!("{i}\t{}", j.id());
+        }
+        return Ok(());
+    }
+    if let Some(kind) = emit {
+        if kind != "slurm" {
+            return Err(format!("--emit {kind}: only `slurm` is supported"));
+        }
+        let path = cfg.experiment_dir().join(format!("{}.slurm", cfg.name));
+        gaitlab::io::write_atomic(&path, runner::slurm_script(&cfg, file).as_bytes())
+            .map_err(|e| e.to_string())?;
+        println!("wrote {}", path.display());
+        return Ok(());
+    }
+    let jobs = match job {
+        Some(id) => vec![runner::find_job(&cfg, id)?],
+        None => cfg.jobs(),
+    };
+    runner::run_jobs(&cfg, &jobs)?;
+    if job.is_none() {
+        let dir = cfg.experiment_dir();
+        for f in gaitlab::experiment::tables::write_all(&dir)? {
+            println!("wrote {}", f.display());
+        }
+        // Fig. 5: the first seed of each algorithm, walking.
+        for alg in &cfg.algorithms {
+            let job = gaitlab::experiment::Job {
+                algorithm: *alg,
+                seed: cfg.seeds[0],
+            };
+            let out = dir.join("figures").join(format!("fig5_{}", alg.name()));
+            for f in gaitlab::experiment::render::render(&job.dir(&dir), Some(&out))? {
+                println!("wrote {}", f.display());
+            }
+        }
+    }
+    Ok(())
 }
 
 fn cmd_crosscheck(

@@ -33,6 +33,13 @@ pub struct Line {
     pub points: Vec<(f64, f64)>,
 }
 
+/// A shaded band (e.g. mean +- std over seeds), drawn under the lines in
+/// the colour of the line with the same index.
+#[derive(Debug, Clone)]
+pub struct Band {
+    pub points: Vec<(f64, f64, f64)>,
+}
+
 /// A panel: title, axis labels, lines; `log_y` plots log10 of y (values are
 /// floored at `floor` so that exact zeros show).
 #[derive(Debug, Clone)]
@@ -41,8 +48,25 @@ pub struct Panel {
     pub x_label: String,
     pub y_label: String,
     pub lines: Vec<Line>,
+    /// Bands by line index (empty: none).
+    pub bands: Vec<Option<Band>>,
     pub log_y: bool,
     pub floor: f64,
+}
+
+impl Panel {
+    /// A linear-axis panel of lines.
+    pub fn lines(title: &str, x_label: &str, y_label: &str, lines: Vec<Line>) -> Self {
+        Self {
+            title: title.into(),
+            x_label: x_label.into(),
+            y_label: y_label.into(),
+            lines,
+            bands: vec![],
+            log_y: false,
+            floor: 0.0,
+        }
+    }
 }
 
 pub type PlotResult = Result<(), String>;
@@ -114,6 +138,22 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, panel: &Panel) 
         .label_style(("sans-serif", 12))
         .draw()
         .map_err(|e| err(e.to_string()))?;
+    for (i, band) in panel.bands.iter().enumerate() {
+        if let Some(band) = band {
+            let mut poly: Vec<(f64, f64)> = band
+                .points
+                .iter()
+                .map(|&(x, lo, _)| (x, map_y(lo)))
+                .collect();
+            poly.extend(band.points.iter().rev().map(|&(x, _, hi)| (x, map_y(hi))));
+            chart
+                .draw_series(std::iter::once(Polygon::new(
+                    poly,
+                    palette(i).mix(0.2).filled(),
+                )))
+                .map_err(|e| err(e.to_string()))?;
+        }
+    }
     for (i, line) in panel.lines.iter().enumerate() {
         let color = palette(i);
         chart

@@ -99,6 +99,7 @@ pub fn write_report(results: &[ComparisonResult], dir: &Path, command: &str) -> 
                         .collect(),
                 })
                 .collect(),
+            bands: vec![],
             log_y: true,
             floor: 1e-16,
         })

@@ -5,6 +5,7 @@ pub mod config;
 pub mod gait_env;
 pub mod observation;
 pub mod reward;
+pub mod rl_adapter;
 pub mod vec_env;
 
 pub use config::{EnvConfig, Normalization, RewardConfig, RewardKind, TerminationConfig};

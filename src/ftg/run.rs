@@ -33,6 +33,7 @@ pub fn foot_trajectory_panels(ftgs: &[(&str, &Ftg)]) -> Vec<Panel> {
                         .collect(),
                 })
                 .collect(),
+            bands: vec![],
             log_y: false,
             floor: 0.0,
         })

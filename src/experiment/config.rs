@@ -1,0 +1,189 @@
+//! Experiment files: which algorithms, seeds and budgets, and every learner,
+//! environment and FTG setting. Unknown keys are errors naming the key and
+//! the file.
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use crate::env::EnvConfig;
+use crate::ftg::es::EsConfig;
+use crate::ftg::FtgConfig;
+use crate::rl::{PpoConfig, SacConfig};
+
+/// The algorithms, as named in experiment files.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Algorithm {
+    /// The paper's EEPPO: FTG + ES phases + residual PPO.
+    Eeppo,
+    /// The paper's baseline: SAC without the FTG.
+    Sac,
+    /// Ablation: PPO without the FTG.
+    Ppo,
+    /// Ablation: PPO with the default FTG, no ES.
+    PpoFixedFtg,
+    /// ETG-RL: SAC with the FTG and ES.
+    SacEtg,
+}
+
+impl Algorithm {
+    pub fn name(&self) -> &'static str {
+        match self {
+            Algorithm::Eeppo => "eeppo",
+            Algorithm::Sac => "sac",
+            Algorithm::Ppo => "ppo",
+            Algorithm::PpoFixedFtg => "ppo_fixed_ftg",
+            Algorithm::SacEtg => "sac_etg",
+        }
+    }
+    pub fn uses_ftg(&self) -> bool {
+        matches!(
+            self,
+            Algorithm::Eeppo | Algorithm::PpoFixedFtg | Algorithm::SacEtg
+        )
+    }
+    pub fn uses_es(&self) -> bool {
+        matches!(self, Algorithm::Eeppo | Algorithm::SacEtg)
+    }
+    pub fn is_sac(&self) -> bool {
+        matches!(self, Algorithm::Sac | Algorithm::SacEtg)
+    }
+}
+
+/// When the ES runs inside EEPPO and SAC-ETG.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct EsSchedule {
+    /// Learner steps between ES phases (ETG-RL: 5e4).
+    pub every_steps: u64,
+    /// ES iterations per phase (ETG-RL: 10).
+    pub iterations: usize,
+    /// No ES phase before this many learner steps (ETG-RL: after warm-up).
+    pub start_steps: u64,
+}
+
+impl Default for EsSchedule {
+    fn default() -> Self {
+        Self {
+            every_steps: 50_000,
+            iterations: 10,
+            start_steps: 0,
+        }
+    }
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ExperimentConfig {
+    /// Results go to `<results>/<name>/<algorithm>/seed<k>/`.
+    pub name: String,
+    #[serde(default = "default_results")]
+    pub results: PathBuf,
+    pub algorithms: Vec<Algorithm>,
+    pub seeds: Vec<u64>,
+    /// Learner environment steps per job (ES steps are counted apart).
+    pub total_steps: u64,
+    /// Parallel environments per job.
+    #[serde(default = "default_num_envs")]
+    pub num_envs: usize,
+    /// Jobs run at once (each on one thread).
+    #[serde(default = "default_jobs")]
+    pub parallel_jobs: usize,
+    /// Deterministic 600-step evaluation every this many learner steps.
+    pub eval_every: u64,
+    /// Checkpoint every this many learner steps.
+    pub checkpoint_every: u64,
+    #[serde(default)]
+    pub env: EnvConfig,
+    #[serde(default)]
+    pub ppo: PpoConfig,
+    #[serde(default)]
+    pub sac: SacConfig,
+    #[serde(default)]
+    pub ftg: FtgConfig,
+    #[serde(default)]
+    pub es: EsConfig,
+    #[serde(default)]
+    pub es_schedule: EsSchedule,
+}
+
+fn default_results() -> PathBuf {
+    PathBuf::from("results")
+}
+fn default_num_envs() -> usize {
+    4
+}
+fn default_jobs() -> usize {
+    2
+}
+
+impl ExperimentConfig {
+    pub fn from_file(path: &Path) -> Result<Self, String> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| format!("experiment file {}: {e}", path.display()))?;
+        let cfg: Self = serde_yaml_ng::from_str(&text)
+            .map_err(|e| format!("experiment file {}: {e}", path.display()))?;
+        cfg.validate()
+            .map_err(|e| format!("experiment file {}: {e}", path.display()))?;
+        Ok(cfg)
+    }
+
+    pub fn validate(&self) -> Result<(), String> {
+        if self.name.is_empty() || self.name.contains('/') {
+            return Err(format!(
+                "name '{}' must be a plain directory name",
+                self.name
+            ));
+        }
+        if self.algorithms.is_empty() || self.seeds.is_empty() {
+            return Err("algorithms and seeds must not be empty".into());
+        }
+        for (key, v) in [
+            ("total_steps", self.total_steps),
+            ("eval_every", self.eval_every),
+            ("checkpoint_every", self.checkpoint_every),
+        ] {
+            if v == 0 {
+                return Err(format!("{key} must be > 0"));
+            }
+        }
+        if self.num_envs == 0 || self.parallel_jobs == 0 {
+            return Err("num_envs and parallel_jobs must be >= 1".into());
+        }
+        self.env.validate().map_err(|e| format!("env: {e}"))?;
+        self.ftg.validate().map_err(|e| format!("ftg: {e}"))?;
+        Ok(())
+    }
+
+    /// The jobs: algorithm x seed, in file order.
+    pub fn jobs(&self) -> Vec<Job> {
+        self.algorithms
+            .iter()
+            .flat_map(|&algorithm| self.seeds.iter().map(move |&seed| Job { algorithm, seed }))
+            .collect()
+    }
+
+    pub fn experiment_dir(&self) -> PathBuf {
+        self.results.join(&self.name)
+    }
+}
+
+/// One algorithm on one seed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Job {
+    pub algorithm: Algorithm,
+    pub seed: u64,
+}
+
+impl Job {
+    pub fn id(&self) -> String {
+        format!("{}/seed{}", self.algorithm.name(), self.seed)
+    }
+
+    pub fn dir(&self, experiment_dir: &Path) -> PathBuf {
+        experiment_dir
+            .join(self.algorithm.name())
+            .join(format!("seed{}", self.seed))
+    }
+}

@@ -1,0 +1,11 @@
+//! Experiments: configuration, the job runner, evaluation, tables, figures
+//! and renders.
+
+pub mod config;
+pub mod evaluation;
+pub mod render;
+pub mod runner;
+pub mod tables;
+pub mod trainer;
+
+pub use config::{Algorithm, ExperimentConfig, Job};

@@ -1,0 +1,121 @@
+//! `gaitlab experiment FILE`: the algorithm x seed jobs in parallel, a
+//! progress bar per job; `--list`, `--job ID` and `--emit slurm` for running
+//! beyond one machine.
+
+use std::path::Path;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Mutex;
+
+use indicatif::{MultiProgress, ProgressBar, ProgressStyle};
+
+use super::config::{ExperimentConfig, Job};
+use super::trainer::{run_job, FinalRecord};
+
+fn bar(multi: &MultiProgress, job: &Job, total: u64) -> ProgressBar {
+    let b = multi.add(ProgressBar::new(total));
+    b.set_style(
+        ProgressStyle::with_template(
+            "{prefix:>22} {bar:25} {pos:>9}/{len:9} {msg} [{elapsed_precise} < {eta_precise}]",
+        )
+        .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    b.set_prefix(job.id());
+    b
+}
+
+/// Runs the given jobs, `parallel_jobs` at a time; each resumes from its
+/// checkpoint and a finished job is not redone.
+pub fn run_jobs(cfg: &ExperimentConfig, jobs: &[Job]) -> Result<Vec<FinalRecord>, String> {
+    // One thread per job: the learners' matmuls stay on their job's thread,
+    // which also keeps the numbers independent of the machine's core count.
+    std::env::set_var("RAYON_NUM_THREADS", "1");
+    let dir = cfg.experiment_dir();
+    std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let resolved = serde_yaml_ng::to_string(cfg).map_err(|e| e.to_string())?;
+    crate::io::write_atomic(&dir.join("experiment.yaml"), resolved.as_bytes())
+        .map_err(|e| e.to_string())?;
+    let multi = MultiProgress::new();
+    let next = AtomicUsize::new(0);
+    let results: Mutex<Vec<Option<Result<FinalRecord, String>>>> =
+        Mutex::new(vec![None; jobs.len()]);
+    std::thread::scope(|scope| {
+        for _ in 0..cfg.parallel_jobs.min(jobs.len()).max(1) {
+            scope.spawn(|| loop {
+                let i = next.fetch_add(1, Ordering::SeqCst);
+                if i >= jobs.len() {
+                    break;
+                }
+                let b = bar(&multi, &jobs[i], cfg.total_steps);
+                let r = run_job(cfg, jobs[i], &b);
+                match &r {
+                    Ok(rec) => b.finish_with_message(format!(
+                        "done: eval return {:.1}, {:.2} m/s, {} steps{}",
+                        rec.evaluation.episode_return,
+                        rec.evaluation.speed,
+                        rec.evaluation.length,
+                        if rec.evaluation.fell { ", fell" } else { "" }
+                    )),
+                    Err(e) => b.abandon_with_message(format!("failed: {e}")),
+                }
+                results.lock().unwrap_or_else(|p| p.into_inner())[i] = Some(r);
+            });
+        }
+    });
+    let mut out = Vec::new();
+    let mut errors = Vec::new();
+    for (job, r) in jobs
+        .iter()
+        .zip(results.into_inner().unwrap_or_else(|p| p.into_inner()))
+    {
+        match r {
+            Some(Ok(rec)) => out.push(rec),
+            Some(Err(e)) => errors.push(format!("{}: {e}", job.id())),
+            None => errors.push(format!("{}: did not run", job.id())),
+        }
+    }
+    if errors.is_empty() {
+        Ok(out)
+    } else {
+        Err(errors.join("; "))
+    }
+}
+
+/// Finds a job by its id (`algorithm/seedK`) or its index in `--list`.
+pub fn find_job(cfg: &ExperimentConfig, id: &str) -> Result<Job, String> {
+    let jobs = cfg.jobs();
+    if let Ok(i) = id.parse::<usize>() {
+        return jobs
+            .get(i)
+            .copied()
+            .ok_or_else(|| format!("job index {i} out of range (0..{})", jobs.len()));
+    }
+    jobs.iter().find(|j| j.id() == id).copied().ok_or_else(|| {
+        format!(
+            "no job '{id}'; jobs: {}",
+            jobs.iter().map(|j| j.id()).collect::<Vec<_>>().join(", ")
+        )
+    })
+}
+
+/// A SLURM job-array script: one array task per job.
+pub fn slurm_script(cfg: &ExperimentConfig, file: &Path) -> String {
+    let n = cfg.jobs().len();
+    format!(
+        "#!/bin/bash\n\
+         # gaitlab experiment {file}: {n} jobs (see `gaitlab experiment {file} --list`).\n\
+         #SBATCH --job-name=gaitlab-{name}\n\
+         #SBATCH --array=0-{last}\n\
+         #SBATCH --cpus-per-task=1\n\
+         #SBATCH --mem=4G\n\
+         #SBATCH --time=48:00:00\n\
+         #SBATCH --requeue\n\
+         set -euo pipefail\n\
+         # Each task runs one job; a requeued task resumes from its checkpoint.\n\
+         cargo run --release -- experiment {file} --job \"$SLURM_ARRAY_TASK_ID\"\n\
+         # When all tasks are done: cargo run --release -- tables {dir}\n",
+        file = file.display(),
+        name = cfg.name,
+        last = n.saturating_sub(1),
+        dir = cfg.experiment_dir().display(),
+    )
+}

@@ -1,0 +1,485 @@
+//! `gaitlab tables DIR`: the paper's tables and figures, from stored results
+//! alone (whatever jobs exist), as Markdown, CSV, SVG and PNG. Running it
+//! twice gives identical files.
+
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use super::trainer::{FinalRecord, FINAL};
+use crate::io::write_atomic;
+use crate::plot::{save_panels, Band, Line, Panel};
+
+/// Paper values (Li et al., sec. 2.3 and Table 1).
+mod paper {
+    pub const TABLE1_ROLL: [f64; 4] = [0.030209, -0.004557, 0.069181, -0.086768];
+    pub const TABLE1_PITCH: [f64; 4] = [0.015830, -0.004865, 0.058755, -0.030999];
+    pub const EEPPO_RETURN: f64 = 3300.0;
+    pub const SAC_RETURN: f64 = 2400.0;
+    pub const EEPPO_CONVERGENCE: f64 = 1.6e6;
+    pub const SAC_CONVERGENCE: f64 = 0.4e6;
+    pub const EEPPO_SPEED: f64 = 0.67;
+    pub const SAC_ROLL: [f64; 2] = [0.032048, 0.137727];
+    pub const SAC_PITCH: [f64; 2] = [0.033433, 0.116447];
+}
+
+/// A job's stored results.
+pub struct JobResults {
+    pub algorithm: String,
+    pub seed: u64,
+    pub record: FinalRecord,
+    /// eval.csv rows by column name.
+    pub eval: Vec<BTreeMap<String, f64>>,
+    /// final_trajectory.csv rows by column name.
+    pub trajectory: Vec<BTreeMap<String, f64>>,
+    pub episode_steps: usize,
+}
+
+fn read_csv(path: &Path) -> Result<Vec<BTreeMap<String, f64>>, String> {
+    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap_or("").split(',').collect();
+    lines
+        .enumerate()
+        .map(|(i, l)| {
+            l.split(',')
+                .zip(&header)
+                .map(|(v, h)| {
+                    let x = match v {
+                        "true" => 1.0,
+                        "false" => 0.0,
+                        v => v
+                            .parse::<f64>()
+                            .map_err(|e| format!("{}: line {}: {e}", path.display(), i + 2))?,
+                    };
+                    Ok((h.to_string(), x))
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// Every finished job under an experiment directory, sorted by algorithm
+/// and seed.
+pub fn load(dir: &Path) -> Result<Vec<JobResults>, String> {
+    let episode_steps = std::fs::read_to_string(dir.join("experiment.yaml"))
+        .ok()
+        .and_then(|t| serde_yaml_ng::from_str::<super::ExperimentConfig>(&t).ok())
+        .map(|c| c.env.episode_steps)
+        .unwrap_or(600);
+    let mut out = Vec::new();
+    let mut algs: Vec<PathBuf> = std::fs::read_dir(dir)
+        .map_err(|e| format!("results directory {}: {e}", dir.display()))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.is_dir())
+        .collect();
+    algs.sort();
+    for alg in algs {
+        let mut seeds: Vec<PathBuf> = std::fs::read_dir(&alg)
+            .map_err(|e| e.to_string())?
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .collect();
+        seeds.sort();
+        for sd in seeds {
+            let final_path = sd.join(FINAL);
+            if !final_path.is_file() {
+                continue; // unfinished: merged when it finishes
+            }
+            let text = std::fs::read_to_string(&final_path)
+                .map_err(|e| format!("{}: {e}", final_path.display()))?;
+            let record: FinalRecord = serde_json::from_str(&text)
+                .map_err(|e| format!("{}: {e}", final_path.display()))?;
+            out.push(JobResults {
+                algorithm: record.algorithm.clone(),
+                seed: record.seed,
+                eval: read_csv(&sd.join("eval.csv"))?,
+                trajectory: read_csv(&sd.join("final_trajectory.csv"))?,
+                record,
+                episode_steps,
+            });
+        }
+    }
+    out.sort_by_key(|j| (order(&j.algorithm), j.seed));
+    Ok(out)
+}
+
+fn order(alg: &str) -> usize {
+    ["eeppo", "sac", "ppo", "ppo_fixed_ftg", "sac_etg"]
+        .iter()
+        .position(|a| *a == alg)
+        .unwrap_or(99)
+}
+
+fn mean_std(v: &[f64]) -> (f64, f64) {
+    let n = v.len().max(1) as f64;
+    let m = v.iter().sum::<f64>() / n;
+    (
+        m,
+        (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / n).sqrt(),
+    )
+}
+
+/// A seed succeeds when its final policy walks the whole episode without a
+/// fall at 0.5 m/s or more.
+pub fn success(j: &JobResults) -> bool {
+    let e = &j.record.evaluation;
+    !e.fell && e.length >= j.episode_steps && e.speed >= 0.5
+}
+
+/// Learner steps of the first evaluation reaching 90 % of the run's best
+/// evaluation return (None when the best is not positive).
+pub fn steps_to_convergence(j: &JobResults) -> Option<f64> {
+    let best = j
+        .eval
+        .iter()
+        .map(|r| r["return"])
+        .fold(f64::NEG_INFINITY, f64::max);
+    if best <= 0.0 {
+        return None;
+    }
+    j.eval
+        .iter()
+        .find(|r| r["return"] >= 0.9 * best)
+        .map(|r| r["learner_steps"])
+}
+
+fn f(v: f64) -> String {
+    if v.is_finite() {
+        format!("{v:.4}")
+    } else {
+        "n/a".into()
+    }
+}
+
+/// Writes tables and figures; returns the files written.
+pub fn write_all(dir: &Path) -> Result<Vec<PathBuf>, String> {
+    let jobs = load(dir)?;
+    if jobs.is_empty() {
+        return Err(format!(
+            "{}: no finished jobs (final.json) yet",
+            dir.display()
+        ));
+    }
+    let tdir = dir.join("tables");
+    let fdir = dir.join("figures");
+    let mut written = Vec::new();
+    let mut put = |path: PathBuf, text: String| -> Result<(), String> {
+        write_atomic(&path, text.as_bytes()).map_err(|e| format!("{}: {e}", path.display()))?;
+        written.push(path);
+        Ok(())
+    };
+
+    // (a) Table 1: roll and pitch of the final EEPPO policy.
+    let eeppo: Vec<&JobResults> = jobs.iter().filter(|j| j.algorithm == "eeppo").collect();
+    let mut md = String::from(
+        "# Table 1: roll and pitch over a 600-step evaluation of the final EEPPO policy (rad)\n\n",
+    );
+    let mut csv = String::from("row,seed,std,mean,max,min\n");
+    md.push_str("| | seed | std | mean | max | min |\n|---|---:|---:|---:|---:|---:|\n");
+    for (name, key, paper) in [
+        ("roll", "roll", paper::TABLE1_ROLL),
+        ("pitch", "pitch", paper::TABLE1_PITCH),
+    ] {
+        let mut per_seed = Vec::new();
+        for j in &eeppo {
+            let e = &j.record.evaluation;
+            let v = if key == "roll" {
+                [e.roll_std, e.roll_mean, e.roll_max, e.roll_min]
+            } else {
+                [e.pitch_std, e.pitch_mean, e.pitch_max, e.pitch_min]
+            };
+            let _ = writeln!(
+                md,
+                "| {name} | {} | {} | {} | {} | {} |",
+                j.seed,
+                f(v[0]),
+                f(v[1]),
+                f(v[2]),
+                f(v[3])
+            );
+            let _ = writeln!(
+                csv,
+                "{name},{},{:.6},{:.6},{:.6},{:.6}",
+                j.seed, v[0], v[1], v[2], v[3]
+            );
+            per_seed.push(v);
+        }
+        if !per_seed.is_empty() {
+            let m: Vec<f64> = (0..4)
+                .map(|k| mean_std(&per_seed.iter().map(|v| v[k]).collect::<Vec<_>>()).0)
+                .collect();
+            let _ = writeln!(
+                md,
+                "| {name} | mean of seeds | {} | {} | {} | {} |",
+                f(m[0]),
+                f(m[1]),
+                f(m[2]),
+                f(m[3])
+            );
+            let _ = writeln!(
+                csv,
+                "{name},mean,{:.6},{:.6},{:.6},{:.6}",
+                m[0], m[1], m[2], m[3]
+            );
+        }
+        let _ = writeln!(
+            md,
+            "| {name} | paper | {} | {} | {} | {} |",
+            f(paper[0]),
+            f(paper[1]),
+            f(paper[2]),
+            f(paper[3])
+        );
+        let _ = writeln!(
+            csv,
+            "{name},paper,{},{},{},{}",
+            paper[0], paper[1], paper[2], paper[3]
+        );
+    }
+    if eeppo.is_empty() {
+        md.push_str("\nNo finished EEPPO job yet.\n");
+    }
+    put(tdir.join("table1.md"), md)?;
+    put(tdir.join("table1.csv"), csv)?;
+
+    // (b) Algorithms compared, with the paper's numbers where it gives them.
+    let mut by_alg: BTreeMap<usize, Vec<&JobResults>> = BTreeMap::new();
+    for j in &jobs {
+        by_alg.entry(order(&j.algorithm)).or_default().push(j);
+    }
+    let mut md = String::from(
+        "# Algorithms compared: final policy, 600-step deterministic evaluation, mean +- std over seeds\n\n\
+         Steps to convergence: learner steps of the first evaluation reaching 90 % of the run's best \
+         evaluation return. Success: the final policy walks 600 steps without a fall at >= 0.5 m/s.\n\n\
+         | algorithm | seeds | final return | paper | steps to convergence | paper | forward speed (m/s) | paper | roll std | roll max | pitch std | pitch max | paper roll std / max | paper pitch std / max | success rate | ES steps |\n\
+         |---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n",
+    );
+    let mut csv = String::from(
+        "algorithm,seeds,return_mean,return_std,convergence_steps_mean,speed_mean,speed_std,roll_std,roll_max,pitch_std,pitch_max,success_rate,es_steps_mean\n",
+    );
+    for group in by_alg.values() {
+        let alg = &group[0].algorithm;
+        let col = |g: &dyn Fn(&JobResults) -> f64| {
+            mean_std(&group.iter().map(|j| g(j)).collect::<Vec<_>>())
+        };
+        let ret = col(&|j| j.record.evaluation.episode_return);
+        let speed = col(&|j| j.record.evaluation.speed);
+        let conv: Vec<f64> = group
+            .iter()
+            .filter_map(|j| steps_to_convergence(j))
+            .collect();
+        let conv = if conv.is_empty() {
+            f64::NAN
+        } else {
+            mean_std(&conv).0
+        };
+        let rs = col(&|j| j.record.evaluation.roll_std).0;
+        let rmax = col(&|j| {
+            j.record
+                .evaluation
+                .roll_max
+                .abs()
+                .max(j.record.evaluation.roll_min.abs())
+        })
+        .0;
+        let ps = col(&|j| j.record.evaluation.pitch_std).0;
+        let pmax = col(&|j| {
+            j.record
+                .evaluation
+                .pitch_max
+                .abs()
+                .max(j.record.evaluation.pitch_min.abs())
+        })
+        .0;
+        let succ = group.iter().filter(|j| success(j)).count() as f64 / group.len() as f64;
+        let es = col(&|j| j.record.es_steps as f64).0;
+        let (p_ret, p_conv, p_speed, p_roll, p_pitch) = match alg.as_str() {
+            "eeppo" => (
+                f(paper::EEPPO_RETURN),
+                format!("{:.0}", paper::EEPPO_CONVERGENCE),
+                f(paper::EEPPO_SPEED),
+                format!(
+                    "{} / {}",
+                    f(paper::TABLE1_ROLL[0]),
+                    f(paper::TABLE1_ROLL[3].abs())
+                ),
+                format!(
+                    "{} / {}",
+                    f(paper::TABLE1_PITCH[0]),
+                    f(paper::TABLE1_PITCH[2])
+                ),
+            ),
+            "sac" => (
+                f(paper::SAC_RETURN),
+                format!("{:.0}", paper::SAC_CONVERGENCE),
+                "-".into(),
+                format!("{} / {}", f(paper::SAC_ROLL[0]), f(paper::SAC_ROLL[1])),
+                format!("{} / {}", f(paper::SAC_PITCH[0]), f(paper::SAC_PITCH[1])),
+            ),
+            _ => ("-".into(), "-".into(), "-".into(), "-".into(), "-".into()),
+        };
+        let _ = writeln!(
+            md,
+            "| {alg} | {} | {:.1} +- {:.1} | {p_ret} | {} | {p_conv} | {} +- {} | {p_speed} | {} | {} | {} | {} | {p_roll} | {p_pitch} | {:.0} % | {:.0} |",
+            group.len(),
+            ret.0,
+            ret.1,
+            if conv.is_finite() { format!("{conv:.0}") } else { "n/a".into() },
+            f(speed.0),
+            f(speed.1),
+            f(rs),
+            f(rmax),
+            f(ps),
+            f(pmax),
+            100.0 * succ,
+            es
+        );
+        let _ = writeln!(
+            csv,
+            "{alg},{},{:.6},{:.6},{:.1},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.4},{:.1}",
+            group.len(),
+            ret.0,
+            ret.1,
+            conv,
+            speed.0,
+            speed.1,
+            rs,
+            rmax,
+            ps,
+            pmax,
+            succ,
+            es
+        );
+    }
+    md.push_str(
+        "\nThe paper's return (~3300) is on ETG-RL's x5 reward scale; compare it with `env.reward.scale: 5` runs, or divide by 5.\n",
+    );
+    put(tdir.join("comparison.md"), md)?;
+    put(tdir.join("comparison.csv"), csv)?;
+
+    // Figures.
+    std::fs::create_dir_all(&fdir).map_err(|e| format!("{}: {e}", fdir.display()))?;
+    let mut lines = Vec::new();
+    let mut bands = Vec::new();
+    for group in by_alg.values() {
+        let n = group.iter().map(|j| j.eval.len()).min().unwrap_or(0);
+        if n == 0 {
+            continue;
+        }
+        let pts: Vec<(f64, f64, f64)> = (0..n)
+            .map(|k| {
+                let (m, s) = mean_std(
+                    &group
+                        .iter()
+                        .map(|j| j.eval[k]["return"])
+                        .collect::<Vec<_>>(),
+                );
+                (group[0].eval[k]["learner_steps"], m, s)
+            })
+            .collect();
+        lines.push(Line {
+            label: format!("{} ({} seeds)", group[0].algorithm, group.len()),
+            points: pts.iter().map(|p| (p.0, p.1)).collect(),
+        });
+        bands.push(Some(Band {
+            points: pts.iter().map(|p| (p.0, p.1 - p.2, p.1 + p.2)).collect(),
+        }));
+    }
+    let mut fig3 = Panel::lines(
+        "Fig. 3: evaluation return, mean +- std over seeds",
+        "learner steps",
+        "episode return",
+        lines,
+    );
+    fig3.bands = bands;
+    save_panels(&fdir.join("fig3_reward"), &[fig3], 1)?;
+    written.push(fdir.join("fig3_reward.svg"));
+    // Final-policy trajectories: the first seed of each algorithm.
+    let firsts: Vec<&JobResults> = by_alg.values().map(|g| g[0]).collect();
+    let series = |key: &str| -> Vec<Line> {
+        firsts
+            .iter()
+            .map(|j| Line {
+                label: format!("{} seed {}", j.algorithm, j.seed),
+                points: j.trajectory.iter().map(|r| (r["t"], r[key])).collect(),
+            })
+            .collect()
+    };
+    save_panels(
+        &fdir.join("fig4_x_displacement"),
+        &[Panel::lines(
+            "Fig. 4: base x displacement, final policy",
+            "time (s)",
+            "x (m)",
+            series("x"),
+        )],
+        1,
+    )?;
+    save_panels(
+        &fdir.join("fig6_roll_pitch"),
+        &[
+            Panel::lines(
+                "Fig. 6: roll, final policy",
+                "time (s)",
+                "roll (rad)",
+                series("roll"),
+            ),
+            Panel::lines(
+                "Fig. 6: pitch, final policy",
+                "time (s)",
+                "pitch (rad)",
+                series("pitch"),
+            ),
+        ],
+        2,
+    )?;
+    save_panels(
+        &fdir.join("fig7_rates"),
+        &[
+            Panel::lines(
+                "Fig. 7: roll rate",
+                "time (s)",
+                "rad/s",
+                series("roll_rate"),
+            ),
+            Panel::lines(
+                "Fig. 7: pitch rate",
+                "time (s)",
+                "rad/s",
+                series("pitch_rate"),
+            ),
+        ],
+        2,
+    )?;
+    let feet: Vec<Panel> = ["FR", "FL", "RR", "RL"]
+        .iter()
+        .map(|leg| {
+            Panel::lines(
+                &format!("Fig. 8: {leg} foot in the body xOz plane"),
+                "x (m)",
+                "z (m)",
+                firsts
+                    .iter()
+                    .map(|j| Line {
+                        label: format!("{} seed {}", j.algorithm, j.seed),
+                        points: j
+                            .trajectory
+                            .iter()
+                            .map(|r| (r[&format!("{leg}_x")], r[&format!("{leg}_z")]))
+                            .collect(),
+                    })
+                    .collect(),
+            )
+        })
+        .collect();
+    save_panels(&fdir.join("fig8_foot_trajectories"), &feet, 2)?;
+    for stem in [
+        "fig4_x_displacement",
+        "fig6_roll_pitch",
+        "fig7_rates",
+        "fig8_foot_trajectories",
+    ] {
+        written.push(fdir.join(format!("{stem}.svg")));
+    }
+    Ok(written)
+}

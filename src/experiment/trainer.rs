@@ -1,0 +1,376 @@
+//! One job (an algorithm on a seed), resumable: EEPPO and the PPO ablations
+//! (sec. 1.6: ES phases over the trajectory space alternate with PPO
+//! updates), and SAC with or without the FTG.
+//!
+//! Everything that happens at a boundary (ES phase, evaluation, checkpoint)
+//! happens between learner iterations, in a fixed order; after every
+//! checkpoint the environments restart from a seed derived from the job seed
+//! and the checkpoint count. A run resumed from a checkpoint therefore
+//! computes exactly what the uninterrupted run computes.
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::time::Instant;
+
+use serde::{Deserialize, Serialize};
+
+use super::config::{ExperimentConfig, Job};
+use super::evaluation::{evaluate_policy, trajectory_csv, EvalSummary};
+use crate::env::rl_adapter::GaitVecEnv;
+use crate::env::{TrajectoryGenerator, OBS_DIM};
+use crate::ftg::es::Es;
+use crate::ftg::Ftg;
+use crate::io::write_atomic;
+use crate::rl::vec_env::VecEnvironment;
+use crate::rl::{Ppo, Sac};
+use crate::robot::A1;
+
+/// One periodic evaluation.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct EvalRow {
+    pub learner_steps: u64,
+    pub es_steps: u64,
+    pub summary: EvalSummary,
+}
+
+/// One stretch of training between log points.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct TrainRow {
+    pub learner_steps: u64,
+    pub es_steps: u64,
+    pub episodes: usize,
+    pub mean_return: f64,
+    pub mean_speed: f64,
+    pub falls: usize,
+}
+
+/// What a checkpoint holds besides the learner.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct JobState {
+    pub boundary: u64,
+    pub es_steps: u64,
+    pub next_eval: u64,
+    pub next_es: u64,
+    pub next_checkpoint: u64,
+    pub ftg: Option<Ftg>,
+    pub es: Option<Es>,
+    pub eval_rows: Vec<EvalRow>,
+    pub train_rows: Vec<TrainRow>,
+}
+
+/// The final record of a finished job: its presence marks the job done.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct FinalRecord {
+    pub algorithm: String,
+    pub seed: u64,
+    pub learner_steps: u64,
+    pub es_steps: u64,
+    pub evaluation: EvalSummary,
+}
+
+pub const FINAL: &str = "final.json";
+
+/// Seed of the environments after checkpoint `boundary`.
+fn boundary_seed(seed: u64, boundary: u64) -> u64 {
+    crate::env::vec_env::env_seed(seed ^ 0xA5A5_5A5A_0F0F_F0F0, boundary as usize)
+}
+
+/// A live progress line (steps and recent return/speed).
+pub trait Progress: Sync {
+    fn update(&self, learner_steps: u64, message: String);
+}
+
+impl Progress for indicatif::ProgressBar {
+    fn update(&self, learner_steps: u64, message: String) {
+        self.set_position(learner_steps);
+        self.set_message(message);
+    }
+}
+
+enum Learner {
+    Ppo(Box<Ppo>),
+    Sac(Box<Sac>),
+}
+
+impl Learner {
+    fn steps(&self) -> u64 {
+        match self {
+            Learner::Ppo(p) => p.global_step,
+            Learner::Sac(s) => s.global_step,
+        }
+    }
+    fn act(&self, obs: &[f64; OBS_DIM]) -> [f64; 12] {
+        let row: Vec<f32> = obs.iter().map(|&x| x as f32).collect();
+        let a = match self {
+            Learner::Ppo(p) => p.act_deterministic(&row),
+            Learner::Sac(s) => s.act_deterministic(&row),
+        };
+        match a {
+            Ok(a) => std::array::from_fn(|j| a[j] as f64),
+            Err(_) => [0.0; 12],
+        }
+    }
+    fn begin(&mut self, env: &mut dyn VecEnvironment, seed: u64) -> Result<(), String> {
+        match self {
+            Learner::Ppo(p) => p.begin(env, seed),
+            Learner::Sac(s) => s.begin(env, seed),
+        }
+    }
+    /// One learner unit: a PPO iteration, or a SAC environment step.
+    fn advance(&mut self, env: &mut dyn VecEnvironment) -> Result<(), String> {
+        match self {
+            Learner::Ppo(p) => p.iterate(env).map(|_| ()),
+            Learner::Sac(s) => s.step(env).map(|_| ()),
+        }
+    }
+    fn save(&self, dir: &Path, extra: serde_json::Value) -> Result<(), String> {
+        match self {
+            Learner::Ppo(p) => p.save(dir, extra),
+            Learner::Sac(s) => s.save(dir, extra),
+        }
+    }
+}
+
+fn generator(ftg: &Option<Ftg>) -> Option<Arc<dyn TrajectoryGenerator>> {
+    ftg.clone()
+        .map(|f| Arc::new(f) as Arc<dyn TrajectoryGenerator>)
+}
+
+/// Runs (or resumes, or skips if finished) one job; returns its final record.
+pub fn run_job(
+    cfg: &ExperimentConfig,
+    job: Job,
+    progress: &dyn Progress,
+) -> Result<FinalRecord, String> {
+    let dir = job.dir(&cfg.experiment_dir());
+    let final_path = dir.join(FINAL);
+    if final_path.exists() {
+        let text = std::fs::read_to_string(&final_path)
+            .map_err(|e| format!("{}: {e}", final_path.display()))?;
+        return serde_json::from_str(&text).map_err(|e| format!("{}: {e}", final_path.display()));
+    }
+    std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let ckpt = dir.join("checkpoint");
+    let a1 = Arc::new(A1::from_urdf(&cfg.env.sim.urdf).map_err(|e| e.to_string())?);
+    let mut env = GaitVecEnv::new(cfg.env.clone(), cfg.num_envs, 1)?;
+    let algorithm = job.algorithm;
+    let (mut learner, mut state) = if ckpt.exists() {
+        let (learner, extra) = if algorithm.is_sac() {
+            let (s, e) = Sac::load(&ckpt, cfg.num_envs)?;
+            (Learner::Sac(Box::new(s)), e)
+        } else {
+            let (p, e) = Ppo::load(&ckpt, cfg.num_envs)?;
+            (Learner::Ppo(Box::new(p)), e)
+        };
+        let state: JobState = serde_json::from_value(extra)
+            .map_err(|e| format!("checkpoint {}: job state: {e}", ckpt.display()))?;
+        (learner, state)
+    } else {
+        let learner = if algorithm.is_sac() {
+            let sac = sac_config(cfg);
+            Learner::Sac(Box::new(Sac::new(
+                sac,
+                OBS_DIM,
+                12,
+                cfg.num_envs,
+                job.seed,
+            )?))
+        } else {
+            let mut ppo = cfg.ppo.clone();
+            ppo.total_steps = cfg.total_steps;
+            Learner::Ppo(Box::new(Ppo::new(
+                ppo,
+                OBS_DIM,
+                12,
+                cfg.num_envs,
+                job.seed,
+            )?))
+        };
+        let ftg = if algorithm.uses_ftg() {
+            Some(Ftg::fit(cfg.ftg.clone())?)
+        } else {
+            None
+        };
+        let es = if algorithm.uses_es() {
+            Some(Es::new(cfg.es.clone(), cfg.ftg.key_points.len(), job.seed))
+        } else {
+            None
+        };
+        let state = JobState {
+            boundary: 0,
+            es_steps: 0,
+            next_eval: cfg.eval_every,
+            next_es: cfg.es_schedule.start_steps.max(cfg.es_schedule.every_steps),
+            next_checkpoint: cfg.checkpoint_every,
+            ftg,
+            es,
+            eval_rows: Vec::new(),
+            train_rows: Vec::new(),
+        };
+        (learner, state)
+    };
+    env.set_generator(generator(&state.ftg));
+    learner.begin(&mut env, boundary_seed(job.seed, state.boundary))?;
+    let base_ftg = if algorithm.uses_ftg() {
+        Some(Ftg::fit(cfg.ftg.clone())?)
+    } else {
+        None
+    };
+    let started = Instant::now();
+    let timing_path = dir.join("timing.csv");
+    let mut timing = std::fs::read_to_string(&timing_path)
+        .unwrap_or_else(|_| "learner_steps,es_steps,wall_seconds_this_session\n".into());
+    let log_every = (cfg.eval_every / 4).max(1);
+    let mut next_log = learner.steps() + log_every;
+    while learner.steps() < cfg.total_steps {
+        learner.advance(&mut env)?;
+        let steps = learner.steps();
+        // A log row at every checkpoint too, so that no finished episode is
+        // pending across a boundary (a resumed run would not see it).
+        if steps >= next_log || steps >= cfg.total_steps || steps >= state.next_checkpoint {
+            next_log = steps + log_every;
+            let eps: Vec<_> = env.finished.drain(..).collect();
+            let n = eps.len().max(1) as f64;
+            let row = TrainRow {
+                learner_steps: steps,
+                es_steps: state.es_steps,
+                episodes: eps.len(),
+                mean_return: eps.iter().map(|e| e.episode_return).sum::<f64>() / n,
+                mean_speed: eps.iter().map(|e| e.mean_speed).sum::<f64>() / n,
+                falls: eps.iter().filter(|e| e.fell).count(),
+            };
+            progress.update(
+                steps,
+                format!(
+                    "return {:8.1}  speed {:5.2} m/s  ES steps {}",
+                    row.mean_return, row.mean_speed, state.es_steps
+                ),
+            );
+            state.train_rows.push(row);
+        }
+        // ES phase: the current policy scores each sampled trajectory.
+        if let (Some(es), Some(base)) = (state.es.as_mut(), base_ftg.as_ref()) {
+            if steps >= state.next_es {
+                state.next_es += cfg.es_schedule.every_steps;
+                let l = &learner;
+                let policy = move |obs: &[f64; OBS_DIM]| l.act(obs);
+                for _ in 0..cfg.es_schedule.iterations {
+                    let (ftg, it) = es.iterate(base, &cfg.env, &a1, &policy)?;
+                    state.es_steps += it.env_steps as u64;
+                    state.ftg = Some(ftg);
+                }
+                env.set_generator(generator(&state.ftg));
+            }
+        }
+        if steps >= state.next_eval {
+            state.next_eval += cfg.eval_every;
+            let (summary, _) =
+                evaluate_policy(&cfg.env, &a1, generator(&state.ftg), &|o| learner.act(o))?;
+            state.eval_rows.push(EvalRow {
+                learner_steps: steps,
+                es_steps: state.es_steps,
+                summary,
+            });
+        }
+        if steps >= state.next_checkpoint && steps < cfg.total_steps {
+            state.next_checkpoint += cfg.checkpoint_every;
+            state.boundary += 1;
+            learner.save(
+                &ckpt,
+                serde_json::to_value(&state).map_err(|e| e.to_string())?,
+            )?;
+            write_logs(&dir, &state)?;
+            timing.push_str(&format!(
+                "{steps},{},{:.1}\n",
+                state.es_steps,
+                started.elapsed().as_secs_f64()
+            ));
+            write_atomic(&timing_path, timing.as_bytes()).map_err(|e| e.to_string())?;
+            learner.begin(&mut env, boundary_seed(job.seed, state.boundary))?;
+        }
+    }
+    // The final evaluation, its step-by-step record, and the done marker last.
+    let (summary, trajectory) =
+        evaluate_policy(&cfg.env, &a1, generator(&state.ftg), &|o| learner.act(o))?;
+    write_logs(&dir, &state)?;
+    write_atomic(
+        &dir.join("final_trajectory.csv"),
+        trajectory_csv(&trajectory).as_bytes(),
+    )
+    .map_err(|e| e.to_string())?;
+    if let Some(ftg) = &state.ftg {
+        write_atomic(&dir.join("ftg.yaml"), ftg.to_yaml()?.as_bytes())
+            .map_err(|e| e.to_string())?;
+    }
+    learner.save(
+        &dir.join("final_policy"),
+        serde_json::to_value(&state).map_err(|e| e.to_string())?,
+    )?;
+    timing.push_str(&format!(
+        "{},{},{:.1}\n",
+        learner.steps(),
+        state.es_steps,
+        started.elapsed().as_secs_f64()
+    ));
+    write_atomic(&timing_path, timing.as_bytes()).map_err(|e| e.to_string())?;
+    let record = FinalRecord {
+        algorithm: algorithm.name().into(),
+        seed: job.seed,
+        learner_steps: learner.steps(),
+        es_steps: state.es_steps,
+        evaluation: summary,
+    };
+    let json = serde_json::to_string_pretty(&record).map_err(|e| e.to_string())?;
+    write_atomic(&final_path, json.as_bytes()).map_err(|e| e.to_string())?;
+    let _ = std::fs::remove_dir_all(&ckpt);
+    Ok(record)
+}
+
+fn sac_config(cfg: &ExperimentConfig) -> crate::rl::SacConfig {
+    let mut sac = cfg.sac.clone();
+    sac.total_steps = cfg.total_steps;
+    sac
+}
+
+/// eval.csv and train.csv from the in-memory rows (rewritten whole, so a
+/// resumed run never duplicates or loses a row).
+fn write_logs(dir: &Path, state: &JobState) -> Result<(), String> {
+    let mut eval = String::from(
+        "learner_steps,es_steps,return,length,fell,distance,speed,roll_std,roll_mean,roll_max,roll_min,pitch_std,pitch_mean,pitch_max,pitch_min\n",
+    );
+    for r in &state.eval_rows {
+        let s = &r.summary;
+        eval.push_str(&format!(
+            "{},{},{:.6},{},{},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6}\n",
+            r.learner_steps,
+            r.es_steps,
+            s.episode_return,
+            s.length,
+            s.fell,
+            s.distance,
+            s.speed,
+            s.roll_std,
+            s.roll_mean,
+            s.roll_max,
+            s.roll_min,
+            s.pitch_std,
+            s.pitch_mean,
+            s.pitch_max,
+            s.pitch_min
+        ));
+    }
+    write_atomic(&dir.join("eval.csv"), eval.as_bytes()).map_err(|e| e.to_string())?;
+    let mut train = String::from("learner_steps,es_steps,episodes,mean_return,mean_speed,falls\n");
+    for r in &state.train_rows {
+        train.push_str(&format!(
+            "{},{},{},{:.6},{:.6},{}\n",
+            r.learner_steps, r.es_steps, r.episodes, r.mean_return, r.mean_speed, r.falls
+        ));
+    }
+    write_atomic(&dir.join("train.csv"), train.as_bytes()).map_err(|e| e.to_string())
+}
+
+/// Where a job keeps its resumable state.
+pub fn checkpoint_dir(job_dir: &Path) -> PathBuf {
+    job_dir.join("checkpoint")
+}
