@@ -1,0 +1,295 @@
+//! The experiment runner end to end through the CLI: every output file, a
+//! run killed with SIGKILL and restarted equals an uninterrupted one, tables
+//! regenerate identically, bad experiment files give clear errors.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+fn gaitlab() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_gaitlab"))
+}
+
+fn temp(tag: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("gaitlab-exp-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// A tiny experiment: EEPPO (with an ES phase) and SAC, one seed.
+fn tiny(results: &Path, total_steps: u64, checkpoint_every: u64) -> String {
+    format!(
+        "name: tiny\nresults: {}\nalgorithms: [eeppo, sac]\nseeds: [3]\ntotal_steps: {total_steps}\nnum_envs: 2\nparallel_jobs: 2\n\
+         eval_every: 512\ncheckpoint_every: {checkpoint_every}\nenv:\n  episode_steps: 100\nppo:\n  hidden: [32, 32]\n  num_steps: 64\n  minibatch_size: 64\n  update_epochs: 2\n\
+         sac:\n  hidden: [32, 32]\n  learning_starts: 200\n  batch_size: 64\n  buffer_size: 5000\n  updates_per_step: 0.5\n\
+         es:\n  population: 3\n  episode_steps: 50\nes_schedule:\n  every_steps: 512\n  iterations: 1\n",
+        results.display()
+    )
+}
+
+fn run(file: &Path) {
+    let out = gaitlab()
+        .arg("experiment")
+        .arg(file)
+        .stderr(Stdio::null())
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "gaitlab experiment failed: {}",
+        String::from_utf8_lossy(&out.stdout)
+    );
+}
+
+const COMPARED: [&str; 4] = [
+    "eval.csv",
+    "train.csv",
+    "final.json",
+    "final_trajectory.csv",
+];
+
+#[test]
+fn a_tiny_experiment_writes_every_output() {
+    let d = temp("full");
+    let file = d.join("tiny.yaml");
+    std::fs::write(&file, tiny(&d.join("results"), 1024, 512)).unwrap();
+    run(&file);
+    let exp = d.join("results/tiny");
+    for job in ["eeppo/seed3", "sac/seed3"] {
+        for f in COMPARED.iter().chain(&["timing.csv"]) {
+            assert!(exp.join(job).join(f).is_file(), "{job}/{f}");
+        }
+        assert!(exp
+            .join(job)
+            .join("final_policy/weights.safetensors")
+            .is_file());
+        assert!(
+            !exp.join(job).join("checkpoint").exists(),
+            "checkpoint removed once the job is done"
+        );
+    }
+    assert!(exp.join("eeppo/seed3/ftg.yaml").is_file());
+    for f in [
+        "tables/table1.md",
+        "tables/table1.csv",
+        "tables/comparison.md",
+        "tables/comparison.csv",
+    ] {
+        assert!(exp.join(f).is_file(), "{f}");
+    }
+    for fig in [
+        "fig3_reward",
+        "fig4_x_displacement",
+        "fig6_roll_pitch",
+        "fig7_rates",
+        "fig8_foot_trajectories",
+    ] {
+        assert!(
+            exp.join("figures").join(format!("{fig}.svg")).is_file()
+                && exp.join("figures").join(format!("{fig}.png")).is_file(),
+            "{fig}"
+        );
+    }
+    for alg in ["eeppo", "sac"] {
+        assert!(exp.join(format!("figures/fig5_{alg}/walk.gif")).is_file());
+        assert!(exp
+            .join(format!("figures/fig5_{alg}/snapshots.png"))
+            .is_file());
+    }
+    let eval = std::fs::read_to_string(exp.join("eeppo/seed3/eval.csv")).unwrap();
+    assert_eq!(eval.lines().count(), 3, "evaluations at 512 and 1024 steps");
+    let comparison = std::fs::read_to_string(exp.join("tables/comparison.md")).unwrap();
+    assert!(
+        comparison.contains("| eeppo | 1 |") && comparison.contains("| sac | 1 |"),
+        "{comparison}"
+    );
+
+    // Rerunning does not redo finished work (final.json untouched).
+    let before = std::fs::metadata(exp.join("eeppo/seed3/final.json"))
+        .unwrap()
+        .modified()
+        .unwrap();
+    run(&file);
+    assert_eq!(
+        std::fs::metadata(exp.join("eeppo/seed3/final.json"))
+            .unwrap()
+            .modified()
+            .unwrap(),
+        before
+    );
+
+    // Tables regenerate identically from the stored results.
+    let snapshot = |p: &Path| -> Vec<(String, Vec<u8>)> {
+        let mut v: Vec<_> = std::fs::read_dir(p)
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .filter(|p| p.is_file())
+            .map(|p| (p.display().to_string(), std::fs::read(&p).unwrap()))
+            .collect();
+        v.sort();
+        v
+    };
+    let (t0, f0) = (
+        snapshot(&exp.join("tables")),
+        snapshot(&exp.join("figures")),
+    );
+    assert!(gaitlab()
+        .arg("tables")
+        .arg(&exp)
+        .output()
+        .unwrap()
+        .status
+        .success());
+    assert_eq!(snapshot(&exp.join("tables")), t0);
+    assert_eq!(snapshot(&exp.join("figures")), f0);
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn a_killed_run_resumes_to_the_same_results() {
+    let d = temp("kill");
+    let (steps, every) = (4096, 512);
+    let straight = d.join("straight.yaml");
+    std::fs::write(&straight, tiny(&d.join("a"), steps, every)).unwrap();
+    run(&straight);
+    let killed = d.join("killed.yaml");
+    std::fs::write(&killed, tiny(&d.join("b"), steps, every)).unwrap();
+    let mut child = gaitlab()
+        .arg("experiment")
+        .arg(&killed)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let ckpt = d.join("b/tiny/eeppo/seed3/checkpoint/state.json");
+    let start = Instant::now();
+    while !ckpt.exists() {
+        assert!(
+            start.elapsed() < Duration::from_secs(120),
+            "no checkpoint appeared"
+        );
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    child.kill().unwrap(); // SIGKILL
+    child.wait().unwrap();
+    assert!(
+        !d.join("b/tiny/eeppo/seed3/final.json").exists(),
+        "killed before the job finished"
+    );
+    run(&killed);
+    for job in ["eeppo/seed3", "sac/seed3"] {
+        for f in COMPARED {
+            let a = std::fs::read_to_string(d.join("a/tiny").join(job).join(f)).unwrap();
+            let b = std::fs::read_to_string(d.join("b/tiny").join(job).join(f)).unwrap();
+            assert_eq!(a, b, "{job}/{f} after kill and resume");
+        }
+    }
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn bad_experiment_files_name_the_key_and_file() {
+    let d = temp("bad");
+    let cases = [
+        (
+            "unknown.yaml",
+            tiny(&d, 1024, 512).replace("num_envs: 2", "num_envs: 2\nnum_env: 3"),
+            "num_env",
+        ),
+        (
+            "nested.yaml",
+            tiny(&d, 1024, 512).replace("  update_epochs: 2", "  update_epoch: 2"),
+            "update_epoch",
+        ),
+        (
+            "value.yaml",
+            tiny(&d, 1024, 512).replace("total_steps: 1024", "total_steps: lots"),
+            "total_steps",
+        ),
+        (
+            "alg.yaml",
+            tiny(&d, 1024, 512).replace("[eeppo, sac]", "[eeppo, dqn]"),
+            "dqn",
+        ),
+        (
+            "zero.yaml",
+            tiny(&d, 1024, 512).replace("eval_every: 512", "eval_every: 0"),
+            "eval_every",
+        ),
+        (
+            "malformed.yaml",
+            "name: [unclosed".to_string(),
+            "malformed.yaml",
+        ),
+    ];
+    for (name, text, needle) in cases {
+        let p = d.join(name);
+        std::fs::write(&p, text).unwrap();
+        let out = gaitlab().arg("experiment").arg(&p).output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success(), "{name} accepted");
+        assert!(err.contains(name) && err.contains(needle), "{name}: {err}");
+    }
+    let out = gaitlab()
+        .args(["experiment", "/nonexistent/x.yaml"])
+        .output()
+        .unwrap();
+    assert!(String::from_utf8_lossy(&out.stderr).contains("/nonexistent/x.yaml"));
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn list_job_and_slurm() {
+    let d = temp("list");
+    let file = d.join("tiny.yaml");
+    std::fs::write(&file, tiny(&d.join("results"), 1024, 512)).unwrap();
+    let out = gaitlab()
+        .arg("experiment")
+        .arg(&file)
+        .arg("--list")
+        .output()
+        .unwrap();
+    assert_eq!(
+        String::from_utf8_lossy(&out.stdout),
+        "0\teeppo/seed3\n1\tsac/seed3\n"
+    );
+    let out = gaitlab()
+        .arg("experiment")
+        .arg(&file)
+        .args(["--emit", "slurm"])
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let script = std::fs::read_to_string(d.join("results/tiny/tiny.slurm")).unwrap();
+    assert!(
+        script.contains("#SBATCH --array=0-1") && script.contains("--job \"$SLURM_ARRAY_TASK_ID\"")
+    );
+    let out = gaitlab()
+        .arg("experiment")
+        .arg(&file)
+        .args(["--job", "ppo/seed9"])
+        .output()
+        .unwrap();
+    assert!(String::from_utf8_lossy(&out.stderr).contains("no job 'ppo/seed9'"));
+    // One job by index, then tables merge whatever exists.
+    assert!(gaitlab()
+        .arg("experiment")
+        .arg(&file)
+        .args(["--job", "1"])
+        .output()
+        .unwrap()
+        .status
+        .success());
+    assert!(d.join("results/tiny/sac/seed3/final.json").is_file());
+    assert!(!d.join("results/tiny/eeppo/seed3/final.json").exists());
+    let out = gaitlab()
+        .arg("tables")
+        .arg(d.join("results/tiny"))
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let comparison = std::fs::read_to_string(d.join("results/tiny/tables/comparison.md")).unwrap();
+    assert!(comparison.contains("| sac | 1 |") && !comparison.contains("| eeppo |"));
+    let _ = std::fs::remove_dir_all(&d);
+}
