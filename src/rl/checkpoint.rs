@@ -91,3 +91,23 @@ pub fn restore_params(
     }
     Ok(())
 }
+
+/// The typed learner state of `state.json`; errors name the checkpoint.
+pub fn parse_state<T: serde::de::DeserializeOwned>(
+    dir: &Path,
+    json: &serde_json::Value,
+) -> Result<T, String> {
+    serde_json::from_value(json.clone())
+        .map_err(|err| format!("checkpoint {}: state.json: {err}", dir.display()))
+}
+
+/// A checkpoint is only resumed with the environment count it was made with.
+pub fn check_num_envs(dir: &Path, saved: usize, wanted: usize) -> Result<(), String> {
+    if saved != wanted {
+        return Err(format!(
+            "checkpoint {} was made with {saved} environments, not {wanted}",
+            dir.display()
+        ));
+    }
+    Ok(())
+}

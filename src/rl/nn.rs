@@ -45,6 +45,19 @@ impl Params {
         self.vars.values().cloned().collect()
     }
 
+    /// Every value, in name order (tests and diagnostics).
+    pub fn flat(&self) -> Vec<f32> {
+        self.vars
+            .values()
+            .flat_map(|v| {
+                v.as_tensor()
+                    .flatten_all()
+                    .and_then(|t| t.to_vec1::<f32>())
+                    .unwrap_or_default()
+            })
+            .collect()
+    }
+
     /// Copies values from `other` (same names): target networks.
     pub fn copy_from(&self, other: &Params) -> Result<()> {
         for (name, var) in &self.vars {

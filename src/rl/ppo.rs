@@ -586,15 +586,8 @@ impl Ppo {
     /// in every network size. Returns the `extra` value saved with it.
     pub fn load(dir: &Path, num_envs: usize) -> R<(Self, serde_json::Value)> {
         let (tensors, state_json) = checkpoint::load(dir)?;
-        let state: PpoState = serde_json::from_value(state_json.clone())
-            .map_err(|err| format!("checkpoint {}: state.json: {err}", dir.display()))?;
-        if state.num_envs != num_envs {
-            return Err(format!(
-                "checkpoint {} was made with {} environments, not {num_envs}",
-                dir.display(),
-                state.num_envs
-            ));
-        }
+        let state: PpoState = checkpoint::parse_state(dir, &state_json)?;
+        checkpoint::check_num_envs(dir, state.num_envs, num_envs)?;
         let mut ppo = Ppo::new(
             state.config.clone(),
             state.obs_dim,
@@ -621,32 +614,8 @@ impl Ppo {
         ))
     }
 
-    /// Checks a checkpoint against a config (sizes must match).
-    pub fn check_config(dir: &Path, config: &PpoConfig) -> R<()> {
-        let (_, state_json) = checkpoint::load(dir)?;
-        let state: PpoState = serde_json::from_value(state_json).map_err(e)?;
-        if state.config.hidden != config.hidden {
-            return Err(format!(
-                "checkpoint {} has hidden sizes {:?}, the config asks for {:?}",
-                dir.display(),
-                state.config.hidden,
-                config.hidden
-            ));
-        }
-        Ok(())
-    }
-
     /// Parameter values, for tests and diagnostics.
     pub fn param_vector(&self) -> Vec<f32> {
-        self.params
-            .vars
-            .values()
-            .flat_map(|v| {
-                v.as_tensor()
-                    .flatten_all()
-                    .and_then(|t| t.to_vec1::<f32>())
-                    .unwrap_or_default()
-            })
-            .collect()
+        self.params.flat()
     }
 }

@@ -549,15 +549,8 @@ impl Sac {
 
     pub fn load(dir: &Path, num_envs: usize) -> R<(Self, serde_json::Value)> {
         let (tensors, json) = checkpoint::load(dir)?;
-        let s: SacState = serde_json::from_value(json.clone())
-            .map_err(|err| format!("checkpoint {}: state.json: {err}", dir.display()))?;
-        if s.num_envs != num_envs {
-            return Err(format!(
-                "checkpoint {} was made with {} environments, not {num_envs}",
-                dir.display(),
-                s.num_envs
-            ));
-        }
+        let s: SacState = checkpoint::parse_state(dir, &json)?;
+        checkpoint::check_num_envs(dir, s.num_envs, num_envs)?;
         let mut sac = Sac::new(s.config.clone(), s.obs_dim, s.action_dim, num_envs, 0)?;
         for (prefix, p) in [
             ("actor", &sac.actor_params),
@@ -612,30 +605,12 @@ impl Sac {
             &self.alpha_params,
         ]
         .iter()
-        .flat_map(|p| {
-            p.vars.values().flat_map(|v| {
-                v.as_tensor()
-                    .flatten_all()
-                    .and_then(|t| t.to_vec1::<f32>())
-                    .unwrap_or_default()
-            })
-        })
+        .flat_map(|p| p.flat())
         .collect()
     }
 
-    /// For tests of the soft update: the target and online critic vectors.
+    /// For tests of the soft update: the online and target critic vectors.
     pub fn critic_vectors(&self) -> (Vec<f32>, Vec<f32>) {
-        let flat = |p: &Params| {
-            p.vars
-                .values()
-                .flat_map(|v| {
-                    v.as_tensor()
-                        .flatten_all()
-                        .and_then(|t| t.to_vec1::<f32>())
-                        .unwrap_or_default()
-                })
-                .collect()
-        };
-        (flat(&self.q_params), flat(&self.target_params))
+        (self.q_params.flat(), self.target_params.flat())
     }
 }

@@ -1,0 +1,29 @@
+#!/usr/bin/env bash
+# Copies the results worth keeping (tables, figures, GIFs, compact CSV logs,
+# final records, FTGs; no checkpoints or policies) from results/ into
+# docs/results/. Run from the project directory after the experiments:
+#   cargo run --release -- experiment experiments/reproduce.yaml
+#   cargo run --release -- experiment experiments/compare.yaml
+#   cargo run --release -- experiment experiments/compare_sac.yaml
+#   bash docs/results/update.sh
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+for exp in ${EXPERIMENTS:-reproduce compare compare_sac}; do
+  src="results/$exp"
+  [ -d "$src" ] || { echo "skip $exp: $src missing"; continue; }
+  cargo run --release --quiet -- tables "$src" > /dev/null
+  dst="docs/results/$exp"
+  rm -rf "$dst"
+  mkdir -p "$dst"
+  cp "$src/experiment.yaml" "$dst/"
+  cp -r "$src/tables" "$src/figures" "$dst/"
+  for job in "$src"/*/seed*; do
+    [ -f "$job/final.json" ] || continue
+    rel="${job#$src/}"
+    mkdir -p "$dst/$rel"
+    for f in final.json eval.csv train.csv timing.csv final_trajectory.csv ftg.yaml; do
+      [ -f "$job/$f" ] && cp "$job/$f" "$dst/$rel/"
+    done
+  done
+  echo "updated $dst"
+done
