@@ -17,6 +17,8 @@ for exp in ${EXPERIMENTS:-reproduce compare compare_sac}; do
   mkdir -p "$dst"
   cp "$src/experiment.yaml" "$dst/"
   cp -r "$src/tables" "$src/figures" "$dst/"
+  # Keep the GIFs of the headline runs only (they are megabytes each).
+  if [ "$exp" = compare ]; then rm -rf "$dst"/figures/fig5_*; fi
   for job in "$src"/*/seed*; do
     [ -f "$job/final.json" ] || continue
     rel="${job#$src/}"
