@@ -14,3 +14,10 @@ pub mod vec_env;
 pub use ppo::{Ppo, PpoConfig};
 pub use sac::{Sac, SacConfig};
 pub use vec_env::{Transition, VecEnvironment};
+
+/// The learners report errors as strings naming what failed.
+pub(crate) type R<T> = Result<T, String>;
+
+pub(crate) fn e<E: std::fmt::Display>(err: E) -> String {
+    err.to_string()
+}

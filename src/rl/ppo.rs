@@ -21,11 +21,7 @@ use super::normalizer::RunningStats;
 use super::optim::Adam;
 use super::vec_env::VecEnvironment;
 
-type R<T> = Result<T, String>;
-
-fn e<E: std::fmt::Display>(err: E) -> String {
-    err.to_string()
-}
+use super::{e, R};
 
 /// Every PPO hyperparameter, with its source. Defaults: CleanRL's
 /// `ppo_continuous_action.py` (MuJoCo) unless noted; the paper gives none.

@@ -16,11 +16,7 @@ use super::nn::{rand_distr_normal, Activation, Mlp, Params};
 use super::optim::Adam;
 use super::vec_env::VecEnvironment;
 
-type R<T> = Result<T, String>;
-
-fn e<E: std::fmt::Display>(err: E) -> String {
-    err.to_string()
-}
+use super::{e, R};
 
 /// Every SAC hyperparameter. Defaults: ETG-RL's SAC (PaddleRobotics
 /// QuadrupedalRobots/ETGRL/train.py and alg/sac.py).
@@ -246,42 +242,12 @@ impl Sac {
             &mut rng,
         )
         .map_err(e)?;
-        let q1 = Mlp::new(
-            &mut qp,
-            "q1",
-            &sizes(obs_dim + action_dim, 1),
-            act,
-            1.0,
-            &mut rng,
-        )
-        .map_err(e)?;
-        let q2 = Mlp::new(
-            &mut qp,
-            "q2",
-            &sizes(obs_dim + action_dim, 1),
-            act,
-            1.0,
-            &mut rng,
-        )
-        .map_err(e)?;
-        let q1_target = Mlp::new(
-            &mut tp,
-            "q1",
-            &sizes(obs_dim + action_dim, 1),
-            act,
-            1.0,
-            &mut rng,
-        )
-        .map_err(e)?;
-        let q2_target = Mlp::new(
-            &mut tp,
-            "q2",
-            &sizes(obs_dim + action_dim, 1),
-            act,
-            1.0,
-            &mut rng,
-        )
-        .map_err(e)?;
+        let q_sizes = sizes(obs_dim + action_dim, 1);
+        let mut q_net =
+            |p: &mut Params, name: &str| Mlp::new(p, name, &q_sizes, act, 1.0, &mut rng).map_err(e);
+        let (q1, q2) = (q_net(&mut qp, "q1")?, q_net(&mut qp, "q2")?);
+        // Targets start as copies of the online critics.
+        let (q1_target, q2_target) = (q_net(&mut tp, "q1")?, q_net(&mut tp, "q2")?);
         tp.copy_from(&qp).map_err(e)?;
         alp.add(
             "log_alpha",
