@@ -1,10 +1,10 @@
 # The paper's central claim on a 2-core budget: does the FTG with ES raise
-# the probability that PPO learns a gait? ppo, ppo_fixed_ftg and eeppo, two
-# seeds each (1 and 2; seed 0 is experiments/reproduce.yaml), 300 k learner
+# the probability that PPO learns a gait? ppo, ppo_fixed_ftg and eeppo, four
+# seeds each (1-4; seed 0 is experiments/reproduce.yaml), 300 k learner
 # steps, the settings of reproduce.yaml.
 name: compare
 algorithms: [ppo, ppo_fixed_ftg, eeppo]
-seeds: [1, 2]
+seeds: [1, 2, 3, 4]
 total_steps: 300000
 num_envs: 8
 parallel_jobs: 1

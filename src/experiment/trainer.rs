@@ -150,7 +150,7 @@ pub fn run_job(
         return serde_json::from_str(&text).map_err(|e| format!("{}: {e}", final_path.display()));
     }
     std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-    let ckpt = dir.join("checkpoint");
+    let ckpt = checkpoint_dir(&dir);
     let a1 = Arc::new(A1::from_urdf(&cfg.env.sim.urdf).map_err(|e| e.to_string())?);
     let mut env = GaitVecEnv::new(cfg.env.clone(), cfg.num_envs, 1)?;
     let algorithm = job.algorithm;

@@ -53,13 +53,15 @@ pub struct A1Setup {
     pub foot_lateral_friction: Option<f64>,
     /// Simulation substeps per control step. ETG-RL: 13 (0.026 s at 0.002 s).
     pub substeps: u32,
-    /// Initial base height of the URDF base frame, m. ETG-RL: 0.28
-    /// (motion_imitation: 0.32).
+    /// Start height, m (ETG-RL: 0.28; motion_imitation: 0.32): of the URDF
+    /// base frame when the robot is loaded (pybullet's loadURDF), of the base
+    /// COM on a reset (pybullet's resetBasePositionAndOrientation).
     pub base_height: f64,
     /// Initial joint angles, motor order.
     pub initial_pose: [f64; 12],
-    /// Base height below which, or speed above which, the state is declared
-    /// blown up (not a fall: the physics itself failed).
+    /// Base speed (m/s) above which the state is declared blown up (not a
+    /// fall: the physics itself failed); a non-finite state or |z| > 1 km is
+    /// always a blow-up.
     pub blow_up_speed: f64,
 }
 
