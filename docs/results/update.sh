@@ -3,12 +3,13 @@
 # final records, FTGs; no checkpoints or policies) from results/ into
 # docs/results/. Run from the project directory after the experiments:
 #   cargo run --release -- experiment experiments/reproduce.yaml
+#   cargo run --release -- experiment experiments/reproduce_etg.yaml
 #   cargo run --release -- experiment experiments/compare.yaml
 #   cargo run --release -- experiment experiments/compare_sac.yaml
 #   bash docs/results/update.sh
 set -euo pipefail
 cd "$(dirname "$0")/../.."
-for exp in ${EXPERIMENTS:-reproduce compare compare_sac}; do
+for exp in ${EXPERIMENTS:-reproduce reproduce_etg compare compare_sac quick}; do
   src="results/$exp"
   [ -d "$src" ] || { echo "skip $exp: $src missing"; continue; }
   cargo run --release --quiet -- tables "$src" > /dev/null
