@@ -7,6 +7,8 @@ algorithms:
 seeds:
 - 1
 - 2
+- 3
+- 4
 total_steps: 300000
 num_envs: 8
 parallel_jobs: 1
