@@ -19,7 +19,7 @@ use super::gae::gae;
 use super::nn::{rand_distr_normal, Activation, Mlp, Params};
 use super::normalizer::RunningStats;
 use super::optim::Adam;
-use super::vec_env::VecEnvironment;
+use super::vec_env::{check_sizes, VecEnvironment};
 
 use super::{e, R};
 
@@ -289,20 +289,7 @@ impl Ppo {
 
     /// Starts (or restarts, after a checkpoint boundary) the environments.
     pub fn begin(&mut self, env: &mut dyn VecEnvironment, seed: u64) -> R<()> {
-        if env.num_envs() != self.num_envs
-            || env.obs_dim() != self.obs_dim
-            || env.action_dim() != self.action_dim
-        {
-            return Err(format!(
-                "environment is {} x (obs {}, action {}), PPO was built for {} x (obs {}, action {})",
-                env.num_envs(),
-                env.obs_dim(),
-                env.action_dim(),
-                self.num_envs,
-                self.obs_dim,
-                self.action_dim
-            ));
-        }
+        check_sizes(env, "PPO", self.num_envs, self.obs_dim, self.action_dim)?;
         self.obs = env.reset(seed)?;
         self.discounted_returns = vec![0.0; self.num_envs];
         Ok(())

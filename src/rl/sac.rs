@@ -14,7 +14,7 @@ use serde::{Deserialize, Serialize};
 use super::checkpoint;
 use super::nn::{rand_distr_normal, Activation, Mlp, Params};
 use super::optim::Adam;
-use super::vec_env::VecEnvironment;
+use super::vec_env::{check_sizes, VecEnvironment};
 
 use super::{e, R};
 
@@ -334,12 +334,7 @@ impl Sac {
     }
 
     pub fn begin(&mut self, env: &mut dyn VecEnvironment, seed: u64) -> R<()> {
-        if env.num_envs() != self.num_envs
-            || env.obs_dim() != self.obs_dim
-            || env.action_dim() != self.action_dim
-        {
-            return Err("environment does not match the SAC's sizes".into());
-        }
+        check_sizes(env, "SAC", self.num_envs, self.obs_dim, self.action_dim)?;
         self.obs = env.reset(seed)?;
         Ok(())
     }

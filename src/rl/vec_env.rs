@@ -26,3 +26,22 @@ pub trait VecEnvironment {
     /// Steps with N x action_dim actions in [-1, 1] (clipped by the env).
     fn step(&mut self, actions: &[f32]) -> Result<Transition, String>;
 }
+
+/// A learner built for `n` environments of given sizes refuses any other.
+pub fn check_sizes(
+    env: &dyn VecEnvironment,
+    learner: &str,
+    n: usize,
+    obs_dim: usize,
+    action_dim: usize,
+) -> Result<(), String> {
+    if (env.num_envs(), env.obs_dim(), env.action_dim()) != (n, obs_dim, action_dim) {
+        return Err(format!(
+            "environment is {} x (obs {}, action {}), {learner} was built for {n} x (obs {obs_dim}, action {action_dim})",
+            env.num_envs(),
+            env.obs_dim(),
+            env.action_dim()
+        ));
+    }
+    Ok(())
+}

@@ -151,6 +151,21 @@ class Robot:
         pb.stepSimulation(physicsClientId=c)
         self.steps += 1
 
+    def paper_pd(self, targets):
+        """What the paper's code does before each substep: read the robot
+        state (motion_imitation's ReceiveObservation: base pose, base
+        velocity, joint states), compute the PD torque in Python and send it.
+        Returns the torques and joint states."""
+        c = self.client
+        pb.getBasePositionAndOrientation(self.id, physicsClientId=c)
+        pb.getBaseVelocity(self.id, physicsClientId=c)
+        states = pb.getJointStates(self.id, self.motors, physicsClientId=c)
+        tau = [min(max(self.kp[i] * (targets[i] - s[0]) - self.kd[i] * s[1], -self.limit), self.limit)
+               for i, s in enumerate(states)]
+        pb.setJointMotorControlArray(self.id, self.motors, pb.TORQUE_CONTROL, forces=tau,
+                                     physicsClientId=c)
+        return tau, states
+
     def control_step(self, targets):
         for _ in range(self.s["substeps"]):
             self.substep(targets)
@@ -221,13 +236,7 @@ def bench(settings, steps, repeats):
         start = time.perf_counter()
         for _ in range(steps):
             for _ in range(settings["substeps"]):
-                pb.getBasePositionAndOrientation(robot.id, physicsClientId=c)
-                pb.getBaseVelocity(robot.id, physicsClientId=c)
-                states = pb.getJointStates(robot.id, robot.motors, physicsClientId=c)
-                tau = [min(max(robot.kp[i] * (targets[i] - s[0]) - robot.kd[i] * s[1], -robot.limit),
-                           robot.limit) for i, s in enumerate(states)]
-                pb.setJointMotorControlArray(robot.id, robot.motors, pb.TORQUE_CONTROL, forces=tau,
-                                             physicsClientId=c)
+                robot.paper_pd(targets)
                 t0 = time.perf_counter()
                 pb.stepSimulation(physicsClientId=c)
                 inside += time.perf_counter() - t0
@@ -258,14 +267,8 @@ def bench_env(settings, steps, repeats):
         for _ in range(steps):
             energy = 0.0
             for _ in range(settings["substeps"]):
-                pb.getBasePositionAndOrientation(robot.id, physicsClientId=c)
-                pb.getBaseVelocity(robot.id, physicsClientId=c)
-                states = pb.getJointStates(robot.id, robot.motors, physicsClientId=c)
-                tau = [min(max(robot.kp[i] * (targets[i] - s[0]) - robot.kd[i] * s[1], -robot.limit),
-                           robot.limit) for i, s in enumerate(states)]
+                tau, states = robot.paper_pd(targets)
                 energy += abs(sum(t * s[1] for t, s in zip(tau, states))) * dt
-                pb.setJointMotorControlArray(robot.id, robot.motors, pb.TORQUE_CONTROL, forces=tau,
-                                             physicsClientId=c)
                 pb.stepSimulation(physicsClientId=c)
             pos, orn = pb.getBasePositionAndOrientation(robot.id, physicsClientId=c)
             lin, ang = pb.getBaseVelocity(robot.id, physicsClientId=c)
