@@ -127,6 +127,10 @@ struct World::Impl {
       case ShapeKind::Capsule:
         shape = new btCapsuleShapeZ(s.size[0], s.size[1]);
         break;
+      case ShapeKind::Plane:
+        // pybullet's URDF <plane normal="..."/>: plane constant 0.
+        shape = new btStaticPlaneShape(vec3(s.size), 0);
+        break;
       case ShapeKind::Cylinder: {
         const double radius = s.size[0], half = 0.5 * s.size[1];
         if (desc.implicit_cylinder) {
@@ -208,6 +212,12 @@ World::World(const EngineSettings& s) : impl_(new Impl()) {
   info.m_restitutionVelocityThreshold = s.restitution_velocity_threshold;
   info.m_leastSquaresResidualThreshold = s.least_squares_residual_threshold;
   info.m_minimumSolverBatchSize = 0;
+  // pybullet's enableConeFriction (default 1); MetaGym sets 0 at every reset.
+  if (s.cone_friction) {
+    info.m_solverMode &= ~SOLVER_DISABLE_IMPLICIT_CONE_FRICTION;
+  } else {
+    info.m_solverMode |= SOLVER_DISABLE_IMPLICIT_CONE_FRICTION;
+  }
   // Process-wide in Bullet, as in pybullet.
   gContactBreakingThreshold = s.contact_breaking_threshold;
   gDbvtMargin = s.broadphase_margin;
@@ -265,12 +275,16 @@ int32_t World::add_body(const BodyDesc& desc) {
       if (!desc.inertia_from_file) shape->calculateLocalInertia(l.mass, inertia);
       if (l.contact.has_inertia_scaling) inertia *= l.contact.inertia_scaling;
     }
+    // Mass and inertia changed after loading, as changeDynamics does it:
+    // the inertia is the one computed at the URDF mass, times its factor.
+    inertia = inertia * vec3(l.inertia_scale);
+    const double mass = l.mass * l.mass_scale;
 
     const btTransform parent2joint = make_transform(l.joint_xyz, l.joint_rpy);
     if (i == 0) {
       link_world[0] = root;
-      const bool fixed_base = (l.mass == 0.0);
-      mb = new btMultiBody(static_cast<int>(n) - 1, l.mass, inertia, fixed_base,
+      const bool fixed_base = (mass == 0.0);
+      mb = new btMultiBody(static_cast<int>(n) - 1, mass, inertia, fixed_base,
                            /*canSleep=*/false);
       body.mb = mb;
       body.root_inertial_frame = inertial;
@@ -290,10 +304,10 @@ int32_t World::add_body(const BodyDesc& desc) {
       link.m_jointMaxForce = l.max_force;
       link.m_jointMaxVelocity = l.max_velocity;
       if (l.joint == JointKind::Fixed) {
-        mb->setupFixed(mb_index, l.mass, inertia, parent, parent_rot_to_this,
+        mb->setupFixed(mb_index, mass, inertia, parent, parent_rot_to_this,
                        offset_a.getOrigin(), -offset_b.getOrigin());
       } else {
-        mb->setupRevolute(mb_index, l.mass, inertia, parent, parent_rot_to_this,
+        mb->setupRevolute(mb_index, mass, inertia, parent, parent_rot_to_this,
                           quatRotate(offset_b.getRotation(), vec3(l.axis)),
                           offset_a.getOrigin(), -offset_b.getOrigin(),
                           /*disableParentCollision=*/true);
@@ -404,9 +418,14 @@ void World::step() {
 void World::base_state(int32_t body, rust::Slice<double> out) const {
   const Body& b = impl_->body(body);
   if (out.size() != 13) throw std::invalid_argument("base state needs 13 values");
-  // The base's centre-of-mass frame, as pybullet reports it.
+  // The base's centre-of-mass frame, as pybullet reports it: its
+  // orientation goes through a btTransform (quaternion to matrix and back),
+  // as in PhysicsServerCommandProcessor's actual-state command.
   const btVector3 p = b.mb->getBasePos();
-  const btQuaternion q = b.mb->getWorldToBaseRot().inverse();
+  btTransform tr;
+  tr.setOrigin(p);
+  tr.setRotation(b.mb->getWorldToBaseRot().inverse());
+  const btQuaternion q = tr.getRotation();
   const btVector3 v = b.mb->getBaseVel();
   const btVector3 w = b.mb->getBaseOmega();
   const double vals[13] = {p[0], p[1], p[2], q.x(), q.y(), q.z(), q.w(),

@@ -51,12 +51,21 @@ pub struct A1Setup {
     /// pybullet's changeDynamics does (motion_imitation/MetaGym: 1). `null`
     /// keeps the URDF's value (Bullet's default 0.5 without a `<contact>`).
     pub foot_lateral_friction: Option<f64>,
+    /// Mass and inertia changed after loading, per link (pybullet's
+    /// changeDynamics; ETG-RL train.py's fixed dynamic_param). Empty: the
+    /// URDF's (MetaGym's default world resets them to the URDF's values).
+    pub link_dynamics: Vec<LinkDynamics>,
     /// Simulation substeps per control step. ETG-RL: 13 (0.026 s at 0.002 s).
     pub substeps: u32,
-    /// Start height, m (ETG-RL: 0.28; motion_imitation: 0.32): of the URDF
-    /// base frame when the robot is loaded (pybullet's loadURDF), of the base
-    /// COM on a reset (pybullet's resetBasePositionAndOrientation).
+    /// Start height, m (ETG-RL: 0.28; motion_imitation: 0.32): of the frame
+    /// `start_frame` names when the world is built, of the base COM on a
+    /// reset (pybullet's resetBasePositionAndOrientation).
     pub base_height: f64,
+    /// Which frame `base_height` places when the world is built: the URDF
+    /// base frame (pybullet's loadURDF) or the base's centre of mass
+    /// (MetaGym: the robot is loaded, then reset with
+    /// resetBasePositionAndOrientation to COM (0, 0, 0.28)).
+    pub start_frame: StartFrame,
     /// Initial joint angles, motor order.
     pub initial_pose: [f64; 12],
     /// Base speed (m/s) above which the state is declared blown up (not a
@@ -83,12 +92,36 @@ impl Default for A1Setup {
             },
             motor: PdConfig::default(),
             foot_lateral_friction: Some(1.0),
+            link_dynamics: Vec::new(),
             substeps: 13,
             base_height: 0.28,
+            start_frame: StartFrame::Urdf,
             initial_pose: DEFAULT_POSE,
             blow_up_speed: 100.0,
         }
     }
+}
+
+/// The frame a start height places.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StartFrame {
+    /// The URDF base frame (pybullet's loadURDF position).
+    Urdf,
+    /// The base's centre of mass (resetBasePositionAndOrientation).
+    Com,
+}
+
+/// A link's mass and principal inertia, scaled from the URDF's.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LinkDynamics {
+    /// URDF link name ("trunk" is the base).
+    pub link: String,
+    /// Factor on the URDF mass.
+    pub mass_scale: f64,
+    /// Factors on the principal inertia computed at the URDF mass.
+    pub inertia_scale: [f64; 3],
 }
 
 impl A1Setup {
@@ -113,6 +146,15 @@ impl A1Setup {
         self.engine.validate()?;
         if self.substeps == 0 {
             return Err("substeps must be >= 1".into());
+        }
+        for d in &self.link_dynamics {
+            let all = std::iter::once(d.mass_scale).chain(d.inertia_scale);
+            if all.into_iter().any(|v| !(v.is_finite() && v > 0.0)) {
+                return Err(format!(
+                    "link_dynamics of link '{}': scales must be finite and > 0, got mass {} inertia {:?}",
+                    d.link, d.mass_scale, d.inertia_scale
+                ));
+            }
         }
         if self.motor.torque_limit.is_nan() || self.motor.torque_limit <= 0.0 {
             return Err(format!(
@@ -189,18 +231,24 @@ pub struct A1State {
 }
 
 /// Roll, pitch, yaw of a quaternion (x, y, z, w), as pybullet's
-/// getEulerFromQuaternion.
+/// getEulerFromQuaternion computes them (pybullet.c), operation for
+/// operation, including its gimbal-lock branches at |sin pitch| >= 0.99999.
 pub fn rpy_from_quaternion(q: [f64; 4]) -> [f64; 3] {
     let [x, y, z, w] = q;
-    let sinp = -2.0 * (x * z - w * y);
-    let pitch = if sinp.abs() >= 1.0 {
-        std::f64::consts::FRAC_PI_2.copysign(sinp)
+    let (sqx, sqy, sqz, squ) = (x * x, y * y, z * z, w * w);
+    let sarg = -2.0 * (x * z - w * y);
+    let half_pi = 0.5 * std::f64::consts::PI;
+    if sarg <= -0.99999 {
+        [0.0, -half_pi, 2.0 * x.atan2(-y)]
+    } else if sarg >= 0.99999 {
+        [0.0, half_pi, 2.0 * (-x).atan2(y)]
     } else {
-        sinp.asin()
-    };
-    let roll = (2.0 * (y * z + w * x)).atan2(w * w - x * x - y * y + z * z);
-    let yaw = (2.0 * (x * y + w * z)).atan2(w * w + x * x - y * y - z * z);
-    [roll, pitch, yaw]
+        [
+            (2.0 * (y * z + w * x)).atan2(squ - sqx - sqy + sqz),
+            sarg.asin(),
+            (2.0 * (x * y + w * z)).atan2(squ + sqx - sqy - sqz),
+        ]
+    }
 }
 
 /// A world with the ground and one A1, stepped at the control rate.
@@ -249,6 +297,10 @@ impl A1Sim {
                 model.set_lateral_friction(k, friction);
             }
         }
+        for d in &setup.link_dynamics {
+            let k = model.link_index(&d.link)?;
+            model.scale_dynamics(k, d.mass_scale, d.inertia_scale);
+        }
         let robot = world.add_body(
             &model,
             &setup.import,
@@ -267,6 +319,11 @@ impl A1Sim {
         };
         let pose = setup.initial_pose;
         sim.set_joints(&pose, &[0.0; 12])?;
+        if setup.start_frame == StartFrame::Com {
+            let h = setup.base_height;
+            sim.world
+                .reset_base(robot, [0.0, 0.0, h, 0.0, 0.0, 0.0, 1.0], [0.0; 6])?;
+        }
         Ok(sim)
     }
 

@@ -6,5 +6,7 @@ pub mod pd;
 pub mod run;
 pub mod scenario;
 
-pub use a1::{A1Setup, A1Sim, A1State, A1, DEFAULT_POSE, FOOT_LINKS, MOTOR_NAMES};
+pub use a1::{
+    A1Setup, A1Sim, A1State, LinkDynamics, StartFrame, A1, DEFAULT_POSE, FOOT_LINKS, MOTOR_NAMES,
+};
 pub use pd::PdConfig;

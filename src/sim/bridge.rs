@@ -25,6 +25,7 @@ pub mod ffi {
         least_squares_residual_threshold: f64,
         contact_breaking_threshold: f64,
         broadphase_margin: f64,
+        cone_friction: bool,
     }
 
     #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -33,6 +34,8 @@ pub mod ffi {
         Sphere,
         Cylinder,
         Capsule,
+        /// A static plane (btStaticPlaneShape); `size` is its normal.
+        Plane,
     }
 
     /// One collision primitive. `size`: box full extents; sphere [r, 0, 0];
@@ -87,6 +90,11 @@ pub mod ffi {
         inertial_rpy: [f64; 3],
         /// ixx ixy ixz iyy iyz izz, used only with `inertia_from_file`.
         inertia: [f64; 6],
+        /// Factor on the URDF mass (pybullet's changeDynamics(mass=...)).
+        mass_scale: f64,
+        /// Factors on the principal inertia computed at the URDF mass
+        /// (changeDynamics(localInertiaDiagonal=...) after a mass change).
+        inertia_scale: [f64; 3],
         first_shape: u32,
         num_shapes: u32,
         contact: ContactDesc,

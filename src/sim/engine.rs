@@ -4,6 +4,12 @@
 //! (`createEmptyDynamicsWorld`), `examples/Importers/ImportURDFDemo/`
 //! (`URDF2Bullet.cpp`, `BulletUrdfImporter.cpp`), `btContactSolverInfo.h`,
 //! `btMultiBody.cpp`, and `pybullet_data/plane.urdf`.
+//!
+//! Where Bullet holds a default as a single-precision literal (`0.04f` in
+//! btMultiBody's constructor, `-.04f` and `0.2f` in btContactSolverInfo) and
+//! pybullet never overwrites it, the default here is that float widened to
+//! f64 (`0.04f32 as f64` = 0.03999999910593033), so that a world left at its
+//! defaults is pybullet's world bit for bit.
 
 use serde::{Deserialize, Serialize};
 
@@ -15,7 +21,8 @@ use super::bridge::ffi;
 pub struct EngineSettings {
     /// Simulation step, s. pybullet: 1/240. The paper (ETG-RL): 0.002.
     pub time_step: f64,
-    /// Gravity, m/s^2. pybullet: 0 until `setGravity`; ETG-RL: -10.
+    /// Gravity, m/s^2. pybullet: 0 until `setGravity`; MetaGym / ETG-RL:
+    /// (0, 0, -10); ETG-RL train.py's dynamic_param: (0.414, 0.099, -10.596).
     /// Departure: we default to -9.81 so that no script forgets it.
     pub gravity: [f64; 3],
     /// Solver iterations. pybullet: 50. ETG-RL: int(300 / 13) = 23.
@@ -30,13 +37,15 @@ pub struct EngineSettings {
     pub global_cfm: f64,
     /// Split impulse position correction. pybullet: on.
     pub split_impulse: bool,
-    /// Penetration beyond which split impulse is used. pybullet: -0.04.
+    /// Penetration beyond which split impulse is used. pybullet: -0.04f
+    /// (btContactSolverInfo; pybullet does not set it).
     pub split_impulse_penetration_threshold: f64,
     /// Allowed penetration, m. pybullet: 1e-5.
     pub linear_slop: f64,
     /// Warm-starting factor. pybullet: 0.1.
     pub warmstarting_factor: f64,
-    /// Restitution velocity threshold, m/s. pybullet: 0.2.
+    /// Restitution velocity threshold, m/s. pybullet: 0.2f
+    /// (btContactSolverInfo; pybullet does not set it).
     pub restitution_velocity_threshold: f64,
     /// Solver stops early below this squared residual. pybullet: 1e-7.
     pub least_squares_residual_threshold: f64,
@@ -44,6 +53,17 @@ pub struct EngineSettings {
     pub contact_breaking_threshold: f64,
     /// Broadphase AABB margin `gDbvtMargin`, m (Bullet global). pybullet: 0.
     pub broadphase_margin: f64,
+    /// Implicit cone friction (off: Bullet's
+    /// SOLVER_DISABLE_IMPLICIT_CONE_FRICTION, two independent friction rows
+    /// per contact, a pyramid). pybullet: on (`enableConeFriction` 1);
+    /// MetaGym: off (`setPhysicsEngineParameter(enableConeFriction=0)` at
+    /// every reset).
+    pub cone_friction: bool,
+}
+
+/// A Bullet default held as a single-precision literal, widened to f64.
+const fn f32_default(v: f32) -> f64 {
+    v as f64
 }
 
 impl Default for EngineSettings {
@@ -57,13 +77,14 @@ impl Default for EngineSettings {
             friction_erp: 0.2,
             global_cfm: 0.0,
             split_impulse: true,
-            split_impulse_penetration_threshold: -0.04,
+            split_impulse_penetration_threshold: f32_default(-0.04),
             linear_slop: 1e-5,
             warmstarting_factor: 0.1,
-            restitution_velocity_threshold: 0.2,
+            restitution_velocity_threshold: f32_default(0.2),
             least_squares_residual_threshold: 1e-7,
             contact_breaking_threshold: 0.02,
             broadphase_margin: 0.0,
+            cone_friction: true,
         }
     }
 }
@@ -86,6 +107,7 @@ impl EngineSettings {
             least_squares_residual_threshold: self.least_squares_residual_threshold,
             contact_breaking_threshold: self.contact_breaking_threshold,
             broadphase_margin: self.broadphase_margin,
+            cone_friction: self.cone_friction,
         }
     }
 
@@ -131,9 +153,12 @@ pub struct ImportOptions {
     pub cylinder_hull_segments: i32,
     /// Collision margin of every shape, m. pybullet: 0.001.
     pub collision_margin: f64,
-    /// btMultiBody linear damping. pybullet: 0.04 (Bullet's default).
+    /// btMultiBody linear damping. pybullet: 0.04f (btMultiBody's
+    /// constructor) = 0.03999999910593033. MetaGym: 0 (motion_imitation's
+    /// `_RemoveDefaultJointDamping` passes joint indices as body ids, so
+    /// bodies 0 and 1, the ground and the robot, get damping 0).
     pub linear_damping: f64,
-    /// btMultiBody angular damping. pybullet: 0.04.
+    /// btMultiBody angular damping. pybullet: 0.04f. MetaGym: 0.
     pub angular_damping: f64,
     /// btMultiBody max applied impulse. pybullet: 1000.
     pub max_applied_impulse: f64,
@@ -159,8 +184,8 @@ impl Default for ImportOptions {
             implicit_cylinder: false,
             cylinder_hull_segments: 32,
             collision_margin: 0.001,
-            linear_damping: 0.04,
-            angular_damping: 0.04,
+            linear_damping: f32_default(0.04),
+            angular_damping: f32_default(0.04),
             max_applied_impulse: 1000.0,
             max_coordinate_velocity: 100.0,
             disabled_motor_rows: true,
@@ -169,19 +194,37 @@ impl Default for ImportOptions {
     }
 }
 
-/// The ground: pybullet's `plane.urdf`, a static box whose top face is z = 0.
+/// Which of pybullet_data's grounds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum GroundShape {
+    /// `plane.urdf`: a static box whose top face is z = 0 (pybullet's
+    /// examples, the cross-check's plain-pybullet world).
+    Box,
+    /// `plane_implicit.urdf`: a btStaticPlaneShape, normal +z, constant 0
+    /// (what MetaGym loads).
+    Plane,
+}
+
+/// The ground: a fixed-base body loaded first (body 0), as pybullet_data's
+/// `plane.urdf` or `plane_implicit.urdf`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct GroundSettings {
-    /// Lateral friction. plane.urdf: 1. MetaGym (the paper's env): 5.
+    /// Box or static plane. pybullet examples: box (plane.urdf); MetaGym:
+    /// plane (plane_implicit.urdf).
+    pub shape: GroundShape,
+    /// Lateral friction. plane.urdf: 1; plane_implicit.urdf: 0.9; MetaGym
+    /// sets 5 after loading.
     pub lateral_friction: f64,
-    /// Box size, m. plane.urdf: 200 x 200 x 10.
+    /// Box size, m (box only). plane.urdf: 200 x 200 x 10.
     pub size: [f64; 3],
 }
 
 impl Default for GroundSettings {
     fn default() -> Self {
         Self {
+            shape: GroundShape::Box,
             lateral_friction: 1.0,
             size: [200.0, 200.0, 10.0],
         }

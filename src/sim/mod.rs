@@ -6,7 +6,7 @@ pub mod error;
 pub mod urdf;
 pub mod world;
 
-pub use engine::{EngineSettings, GroundSettings, ImportOptions};
+pub use engine::{EngineSettings, GroundSettings, GroundShape, ImportOptions};
 pub use error::SimError;
 pub use urdf::{ModelLink, RobotModel};
 pub use world::{BaseState, BodyId, LinkState, World};

@@ -9,7 +9,7 @@ use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 use super::bridge::ffi::{BodyDesc, ContactDesc, JointKind, LinkDesc, ShapeDesc, ShapeKind};
-use super::engine::{GroundSettings, ImportOptions};
+use super::engine::{GroundSettings, GroundShape, ImportOptions};
 use super::error::SimError;
 
 /// One link of the model, in Bullet order (index 0 is the base).
@@ -238,6 +238,8 @@ impl RobotModel {
                 inertial_xyz,
                 inertial_rpy,
                 inertia,
+                mass_scale: 1.0,
+                inertia_scale: [1.0; 3],
                 first_shape,
                 num_shapes,
                 contact,
@@ -293,8 +295,9 @@ impl RobotModel {
         })
     }
 
-    /// pybullet's plane.urdf as a model: one static link, a box whose top
-    /// face is z = 0.
+    /// pybullet_data's ground as a model: one static link, either
+    /// plane.urdf's box whose top face is z = 0 or plane_implicit.urdf's
+    /// static plane z = 0.
     pub fn ground(settings: &GroundSettings) -> Self {
         let contact = ContactDesc {
             has_lateral_friction: true,
@@ -317,6 +320,8 @@ impl RobotModel {
             inertial_xyz: [0.0; 3],
             inertial_rpy: [0.0; 3],
             inertia: [0.0; 6],
+            mass_scale: 1.0,
+            inertia_scale: [1.0; 3],
             first_shape: 0,
             num_shapes: 1,
             contact,
@@ -329,12 +334,31 @@ impl RobotModel {
                 joint_name: None,
                 desc,
             }],
-            shapes: vec![ShapeDesc {
-                kind: ShapeKind::Box,
-                size: settings.size,
-                xyz: [0.0, 0.0, -0.5 * settings.size[2]],
-                rpy: [0.0; 3],
+            shapes: vec![match settings.shape {
+                GroundShape::Box => ShapeDesc {
+                    kind: ShapeKind::Box,
+                    size: settings.size,
+                    xyz: [0.0, 0.0, -0.5 * settings.size[2]],
+                    rpy: [0.0; 3],
+                },
+                GroundShape::Plane => ShapeDesc {
+                    kind: ShapeKind::Plane,
+                    size: [0.0, 0.0, 1.0],
+                    xyz: [0.0; 3],
+                    rpy: [0.0; 3],
+                },
             }],
+        }
+    }
+
+    /// Scales a link's mass and principal inertia as pybullet's
+    /// changeDynamics(mass=m * s, localInertiaDiagonal=I * k) does after
+    /// loading: the inertia factor applies to the inertia at the URDF mass.
+    pub fn scale_dynamics(&mut self, link: usize, mass_scale: f64, inertia_scale: [f64; 3]) {
+        let d = &mut self.links[link].desc;
+        d.mass_scale *= mass_scale;
+        for (k, s) in d.inertia_scale.iter_mut().zip(inertia_scale) {
+            *k *= s;
         }
     }
 

@@ -34,8 +34,8 @@ FEET = ["FR_toe", "FL_toe", "RR_toe", "RL_toe"]
 # `gaitlab crosscheck` writes them and experiments/sim/paper.yaml spells out.
 KEYS = {
     "urdf": None, "engine": None, "import": None, "ground": None, "motor": None,
-    "foot_lateral_friction": None, "substeps": None, "base_height": None,
-    "initial_pose": None, "blow_up_speed": None,
+    "foot_lateral_friction": None, "link_dynamics": None, "substeps": None,
+    "base_height": None, "start_frame": None, "initial_pose": None, "blow_up_speed": None,
 }
 
 
@@ -50,6 +50,33 @@ Yaml12Loader.add_implicit_resolver(
     list("-+0123456789."))
 
 
+# pybullet's own values of what the paper's code never sets, from bullet3
+# (PhysicsServerCommandProcessor::createEmptyDynamicsWorld, btContactSolverInfo,
+# btMultiBody, URDF2Bullet). A settings file that departs from one of them
+# cannot be reproduced by the paper's code, and is refused: the cross-check
+# tests pybullet's defaults, it does not copy gaitlab's values into pybullet.
+F32 = lambda v: float(__import__("numpy").float32(v))  # noqa: E731
+PYBULLET_DEFAULTS = {
+    ("engine", "erp"): 0.2, ("engine", "contact_erp"): 0.08, ("engine", "friction_erp"): 0.2,
+    ("engine", "global_cfm"): 0.0, ("engine", "split_impulse"): True,
+    ("engine", "split_impulse_penetration_threshold"): F32(-0.04),
+    ("engine", "linear_slop"): 1e-5, ("engine", "warmstarting_factor"): 0.1,
+    ("engine", "restitution_velocity_threshold"): F32(0.2),
+    ("engine", "least_squares_residual_threshold"): 1e-7,
+    ("engine", "contact_breaking_threshold"): 0.02, ("engine", "broadphase_margin"): 0.0,
+    ("import", "cylinder_hull_segments"): 32, ("import", "collision_margin"): 0.001,
+    ("import", "max_applied_impulse"): 1000.0, ("import", "max_coordinate_velocity"): 100.0,
+    ("import", "disabled_motor_rows"): True, ("import", "broadphase_self_pairs"): True,
+    ("ground", "size"): [200.0, 200.0, 10.0],
+}
+# What the paper's code (MetaGym's LocomotionGymEnv and motion_imitation's
+# robot) does set, and so this script sets from the file: time step, solver
+# iterations, gravity, cone friction, the ground (plane.urdf or
+# plane_implicit.urdf) and its friction, the robot's damping (changeDynamics
+# on the base), foot friction, masses and inertias, the loadURDF flags.
+DAMPING_DEFAULT = F32(0.04)
+
+
 def load_settings(path):
     with open(path) as f:
         settings = yaml.load(f, Loader=Yaml12Loader) or {}
@@ -60,15 +87,10 @@ def load_settings(path):
         if key not in settings:
             sys.exit(f"error: settings file {path}: missing key '{key}' (this script takes "
                      "complete files, as `gaitlab crosscheck` writes them)")
-    # What pybullet fixes and does not expose must be its values.
-    fixed = {("engine", "broadphase_margin"): 0.0, ("import", "cylinder_hull_segments"): 32,
-             ("import", "collision_margin"): 0.001, ("import", "max_applied_impulse"): 1000.0,
-             ("import", "disabled_motor_rows"): True, ("import", "broadphase_self_pairs"): True,
-             ("ground", "size"): [200.0, 200.0, 10.0]}
-    for (section, key), value in fixed.items():
+    for (section, key), value in PYBULLET_DEFAULTS.items():
         if settings[section].get(key) != value:
-            sys.exit(f"error: settings file {path}: pybullet cannot set {section}.{key} "
-                     f"(fixed at {value}, file has {settings[section].get(key)})")
+            sys.exit(f"error: settings file {path}: {section}.{key} is {settings[section].get(key)}, "
+                     f"pybullet's default is {value}, and the paper's code does not set it")
     return settings
 
 
@@ -81,18 +103,12 @@ class Robot:
         self.client = pb.connect(pb.DIRECT)
         c = self.client
         pb.setAdditionalSearchPath(pybullet_data.getDataPath(), physicsClientId=c)
-        pb.setPhysicsEngineParameter(
-            fixedTimeStep=e["time_step"], numSolverIterations=e["solver_iterations"],
-            erp=e["erp"], contactERP=e["contact_erp"], frictionERP=e["friction_erp"],
-            globalCFM=e["global_cfm"], useSplitImpulse=int(e["split_impulse"]),
-            splitImpulsePenetrationThreshold=e["split_impulse_penetration_threshold"],
-            contactSlop=e["linear_slop"], warmStartingFactor=e["warmstarting_factor"],
-            restitutionVelocityThreshold=e["restitution_velocity_threshold"],
-            solverResidualThreshold=e["least_squares_residual_threshold"],
-            contactBreakingThreshold=e["contact_breaking_threshold"], numSubSteps=0,
-            physicsClientId=c)
+        pb.setTimeStep(e["time_step"], physicsClientId=c)
+        pb.setPhysicsEngineParameter(numSolverIterations=e["solver_iterations"],
+                                     enableConeFriction=int(e["cone_friction"]), physicsClientId=c)
         pb.setGravity(*e["gravity"], physicsClientId=c)
-        self.ground = pb.loadURDF("plane.urdf", physicsClientId=c)
+        ground = {"box": "plane.urdf", "plane": "plane_implicit.urdf"}[settings["ground"]["shape"]]
+        self.ground = pb.loadURDF(ground, physicsClientId=c)
         pb.changeDynamics(self.ground, -1, lateralFriction=settings["ground"]["lateral_friction"],
                           physicsClientId=c)
         flags = 0
@@ -107,6 +123,9 @@ class Robot:
             sys.exit(f"error: URDF file {urdf}: not found")
         self.id = pb.loadURDF(urdf, [0, 0, settings["base_height"]], [0, 0, 0, 1],
                               flags=flags, physicsClientId=c)
+        if settings["start_frame"] == "com":
+            pb.resetBasePositionAndOrientation(self.id, [0, 0, settings["base_height"]],
+                                               [0, 0, 0, 1], physicsClientId=c)
         joints = {}
         links = {}
         for j in range(pb.getNumJoints(self.id, physicsClientId=c)):
@@ -118,10 +137,19 @@ class Robot:
             sys.exit(f"error: URDF file {urdf}: missing {', '.join(missing)}")
         self.motors = [joints[m] for m in MOTORS]
         self.feet = [links[f] for f in FEET]
-        for link in range(-1, pb.getNumJoints(self.id, physicsClientId=c)):
-            pb.changeDynamics(self.id, link, linearDamping=imp["linear_damping"],
-                              angularDamping=imp["angular_damping"],
-                              maxJointVelocity=imp["max_coordinate_velocity"], physicsClientId=c)
+        if (imp["linear_damping"], imp["angular_damping"]) != (DAMPING_DEFAULT, DAMPING_DEFAULT):
+            # Damping is one value per multibody (link -1 sets it).
+            pb.changeDynamics(self.id, -1, linearDamping=imp["linear_damping"],
+                              angularDamping=imp["angular_damping"], physicsClientId=c)
+        for d in settings["link_dynamics"]:
+            link = -1 if d["link"] == pb.getBodyInfo(self.id, physicsClientId=c)[0].decode() \
+                else links.get(d["link"])
+            if link is None:
+                sys.exit(f"error: settings file: link_dynamics names no link '{d['link']}'")
+            info = pb.getDynamicsInfo(self.id, link, physicsClientId=c)
+            pb.changeDynamics(self.id, link, mass=info[0] * d["mass_scale"], physicsClientId=c)
+            pb.changeDynamics(self.id, link, localInertiaDiagonal=[
+                i * k for i, k in zip(info[2], d["inertia_scale"])], physicsClientId=c)
         if settings["foot_lateral_friction"] is not None:
             for f in self.feet:
                 pb.changeDynamics(self.id, f, lateralFriction=settings["foot_lateral_friction"],
@@ -184,7 +212,7 @@ class Robot:
         values += [s[0] for s in states] + [s[1] for s in states]
         values += [1.0 if f in contacts else 0.0 for f in self.feet]
         for f in feet:
-            values += list(f[4])
+            values += list(f[0])
         return values
 
 
