@@ -83,6 +83,11 @@ enum Command {
         /// Python with pybullet installed.
         #[arg(long, default_value = "python3")]
         python: String,
+        /// Also run gaitlab against MetaGym's real A1 env (metagym from the
+        /// package index) in both of its worlds, `experiments/sim/metagym.yaml`
+        /// and `experiments/sim/etgrl_train.yaml`.
+        #[arg(long)]
+        metagym: bool,
     },
     /// The evolution strategy alone on the foot trajectory generator (zero
     /// residual): writes the best FTG (YAML), the ES log and a plot of the
@@ -201,7 +206,8 @@ fn main() -> ExitCode {
             out,
             seed,
             python,
-        } => cmd_crosscheck(settings.as_deref(), &out, seed, python),
+            metagym,
+        } => cmd_crosscheck(settings.as_deref(), &out, seed, python, metagym),
         Command::Ftg {
             iterations,
             population,
@@ -338,6 +344,7 @@ fn cmd_crosscheck(
     out: &std::path::Path,
     seed: u64,
     python: String,
+    metagym: bool,
 ) -> Result<(), String> {
     use gaitlab::crosscheck;
     let setup = load_setup(settings)?;
@@ -346,9 +353,19 @@ fn cmd_crosscheck(
         ..Default::default()
     };
     let data_a1 = pybullet.data_a1_urdf()?;
-    let comparisons = crosscheck::standard_comparisons(&setup, &data_a1);
+    let profile = |name: &str| A1Setup::profile(name).map_err(|e| e.to_string());
+    let mut comparisons = crosscheck::standard_comparisons(&setup, &data_a1);
+    comparisons.push(crosscheck::default_profile_comparison(&profile(
+        "pybullet",
+    )?));
     let scenarios = crosscheck::scenarios(&setup, seed);
-    let results = crosscheck::run(&comparisons, &scenarios, &out.join("runs"), &pybullet)?;
+    let runs = out.join("runs");
+    let mut results = crosscheck::run(&comparisons, &scenarios, &runs, &pybullet)?;
+    if metagym {
+        let pairs = crosscheck::metagym_comparisons(&profile("metagym")?, &profile("etgrl_train")?);
+        let scenarios = crosscheck::metagym_scenarios(&setup, seed);
+        results.extend(crosscheck::run(&pairs, &scenarios, &runs, &pybullet)?);
+    }
     let command = std::env::args().collect::<Vec<_>>().join(" ");
     crosscheck::write_report(&results, out, &command)?;
     for r in &results {

@@ -1,5 +1,6 @@
-//! The cross-check against pybullet, through the CLI a user runs. Needs
-//! pybullet (`bash .ci/setup` installs it).
+//! The cross-check against pybullet and MetaGym's real A1 env, through the
+//! CLI a user runs. Needs pybullet and metagym (`bash .ci/setup` installs
+//! them).
 
 use std::path::PathBuf;
 use std::process::Command;
@@ -7,10 +8,10 @@ use std::process::Command;
 use serde_json::Value;
 
 #[test]
-fn gaitlab_agrees_with_pybullet_on_both_urdfs() {
+fn gaitlab_agrees_with_pybullet_and_metagym_bitwise() {
     let out = std::env::temp_dir().join(format!("gaitlab-crosscheck-{}", std::process::id()));
     let status = Command::new(env!("CARGO_BIN_EXE_gaitlab"))
-        .args(["crosscheck", "--out"])
+        .args(["crosscheck", "--metagym", "--out"])
         .arg(&out)
         .status()
         .expect("run gaitlab crosscheck");
@@ -33,9 +34,15 @@ fn gaitlab_agrees_with_pybullet_on_both_urdfs() {
         .collect();
     assert_eq!(
         asserted.len(),
-        3,
-        "both URDFs, and the asset against pybullet's description"
+        6,
+        "both URDFs, the asset against pybullet's description, the default profile against \
+         plain pybullet, and both MetaGym worlds"
     );
+    let metagym: Vec<&&Value> = asserted
+        .iter()
+        .filter(|c| c["b"].as_str().unwrap().starts_with("metagym-"))
+        .collect();
+    assert_eq!(metagym.len(), 2, "MetaGym's default and etgrl_train worlds");
     for c in asserted {
         let label = c["label"].as_str().unwrap();
         let scenarios = c["scenarios"].as_array().unwrap();
@@ -43,10 +50,23 @@ fn gaitlab_agrees_with_pybullet_on_both_urdfs() {
             .iter()
             .map(|s| s["scenario"].as_str().unwrap())
             .collect();
-        assert_eq!(names, ["drop", "stand", "trot", "collapse", "random"]);
+        if c["b"].as_str().unwrap().starts_with("metagym-") {
+            assert_eq!(names, ["stand", "trot", "random"]);
+        } else {
+            assert_eq!(names, ["drop", "stand", "trot", "collapse", "random"]);
+        }
         for s in scenarios {
             let name = s["scenario"].as_str().unwrap();
             let f = |k: &str| s[k].as_f64().unwrap();
+            // Bitwise: every column (base pose in pybullet's convention,
+            // Euler angles, velocities, joints, contacts, feet) of every step.
+            assert!(
+                s["first_difference"].is_null(),
+                "{label} / {name}: first differs at step {} in {}",
+                s["first_difference"],
+                s["first_difference_column"]
+            );
+            assert_eq!(f("max_difference"), 0.0, "{label} / {name}");
             // The bound reached: built as pybullet builds it, gaitlab agrees
             // to round-off (bitwise on this machine).
             for key in [

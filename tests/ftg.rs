@@ -27,21 +27,37 @@ fn the_fit_reproduces_the_key_points() {
 
 #[test]
 fn the_default_ftg_walks_forward_open_loop() {
-    // Open loop, the default FTG's heading drifts (pybullet: to about
-    // 0.5 rad in 600 steps; here past the 0.6 rad episode limit at about
-    // step 250), so this check lifts the yaw limit and keeps the physical
-    // fall rules (tilt, base too low, foot above the base).
+    // Open loop, the default FTG's heading drifts past the 0.6 rad episode
+    // limit, so this check lifts the yaw limit and keeps the physical fall
+    // rules (tilt, base too low, foot above the base). In gaitlab's first
+    // world (gaitlab_v1: box ground, cone friction, gravity -9.81) it walks
+    // all 600 steps; in MetaGym's world (the default) it walks forward and
+    // falls, as ETG-RL's open-loop trajectory does in MetaGym's real env.
     let ftg = Ftg::fit(FtgConfig::default()).unwrap();
-    let mut env = EnvConfig::default();
-    env.termination.max_abs_yaw = f64::INFINITY;
-    let e = evaluate(&env, &a1(), &ftg, &zero_policy, 600).unwrap();
-    let speed = e.distance / (600.0 * env.sim.control_dt());
-    eprintln!("default FTG open loop: {e:?}, {speed:.3} m/s");
+    let run = |sim: gaitlab::robot::A1Setup| {
+        let mut env = EnvConfig {
+            sim,
+            ..EnvConfig::default()
+        };
+        env.termination.max_abs_yaw = f64::INFINITY;
+        let e = evaluate(&env, &a1(), &ftg, &zero_policy, 600).unwrap();
+        let speed = e.distance / (e.steps as f64 * env.sim.control_dt());
+        (e, speed)
+    };
+    let (v1, v1_speed) = run(gaitlab::robot::A1Setup::profile("gaitlab_v1").unwrap());
+    eprintln!("default FTG open loop, gaitlab_v1 world: {v1:?}, {v1_speed:.3} m/s");
     assert!(
-        !e.fell && e.steps == 600,
-        "walks 600 steps without a fall: {e:?}"
+        !v1.fell && v1.steps == 600,
+        "walks 600 steps without a fall: {v1:?}"
     );
-    assert!(speed >= 0.05, "forward speed {speed} m/s");
+    assert!(v1_speed >= 0.05, "forward speed {v1_speed} m/s");
+    let (mg, mg_speed) = run(gaitlab::robot::A1Setup::default());
+    eprintln!("default FTG open loop, MetaGym world: {mg:?}, {mg_speed:.3} m/s");
+    assert!(mg.distance >= 0.2, "walks forward before it falls: {mg:?}");
+    assert!(
+        mg.distance < v1.distance,
+        "MetaGym's world is the harder one: {mg:?} vs {v1:?}"
+    );
 }
 
 #[test]

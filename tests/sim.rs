@@ -25,7 +25,8 @@ fn free_fall_matches_gravity() {
     setup.import.angular_damping = 0.0;
     let mut sim = A1Sim::from_setup(&setup).unwrap();
     let z0 = sim.state().unwrap().base.position[2];
-    let g = 9.81;
+    let g = -setup.engine.gravity[2];
+    assert_eq!(g, 10.0, "MetaGym's gravity");
     let dt = setup.engine.time_step;
     for n in 1..=300 {
         sim.substep_torques(&[0.0; 12]).unwrap();
@@ -267,12 +268,66 @@ fn bad_settings_file_names_the_key() {
     let p = write(&dir, "t.yaml", "substeps: 0\n");
     let e = A1Setup::from_yaml_file(&p).unwrap_err().to_string();
     assert!(e.contains("t.yaml") && e.contains("substeps"), "{e}");
-    let paper = A1Setup::from_yaml_file(Path::new("experiments/sim/paper.yaml")).unwrap();
+    let metagym = A1Setup::from_yaml_file(Path::new("experiments/sim/metagym.yaml")).unwrap();
     assert_eq!(
-        paper,
+        metagym,
         A1Setup::default(),
-        "experiments/sim/paper.yaml spells out the defaults"
+        "experiments/sim/metagym.yaml spells out the defaults"
     );
+    assert_eq!(A1Setup::profile("metagym").unwrap(), metagym);
+    for name in ["etgrl_train", "pybullet", "gaitlab_v1"] {
+        let file = format!("experiments/sim/{name}.yaml");
+        assert_eq!(
+            A1Setup::profile(name).unwrap(),
+            A1Setup::from_yaml_file(Path::new(&file)).unwrap(),
+            "the embedded profile is the file"
+        );
+    }
+    let e = A1Setup::profile("mujoco").unwrap_err().to_string();
+    assert!(e.contains("mujoco") && e.contains("etgrl_train"), "{e}");
+}
+
+#[test]
+fn pybullet_defaults_are_its_single_precision_values() {
+    // Bullet's btMultiBody and btContactSolverInfo hold these as floats;
+    // pybullet never overwrites them.
+    let e = gaitlab::sim::EngineSettings::default();
+    assert_eq!(e.split_impulse_penetration_threshold, -0.04f32 as f64);
+    assert_eq!(e.restitution_velocity_threshold, 0.2f32 as f64);
+    assert_ne!(e.restitution_velocity_threshold, 0.2);
+    assert!(e.cone_friction);
+    let i = gaitlab::sim::ImportOptions::default();
+    assert_eq!(i.linear_damping, 0.03999999910593033);
+    assert_eq!(i.angular_damping, 0.03999999910593033);
+    let plain = A1Setup::profile("pybullet").unwrap();
+    assert_eq!(
+        plain.engine.split_impulse_penetration_threshold,
+        e.split_impulse_penetration_threshold
+    );
+    assert_eq!(plain.import, i);
+}
+
+#[test]
+fn link_dynamics_scale_mass_and_name_a_missing_link() {
+    // Heavier legs sink the standing robot lower than the URDF's masses.
+    let height = |setup: &A1Setup| {
+        let mut sim = A1Sim::from_setup(setup).unwrap();
+        for _ in 0..40 {
+            sim.control_step(&DEFAULT_POSE).unwrap();
+        }
+        sim.state().unwrap().base.position[2]
+    };
+    let base = A1Setup::default();
+    let mut heavy = base.clone();
+    heavy.link_dynamics = vec![gaitlab::robot::LinkDynamics {
+        link: "trunk".into(),
+        mass_scale: 3.0,
+        inertia_scale: [3.0; 3],
+    }];
+    assert!(height(&heavy) < height(&base) - 1e-3);
+    heavy.link_dynamics[0].link = "FR_tail".into();
+    let e = A1Sim::from_setup(&heavy).err().unwrap().to_string();
+    assert!(e.contains("FR_tail"), "{e}");
 }
 
 #[test]

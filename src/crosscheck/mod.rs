@@ -56,11 +56,22 @@ pub fn scenarios(setup: &A1Setup, seed: u64) -> Vec<Scenario> {
     ]
 }
 
+/// Which simulator runs a side.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Engine {
+    Gaitlab,
+    /// pybullet driven by `tests/pybullet/replay.py` from the side's settings.
+    Pybullet,
+    /// MetaGym's real A1 env (`tests/metagym/metagym_env.py`), one of its
+    /// worlds: "default" or "etgrl_train". Settings are MetaGym's own.
+    MetaGym(String),
+}
+
 /// Which simulator, with which settings, on which URDF.
 #[derive(Debug, Clone)]
 pub struct Side {
     pub label: String,
-    pub pybullet: bool,
+    pub engine: Engine,
     pub setup: A1Setup,
 }
 
@@ -104,6 +115,13 @@ pub struct ScenarioSummary {
     pub mean_height_a: f64,
     pub mean_height_b: f64,
     pub contact_agreement: f64,
+    /// First control step (1-based) at which any column differs; none:
+    /// the two trajectories are bitwise equal.
+    pub first_difference: Option<usize>,
+    /// Column that differs most at the first differing step.
+    pub first_difference_column: Option<String>,
+    /// Largest |difference| over every column and step.
+    pub max_difference: f64,
     #[serde(skip)]
     pub divergence: Divergence,
 }
@@ -215,6 +233,24 @@ pub fn compare(name: &str, a: &Trajectory, b: &Trajectory) -> Result<ScenarioSum
         d.contacts_agree
             .push((0..4).filter(|&i| ra[c0 + i] == rb[c0 + i]).count() as u8);
     }
+    let mut first_difference = None;
+    let mut first_difference_column = None;
+    let mut max_difference = 0.0f64;
+    for (i, (ra, rb)) in a.rows.iter().zip(&b.rows).enumerate() {
+        let diffs: Vec<f64> = ra.iter().zip(rb).map(|(u, v)| (u - v).abs()).collect();
+        let (col, worst) =
+            diffs
+                .iter()
+                .enumerate()
+                .fold((0, 0.0f64), |m, (k, &d)| if d > m.1 { (k, d) } else { m });
+        // NaN on either side counts as a difference.
+        let nan = ra.iter().zip(rb).any(|(u, v)| u.is_nan() != v.is_nan());
+        if first_difference.is_none() && (worst > 0.0 || nan) {
+            first_difference = Some(i + 1);
+            first_difference_column = Some(a.header[col].clone());
+        }
+        max_difference = max_difference.max(worst);
+    }
     let n = a.rows.len().max(1) as f64;
     let max = |v: &[f64]| v.iter().copied().fold(0.0, f64::max);
     let start_x = |t: &Trajectory| t.rows.first().map(|r| r[x]).unwrap_or(0.0);
@@ -239,6 +275,9 @@ pub fn compare(name: &str, a: &Trajectory, b: &Trajectory) -> Result<ScenarioSum
         mean_height_a: mean_height(a),
         mean_height_b: mean_height(b),
         contact_agreement: d.contacts_agree.iter().map(|&c| c as f64).sum::<f64>() / (4.0 * n),
+        first_difference,
+        first_difference_column,
+        max_difference,
         divergence: d,
     })
 }
@@ -248,6 +287,8 @@ pub fn compare(name: &str, a: &Trajectory, b: &Trajectory) -> Result<ScenarioSum
 pub struct Pybullet {
     pub python: String,
     pub script: PathBuf,
+    /// The MetaGym driver (`--metagym`).
+    pub metagym_script: PathBuf,
 }
 
 impl Default for Pybullet {
@@ -255,6 +296,7 @@ impl Default for Pybullet {
         Self {
             python: "python3".into(),
             script: PathBuf::from("tests/pybullet/replay.py"),
+            metagym_script: PathBuf::from("tests/metagym/metagym_env.py"),
         }
     }
 }
@@ -274,6 +316,25 @@ impl Pybullet {
             ));
         }
         Ok(PathBuf::from(String::from_utf8_lossy(&out.stdout).trim()))
+    }
+
+    fn metagym(&self, world: &str, targets: &Path, out: &Path) -> Result<(), String> {
+        let result = Command::new(&self.python)
+            .arg(&self.metagym_script)
+            .args(["--world", world, "--targets"])
+            .arg(targets)
+            .arg("--out")
+            .arg(out)
+            .output()
+            .map_err(|e| format!("cannot run {}: {e}", self.python))?;
+        if !result.status.success() {
+            return Err(format!(
+                "MetaGym run failed ({}; `bash .ci/setup` installs metagym): {}",
+                self.metagym_script.display(),
+                String::from_utf8_lossy(&result.stderr).trim()
+            ));
+        }
+        Ok(())
     }
 
     fn replay(
@@ -327,12 +388,22 @@ fn run_side(
             .map_err(|e| format!("{}: {e}", targets.display()))?;
     }
     let out = dir.join(format!("{tag}.csv"));
-    if side.pybullet {
-        pybullet.replay(&settings, &scenario.drive, &targets, &out)?;
-    } else {
-        let mut sim = A1Sim::from_setup(&setup).map_err(|e| e.to_string())?;
-        let states = run_drive(&mut sim, &scenario.drive).map_err(|e| e.to_string())?;
-        write_trajectory_csv(&out, &states).map_err(|e| format!("{}: {e}", out.display()))?;
+    match &side.engine {
+        Engine::Pybullet => pybullet.replay(&settings, &scenario.drive, &targets, &out)?,
+        Engine::MetaGym(world) => match &scenario.drive {
+            Drive::Targets(_) => pybullet.metagym(world, &targets, &out)?,
+            Drive::Limp(_) => {
+                return Err(format!(
+                    "{}: MetaGym's env takes joint targets, not limp steps",
+                    scenario.name
+                ))
+            }
+        },
+        Engine::Gaitlab => {
+            let mut sim = A1Sim::from_setup(&setup).map_err(|e| e.to_string())?;
+            let states = run_drive(&mut sim, &scenario.drive).map_err(|e| e.to_string())?;
+            write_trajectory_csv(&out, &states).map_err(|e| format!("{}: {e}", out.display()))?;
+        }
     }
     Ok(out)
 }
@@ -352,7 +423,11 @@ pub fn standard_comparisons(base: &A1Setup, pybullet_a1: &Path) -> Vec<Compariso
     fast.import.disabled_motor_rows = false;
     let side = |label: &str, pybullet: bool, setup: &A1Setup| Side {
         label: label.into(),
-        pybullet,
+        engine: if pybullet {
+            Engine::Pybullet
+        } else {
+            Engine::Gaitlab
+        },
         setup: setup.clone(),
     };
     vec![
@@ -380,6 +455,63 @@ pub fn standard_comparisons(base: &A1Setup, pybullet_a1: &Path) -> Vec<Compariso
             b: side("pybullet-asset", true, &asset),
             asserted: false,
         },
+    ]
+}
+
+/// gaitlab's default profile (engine, import and ground at their
+/// defaults, which are pybullet's) against plain pybullet, which sets only
+/// what the paper's code sets: time step, solver iterations, gravity and the
+/// two frictions. A default is tested here, not copied.
+pub fn default_profile_comparison(profile: &A1Setup) -> Comparison {
+    Comparison {
+        label: "gaitlab vs plain pybullet, default profile (experiments/sim/pybullet.yaml)".into(),
+        a: Side {
+            label: "gaitlab-default".into(),
+            engine: Engine::Gaitlab,
+            setup: profile.clone(),
+        },
+        b: Side {
+            label: "pybullet-default".into(),
+            engine: Engine::Pybullet,
+            setup: profile.clone(),
+        },
+        asserted: true,
+    }
+}
+
+/// The sim-layer scenarios MetaGym can run: joint targets through
+/// `LocomotionGymEnv.step` after its reset (COM at the start height).
+pub fn metagym_scenarios(setup: &A1Setup, seed: u64) -> Vec<Scenario> {
+    scenarios(setup, seed)
+        .into_iter()
+        .filter(|s| matches!(s.name, "stand" | "trot" | "random"))
+        .collect()
+}
+
+/// gaitlab in each MetaGym world (settings files `metagym` and
+/// `etgrl_train`) against MetaGym's real env in the same world.
+pub fn metagym_comparisons(metagym: &A1Setup, etgrl_train: &A1Setup) -> Vec<Comparison> {
+    let pair = |world: &str, file: &str, setup: &A1Setup| Comparison {
+        label: format!("gaitlab ({file}) vs MetaGym's A1GymEnv, world {world}"),
+        a: Side {
+            label: format!("gaitlab-{world}"),
+            engine: Engine::Gaitlab,
+            setup: setup.clone(),
+        },
+        b: Side {
+            label: format!("metagym-{world}"),
+            engine: Engine::MetaGym(world.into()),
+            setup: setup.clone(),
+        },
+        asserted: true,
+    };
+    vec![
+        pair("default", "experiments/sim/metagym.yaml", metagym),
+        pair(
+            "etgrl_train",
+            "experiments/sim/etgrl_train.yaml",
+            etgrl_train,
+        ),
     ]
 }
 

@@ -104,6 +104,10 @@ impl Default for TerminationConfig {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct EnvConfig {
+    /// The simulation: a profile name (`metagym`, the default and the
+    /// paper's world; `etgrl_train`, `pybullet`, `gaitlab_v1`: the files
+    /// under experiments/sim/) or a complete inline settings mapping.
+    #[serde(deserialize_with = "sim_or_profile")]
     pub sim: A1Setup,
     /// Control steps an episode (paper: 600 x 0.026 s = 15.6 s).
     pub episode_steps: usize,
@@ -114,6 +118,15 @@ pub struct EnvConfig {
     pub termination: TerminationConfig,
     /// Uniform perturbation of the initial joint angles, +- rad (0: none).
     pub initial_joint_noise: f64,
+}
+
+fn sim_or_profile<'de, D: serde::Deserializer<'de>>(d: D) -> Result<A1Setup, D::Error> {
+    match serde_yaml_ng::Value::deserialize(d)? {
+        serde_yaml_ng::Value::String(name) => {
+            A1Setup::profile(&name).map_err(serde::de::Error::custom)
+        }
+        mapping => serde_yaml_ng::from_value(mapping).map_err(serde::de::Error::custom),
+    }
 }
 
 impl Default for EnvConfig {

@@ -8,7 +8,8 @@ use serde::{Deserialize, Serialize};
 
 use super::pd::PdConfig;
 use crate::sim::{
-    BaseState, BodyId, EngineSettings, GroundSettings, ImportOptions, RobotModel, SimError, World,
+    BaseState, BodyId, EngineSettings, GroundSettings, GroundShape, ImportOptions, RobotModel,
+    SimError, World,
 };
 
 /// Motor order: FR, FL, RR, RL, each abduction (hip), hip (upper), knee (lower).
@@ -75,18 +76,29 @@ pub struct A1Setup {
 }
 
 impl Default for A1Setup {
-    /// The paper's (ETG-RL's) simulation: dt 0.002, 23 solver iterations,
-    /// 13 substeps, ground friction 5, the PD of `PdConfig::default()`.
+    /// The paper's world: MetaGym's A1GymEnv as ETG-RL builds it, default
+    /// dynamics (`experiments/sim/metagym.yaml` spells it out): dt 0.002,
+    /// 23 solver iterations, 13 substeps, gravity -10, pyramid friction,
+    /// robot damping 0, the static-plane ground with friction 5, foot
+    /// friction 1, the base COM at 0.28, the PD of `PdConfig::default()`.
+    /// Every other value is pybullet's default.
     fn default() -> Self {
         Self {
             urdf: PathBuf::from("assets/a1/a1.urdf"),
             engine: EngineSettings {
                 time_step: 0.002,
+                gravity: [0.0, 0.0, -10.0],
                 solver_iterations: 23,
+                cone_friction: false,
                 ..EngineSettings::default()
             },
-            import: ImportOptions::default(),
+            import: ImportOptions {
+                linear_damping: 0.0,
+                angular_damping: 0.0,
+                ..ImportOptions::default()
+            },
             ground: GroundSettings {
+                shape: GroundShape::Plane,
                 lateral_friction: 5.0,
                 ..GroundSettings::default()
             },
@@ -95,12 +107,33 @@ impl Default for A1Setup {
             link_dynamics: Vec::new(),
             substeps: 13,
             base_height: 0.28,
-            start_frame: StartFrame::Urdf,
+            start_frame: StartFrame::Com,
             initial_pose: DEFAULT_POSE,
             blow_up_speed: 100.0,
         }
     }
 }
+
+/// The named simulation profiles: the files under `experiments/sim/`,
+/// embedded so that they are found from any working directory.
+pub const PROFILES: [(&str, &str); 4] = [
+    (
+        "metagym",
+        include_str!("../../experiments/sim/metagym.yaml"),
+    ),
+    (
+        "etgrl_train",
+        include_str!("../../experiments/sim/etgrl_train.yaml"),
+    ),
+    (
+        "pybullet",
+        include_str!("../../experiments/sim/pybullet.yaml"),
+    ),
+    (
+        "gaitlab_v1",
+        include_str!("../../experiments/sim/gaitlab_v1.yaml"),
+    ),
+];
 
 /// The frame a start height places.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -125,6 +158,22 @@ pub struct LinkDynamics {
 }
 
 impl A1Setup {
+    /// A named profile (`PROFILES`): metagym, etgrl_train, pybullet,
+    /// gaitlab_v1.
+    pub fn profile(name: &str) -> Result<Self, SimError> {
+        let invalid = |message: String| SimError::Invalid {
+            what: format!("simulation profile '{name}'"),
+            message,
+        };
+        let (_, text) = PROFILES.iter().find(|(n, _)| *n == name).ok_or_else(|| {
+            let names: Vec<&str> = PROFILES.iter().map(|(n, _)| *n).collect();
+            invalid(format!("no such profile; there are {}", names.join(", ")))
+        })?;
+        let setup: Self = serde_yaml_ng::from_str(text).map_err(|e| invalid(e.to_string()))?;
+        setup.validate().map_err(invalid)?;
+        Ok(setup)
+    }
+
     /// Reads a setup YAML; unknown keys are errors naming the file.
     pub fn from_yaml_file(path: &Path) -> Result<Self, SimError> {
         let text = std::fs::read_to_string(path).map_err(|e| SimError::Invalid {

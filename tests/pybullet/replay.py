@@ -1,9 +1,11 @@
 #!/usr/bin/env python3
 """The pybullet side of gaitlab's cross-check.
 
-Loads a URDF and pybullet's plane.urdf in pybullet (DIRECT mode), applies the
-engine, import and motor settings of a gaitlab settings file (the same YAML
-`gaitlab sim --settings` reads, `A1Setup` in src/robot/a1.rs), disables
+Loads pybullet_data's plane.urdf or plane_implicit.urdf and a URDF in pybullet
+(DIRECT mode), sets what the paper's code sets from a gaitlab settings file
+(the same YAML `gaitlab sim --settings` reads, `A1Setup` in src/robot/a1.rs)
+and leaves everything else at pybullet's defaults (a file that departs from
+one is refused), disables
 pybullet's default motors, applies the PD torque in Python every substep as the
 paper's code does, replays a targets CSV (or limp, zero torque) and writes the
 CSV columns of `gaitlab sim`.
@@ -31,7 +33,7 @@ FEET = ["FR_toe", "FL_toe", "RR_toe", "RL_toe"]
 
 # The sections and keys of a settings file (`A1Setup` in src/robot/a1.rs).
 # Defaults live on the Rust side only: this script takes complete files, as
-# `gaitlab crosscheck` writes them and experiments/sim/paper.yaml spells out.
+# `gaitlab crosscheck` writes them and experiments/sim/*.yaml spell out.
 KEYS = {
     "urdf": None, "engine": None, "import": None, "ground": None, "motor": None,
     "foot_lateral_friction": None, "link_dynamics": None, "substeps": None,

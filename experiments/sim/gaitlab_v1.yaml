@@ -1,6 +1,11 @@
-# The paper's simulation (ETG-RL / MetaGym values; see src/robot/a1.rs and
-# src/sim/engine.rs for every field and pybullet's default). Read by
-# `gaitlab sim --settings` and by tests/pybullet/replay.py.
+# gaitlab's first world (the default until the MetaGym world replaced it),
+# kept as a named profile so that earlier results can be rerun: ETG-RL's
+# time step, solver iterations and frictions on pybullet's box ground
+# (plane.urdf), gravity -9.81, cone friction, damping 0.04 written as a
+# double (pybullet holds 0.04f), the URDF frame at the start height. Not
+# MetaGym's world: see experiments/sim/metagym.yaml for that. pybullet
+# cannot reproduce it without setting values the paper's code never sets,
+# so tests/pybullet/replay.py refuses it.
 urdf: assets/a1/a1.urdf
 engine:
   time_step: 0.002            # pybullet 1/240
@@ -18,6 +23,7 @@ engine:
   least_squares_residual_threshold: 1.0e-7
   contact_breaking_threshold: 0.02
   broadphase_margin: 0.0
+  cone_friction: true
 import:
   self_collision: false
   inertia_from_file: false
@@ -31,6 +37,7 @@ import:
   disabled_motor_rows: true
   broadphase_self_pairs: true
 ground:
+  shape: box
   lateral_friction: 5.0       # plane.urdf 1; MetaGym 5
   size: [200.0, 200.0, 10.0]
 motor:
@@ -38,7 +45,9 @@ motor:
   kd: [1, 2, 2, 1, 2, 2, 1, 2, 2, 1, 2, 2]
   torque_limit: 33.5
 foot_lateral_friction: 1.0
+link_dynamics: []
 substeps: 13
 base_height: 0.28
+start_frame: urdf
 initial_pose: [0.0, 0.9, -1.8, 0.0, 0.9, -1.8, 0.0, 0.9, -1.8, 0.0, 0.9, -1.8]
 blow_up_speed: 100.0
