@@ -32,6 +32,9 @@ collections.Sequence = collections.abc.Sequence  # metagym predates Python 3.10
 import numpy as np  # noqa: E402
 
 HERE = os.path.dirname(os.path.abspath(__file__))
+# The CSV formats are the pybullet replay's (and `gaitlab sim`'s).
+sys.path.insert(0, os.path.join(HERE, "..", "pybullet"))
+from replay import header, read_targets, write_atomic  # noqa: E402
 
 
 def dynamic_param(world):
@@ -65,14 +68,6 @@ def locomotion_env(env):
     sys.exit("error: no LocomotionGymEnv under A1GymEnv")
 
 
-def header():
-    h = ["t", "x", "y", "z", "roll", "pitch", "yaw", "vx", "vy", "vz", "wx", "wy", "wz"]
-    h += [f"q{i}" for i in range(12)] + [f"qd{i}" for i in range(12)]
-    h += ["c_FR", "c_FL", "c_RR", "c_RL"]
-    h += [f"foot_{leg}_{a}" for leg in ("FR", "FL", "RR", "RL") for a in "xyz"]
-    return h
-
-
 def row(loco):
     """The state after a control step, read straight from pybullet."""
     pb = loco._pybullet_client
@@ -92,31 +87,6 @@ def row(loco):
     for f in feet:
         values += list(f[0])
     return values
-
-
-def read_targets(path):
-    rows = []
-    with open(path) as f:
-        for i, line in enumerate(f):
-            line = line.strip()
-            if not line:
-                continue
-            try:
-                rows.append([float(x) for x in line.split(",")])
-            except ValueError:
-                if i == 0:
-                    continue
-                sys.exit(f"error: targets file {path}: line {i + 1} is not numbers")
-            if len(rows[-1]) != 12:
-                sys.exit(f"error: targets file {path}: line {i + 1} has {len(rows[-1])} values, not 12")
-    return rows
-
-
-def write_atomic(path, text):
-    tmp = f"{path}.tmp{os.getpid()}"
-    with open(tmp, "w") as f:
-        f.write(text)
-    os.replace(tmp, path)
 
 
 def sim_layer(world, targets, out):

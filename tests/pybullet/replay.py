@@ -21,6 +21,7 @@ import argparse
 import json
 import os
 import re
+import struct
 import sys
 import time
 
@@ -32,8 +33,9 @@ MOTORS = [f"{leg}_{j}_joint" for leg in ("FR", "FL", "RR", "RL") for j in ("hip"
 FEET = ["FR_toe", "FL_toe", "RR_toe", "RL_toe"]
 
 # The sections and keys of a settings file (`A1Setup` in src/robot/a1.rs).
-# Defaults live on the Rust side only: this script takes complete files, as
-# `gaitlab crosscheck` writes them and experiments/sim/*.yaml spell out.
+# gaitlab's defaults live on the Rust side only (this script knows pybullet's,
+# below): it takes complete files, as `gaitlab crosscheck` writes them and
+# experiments/sim/*.yaml spell out.
 KEYS = {
     "urdf": None, "engine": None, "import": None, "ground": None, "motor": None,
     "foot_lateral_friction": None, "link_dynamics": None, "substeps": None,
@@ -52,18 +54,22 @@ Yaml12Loader.add_implicit_resolver(
     list("-+0123456789."))
 
 
+def f32(v):
+    """A Bullet default written as a float literal (0.04f), as a double."""
+    return struct.unpack("f", struct.pack("f", v))[0]
+
+
 # pybullet's own values of what the paper's code never sets, from bullet3
 # (PhysicsServerCommandProcessor::createEmptyDynamicsWorld, btContactSolverInfo,
 # btMultiBody, URDF2Bullet). A settings file that departs from one of them
 # cannot be reproduced by the paper's code, and is refused: the cross-check
 # tests pybullet's defaults, it does not copy gaitlab's values into pybullet.
-F32 = lambda v: float(__import__("numpy").float32(v))  # noqa: E731
 PYBULLET_DEFAULTS = {
     ("engine", "erp"): 0.2, ("engine", "contact_erp"): 0.08, ("engine", "friction_erp"): 0.2,
     ("engine", "global_cfm"): 0.0, ("engine", "split_impulse"): True,
-    ("engine", "split_impulse_penetration_threshold"): F32(-0.04),
+    ("engine", "split_impulse_penetration_threshold"): f32(-0.04),
     ("engine", "linear_slop"): 1e-5, ("engine", "warmstarting_factor"): 0.1,
-    ("engine", "restitution_velocity_threshold"): F32(0.2),
+    ("engine", "restitution_velocity_threshold"): f32(0.2),
     ("engine", "least_squares_residual_threshold"): 1e-7,
     ("engine", "contact_breaking_threshold"): 0.02, ("engine", "broadphase_margin"): 0.0,
     ("import", "cylinder_hull_segments"): 32, ("import", "collision_margin"): 0.001,
@@ -76,7 +82,7 @@ PYBULLET_DEFAULTS = {
 # iterations, gravity, cone friction, the ground (plane.urdf or
 # plane_implicit.urdf) and its friction, the robot's damping (changeDynamics
 # on the base), foot friction, masses and inertias, the loadURDF flags.
-DAMPING_DEFAULT = F32(0.04)
+DAMPING_DEFAULT = f32(0.04)
 
 
 def load_settings(path):
