@@ -318,23 +318,30 @@ impl Pybullet {
         Ok(PathBuf::from(String::from_utf8_lossy(&out.stdout).trim()))
     }
 
-    fn metagym(&self, world: &str, targets: &Path, out: &Path) -> Result<(), String> {
-        let result = Command::new(&self.python)
-            .arg(&self.metagym_script)
-            .args(["--world", world, "--targets"])
-            .arg(targets)
-            .arg("--out")
-            .arg(out)
+    /// Runs a Python side to completion; its stderr goes into the error.
+    fn run(&self, mut cmd: Command, what: &str, script: &Path) -> Result<(), String> {
+        let result = cmd
             .output()
             .map_err(|e| format!("cannot run {}: {e}", self.python))?;
         if !result.status.success() {
             return Err(format!(
-                "MetaGym run failed ({}; `bash .ci/setup` installs metagym): {}",
-                self.metagym_script.display(),
+                "{what} failed ({}): {}",
+                script.display(),
                 String::from_utf8_lossy(&result.stderr).trim()
             ));
         }
         Ok(())
+    }
+
+    fn metagym(&self, world: &str, targets: &Path, out: &Path) -> Result<(), String> {
+        let mut cmd = Command::new(&self.python);
+        cmd.arg(&self.metagym_script)
+            .args(["--world", world, "--targets"])
+            .arg(targets)
+            .arg("--out")
+            .arg(out);
+        let what = "MetaGym run (`bash .ci/setup` installs metagym)";
+        self.run(cmd, what, &self.metagym_script)
     }
 
     fn replay(
@@ -354,17 +361,7 @@ impl Pybullet {
             Drive::Targets(_) => cmd.arg("--targets").arg(targets),
             Drive::Limp(n) => cmd.arg("--limp").arg(n.to_string()),
         };
-        let result = cmd
-            .output()
-            .map_err(|e| format!("cannot run {}: {e}", self.python))?;
-        if !result.status.success() {
-            return Err(format!(
-                "pybullet replay failed ({}): {}",
-                self.script.display(),
-                String::from_utf8_lossy(&result.stderr).trim()
-            ));
-        }
-        Ok(())
+        self.run(cmd, "pybullet replay", &self.script)
     }
 }
 

@@ -197,8 +197,8 @@ impl A1Setup {
             return Err("substeps must be >= 1".into());
         }
         for d in &self.link_dynamics {
-            let all = std::iter::once(d.mass_scale).chain(d.inertia_scale);
-            if all.into_iter().any(|v| !(v.is_finite() && v > 0.0)) {
+            let mut all = std::iter::once(d.mass_scale).chain(d.inertia_scale);
+            if all.any(|v| !(v.is_finite() && v > 0.0)) {
                 return Err(format!(
                     "link_dynamics of link '{}': scales must be finite and > 0, got mass {} inertia {:?}",
                     d.link, d.mass_scale, d.inertia_scale
