@@ -237,15 +237,20 @@ pub fn compare(name: &str, a: &Trajectory, b: &Trajectory) -> Result<ScenarioSum
     let mut first_difference_column = None;
     let mut max_difference = 0.0f64;
     for (i, (ra, rb)) in a.rows.iter().zip(&b.rows).enumerate() {
-        let diffs: Vec<f64> = ra.iter().zip(rb).map(|(u, v)| (u - v).abs()).collect();
-        let (col, worst) =
-            diffs
-                .iter()
-                .enumerate()
-                .fold((0, 0.0f64), |m, (k, &d)| if d > m.1 { (k, d) } else { m });
-        // NaN on either side counts as a difference.
-        let nan = ra.iter().zip(rb).any(|(u, v)| u.is_nan() != v.is_nan());
-        if first_difference.is_none() && (worst > 0.0 || nan) {
+        // A NaN on one side only is an infinite difference; NaN on both
+        // sides agrees.
+        let diff = |u: f64, v: f64| match (u.is_nan(), v.is_nan()) {
+            (true, true) => 0.0,
+            (false, false) => (u - v).abs(),
+            _ => f64::INFINITY,
+        };
+        let (col, worst) = ra
+            .iter()
+            .zip(rb)
+            .map(|(&u, &v)| diff(u, v))
+            .enumerate()
+            .fold((0, 0.0f64), |m, (k, d)| if d > m.1 { (k, d) } else { m });
+        if first_difference.is_none() && worst > 0.0 {
             first_difference = Some(i + 1);
             first_difference_column = Some(a.header[col].clone());
         }
