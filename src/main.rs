@@ -85,7 +85,9 @@ enum Command {
         python: String,
         /// Also run gaitlab against MetaGym's real A1 env (metagym from the
         /// package index) in both of its worlds, `experiments/sim/metagym.yaml`
-        /// and `experiments/sim/etgrl_train.yaml`.
+        /// and `experiments/sim/etgrl_train.yaml`: the sim layer (joint
+        /// targets) and the env layer (policy actions through A1GymEnv with
+        /// the ETG wrapper against the `etgrl` env layer).
         #[arg(long)]
         metagym: bool,
     },
@@ -366,8 +368,18 @@ fn cmd_crosscheck(
         let scenarios = crosscheck::metagym_scenarios(&setup, seed);
         results.extend(crosscheck::run(&pairs, &scenarios, &runs, &pybullet)?);
     }
+    let env_layer = if metagym {
+        let worlds = [
+            ("default", profile("metagym")?),
+            ("etgrl_train", profile("etgrl_train")?),
+        ];
+        let scenarios = crosscheck::env_layer::env_scenarios(seed);
+        crosscheck::env_layer::run(&worlds, &scenarios, &runs, &pybullet)?
+    } else {
+        Vec::new()
+    };
     let command = std::env::args().collect::<Vec<_>>().join(" ");
-    crosscheck::write_report(&results, out, &command)?;
+    crosscheck::write_report(&results, &env_layer, out, &command)?;
     for r in &results {
         let worst = r
             .scenarios
@@ -375,6 +387,17 @@ fn cmd_crosscheck(
             .map(|s| s.max_position_error)
             .fold(0.0, f64::max);
         println!("{:<70} max base position error {worst:.2e} m", r.label);
+    }
+    for e in &env_layer {
+        println!(
+            "env layer, {} / {}: {} of {} rows within {:.0e}; {}",
+            e.world,
+            e.scenario,
+            e.rows_within_tolerance,
+            e.rows,
+            crosscheck::env_layer::TOLERANCE,
+            e.cause
+        );
     }
     println!("report: {}", out.join("crosscheck.md").display());
     Ok(())

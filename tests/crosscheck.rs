@@ -19,6 +19,7 @@ fn gaitlab_agrees_with_pybullet_and_metagym_bitwise() {
     for file in [
         "crosscheck.md",
         "crosscheck.json",
+        "env_layer.json",
         "divergence.svg",
         "divergence.png",
     ] {
@@ -103,7 +104,53 @@ fn gaitlab_agrees_with_pybullet_and_metagym_bitwise() {
             }
         }
     }
+    // The env layer: gaitlab's etgrl layer against A1GymEnv with the ETG
+    // wrapper. The joint targets differ by round-off (numpy's BLAS and libm
+    // in ETG's signal), so the states drift apart through contacts; until
+    // then observation, reward and done agree to 1e-9, and where they first
+    // do not, the state difference explains it.
+    let env: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("env_layer.json")).unwrap())
+            .unwrap();
+    let env = env.as_array().unwrap();
+    let runs: Vec<(String, String)> = env
+        .iter()
+        .map(|e| {
+            (
+                e["world"].as_str().unwrap().to_string(),
+                e["scenario"].as_str().unwrap().to_string(),
+            )
+        })
+        .collect();
+    for world in ["default", "etgrl_train"] {
+        for scenario in ["etg_gait", "random_policy"] {
+            assert!(
+                runs.contains(&(world.to_string(), scenario.to_string())),
+                "env layer ran {world} / {scenario}"
+            );
+        }
+    }
+    for e in env {
+        let what = format!("env layer {} / {}", e["world"], e["scenario"]);
+        let within = e["rows_within_tolerance"].as_u64().unwrap();
+        // The reset observation and the first steps agree to 1e-9.
+        assert!(within >= 15, "{what}: only {within} rows within 1e-9");
+        assert!(
+            e["explained_by_state"].as_bool().unwrap(),
+            "{what}: {}",
+            e["cause"]
+        );
+        assert!(
+            e["target_difference_then"].as_f64().unwrap() < 1e-13,
+            "{what}: the joint targets differ by round-off only"
+        );
+        // Resets and dones agree while the MDP agrees.
+        if let Some(row) = e["desync"]["row"].as_u64() {
+            assert!(row > within, "{what}: done differs at row {row}");
+        }
+    }
     let report = std::fs::read_to_string(out.join("crosscheck.md")).unwrap();
     assert!(report.contains("| trot |") && report.contains("pybullet_data/a1/a1.urdf"));
+    assert!(report.contains("## Env layer"));
     let _ = std::fs::remove_dir_all(PathBuf::from(&out));
 }

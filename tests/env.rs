@@ -395,3 +395,56 @@ fn episode_statistics_add_up() {
         }
     }
 }
+
+#[test]
+fn the_etgrl_layer_reads_as_metagym_resets_with_a_zero_step_and_differences_angles() {
+    use gaitlab::env::EnvLayer;
+    let time = |env: &GaitEnv| env.sim().world().time();
+    let mut gaitlab = GaitEnv::from_config(EnvConfig::default(), 0).unwrap();
+    let t0 = time(&gaitlab);
+    gaitlab.reset().unwrap();
+    assert_eq!(
+        time(&gaitlab),
+        t0,
+        "the gaitlab layer resets without stepping"
+    );
+    let cfg = EnvConfig {
+        layer: EnvLayer::Etgrl,
+        ..EnvConfig::default()
+    };
+    let dt = cfg.sim.control_dt();
+    let mut env = GaitEnv::from_config(cfg, 0).unwrap();
+    let t0 = time(&env);
+    let first = env.reset().unwrap();
+    assert!(
+        (time(&env) - t0 - dt).abs() < 1e-12,
+        "RewardShaping.reset's zero-action control step"
+    );
+    assert_eq!(
+        env.steps_in_episode(),
+        0,
+        "the zero step is not an episode step"
+    );
+    // Roll, pitch and yaw are relative to the reset reading, not zero.
+    assert!(first[observation::RPY].iter().any(|v| *v != 0.0));
+    let mut previous = first;
+    for _ in 0..3 {
+        let obs = env.step(&[0.2; 12]).unwrap().obs;
+        // "Joint velocities": differences of the (delayed) angles over the
+        // control step; the angles are (q - q0) / 0.1.
+        for j in 0..12 {
+            let angle = |o: &[f64; OBS_DIM]| o[observation::JOINT_ANGLES.start + j];
+            let expected = 0.1 * (angle(&obs) - angle(&previous)) / dt;
+            let got = obs[observation::JOINT_VELOCITIES.start + j];
+            assert!(
+                (got - expected).abs() < 1e-9,
+                "joint {j}: {got} vs {expected}"
+            );
+        }
+        // The sensors are one substep late: not the newest joint angles.
+        let q = env.state().q;
+        let newest: Vec<f64> = (0..12).map(|j| (q[j] - DEFAULT_POSE[j]) / 0.1).collect();
+        assert_ne!(&obs[observation::JOINT_ANGLES], newest.as_slice());
+        previous = obs;
+    }
+}

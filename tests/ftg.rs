@@ -85,3 +85,50 @@ fn a_short_es_run_improves_on_the_default_trajectory() {
     eprintln!("ES: return {before:.3} -> {after:.3}");
     assert!(after > before, "ES return {after} vs default {before}");
 }
+
+#[test]
+fn etg_rl_generator_options_shift_the_cpg_and_fit_by_descent() {
+    use gaitlab::ftg::{CentreSpacing, FitMethod};
+    // ETG_layer's phases [-pi/2, 0]: the paper's CPG a quarter period later.
+    let paper = FtgConfig::default();
+    let etg = FtgConfig {
+        phase_offset: -std::f64::consts::FRAC_PI_2,
+        ..FtgConfig::default()
+    };
+    for t in [0.0, 0.05, 0.13, 0.4] {
+        let (a, b) = (etg.cpg(t), paper.cpg(t - 0.25 * paper.period));
+        assert!(
+            (a[0] - b[0]).abs() < 1e-12 && (a[1] - b[1]).abs() < 1e-12,
+            "t {t}"
+        );
+    }
+    // LS_sol stops at a squared error of 1e-4 per coordinate (it does not
+    // interpolate); the bias stays the prior's mean, also for moved points.
+    let cfg = FtgConfig {
+        centres: CentreSpacing::Etg,
+        fit: FitMethod::EtgDescent,
+        ..etg
+    };
+    let ftg = Ftg::fit(cfg.clone()).unwrap();
+    for c in 0..2 {
+        let err: f64 = cfg
+            .key_points
+            .iter()
+            .zip(&cfg.key_times)
+            .map(|(p, &t)| (ftg.offset(t)[c] - p[c]).powi(2))
+            .sum();
+        assert!(
+            err <= 1e-4 && err > 1e-12,
+            "coordinate {c}: squared error {err:e}"
+        );
+    }
+    let moved: Vec<[f64; 2]> = cfg.key_points.iter().map(|p| [p[0] + 0.01, p[1]]).collect();
+    let refit = Ftg::fit_points(cfg.clone(), &moved).unwrap();
+    assert_eq!(refit.bias, ftg.bias, "ETG keeps the prior's bias");
+    assert_ne!(refit.weights, ftg.weights);
+    let ridge = Ftg::fit_points(FtgConfig::default(), &moved).unwrap();
+    assert!(
+        (ridge.bias[0] - ftg.bias[0] - 0.01).abs() < 1e-12,
+        "ridge refits the bias"
+    );
+}

@@ -69,3 +69,4 @@ base_height: 0.28
 start_frame: com             # COM at (0, 0, 0.28): resetBasePositionAndOrientation
 initial_pose: [0.0, 0.9, -1.8, 0.0, 0.9, -1.8, 0.0, 0.9, -1.8, 0.0, 0.9, -1.8]
 blow_up_speed: 100.0
+control_latency: 0.03658753314619131  # 0.001 * dynamic_param control_latency, etgrl env layer only

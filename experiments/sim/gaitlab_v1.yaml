@@ -51,3 +51,4 @@ base_height: 0.28
 start_frame: urdf
 initial_pose: [0.0, 0.9, -1.8, 0.0, 0.9, -1.8, 0.0, 0.9, -1.8, 0.0, 0.9, -1.8]
 blow_up_speed: 100.0
+control_latency: 0.002  # not used by the gaitlab env layer

@@ -50,3 +50,4 @@ base_height: 0.28
 start_frame: urdf            # loadURDF's position
 initial_pose: [0.0, 0.9, -1.8, 0.0, 0.9, -1.8, 0.0, 0.9, -1.8, 0.0, 0.9, -1.8]
 blow_up_speed: 100.0
+control_latency: 0.002  # not a pybullet setting: the etgrl env layer's sensor latency

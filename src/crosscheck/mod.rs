@@ -2,6 +2,7 @@
 //! targets, run by gaitlab and by pybullet (`tests/pybullet/replay.py`), and
 //! the divergence between the two trajectories over time.
 
+pub mod env_layer;
 mod report;
 
 use std::path::{Path, PathBuf};
@@ -170,7 +171,7 @@ impl Trajectory {
         Ok(Self { header, rows })
     }
 
-    fn col(&self, name: &str) -> Result<usize, String> {
+    pub(crate) fn col(&self, name: &str) -> Result<usize, String> {
         self.header
             .iter()
             .position(|h| h == name)
@@ -324,7 +325,7 @@ impl Pybullet {
     }
 
     /// Runs a Python side to completion; its stderr goes into the error.
-    fn run(&self, mut cmd: Command, what: &str, script: &Path) -> Result<(), String> {
+    pub(crate) fn run(&self, mut cmd: Command, what: &str, script: &Path) -> Result<(), String> {
         let result = cmd
             .output()
             .map_err(|e| format!("cannot run {}: {e}", self.python))?;

@@ -3,6 +3,7 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
+use super::env_layer::{EnvLayerSummary, SENSITIVITY, TOLERANCE};
 use super::ComparisonResult;
 use crate::plot::{save_panels, Line, Panel};
 
@@ -14,8 +15,87 @@ fn sci(v: f64) -> String {
     }
 }
 
-/// Writes `crosscheck.md`, `crosscheck.json` and `divergence.{svg,png}`.
-pub fn write_report(results: &[ComparisonResult], dir: &Path, command: &str) -> Result<(), String> {
+fn row_ref(r: &Option<super::env_layer::RowRef>) -> String {
+    match r {
+        Some(r) => format!(
+            "row {} (episode {}, step {}): `{}` by {}",
+            r.row,
+            r.episode,
+            r.step,
+            r.column,
+            sci(r.difference)
+        ),
+        None => "none".into(),
+    }
+}
+
+/// The env-layer section (`--metagym`).
+fn env_layer_section(md: &mut String, env: &[EnvLayerSummary]) {
+    let _ = writeln!(
+        md,
+        "## Env layer: gaitlab's `etgrl` layer vs MetaGym's A1GymEnv with the ETG wrapper
+"
+    );
+    let _ = writeln!(
+        md,
+        "The same policy actions (times train.py's act_bound 0.3) and ETG weights (`runs/etg_weights.json`, \
+         gaitlab's fit of ETG-RL's prior key points) on both sides; train.py's sensors (normal=1), \
+         Param_Dict's reward weights, vel_d 0.6, reward_p 1. Both sides reset when the env says done \
+         or after the scenario's episode length; a row per reset and per step. Scenarios: `etg_gait`, \
+         zero actions (the ETG alone) for 600 steps; `random_policy`, uniform actions in [-1, 1] \
+         (train.py's warm-up) for 600 steps in episodes of at most 200. The joint targets cannot be \
+         bitwise equal: MetaGym's ETG signal goes through numpy's BLAS and libm, whose rounding \
+         differs from Rust's (they differ by about 1e-15 rad), and contacts grow that. Tolerance on \
+         observation, reward and done: {TOLERANCE:.0e}; a difference is explained by the state when \
+         it is at most {SENSITIVITY:.0e} x the state difference (the observation's finite differences \
+         and scaling amplify up to ~385) plus, for the orientation columns MetaGym reads in single \
+         precision, a few float ulps.\n"
+    );
+    let _ = writeln!(
+        md,
+        "| world | scenario | rows (episodes) | rows within tolerance | first beyond tolerance | state diff then (m, rad) | target diff then (rad) | explained by the state | cause | reset/done desync | max obs diff | max reward diff | max done diff | max base pose diff | max joint diff |"
+    );
+    let _ = writeln!(
+        md,
+        "|---|---|---:|---:|---|---:|---:|---|---|---|---:|---:|---:|---:|---:|"
+    );
+    for e in env {
+        let _ = writeln!(
+            md,
+            "| {} | {} | {} ({}) | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+            e.world,
+            e.scenario,
+            e.rows,
+            e.episodes,
+            e.rows_within_tolerance,
+            row_ref(&e.first_beyond_tolerance),
+            sci(e.state_difference_then),
+            sci(e.target_difference_then),
+            if e.explained_by_state {
+                "yes"
+            } else {
+                "**no**"
+            },
+            e.cause,
+            row_ref(&e.desync),
+            sci(e.max_observation),
+            sci(e.max_reward),
+            sci(e.max_done),
+            sci(e.max_base_pose),
+            sci(e.max_joints),
+        );
+    }
+    let _ = writeln!(md);
+}
+
+/// Writes `crosscheck.md`, `crosscheck.json`, `env_layer.json` (with
+/// `--metagym`) and `divergence.{svg,png}`.
+pub fn write_report(
+    results: &[ComparisonResult],
+    env: &[EnvLayerSummary],
+    dir: &Path,
+    command: &str,
+) -> Result<(), String> {
     let mut md = String::new();
     let _ = writeln!(md, "# Cross-check: gaitlab against pybullet and MetaGym\n");
     let _ = writeln!(
@@ -72,6 +152,12 @@ pub fn write_report(results: &[ComparisonResult], dir: &Path, command: &str) -> 
             );
         }
         let _ = writeln!(md);
+    }
+    if !env.is_empty() {
+        env_layer_section(&mut md, env);
+        let json = serde_json::to_string_pretty(env).map_err(|e| e.to_string())?;
+        crate::io::write_atomic(&dir.join("env_layer.json"), json.as_bytes())
+            .map_err(|e| e.to_string())?;
     }
     let _ = writeln!(md, "![divergence over time](divergence.png)\n");
     let _ = writeln!(

@@ -15,6 +15,20 @@ pub enum Normalization {
     Etg,
 }
 
+/// How the MDP reads the simulation: sensors, reset and reward inputs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum EnvLayer {
+    /// The paper's quantities read from the simulation now: instantaneous
+    /// velocities, the world-frame feet, the motor energy summed over
+    /// substeps, links in contact; reset clears Bullet's contact cache.
+    Gaitlab,
+    /// As MetaGym's A1GymEnv with ETG-RL's wrappers computes them (sensor
+    /// latency, finite differences, a zero-action step at reset; see
+    /// `env/etgrl.rs`).
+    Etgrl,
+}
+
 /// Which reward.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -109,6 +123,8 @@ pub struct EnvConfig {
     /// under experiments/sim/) or a complete inline settings mapping.
     #[serde(deserialize_with = "sim_or_profile")]
     pub sim: A1Setup,
+    /// `gaitlab` (default) or `etgrl` (MetaGym's sensors and reset).
+    pub layer: EnvLayer,
     /// Control steps an episode (paper: 600 x 0.026 s = 15.6 s).
     pub episode_steps: usize,
     /// Residual bound: policy output in [-1, 1] times this, rad (ETG: 0.3).
@@ -133,6 +149,7 @@ impl Default for EnvConfig {
     fn default() -> Self {
         Self {
             sim: A1Setup::default(),
+            layer: EnvLayer::Gaitlab,
             episode_steps: 600,
             residual_bound: 0.3,
             observation: Normalization::Etg,

@@ -5,7 +5,8 @@ use std::sync::Arc;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use super::config::{EnvConfig, TerminationConfig};
+use super::config::{EnvConfig, EnvLayer, TerminationConfig};
+use super::etgrl::{EtgrlMemory, EtgrlView, SENSOR_DT};
 use super::observation::{base_rotation, observe, OBS_DIM};
 use super::reward::{reward, RewardInput, RewardTerms};
 use crate::robot::{A1Sim, A1State, A1, DEFAULT_POSE};
@@ -49,6 +50,30 @@ pub enum EndReason {
     TimeLimit,
 }
 
+/// The fall rules that look at one instant (ETG-RL's MonitorEnv.terminate
+/// without the stuck rule): `up_z` is the world z of the body z axis,
+/// `foot_z` the feet's heights in the base frame.
+pub fn posture_fall(
+    t: &TerminationConfig,
+    up_z: f64,
+    foot_z: [f64; 4],
+    yaw: f64,
+) -> Option<EndReason> {
+    if up_z < t.max_tilt_deg.to_radians().cos() {
+        return Some(EndReason::Tilt);
+    }
+    if foot_z.iter().sum::<f64>() / 4.0 > -t.min_foot_depth {
+        return Some(EndReason::BaseTooLow);
+    }
+    if t.foot_above_base && foot_z.iter().any(|z| *z > 0.0) {
+        return Some(EndReason::FootAboveBase);
+    }
+    if yaw.abs() > t.max_abs_yaw {
+        return Some(EndReason::Yaw);
+    }
+    None
+}
+
 /// The fall rules (ETG-RL's MonitorEnv.terminate) on a state, with the base
 /// positions of the episode so far (for the stuck rule).
 pub fn fall_reason(
@@ -58,23 +83,12 @@ pub fn fall_reason(
 ) -> Option<EndReason> {
     let r = base_rotation(s);
     let up_z = (r * nalgebra::Vector3::z())[2];
-    if up_z < t.max_tilt_deg.to_radians().cos() {
-        return Some(EndReason::Tilt);
-    }
     let base = nalgebra::Vector3::from(s.base.position);
-    let foot_z: Vec<f64> = s
-        .foot_position
-        .iter()
-        .map(|p| (r.inverse() * (nalgebra::Vector3::from(*p) - base))[2])
-        .collect();
-    if foot_z.iter().sum::<f64>() / 4.0 > -t.min_foot_depth {
-        return Some(EndReason::BaseTooLow);
-    }
-    if t.foot_above_base && foot_z.iter().any(|z| *z > 0.0) {
-        return Some(EndReason::FootAboveBase);
-    }
-    if s.rpy[2].abs() > t.max_abs_yaw {
-        return Some(EndReason::Yaw);
+    let foot_z: [f64; 4] = std::array::from_fn(|f| {
+        (r.inverse() * (nalgebra::Vector3::from(s.foot_position[f]) - base))[2]
+    });
+    if let Some(reason) = posture_fall(t, up_z, foot_z, s.rpy[2]) {
+        return Some(reason);
     }
     if t.stuck_window > 0 && base_history.len() >= t.stuck_window {
         let h = &base_history[base_history.len() - t.stuck_window..];
@@ -119,17 +133,24 @@ pub struct GaitEnv {
     ftg: [f64; 12],
     base_history: Vec<[f64; 3]>,
     collisions: usize,
+    /// The etgrl layer's sensor and reward memory, and its last observation.
+    etgrl: Option<EtgrlMemory>,
+    etgrl_obs: [f64; OBS_DIM],
 }
 
 impl GaitEnv {
     /// Builds the world; call `reset` before stepping.
     pub fn new(config: EnvConfig, a1: Arc<A1>, seed: u64, index: usize) -> Result<Self, EnvError> {
         config.validate().map_err(EnvError::Config)?;
-        let sim = A1Sim::new(&config.sim, a1).map_err(|source| EnvError::Sim {
+        let sim_error = |source| EnvError::Sim {
             env: index,
             step: 0,
             source,
-        })?;
+        };
+        let mut sim = A1Sim::new(&config.sim, a1).map_err(sim_error)?;
+        if config.layer == EnvLayer::Etgrl {
+            sim.record_history().map_err(sim_error)?;
+        }
         Ok(Self {
             config,
             index,
@@ -141,6 +162,8 @@ impl GaitEnv {
             ftg: [0.0; 12],
             base_history: Vec::new(),
             collisions: 0,
+            etgrl: None,
+            etgrl_obs: [0.0; OBS_DIM],
         })
     }
 
@@ -205,6 +228,9 @@ impl GaitEnv {
     }
 
     pub fn observation(&self) -> [f64; OBS_DIM] {
+        if self.config.layer == EnvLayer::Etgrl {
+            return self.etgrl_obs;
+        }
         let mut obs = [0.0; OBS_DIM];
         observe(&self.state, &self.ftg, self.config.observation, &mut obs);
         obs
@@ -220,17 +246,63 @@ impl GaitEnv {
             }
         }
         self.step_count = 0;
-        self.sim.reset(&q).map_err(|e| self.sim_err(e))?;
+        let etgrl = self.config.layer == EnvLayer::Etgrl;
+        // MetaGym's soft reset keeps Bullet's contact manifolds.
+        self.sim
+            .reset_with(&q, !etgrl)
+            .map_err(|e| self.sim_err(e))?;
         self.refresh()?;
         self.base_history.clear();
+        if etgrl {
+            let view = self.etgrl_view()?;
+            let window = self.config.termination.stuck_window;
+            let mut memory = EtgrlMemory::reset(&self.state, &view, window);
+            // RewardShaping.reset: one zero-action step; its observation is
+            // the episode's first, its clock does not count.
+            let targets = self.targets(&[0.0; 12]);
+            self.sim
+                .control_step(&targets)
+                .map_err(|e| self.sim_err(e))?;
+            self.refresh()?;
+            let view = self.etgrl_view()?;
+            self.etgrl_obs = memory.observe(
+                &self.state,
+                &view,
+                &self.ftg,
+                self.control_dt(),
+                self.config.observation,
+            );
+            self.etgrl = Some(memory);
+        }
         Ok(self.observation())
+    }
+
+    /// What the etgrl layer's sensors read now.
+    fn etgrl_view(&self) -> Result<EtgrlView, EnvError> {
+        let latency = self.config.sim.control_latency;
+        let delayed = self.sim.delayed_observation(latency).ok_or_else(|| {
+            EnvError::Config("the etgrl layer needs the sensor history (internal error)".into())
+        })?;
+        Ok(EtgrlView::new(
+            &self.state,
+            &delayed,
+            &self.sim.a1.foot_links,
+            self.control_dt(),
+        ))
     }
 
     /// Joint targets for a policy action: default pose + FTG offset +
     /// clip(action, -1, 1) x residual bound.
+    /// (etgrl: default pose + (residual + FTG offset), MetaGym's order of
+    /// additions.)
     pub fn targets(&self, action: &[f64; 12]) -> [f64; 12] {
+        let bound = self.config.residual_bound;
         std::array::from_fn(|i| {
-            DEFAULT_POSE[i] + self.ftg[i] + action[i].clamp(-1.0, 1.0) * self.config.residual_bound
+            let residual = action[i].clamp(-1.0, 1.0) * bound;
+            match self.config.layer {
+                EnvLayer::Gaitlab => DEFAULT_POSE[i] + self.ftg[i] + residual,
+                EnvLayer::Etgrl => DEFAULT_POSE[i] + (residual + self.ftg[i]),
+            }
         })
     }
 
@@ -270,9 +342,10 @@ impl GaitEnv {
         self.step_count += 1;
         self.refresh()?;
         self.base_history.push(self.state.base.position);
+        if self.config.layer == EnvLayer::Etgrl {
+            return self.etgrl_step();
+        }
         let fall = self.fall();
-        let terminated = fall.is_some();
-        let truncated = !terminated && self.step_count >= self.config.episode_steps;
         let terms = reward(
             &self.config.reward,
             &RewardInput {
@@ -282,11 +355,54 @@ impl GaitEnv {
                 control_dt: self.control_dt(),
                 energy,
                 collisions: self.collisions,
-                terminated,
+                terminated: fall.is_some(),
             },
         );
-        Ok(Step {
-            obs: self.observation(),
+        Ok(self.outcome(self.observation(), terms, fall))
+    }
+
+    /// The rest of a step in the etgrl layer: MetaGym's sensors, then
+    /// RewardShaping's reward and terminate on what they read.
+    fn etgrl_step(&mut self) -> Result<Step, EnvError> {
+        let view = self.etgrl_view()?;
+        let (dt, mode) = (self.control_dt(), self.config.observation);
+        let t = &self.config.termination;
+        let memory = self
+            .etgrl
+            .as_mut()
+            .ok_or_else(|| EnvError::Config("step before reset".into()))?;
+        let obs = memory.observe(&self.state, &view, &self.ftg, dt, mode);
+        let foot_z = view.foot_base.map(|f| f[2]);
+        let fall = posture_fall(t, view.up_z, foot_z, view.rpy[2]).or_else(|| {
+            memory
+                .stuck(self.step_count, t.stuck_std)
+                .then_some(EndReason::Stuck)
+        });
+        let mut seen = self.state;
+        seen.rpy = view.rpy;
+        seen.foot_position = view.foot_world;
+        let terms = reward(
+            &self.config.reward,
+            &RewardInput {
+                state: &seen,
+                previous_base: memory.last_basepose,
+                previous_feet: memory.last_feet,
+                control_dt: SENSOR_DT,
+                energy: view.energy,
+                collisions: view.bad_contacts,
+                terminated: fall.is_some(),
+            },
+        );
+        memory.advance(&self.state, &view);
+        self.etgrl_obs = obs;
+        Ok(self.outcome(obs, terms, fall))
+    }
+
+    fn outcome(&self, obs: [f64; OBS_DIM], terms: RewardTerms, fall: Option<EndReason>) -> Step {
+        let terminated = fall.is_some();
+        let truncated = !terminated && self.step_count >= self.config.episode_steps;
+        Step {
+            obs,
             reward: self.config.reward.scale * terms.sum(),
             terms,
             terminated,
@@ -296,6 +412,6 @@ impl GaitEnv {
             } else {
                 None
             }),
-        })
+        }
     }
 }

@@ -2,13 +2,14 @@
 //! vectorised environment the learners step.
 
 pub mod config;
+pub mod etgrl;
 pub mod gait_env;
 pub mod observation;
 pub mod reward;
 pub mod rl_adapter;
 pub mod vec_env;
 
-pub use config::{EnvConfig, Normalization, RewardConfig, RewardKind, TerminationConfig};
+pub use config::{EnvConfig, EnvLayer, Normalization, RewardConfig, RewardKind, TerminationConfig};
 pub use gait_env::{fall_reason, EndReason, EnvError, GaitEnv, Step, TrajectoryGenerator};
 pub use observation::OBS_DIM;
 pub use reward::RewardTerms;

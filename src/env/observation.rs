@@ -79,14 +79,20 @@ pub fn observe(state: &A1State, ftg: &[f64; 12], mode: Normalization, out: &mut 
     out[JOINT_VELOCITIES].copy_from_slice(&state.qd);
     out[FTG_SIGNAL].copy_from_slice(ftg);
     if mode == Normalization::Etg {
-        out[VELOCITY].iter_mut().for_each(|x| *x /= 0.1);
-        out[RPY].iter_mut().for_each(|x| *x /= 0.1);
-        out[RATES].iter_mut().for_each(|x| *x /= 0.5);
-        for (x, q0) in out[JOINT_ANGLES].iter_mut().zip(&DEFAULT_POSE) {
-            *x = (*x - q0) / 0.1;
-        }
-        for (i, x) in out[FTG_SIGNAL].iter_mut().enumerate() {
-            *x = (*x - ETG_FTG_MEAN[i]) / ETG_FTG_STD[i];
-        }
+        normalize_etg(out, &DEFAULT_POSE);
+    }
+}
+
+/// ETG-RL's scaling in place (MetaGym's sensors with `normal=1` and the
+/// ObservationWrapper's ETG mean and std), joint angles about `pose`.
+pub fn normalize_etg(out: &mut [f64; OBS_DIM], pose: &[f64; 12]) {
+    out[VELOCITY].iter_mut().for_each(|x| *x /= 0.1);
+    out[RPY].iter_mut().for_each(|x| *x /= 0.1);
+    out[RATES].iter_mut().for_each(|x| *x /= 0.5);
+    for (x, q0) in out[JOINT_ANGLES].iter_mut().zip(pose) {
+        *x = (*x - q0) / 0.1;
+    }
+    for (i, x) in out[FTG_SIGNAL].iter_mut().enumerate() {
+        *x = (*x - ETG_FTG_MEAN[i]) / ETG_FTG_STD[i];
     }
 }

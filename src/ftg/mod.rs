@@ -31,6 +31,19 @@ pub enum CentreSpacing {
     Etg,
 }
 
+/// How W is fitted to the key points.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FitMethod {
+    /// Closed-form ridge least squares, b the mean of the points being fitted.
+    Ridge,
+    /// ETG-RL train.py's Opt_with_points / LS_sol: gradient descent (step
+    /// 0.05) on |A w - p|^2 until it is <= 1e-4 or 1000 iterations; b stays
+    /// the prior key points' mean; a moved set of points (the ES) starts from
+    /// the prior's weights and is pulled back to them (lambda 0.5).
+    EtgDescent,
+}
+
 /// The generator's shape. Defaults: ETG-RL's (A 0.2, B pi/2, T 0.5 s, H 20,
 /// sigma^2 0.04) and its prior key points (S 0.05, F 0.1, P 0.01).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -41,6 +54,10 @@ pub struct FtgConfig {
     pub amplitude: f64,
     /// Phase shift B between the two CPG outputs, rad.
     pub phase_shift: f64,
+    /// Phase of the first CPG output at t = 0, rad: o0 = A sin(wt + phi),
+    /// o1 = A sin(wt + phi + B). The paper's eq. 9: 0; ETG-RL's ETG_layer:
+    /// -pi/2 (its phases are [-pi/2, 0]).
+    pub phase_offset: f64,
     /// CPG period T, s.
     pub period: f64,
     /// RBF kernels H.
@@ -54,6 +71,8 @@ pub struct FtgConfig {
     /// Key points (x, z) of the foot offset, m, at `key_times`, s.
     pub key_points: Vec<[f64; 2]>,
     pub key_times: Vec<f64>,
+    /// How W is fitted (`ridge`; ETG-RL's `etg_descent`).
+    pub fit: FitMethod,
     /// Ridge of the key-point fit.
     pub ridge: f64,
     /// Nominal foot positions (FR, FL, RR, RL) relative to the base's centre
@@ -86,12 +105,14 @@ impl Default for FtgConfig {
             oscillator: Oscillator::Sine,
             amplitude: 0.2,
             phase_shift: std::f64::consts::FRAC_PI_2,
+            phase_offset: 0.0,
             period,
             kernels: 20,
             sigma_sq: 0.04,
             centres: CentreSpacing::Even,
             key_points: prior_key_points(0.05, 0.1, 0.01),
             key_times: vec![0.5 * period + 0.1, 0.0, 0.05, 0.1, 0.15, 0.2],
+            fit: FitMethod::Ridge,
             ridge: 1e-10,
             nominal_feet: [
                 [0.18, -0.15, -0.23],
@@ -134,9 +155,10 @@ impl FtgConfig {
         match self.oscillator {
             Oscillator::Sine => {
                 let w = std::f64::consts::TAU / self.period;
+                let (p0, p1) = (self.phase_offset, self.phase_offset + self.phase_shift);
                 [
-                    self.amplitude * (w * t).sin(),
-                    self.amplitude * (w * t + self.phase_shift).sin(),
+                    self.amplitude * (p0 + w * t).sin(),
+                    self.amplitude * (p1 + w * t).sin(),
                 ]
             }
             Oscillator::So2 => {
@@ -201,9 +223,29 @@ pub struct FtgOutput {
     pub clamped: bool,
 }
 
+/// ETG-RL train.py's LS_sol: gradient descent with step 0.05 on
+/// |A x - b|^2 (+ 0.5 |x - w0|^2 pulled toward `w0` when given, starting
+/// there), until the squared error is <= 1e-4 or after 1000 iterations.
+fn etg_descent(a: &DMatrix<f64>, b: &DVector<f64>, w0: Option<&DVector<f64>>) -> DVector<f64> {
+    let (alpha, lambda, precision) = (0.05, 0.5, 1e-4);
+    let ata = a.transpose() * a;
+    let atb = a.transpose() * b;
+    let mut x = w0.cloned().unwrap_or_else(|| DVector::zeros(a.ncols()));
+    let squared_error = |x: &DVector<f64>| (a * x - b).norm_squared();
+    let mut i = 0;
+    while squared_error(&x) > precision && i < 1000 {
+        let mut dx = &ata * &x - &atb;
+        if let Some(w0) = w0 {
+            dx += (&x - w0) * lambda;
+        }
+        x -= dx * alpha;
+        i += 1;
+    }
+    x
+}
+
 impl Ftg {
-    /// Fits W and b to the config's key points by closed-form ridge least
-    /// squares (b: the key points' mean, as ETG-RL).
+    /// Fits W and b to the config's key points (`FtgConfig::fit`).
     pub fn fit(config: FtgConfig) -> Result<Self, String> {
         let points = config.key_points.clone();
         Self::fit_points(config, &points)
@@ -226,18 +268,42 @@ impl Ftg {
         for (i, &t) in config.key_times.iter().enumerate() {
             a.set_row(i, &config.features(&centres, t).transpose());
         }
-        let bias = [0, 1].map(|c| points.iter().map(|p| p[c]).sum::<f64>() / k as f64);
-        // Dual form, well posed for H > K: W^T = A^T (A A^T + lambda I)^-1 (P - b).
-        let gram = &a * a.transpose() + DMatrix::identity(k, k) * config.ridge;
-        let chol = gram
-            .cholesky()
-            .ok_or("key-point fit: the RBF Gram matrix is singular")?;
-        let mut weights = Vec::new();
-        for c in 0..2 {
-            let target = DVector::from_iterator(k, points.iter().map(|p| p[c] - bias[c]));
-            let w = a.transpose() * chol.solve(&target);
-            weights.push(w.iter().copied().collect());
-        }
+        let mean =
+            |pts: &[[f64; 2]]| [0, 1].map(|c| pts.iter().map(|p| p[c]).sum::<f64>() / k as f64);
+        let (bias, weights) = match config.fit {
+            FitMethod::Ridge => {
+                let bias = mean(points);
+                // Dual form, well posed for H > K: W^T = A^T (A A^T + lambda I)^-1 (P - b).
+                let gram = &a * a.transpose() + DMatrix::identity(k, k) * config.ridge;
+                let chol = gram
+                    .cholesky()
+                    .ok_or("key-point fit: the RBF Gram matrix is singular")?;
+                let mut weights = Vec::new();
+                for c in 0..2 {
+                    let target = DVector::from_iterator(k, points.iter().map(|p| p[c] - bias[c]));
+                    let w = a.transpose() * chol.solve(&target);
+                    weights.push(w.iter().copied().collect());
+                }
+                (bias, weights)
+            }
+            FitMethod::EtgDescent => {
+                let bias = mean(&config.key_points);
+                let target = |pts: &[[f64; 2]], c: usize| {
+                    DVector::from_iterator(k, pts.iter().map(|p| p[c] - bias[c]))
+                };
+                let mut weights: Vec<Vec<f64>> = Vec::new();
+                for c in 0..2 {
+                    let prior = etg_descent(&a, &target(&config.key_points, c), None);
+                    let w = if points == config.key_points.as_slice() {
+                        prior
+                    } else {
+                        etg_descent(&a, &target(points, c), Some(&prior))
+                    };
+                    weights.push(w.iter().copied().collect());
+                }
+                (bias, weights)
+            }
+        };
         Ok(Self {
             config,
             weights,

@@ -6,6 +6,9 @@ use std::sync::Arc;
 
 use serde::{Deserialize, Serialize};
 
+use super::latency::{
+    pybullet_base_orientation, pybullet_body_rates, ObservationHistory, SubstepObservation,
+};
 use super::pd::PdConfig;
 use crate::sim::{
     BaseState, BodyId, EngineSettings, GroundSettings, GroundShape, ImportOptions, RobotModel,
@@ -73,6 +76,11 @@ pub struct A1Setup {
     /// fall: the physics itself failed); a non-finite state or |z| > 1 km is
     /// always a blow-up.
     pub blow_up_speed: f64,
+    /// Sensor latency, s: what the etgrl env layer's sensors read is the
+    /// state this long ago (motion_imitation's control_latency; MetaGym's A1
+    /// 0.002 = one substep; ETG-RL train.py's dynamic_param 0.0366). The PD
+    /// always sees the newest state (pd_latency 0). Not a pybullet setting.
+    pub control_latency: f64,
 }
 
 impl Default for A1Setup {
@@ -110,6 +118,7 @@ impl Default for A1Setup {
             start_frame: StartFrame::Com,
             initial_pose: DEFAULT_POSE,
             blow_up_speed: 100.0,
+            control_latency: 0.002,
         }
     }
 }
@@ -204,6 +213,12 @@ impl A1Setup {
                     d.link, d.mass_scale, d.inertia_scale
                 ));
             }
+        }
+        if !(self.control_latency.is_finite() && self.control_latency >= 0.0) {
+            return Err(format!(
+                "control_latency must be finite and >= 0, got {}",
+                self.control_latency
+            ));
         }
         if self.motor.torque_limit.is_nan() || self.motor.torque_limit <= 0.0 {
             return Err(format!(
@@ -310,6 +325,9 @@ pub struct A1Sim {
     q_dof: [f64; 12],
     qd_dof: [f64; 12],
     last_tau: [f64; 12],
+    /// Substep records for observation latency (the etgrl env layer);
+    /// `None` until `record_history` turns it on.
+    history: Option<ObservationHistory>,
 }
 
 impl A1Sim {
@@ -365,6 +383,7 @@ impl A1Sim {
             q_dof: [0.0; 12],
             qd_dof: [0.0; 12],
             last_tau: [0.0; 12],
+            history: None,
         };
         let pose = setup.initial_pose;
         sim.set_joints(&pose, &[0.0; 12])?;
@@ -403,13 +422,62 @@ impl A1Sim {
     /// identity orientation and zero velocity, joints at `q`, still; cached
     /// contacts are dropped, so an episode does not depend on the last one.
     pub fn reset(&mut self, q: &[f64; 12]) -> Result<(), SimError> {
+        self.reset_with(q, true)
+    }
+
+    /// `reset`, optionally keeping the cached contacts: MetaGym's soft reset
+    /// (resetBasePositionAndOrientation and resetJointState) leaves Bullet's
+    /// contact manifolds in place, so the first substeps after it warm-start
+    /// from the last episode's contacts. The history, when recorded, starts
+    /// again from the reset state (motion_imitation clears it and records
+    /// once; the torque it records is the last one applied).
+    pub fn reset_with(&mut self, q: &[f64; 12], clear_contacts: bool) -> Result<(), SimError> {
         let h = self.setup.base_height;
         self.world
             .reset_base(self.robot, [0.0, 0.0, h, 0.0, 0.0, 0.0, 1.0], [0.0; 6])?;
         self.set_joints(q, &[0.0; 12])?;
-        self.world.clear_contacts(self.robot)?;
+        if clear_contacts {
+            self.world.clear_contacts(self.robot)?;
+        }
+        if self.history.is_some() {
+            let record = self.substep_record()?;
+            if let Some(h) = self.history.as_mut() {
+                h.clear();
+                h.push(record);
+            }
+        }
         self.last_tau = [0.0; 12];
         Ok(())
+    }
+
+    /// Records motion_imitation's per-substep observation from now on (the
+    /// etgrl env layer's sensor latency); the current state is the first
+    /// record.
+    pub fn record_history(&mut self) -> Result<(), SimError> {
+        let mut h = ObservationHistory::new(self.setup.engine.time_step);
+        h.push(self.substep_record()?);
+        self.history = Some(h);
+        Ok(())
+    }
+
+    /// The record `latency` s ago; `None` unless `record_history` is on.
+    pub fn delayed_observation(&self, latency: f64) -> Option<SubstepObservation> {
+        self.history.as_ref().and_then(|h| h.delayed(latency))
+    }
+
+    fn substep_record(&mut self) -> Result<SubstepObservation, SimError> {
+        let (q, qd) = self.joints()?;
+        let base = self.world.base_state(self.robot)?;
+        // As motion_imitation reads them through pybullet: orientation and
+        // rates in single precision (`latency.rs`).
+        let orientation = pybullet_base_orientation(base.orientation);
+        Ok(SubstepObservation {
+            q,
+            qd,
+            tau: self.last_tau,
+            orientation,
+            body_rates: pybullet_body_rates(orientation, base.angular_velocity),
+        })
     }
 
     /// Joint angles and velocities in motor order.
@@ -430,6 +498,12 @@ impl A1Sim {
         self.world.set_joint_torques(self.robot, &tau_dof)?;
         self.world.step();
         self.last_tau = *tau;
+        if self.history.is_some() {
+            let record = self.substep_record()?;
+            if let Some(h) = self.history.as_mut() {
+                h.push(record);
+            }
+        }
         Ok(())
     }
 

@@ -2,11 +2,13 @@
 
 pub mod a1;
 pub mod kinematics;
+pub mod latency;
 pub mod pd;
 pub mod run;
 pub mod scenario;
 
 pub use a1::{
-    A1Setup, A1Sim, A1State, LinkDynamics, StartFrame, A1, DEFAULT_POSE, FOOT_LINKS, MOTOR_NAMES,
+    rpy_from_quaternion, A1Setup, A1Sim, A1State, LinkDynamics, StartFrame, A1, DEFAULT_POSE,
+    FOOT_LINKS, MOTOR_NAMES,
 };
 pub use pd::PdConfig;

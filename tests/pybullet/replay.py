@@ -40,6 +40,7 @@ KEYS = {
     "urdf": None, "engine": None, "import": None, "ground": None, "motor": None,
     "foot_lateral_friction": None, "link_dynamics": None, "substeps": None,
     "base_height": None, "start_frame": None, "initial_pose": None, "blow_up_speed": None,
+    "control_latency": None,
 }
 
 
