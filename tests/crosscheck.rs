@@ -105,7 +105,7 @@ fn gaitlab_agrees_with_pybullet_and_metagym_bitwise() {
         }
     }
     // The env layer: gaitlab's etgrl layer against A1GymEnv with the ETG
-    // wrapper. The joint targets differ by round-off (numpy's BLAS and libm
+    // wrapper. The joint targets differ by round-off (numpy's exp and OpenBLAS
     // in ETG's signal), so the states drift apart through contacts; until
     // then observation, reward and done agree to 1e-9, and where they first
     // do not, the state difference explains it.

@@ -196,7 +196,8 @@ pub struct EnvLayerSummary {
     /// that row: whether the states had already drifted apart.
     pub state_difference_then: f64,
     /// Largest joint-target difference at or before that row (the ETG
-    /// signal's round-off: numpy's BLAS and libm against Rust's).
+    /// signal's round-off: numpy's own exp, arccos, arcsin, arctan2 and
+    /// OpenBLAS's dot against glibc's and a plain sum).
     pub target_difference_then: f64,
     /// Why it differs: the states' chaos, or the MDP itself.
     pub cause: String,
@@ -321,7 +322,7 @@ fn compare(
                     format!(
                         "chaos: `{column}` differs by {:.1e} where the states differ by {state_so_far:.1e}, \
                          grown through contacts from joint targets {target_so_far:.1e} apart (the ETG \
-                         signal through numpy's BLAS and libm against Rust's){}",
+                         signal's round-off in numpy and OpenBLAS){}",
                         mdp.1,
                         if allowance > 0.0 {
                             "; MetaGym reads this column in single precision"
