@@ -134,6 +134,23 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// Evaluates a stored final policy (and its FTG) on held-out starts of
+    /// your choosing: writes the per-episode records (episodes.csv) and a
+    /// summary (summary.json), and prints the summary as one JSON line.
+    Evaluate {
+        /// A job directory: RUN_DIR/ALG/seedK.
+        job: PathBuf,
+        /// Number of starts [default: the experiment's evaluation.episodes].
+        #[arg(long)]
+        starts: Option<usize>,
+        /// Seed of the start stream [default: the experiment's
+        /// evaluation.seed, the starts its own evaluation used].
+        #[arg(long)]
+        seed: Option<u64>,
+        /// Output directory [default: JOB/evaluate_seed<S>_n<N>].
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// Benchmarks.
     Bench {
         #[command(subcommand)]
@@ -259,6 +276,13 @@ fn main() -> ExitCode {
                 }
             })
         }
+        Command::Evaluate {
+            job,
+            starts,
+            seed,
+            out,
+        } => gaitlab::experiment::render::evaluate_job(&job, starts, seed, out.as_deref())
+            .map(|line| println!("{line}")),
         Command::Bench { what } => match what {
             BenchWhat::Learners { repeats } => gaitlab::bench::bench_learners(repeats),
             BenchWhat::Env {

@@ -181,7 +181,13 @@ fn each_fall_rule() {
             * nalgebra::Vector3::new(p[0], p[1], p[2] - 0.27);
         *p = [v[0], v[1], v[2] + 0.27];
     }
-    assert_eq!(fall_reason(&t, &yawed, &[]), Some(EndReason::Yaw));
+    // The paper's rule (the default) has no heading limit; ETG-RL's 0.6.
+    assert_eq!(fall_reason(&t, &yawed, &[]), None);
+    let etg = TerminationConfig {
+        max_abs_yaw: Some(0.6),
+        ..t.clone()
+    };
+    assert_eq!(fall_reason(&etg, &yawed, &[]), Some(EndReason::Yaw));
     let stuck = TerminationConfig {
         stuck_window: 10,
         ..t.clone()
@@ -229,7 +235,7 @@ fn never() -> TerminationConfig {
         max_tilt_deg: 180.0,
         min_foot_depth: -10.0,
         foot_above_base: false,
-        max_abs_yaw: 100.0,
+        max_abs_yaw: None,
         ..Default::default()
     }
 }

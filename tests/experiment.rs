@@ -23,7 +23,8 @@ fn tiny(results: &Path, total_steps: u64, checkpoint_every: u64) -> String {
         "name: tiny\nresults: {}\nalgorithms: [eeppo, sac]\nseeds: [3]\ntotal_steps: {total_steps}\nnum_envs: 2\nparallel_jobs: 2\n\
          eval_every: 512\ncheckpoint_every: {checkpoint_every}\nenv:\n  episode_steps: 100\nppo:\n  hidden: [32, 32]\n  num_steps: 64\n  minibatch_size: 64\n  update_epochs: 2\n\
          sac:\n  hidden: [32, 32]\n  learning_starts: 200\n  batch_size: 64\n  buffer_size: 5000\n  updates_per_step: 0.5\n\
-         es:\n  population: 3\n  episode_steps: 50\nes_schedule:\n  every_steps: 512\n  iterations: 1\n",
+         es:\n  population: 3\n  episode_steps: 50\nes_schedule:\n  every_steps: 512\n  iterations: 1\n\
+         evaluation:\n  episodes: 3\n",
         results.display()
     )
 }
@@ -42,10 +43,11 @@ fn run(file: &Path) {
     );
 }
 
-const COMPARED: [&str; 4] = [
+const COMPARED: [&str; 5] = [
     "eval.csv",
     "train.csv",
     "final.json",
+    "final_episodes.csv",
     "final_trajectory.csv",
 ];
 
@@ -75,6 +77,8 @@ fn a_tiny_experiment_writes_every_output() {
         "tables/table1.csv",
         "tables/comparison.md",
         "tables/comparison.csv",
+        "tables/heldout.md",
+        "tables/heldout.csv",
     ] {
         assert!(exp.join(f).is_file(), "{f}");
     }
@@ -84,6 +88,7 @@ fn a_tiny_experiment_writes_every_output() {
         "fig6_roll_pitch",
         "fig7_rates",
         "fig8_foot_trajectories",
+        "held_out_success",
     ] {
         assert!(
             exp.join("figures").join(format!("{fig}.svg")).is_file()
@@ -99,10 +104,88 @@ fn a_tiny_experiment_writes_every_output() {
     }
     let eval = std::fs::read_to_string(exp.join("eeppo/seed3/eval.csv")).unwrap();
     assert_eq!(eval.lines().count(), 3, "evaluations at 512 and 1024 steps");
+    assert!(eval.starts_with(
+        "learner_steps,es_steps,total_env_steps,held_out_episodes,held_out_success_rate"
+    ));
     let comparison = std::fs::read_to_string(exp.join("tables/comparison.md")).unwrap();
     assert!(
         comparison.contains("| eeppo | 1 |") && comparison.contains("| sac | 1 |"),
         "{comparison}"
+    );
+    let heldout = std::fs::read_to_string(exp.join("tables/heldout.md")).unwrap();
+    assert!(
+        heldout.contains("| eeppo | 1 | 3 |") && heldout.contains("| eeppo | sac |"),
+        "{heldout}"
+    );
+
+    // The held-out evaluation: 3 starts, each with its end reason; and
+    // `gaitlab evaluate` on the stored policy reproduces it, and tests it on
+    // other starts.
+    let episodes = std::fs::read_to_string(exp.join("eeppo/seed3/final_episodes.csv")).unwrap();
+    assert_eq!(episodes.lines().count(), 4, "{episodes}");
+    let ends = [
+        "tilt",
+        "base_too_low",
+        "foot_above_base",
+        "heading",
+        "stuck",
+        "time_limit",
+    ];
+    for line in episodes.lines().skip(1) {
+        let end = line.split(',').nth(3).unwrap();
+        assert!(ends.contains(&end), "end reason {end}");
+    }
+    let record: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(exp.join("eeppo/seed3/final.json")).unwrap())
+            .unwrap();
+    let evaluate = |args: &[&str]| -> serde_json::Value {
+        let out = gaitlab()
+            .arg("evaluate")
+            .arg(exp.join("eeppo/seed3"))
+            .args(args)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        serde_json::from_slice(&out.stdout).unwrap()
+    };
+    let again = evaluate(&["--out", d.join("ev_default").to_str().unwrap()]);
+    assert_eq!(
+        again, record["held_out"],
+        "the stored held-out evaluation reproduces"
+    );
+    let other = evaluate(&[
+        "--starts",
+        "2",
+        "--seed",
+        "9",
+        "--out",
+        d.join("ev9").to_str().unwrap(),
+    ]);
+    assert_eq!(other["episodes"], 2);
+    assert_eq!(other["seed"], 9);
+    for key in [
+        "success_rate",
+        "mean_length",
+        "mean_return",
+        "mean_speed",
+        "end_reasons",
+    ] {
+        assert!(!other[key].is_null(), "{key}");
+    }
+    assert_eq!(
+        std::fs::read_to_string(d.join("ev9/episodes.csv"))
+            .unwrap()
+            .lines()
+            .count(),
+        3
+    );
+    assert_ne!(
+        other["mean_return"], again["mean_return"],
+        "other starts, other episodes"
     );
 
     // Rerunning does not redo finished work (final.json untouched).

@@ -39,7 +39,7 @@ fn the_default_ftg_walks_forward_open_loop() {
             sim,
             ..EnvConfig::default()
         };
-        env.termination.max_abs_yaw = f64::INFINITY;
+        env.termination.max_abs_yaw = None;
         let e = evaluate(&env, &a1(), &ftg, &zero_policy, 600).unwrap();
         let speed = e.distance / (e.steps as f64 * env.sim.control_dt());
         (e, speed)
@@ -77,7 +77,16 @@ fn a_short_es_run_improves_on_the_default_trajectory() {
         .episode_return;
     let mut current = base.clone();
     for _ in 0..3 {
-        current = es.iterate(&base, &env, &a1, &zero_policy).unwrap().0;
+        current = es
+            .iterate(
+                &base,
+                &env,
+                &a1,
+                &zero_policy,
+                &gaitlab::env::Start::nominal(),
+            )
+            .unwrap()
+            .0;
     }
     let after = evaluate(&env, &a1, &current, &zero_policy, 200)
         .unwrap()

@@ -190,3 +190,33 @@ fn same_numbers_whatever_the_thread_count() {
     std::env::remove_var("RAYON_NUM_THREADS");
     assert_eq!(one, two);
 }
+
+#[test]
+fn the_last_iteration_still_learns_when_the_budget_is_not_a_whole_batch() {
+    // 2 envs x 64 steps = 128 per iteration; 1000 steps take 8 iterations
+    // (the runner stops at the first that reaches the budget). Annealed as
+    // CleanRL anneals, the learning rate falls to 1/8 of its start on the
+    // last one, not to 0.
+    let cfg = PpoConfig {
+        num_steps: 64,
+        minibatch_size: 64,
+        update_epochs: 1,
+        total_steps: 1000,
+        ..PpoConfig::default()
+    };
+    let lr = cfg.learning_rate;
+    let mut env = PointMass::new(2);
+    let mut ppo = Ppo::new(cfg, env.obs_dim(), env.action_dim(), 2, 1).unwrap();
+    ppo.begin(&mut env, 1).unwrap();
+    let mut rates = Vec::new();
+    while ppo.global_step < 1000 {
+        rates.push(ppo.iterate(&mut env).unwrap().learning_rate);
+    }
+    assert_eq!(rates.len(), 8);
+    assert_eq!(rates[0], lr);
+    assert!(
+        (rates[7] - lr / 8.0).abs() < 1e-12,
+        "last iteration at {}",
+        rates[7]
+    );
+}

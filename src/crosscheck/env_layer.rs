@@ -74,7 +74,7 @@ pub fn etgrl_ftg() -> Result<Ftg, String> {
 
 /// The env as A1GymEnv's defaults and train.py's sensors set it: the etgrl
 /// layer, ETG scaling, the ETG reward at Param_Dict's weights (the paper's)
-/// with A1GymEnv's vel_d 0.6 and reward_p 1, the stuck rule on.
+/// with A1GymEnv's vel_d 0.6 and reward_p 1, its stuck rule and heading limit.
 pub fn etgrl_env_config(setup: &A1Setup, episode_steps: usize) -> EnvConfig {
     let mut cfg = EnvConfig {
         sim: setup.clone(),
@@ -85,6 +85,7 @@ pub fn etgrl_env_config(setup: &A1Setup, episode_steps: usize) -> EnvConfig {
     };
     cfg.reward.kind = RewardKind::Etg;
     cfg.termination.stuck_window = 10;
+    cfg.termination.max_abs_yaw = Some(0.6);
     cfg
 }
 

@@ -93,8 +93,10 @@ pub struct TerminationConfig {
     pub min_foot_depth: f64,
     /// A foot above the base counts as a fall (ETG: yes).
     pub foot_above_base: bool,
-    /// |yaw| beyond which the episode ends, rad (0.6).
-    pub max_abs_yaw: f64,
+    /// |yaw| beyond which the episode ends, rad. `null` (the default): no
+    /// heading limit, the paper's rule (a fall is the only termination);
+    /// ETG-RL's MonitorEnv: 0.6.
+    pub max_abs_yaw: Option<f64>,
     /// ETG's "stuck" rule: the summed std of the last N base positions at or
     /// below `stuck_std` ends the episode. 0 disables it (ETG: 10, 2e-4).
     pub stuck_window: usize,
@@ -107,9 +109,90 @@ impl Default for TerminationConfig {
             max_tilt_deg: 60.0,
             min_foot_depth: 0.1,
             foot_above_base: true,
-            max_abs_yaw: 0.6,
+            max_abs_yaw: None,
             stuck_window: 0,
             stuck_std: 2e-4,
+        }
+    }
+}
+
+/// How far a start departs from the nominal one (the default pose at rest
+/// at the origin, heading +x): each value uniform in +- the bound.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct StartNoise {
+    /// Joint angle offsets, rad.
+    pub joint: f64,
+    /// Base yaw, rad.
+    pub yaw: f64,
+    /// Base linear velocity along world x and y, m/s.
+    pub linear_velocity: f64,
+    /// Base angular velocity about world x, y and z, rad/s.
+    pub angular_velocity: f64,
+}
+
+impl Default for StartNoise {
+    /// Small departures a trot should absorb: 0.05 rad on the joints, 0.1
+    /// rad of heading, 0.1 m/s and 0.1 rad/s on the base.
+    fn default() -> Self {
+        Self {
+            joint: 0.05,
+            yaw: 0.1,
+            linear_velocity: 0.1,
+            angular_velocity: 0.1,
+        }
+    }
+}
+
+impl StartNoise {
+    pub fn validate(&self) -> Result<(), String> {
+        for (name, v) in [
+            ("joint", self.joint),
+            ("yaw", self.yaw),
+            ("linear_velocity", self.linear_velocity),
+            ("angular_velocity", self.angular_velocity),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(format!("start.{name} must be finite and >= 0, got {v}"));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// One start of an episode.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct Start {
+    /// Added to the default pose, motor order, rad.
+    pub joint_offsets: [f64; 12],
+    pub yaw: f64,
+    /// Base linear and angular velocity, world frame.
+    pub base_velocity: [f64; 6],
+}
+
+impl Start {
+    /// The nominal start: nothing perturbed.
+    pub fn nominal() -> Self {
+        Self::default()
+    }
+
+    /// A start drawn from `noise`.
+    pub fn draw(noise: &StartNoise, rng: &mut impl rand::Rng) -> Self {
+        let mut u = |bound: f64| {
+            if bound > 0.0 {
+                rng.gen_range(-bound..=bound)
+            } else {
+                0.0
+            }
+        };
+        let joint_offsets = std::array::from_fn(|_| u(noise.joint));
+        let yaw = u(noise.yaw);
+        let (v, w) = (noise.linear_velocity, noise.angular_velocity);
+        let base_velocity = [u(v), u(v), 0.0, u(w), u(w), u(w)];
+        Self {
+            joint_offsets,
+            yaw,
+            base_velocity,
         }
     }
 }
@@ -163,6 +246,13 @@ impl Default for EnvConfig {
 impl EnvConfig {
     pub fn validate(&self) -> Result<(), String> {
         self.sim.validate()?;
+        if let Some(y) = self.termination.max_abs_yaw {
+            if y.is_nan() || y <= 0.0 {
+                return Err(format!(
+                    "termination.max_abs_yaw must be > 0 (or null for no heading limit), got {y}"
+                ));
+            }
+        }
         if self.episode_steps == 0 {
             return Err("episode_steps must be >= 1".into());
         }

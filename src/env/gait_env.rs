@@ -5,7 +5,7 @@ use std::sync::Arc;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use super::config::{EnvConfig, EnvLayer, TerminationConfig};
+use super::config::{EnvConfig, EnvLayer, Start, TerminationConfig};
 use super::etgrl::{EtgrlMemory, EtgrlView, SENSOR_DT};
 use super::observation::{base_rotation, observe, OBS_DIM};
 use super::reward::{reward, RewardInput, RewardTerms};
@@ -68,7 +68,7 @@ pub fn posture_fall(
     if t.foot_above_base && foot_z.iter().any(|z| *z > 0.0) {
         return Some(EndReason::FootAboveBase);
     }
-    if yaw.abs() > t.max_abs_yaw {
+    if t.max_abs_yaw.is_some_and(|limit| yaw.abs() > limit) {
         return Some(EndReason::Yaw);
     }
     None
@@ -236,20 +236,27 @@ impl GaitEnv {
         obs
     }
 
-    /// Back to the origin in the default pose (plus the seeded perturbation).
+    /// Back to the origin in the default pose (plus the seeded training
+    /// perturbation of the joints, `initial_joint_noise`).
     pub fn reset(&mut self) -> Result<[f64; OBS_DIM], EnvError> {
         let noise = self.config.initial_joint_noise;
-        let mut q = DEFAULT_POSE;
+        let mut start = Start::nominal();
         if noise > 0.0 {
-            for v in q.iter_mut() {
-                *v += self.rng.gen_range(-noise..=noise);
+            for v in start.joint_offsets.iter_mut() {
+                *v = self.rng.gen_range(-noise..=noise);
             }
         }
+        self.reset_from(&start)
+    }
+
+    /// Back to the origin from a given start (held-out evaluations, the ES).
+    pub fn reset_from(&mut self, start: &Start) -> Result<[f64; OBS_DIM], EnvError> {
+        let q: [f64; 12] = std::array::from_fn(|i| DEFAULT_POSE[i] + start.joint_offsets[i]);
         self.step_count = 0;
         let etgrl = self.config.layer == EnvLayer::Etgrl;
         // MetaGym's soft reset keeps Bullet's contact manifolds.
         self.sim
-            .reset_with(&q, !etgrl)
+            .reset_to(&q, start.yaw, start.base_velocity, !etgrl)
             .map_err(|e| self.sim_err(e))?;
         self.refresh()?;
         self.base_history.clear();

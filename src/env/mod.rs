@@ -9,7 +9,10 @@ pub mod reward;
 pub mod rl_adapter;
 pub mod vec_env;
 
-pub use config::{EnvConfig, EnvLayer, Normalization, RewardConfig, RewardKind, TerminationConfig};
+pub use config::{
+    EnvConfig, EnvLayer, Normalization, RewardConfig, RewardKind, Start, StartNoise,
+    TerminationConfig,
+};
 pub use gait_env::{fall_reason, EndReason, EnvError, GaitEnv, Step, TrajectoryGenerator};
 pub use observation::OBS_DIM;
 pub use reward::RewardTerms;

@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
+use super::evaluation::EvaluationConfig;
 use crate::env::EnvConfig;
 use crate::ftg::es::EsConfig;
 use crate::ftg::FtgConfig;
@@ -90,7 +91,8 @@ pub struct ExperimentConfig {
     /// Jobs run at once (each on one thread).
     #[serde(default = "default_jobs")]
     pub parallel_jobs: usize,
-    /// Deterministic 600-step evaluation every this many learner steps.
+    /// Evaluation (the held-out protocol, `evaluation`) every this many
+    /// learner steps, and at the end.
     pub eval_every: u64,
     /// Checkpoint every this many learner steps.
     pub checkpoint_every: u64,
@@ -106,6 +108,9 @@ pub struct ExperimentConfig {
     pub es: EsConfig,
     #[serde(default)]
     pub es_schedule: EsSchedule,
+    /// The evaluation protocol: held-out starts, the nominal start, success.
+    #[serde(default)]
+    pub evaluation: EvaluationConfig,
 }
 
 fn default_results() -> PathBuf {
@@ -153,6 +158,7 @@ impl ExperimentConfig {
         }
         self.env.validate().map_err(|e| format!("env: {e}"))?;
         self.ftg.validate().map_err(|e| format!("ftg: {e}"))?;
+        self.evaluation.validate()?;
         Ok(())
     }
 

@@ -1,21 +1,174 @@
-//! Deterministic evaluation: one 600-step episode in a fresh world with the
-//! policy's mean action, recorded step by step for the tables and figures.
+//! Deterministic evaluation with the policy's mean action, each episode in a
+//! fresh world: the held-out protocol (N perturbed starts from a seed stream
+//! no training, ES or selection draws from; the same starts for every job of
+//! an experiment, so arms are compared on common starts) and the nominal
+//! start (a secondary, labelled metric, recorded step by step for the
+//! tables and figures).
+//!
+//! Success is defined here and only here (`success`): the episode runs to
+//! its time limit without any termination, at a mean forward speed of at
+//! least `min_speed`. A seed succeeds when at least half of its held-out
+//! starts succeed (`seed_succeeds`).
 
+use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::sync::Arc;
 
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use crate::env::observation::base_rotation;
-use crate::env::{EnvConfig, GaitEnv, TrajectoryGenerator, OBS_DIM};
+use crate::env::{EndReason, EnvConfig, GaitEnv, Start, StartNoise, TrajectoryGenerator, OBS_DIM};
 use crate::robot::A1;
+
+/// The evaluation protocol of an experiment (`evaluation:` in its file).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct EvaluationConfig {
+    /// Held-out starts per evaluation.
+    pub episodes: usize,
+    /// Seed of the held-out stream (`held_out_starts`).
+    pub seed: u64,
+    /// How far the held-out starts depart from the nominal one.
+    pub start: StartNoise,
+    /// Also evaluate the nominal start (secondary; Table 1 and the figures).
+    pub nominal: bool,
+    /// Mean forward speed a successful episode reaches, m/s.
+    pub min_speed: f64,
+}
+
+impl Default for EvaluationConfig {
+    fn default() -> Self {
+        Self {
+            episodes: 20,
+            seed: 0,
+            start: StartNoise::default(),
+            nominal: true,
+            min_speed: 0.5,
+        }
+    }
+}
+
+impl EvaluationConfig {
+    pub fn validate(&self) -> Result<(), String> {
+        if self.episodes == 0 && !self.nominal {
+            return Err(
+                "evaluation: episodes is 0 and nominal is false: nothing to evaluate".into(),
+            );
+        }
+        if !(self.min_speed.is_finite()) {
+            return Err(format!(
+                "evaluation.min_speed must be finite, got {}",
+                self.min_speed
+            ));
+        }
+        self.start.validate().map_err(|e| format!("evaluation.{e}"))
+    }
+}
+
+/// Seed-stream tags: the held-out starts and the ES's starts are drawn from
+/// streams of their own, so neither ever sees the other's starts (training
+/// resets draw from the environments' seeds, which carry neither tag).
+const HELD_OUT_TAG: u64 = 0x4845_4C44_4F55_5453; // "HELDOUTS"
+const ES_TAG: u64 = 0x4553_5354_4152_5453; // "ESSTARTS"
+
+fn stream(tag: u64, seed: u64, index: u64) -> ChaCha8Rng {
+    let mut rng = ChaCha8Rng::seed_from_u64(tag ^ seed.wrapping_mul(0x9E37_79B9_7F4A_7C15));
+    rng.set_stream(index);
+    rng
+}
+
+/// The held-out starts: `n` draws of stream `seed`.
+pub fn held_out_starts(noise: &StartNoise, n: usize, seed: u64) -> Vec<Start> {
+    let mut rng = stream(HELD_OUT_TAG, seed, 0);
+    (0..n).map(|_| Start::draw(noise, &mut rng)).collect()
+}
+
+/// The start of ES iteration `iteration` of the job seeded `seed`.
+pub fn es_start(noise: &StartNoise, seed: u64, iteration: u64) -> Start {
+    Start::draw(noise, &mut stream(ES_TAG, seed, iteration))
+}
+
+/// The one definition of success (see the module's documentation).
+pub fn success(episode: &EvalSummary, min_speed: f64) -> bool {
+    episode.end == "time_limit" && episode.speed >= min_speed
+}
+
+/// A seed succeeds when at least half of its held-out starts do.
+pub fn seed_succeeds(success_rate: f64) -> bool {
+    success_rate >= 0.5
+}
+
+/// The name of an end reason, as written in the tables and CSV files.
+pub fn end_name(end: Option<EndReason>) -> &'static str {
+    match end {
+        Some(EndReason::Tilt) => "tilt",
+        Some(EndReason::BaseTooLow) => "base_too_low",
+        Some(EndReason::FootAboveBase) => "foot_above_base",
+        Some(EndReason::Yaw) => "heading",
+        Some(EndReason::Stuck) => "stuck",
+        Some(EndReason::TimeLimit) => "time_limit",
+        None => "none",
+    }
+}
+
+/// Every end reason, in table order.
+pub const END_REASONS: [&str; 6] = [
+    "tilt",
+    "base_too_low",
+    "foot_above_base",
+    "heading",
+    "stuck",
+    "time_limit",
+];
+
+/// The held-out evaluation of one policy.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct HeldOutSummary {
+    pub episodes: usize,
+    pub seed: u64,
+    pub success_rate: f64,
+    pub mean_return: f64,
+    pub mean_length: f64,
+    pub mean_speed: f64,
+    pub mean_distance: f64,
+    /// Episodes per end reason (`END_REASONS`).
+    pub end_reasons: BTreeMap<String, usize>,
+}
+
+impl HeldOutSummary {
+    pub fn of(episodes: &[EvalSummary], seed: u64, min_speed: f64) -> Self {
+        let n = episodes.len().max(1) as f64;
+        let mean = |f: &dyn Fn(&EvalSummary) -> f64| episodes.iter().map(f).sum::<f64>() / n;
+        let mut end_reasons: BTreeMap<String, usize> =
+            END_REASONS.iter().map(|r| (r.to_string(), 0)).collect();
+        for e in episodes {
+            *end_reasons.entry(e.end.clone()).or_default() += 1;
+        }
+        Self {
+            episodes: episodes.len(),
+            seed,
+            success_rate: mean(&|e| if success(e, min_speed) { 1.0 } else { 0.0 }),
+            mean_return: mean(&|e| e.episode_return),
+            mean_length: mean(&|e| e.length as f64),
+            mean_speed: mean(&|e| e.speed),
+            mean_distance: mean(&|e| e.distance),
+            end_reasons,
+        }
+    }
+}
 
 /// Summary of one evaluation episode.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct EvalSummary {
     pub episode_return: f64,
     pub length: usize,
+    /// Ended by a termination (any rule), not the time limit.
     pub fell: bool,
+    /// Why it ended (`END_REASONS`).
+    #[serde(default)]
+    pub end: String,
     pub distance: f64,
     pub speed: f64,
     pub roll_std: f64,
@@ -48,21 +201,76 @@ fn stats(v: &[f64]) -> (f64, f64, f64, f64) {
     (std, mean, max, min)
 }
 
-/// Runs the evaluation episode.
+/// A deterministic policy; an error (a network failure) ends the evaluation.
+pub type EvalPolicy<'a> = &'a dyn Fn(&[f64; OBS_DIM]) -> Result<[f64; 12], String>;
+
+/// Runs the evaluation episode from the nominal start.
 pub fn evaluate_policy(
     env_config: &EnvConfig,
     a1: &Arc<A1>,
     generator: Option<Arc<dyn TrajectoryGenerator>>,
-    policy: &dyn Fn(&[f64; OBS_DIM]) -> [f64; 12],
+    policy: EvalPolicy,
+) -> Result<(EvalSummary, Vec<EvalStep>), String> {
+    evaluate_from(env_config, a1, generator, policy, &Start::nominal())
+}
+
+/// The held-out episodes (one per start) and, when asked, the nominal one
+/// with its step-by-step record.
+pub struct Evaluation {
+    pub episodes: Vec<EvalSummary>,
+    pub summary: HeldOutSummary,
+    pub nominal: Option<(EvalSummary, Vec<EvalStep>)>,
+}
+
+/// The protocol: `cfg.episodes` held-out starts of stream `cfg.seed`, and
+/// the nominal start if `cfg.nominal`.
+pub fn evaluate_protocol(
+    cfg: &EvaluationConfig,
+    env_config: &EnvConfig,
+    a1: &Arc<A1>,
+    generator: Option<Arc<dyn TrajectoryGenerator>>,
+    policy: EvalPolicy,
+) -> Result<Evaluation, String> {
+    let episodes = held_out_starts(&cfg.start, cfg.episodes, cfg.seed)
+        .iter()
+        .map(|start| evaluate_from(env_config, a1, generator.clone(), policy, start).map(|r| r.0))
+        .collect::<Result<Vec<_>, String>>()?;
+    let nominal = if cfg.nominal {
+        Some(evaluate_from(
+            env_config,
+            a1,
+            generator,
+            policy,
+            &Start::nominal(),
+        )?)
+    } else {
+        None
+    };
+    Ok(Evaluation {
+        summary: HeldOutSummary::of(&episodes, cfg.seed, cfg.min_speed),
+        episodes,
+        nominal,
+    })
+}
+
+/// One deterministic episode from `start` in a fresh world.
+pub fn evaluate_from(
+    env_config: &EnvConfig,
+    a1: &Arc<A1>,
+    generator: Option<Arc<dyn TrajectoryGenerator>>,
+    policy: EvalPolicy,
+    start: &Start,
 ) -> Result<(EvalSummary, Vec<EvalStep>), String> {
     let mut env = GaitEnv::new(env_config.clone(), a1.clone(), 0, 0).map_err(|e| e.to_string())?;
     env.set_generator(generator);
-    let mut obs = env.reset().map_err(|e| e.to_string())?;
+    let mut obs = env.reset_from(start).map_err(|e| e.to_string())?;
     let start_x = env.state().base.position[0];
     let mut steps = Vec::new();
     let (mut ret, mut fell) = (0.0, false);
+    let mut end = None;
     for _ in 0..env_config.episode_steps {
-        let s = env.step(&policy(&obs)).map_err(|e| e.to_string())?;
+        let s = env.step(&policy(&obs)?).map_err(|e| e.to_string())?;
+        end = s.end;
         ret += s.reward;
         obs = s.obs;
         let st = env.state();
@@ -98,6 +306,7 @@ pub fn evaluate_policy(
         episode_return: ret,
         length,
         fell,
+        end: end_name(end).into(),
         distance,
         speed: distance / (length.max(1) as f64 * env_config.sim.control_dt()),
         roll_std,
@@ -110,6 +319,34 @@ pub fn evaluate_policy(
         pitch_min,
     };
     Ok((summary, steps))
+}
+
+pub const EPISODES_HEADER: &str = "start,return,length,end,success,distance,speed,roll_std,roll_mean,roll_max,roll_min,pitch_std,pitch_mean,pitch_max,pitch_min";
+
+/// Per-episode records of a held-out evaluation (start index first).
+pub fn episodes_csv(episodes: &[EvalSummary], min_speed: f64) -> String {
+    let mut out = format!("{EPISODES_HEADER}\n");
+    for (i, e) in episodes.iter().enumerate() {
+        let _ = writeln!(
+            out,
+            "{i},{:.6},{},{},{},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6}",
+            e.episode_return,
+            e.length,
+            e.end,
+            success(e, min_speed),
+            e.distance,
+            e.speed,
+            e.roll_std,
+            e.roll_mean,
+            e.roll_max,
+            e.roll_min,
+            e.pitch_std,
+            e.pitch_mean,
+            e.pitch_max,
+            e.pitch_min
+        );
+    }
+    out
 }
 
 pub const TRAJECTORY_HEADER: &str =
@@ -138,4 +375,46 @@ pub fn trajectory_csv(steps: &[EvalStep]) -> String {
         out.push('\n');
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn held_out_starts_are_reproducible_and_not_the_es_starts() {
+        let noise = StartNoise::default();
+        let a = held_out_starts(&noise, 20, 0);
+        assert_eq!(a, held_out_starts(&noise, 20, 0));
+        assert_ne!(a, held_out_starts(&noise, 20, 1), "another seed, other starts");
+        // A longer draw extends the shorter one (the first N are common).
+        assert_eq!(&held_out_starts(&noise, 30, 0)[..20], a.as_slice());
+        for job_seed in 0..5 {
+            for it in 0..50 {
+                let s = es_start(&noise, job_seed, it);
+                assert!(!a.contains(&s), "an ES start is a held-out start");
+            }
+        }
+        for s in &a {
+            assert!(s.yaw.abs() <= noise.yaw && s.joint_offsets.iter().all(|q| q.abs() <= noise.joint));
+            assert_eq!(s.base_velocity[2], 0.0, "no vertical velocity");
+        }
+    }
+
+    #[test]
+    fn success_is_the_time_limit_at_speed() {
+        let ep = |end: &str, speed: f64| EvalSummary {
+            end: end.into(),
+            speed,
+            ..Default::default()
+        };
+        assert!(success(&ep("time_limit", 0.6), 0.5));
+        assert!(!success(&ep("time_limit", 0.4), 0.5));
+        assert!(!success(&ep("heading", 0.9), 0.5), "any termination fails");
+        assert!(!success(&ep("tilt", 0.9), 0.5));
+        let s = HeldOutSummary::of(&[ep("time_limit", 0.6), ep("tilt", 0.2)], 0, 0.5);
+        assert_eq!(s.success_rate, 0.5);
+        assert_eq!(s.end_reasons["tilt"], 1);
+        assert!(seed_succeeds(s.success_rate));
+    }
 }

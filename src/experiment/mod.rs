@@ -5,6 +5,7 @@ pub mod config;
 pub mod evaluation;
 pub mod render;
 pub mod runner;
+pub mod stats;
 pub mod tables;
 pub mod trainer;
 

@@ -23,14 +23,14 @@ const LEGS: [[&str; 4]; 4] = [
 ];
 
 type Frame = Vec<Vec<[f64; 3]>>; // trunk outline, then the four legs
-type BoxedPolicy = Box<dyn Fn(&[f64; OBS_DIM]) -> [f64; 12]>;
+type BoxedPolicy = Box<dyn Fn(&[f64; OBS_DIM]) -> Result<[f64; 12], String>>;
 
 /// Records the stick figure of every control step of one episode.
 fn record(
     env_cfg: &crate::env::EnvConfig,
     a1: &Arc<A1>,
     ftg: Option<Arc<dyn TrajectoryGenerator>>,
-    policy: &dyn Fn(&[f64; OBS_DIM]) -> [f64; 12],
+    policy: super::evaluation::EvalPolicy,
 ) -> Result<Vec<Frame>, String> {
     let mut env = GaitEnv::new(env_cfg.clone(), a1.clone(), 0, 0).map_err(|e| e.to_string())?;
     env.set_generator(ftg);
@@ -42,7 +42,7 @@ fn record(
         .collect::<Result<_, _>>()?;
     let mut frames = Vec::new();
     for _ in 0..env_cfg.episode_steps {
-        let s = env.step(&policy(&obs)).map_err(|e| e.to_string())?;
+        let s = env.step(&policy(&obs)?).map_err(|e| e.to_string())?;
         obs = s.obs;
         let links = env
             .sim()
@@ -121,11 +121,44 @@ fn draw<DB: DrawingBackend>(
     Ok(())
 }
 
-/// Loads the policy, FTG and environment of a job and renders it.
-pub fn render(path: &Path, out: Option<&Path>) -> Result<Vec<PathBuf>, String> {
-    crate::plot::register_fonts();
+/// A stored policy (PPO or SAC checkpoint) as a deterministic policy, and
+/// the job state saved with it.
+pub fn load_policy(
+    ckpt: &Path,
+    num_envs: usize,
+) -> Result<(BoxedPolicy, serde_json::Value), String> {
+    let as_f64 = |a: Vec<f32>| -> [f64; 12] { std::array::from_fn(|j| a[j] as f64) };
+    match Ppo::load(ckpt, num_envs) {
+        Ok((ppo, extra)) => Ok((
+            Box::new(move |o: &[f64; OBS_DIM]| {
+                ppo.act_deterministic(&o.map(|x| x as f32)).map(as_f64)
+            }),
+            extra,
+        )),
+        Err(ppo_error) => {
+            let (sac, extra) = Sac::load(ckpt, num_envs).map_err(|sac_error| {
+                format!(
+                    "{}: neither a PPO checkpoint ({ppo_error}) nor a SAC one ({sac_error})",
+                    ckpt.display()
+                )
+            })?;
+            Ok((
+                Box::new(move |o: &[f64; OBS_DIM]| {
+                    sac.act_deterministic(&o.map(|x| x as f32)).map(as_f64)
+                }),
+                extra,
+            ))
+        }
+    }
+}
+
+/// The experiment file and final checkpoint of a job directory (or of the
+/// checkpoint itself).
+fn job_files(path: &Path) -> Result<(PathBuf, ExperimentConfig), String> {
     let ckpt = if path.join("final_policy").is_dir() {
         path.join("final_policy")
+    } else if path.is_dir() && path.join("final.json").exists() {
+        return Err(format!("{}: the job has no final_policy", path.display()));
     } else {
         path.to_path_buf()
     };
@@ -137,35 +170,69 @@ pub fn render(path: &Path, out: Option<&Path>) -> Result<Vec<PathBuf>, String> {
     let cfg: ExperimentConfig =
         serde_yaml_ng::from_str(&std::fs::read_to_string(&exp_file).map_err(|e| {
             format!(
-                "{}: {e} (render takes a job directory of an experiment)",
+                "{}: {e} (this takes a job directory of an experiment, RUN_DIR/ALG/seedK)",
                 exp_file.display()
             )
         })?)
         .map_err(|e| format!("{}: {e}", exp_file.display()))?;
+    Ok((ckpt, cfg))
+}
+
+/// `gaitlab evaluate`: the final policy of a job on `starts` held-out starts
+/// of stream `seed`; writes episodes.csv and summary.json, returns the
+/// summary as one JSON line.
+pub fn evaluate_job(
+    path: &Path,
+    starts: Option<usize>,
+    seed: Option<u64>,
+    out: Option<&Path>,
+) -> Result<String, String> {
+    use super::evaluation::{episodes_csv, evaluate_protocol};
+    let (ckpt, cfg) = job_files(path)?;
     let a1 = Arc::new(A1::from_urdf(&cfg.env.sim.urdf).map_err(|e| e.to_string())?);
-    let (policy, extra): (BoxedPolicy, serde_json::Value) = match Ppo::load(&ckpt, cfg.num_envs) {
-        Ok((ppo, extra)) => (
-            Box::new(move |o: &[f64; OBS_DIM]| {
-                let a = ppo
-                    .act_deterministic(&o.map(|x| x as f32))
-                    .unwrap_or_else(|_| vec![0.0; 12]);
-                std::array::from_fn(|j| a[j] as f64)
-            }),
-            extra,
-        ),
-        Err(_) => {
-            let (sac, extra) = Sac::load(&ckpt, cfg.num_envs)?;
-            (
-                Box::new(move |o: &[f64; OBS_DIM]| {
-                    let a = sac
-                        .act_deterministic(&o.map(|x| x as f32))
-                        .unwrap_or_else(|_| vec![0.0; 12]);
-                    std::array::from_fn(|j| a[j] as f64)
-                }),
-                extra,
-            )
-        }
-    };
+    let (policy, extra) = load_policy(&ckpt, cfg.num_envs)?;
+    let state: JobState = serde_json::from_value(extra)
+        .map_err(|e| format!("checkpoint {}: job state: {e}", ckpt.display()))?;
+    let ftg = state
+        .ftg
+        .map(|f| Arc::new(f) as Arc<dyn TrajectoryGenerator>);
+    let mut protocol = cfg.evaluation.clone();
+    protocol.episodes = starts.unwrap_or(protocol.episodes);
+    protocol.seed = seed.unwrap_or(protocol.seed);
+    protocol.nominal = false;
+    if protocol.episodes == 0 {
+        return Err("--starts must be >= 1".into());
+    }
+    let e = evaluate_protocol(&protocol, &cfg.env, &a1, ftg, policy.as_ref())?;
+    let job_dir = ckpt.parent().unwrap_or(Path::new("."));
+    let out_dir = out.map(Path::to_path_buf).unwrap_or_else(|| {
+        job_dir.join(format!(
+            "evaluate_seed{}_n{}",
+            protocol.seed, protocol.episodes
+        ))
+    });
+    std::fs::create_dir_all(&out_dir).map_err(|e| format!("{}: {e}", out_dir.display()))?;
+    crate::io::write_atomic(
+        &out_dir.join("episodes.csv"),
+        episodes_csv(&e.episodes, protocol.min_speed).as_bytes(),
+    )
+    .map_err(|e| e.to_string())?;
+    let line = serde_json::to_string(&e.summary).map_err(|e| e.to_string())?;
+    crate::io::write_atomic(
+        &out_dir.join("summary.json"),
+        format!("{line}\n").as_bytes(),
+    )
+    .map_err(|e| e.to_string())?;
+    Ok(line)
+}
+
+/// Loads the policy, FTG and environment of a job and renders it.
+pub fn render(path: &Path, out: Option<&Path>) -> Result<Vec<PathBuf>, String> {
+    crate::plot::register_fonts();
+    let (ckpt, cfg) = job_files(path)?;
+    let job_dir = ckpt.parent().unwrap_or(Path::new(".")).to_path_buf();
+    let a1 = Arc::new(A1::from_urdf(&cfg.env.sim.urdf).map_err(|e| e.to_string())?);
+    let (policy, extra) = load_policy(&ckpt, cfg.num_envs)?;
     let state: JobState = serde_json::from_value(extra)
         .map_err(|e| format!("checkpoint {}: job state: {e}", ckpt.display()))?;
     let ftg = state

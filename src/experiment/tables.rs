@@ -6,6 +6,8 @@ use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
+use super::evaluation::{seed_succeeds, END_REASONS};
+use super::stats;
 use super::trainer::{FinalRecord, FINAL};
 use crate::io::write_atomic;
 use crate::plot::{save_panels, Band, Line, Panel};
@@ -110,18 +112,33 @@ fn order(alg: &str) -> usize {
         .unwrap_or(99)
 }
 
+/// Mean and sample standard deviation (n - 1).
 fn mean_std(v: &[f64]) -> (f64, f64) {
-    let n = v.len().max(1) as f64;
-    let m = v.iter().sum::<f64>() / n;
-    (
-        m,
-        (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / n).sqrt(),
-    )
+    (stats::mean(v), stats::sample_sd(v))
 }
 
-/// A seed succeeds when its final policy walks the whole episode without a
-/// fall at 0.5 m/s or more.
+/// Bootstrap resamples behind every interval of the tables and figures.
+const BOOTSTRAP_REPS: usize = 10_000;
+
+/// Whether a job's final evaluation had held-out starts (records older than
+/// the protocol have only the nominal start).
+fn has_held_out(j: &JobResults) -> bool {
+    j.record.held_out.episodes > 0
+}
+
+/// A seed succeeds when at least half of its held-out starts succeed
+/// (`evaluation::success`: the time limit reached without a termination,
+/// at `min_speed` or faster). Records without held-out starts fall back to
+/// the nominal start (the rule before the protocol).
 pub fn success(j: &JobResults) -> bool {
+    if has_held_out(j) {
+        return seed_succeeds(j.record.held_out.success_rate);
+    }
+    nominal_success(j)
+}
+
+/// The nominal start walks the whole episode without a fall at >= 0.5 m/s.
+pub fn nominal_success(j: &JobResults) -> bool {
     let e = &j.record.evaluation;
     !e.fell && e.length >= j.episode_steps && e.speed >= 0.5
 }
@@ -149,6 +166,167 @@ fn f(v: f64) -> String {
     } else {
         "n/a".into()
     }
+}
+
+fn interval(x: &[f64], stat: fn(&[f64]) -> f64) -> (f64, f64) {
+    stats::bootstrap_interval(x, stat, BOOTSTRAP_REPS, 0)
+}
+
+/// The held-out results per arm and the tests between arms (Markdown, CSV).
+fn held_out_tables(by_alg: &BTreeMap<usize, Vec<&JobResults>>) -> (String, String) {
+    let mut md = String::from(
+        "# Held-out evaluation: the final policies on starts no training, ES or selection has seen\n\n\
+         Every final policy runs the experiment's `evaluation.episodes` held-out starts (perturbed joints, \
+         heading and base velocity, drawn from the `evaluation.seed` stream; the same starts for every \
+         job). An episode succeeds when it reaches the time limit without a termination at a mean \
+         forward speed of at least `evaluation.min_speed`; a seed's score is the share of its starts \
+         that succeed, and a seed succeeds when that share is at least 1/2. Intervals are 95 %: \
+         Wilson's for the share of seeds that succeed, percentile bootstrap over seeds (10 000 \
+         resamples) for interquartile means (IQM, the 25 % trimmed mean; Agarwal et al. 2021). \
+         SD is the sample standard deviation over seeds.\n\n\
+         | algorithm | seeds | starts per seed | seeds succeeded [95 % CI] | success probability, mean (SD) | IQM [95 % CI] | held-out return, mean (SD) | IQM [95 % CI] | speed (m/s), mean (SD) | end reasons (all episodes) | nominal start succeeded |\n\
+         |---|---:|---:|---|---|---|---|---|---|---|---:|\n",
+    );
+    let mut csv = String::from(
+        "algorithm,seeds,starts,seeds_succeeded,seed_success_low,seed_success_high,success_mean,success_sd,success_iqm,success_iqm_low,success_iqm_high,return_mean,return_sd,return_iqm,return_iqm_low,return_iqm_high,speed_mean,speed_sd",
+    );
+    for r in END_REASONS {
+        csv.push_str(&format!(",ends_{r}"));
+    }
+    csv.push_str(",nominal_succeeded\n");
+    let arms: Vec<(&str, Vec<&JobResults>)> = by_alg
+        .values()
+        .map(|g| {
+            (
+                g[0].algorithm.as_str(),
+                g.iter().copied().filter(|j| has_held_out(j)).collect(),
+            )
+        })
+        .filter(|(_, g): &(&str, Vec<&JobResults>)| !g.is_empty())
+        .collect();
+    for (alg, g) in &arms {
+        let n = g.len();
+        let k = g.iter().filter(|j| success(j)).count();
+        let (lo, hi) = stats::wilson(k, n, stats::Z95);
+        let p: Vec<f64> = g.iter().map(|j| j.record.held_out.success_rate).collect();
+        let ret: Vec<f64> = g.iter().map(|j| j.record.held_out.mean_return).collect();
+        let speed: Vec<f64> = g.iter().map(|j| j.record.held_out.mean_speed).collect();
+        let (plo, phi) = interval(&p, stats::iqm);
+        let (rlo, rhi) = interval(&ret, stats::iqm);
+        let starts = g[0].record.held_out.episodes;
+        let mut ends: BTreeMap<&str, usize> = END_REASONS.iter().map(|r| (*r, 0)).collect();
+        for j in g {
+            for (r, c) in &j.record.held_out.end_reasons {
+                if let Some(e) = ends.get_mut(r.as_str()) {
+                    *e += c;
+                }
+            }
+        }
+        let ends_text: Vec<String> = ends
+            .iter()
+            .filter(|(_, c)| **c > 0)
+            .map(|(r, c)| format!("{r} {c}"))
+            .collect();
+        let nominal = g.iter().filter(|j| nominal_success(j)).count();
+        let _ = writeln!(
+            md,
+            "| {alg} | {n} | {starts} | {k} of {n} [{:.2}, {:.2}] | {:.3} ({:.3}) | {:.3} [{:.3}, {:.3}] | {:.1} ({:.1}) | {:.1} [{:.1}, {:.1}] | {:.3} ({:.3}) | {} | {nominal} of {n} |",
+            lo,
+            hi,
+            stats::mean(&p),
+            stats::sample_sd(&p),
+            stats::iqm(&p),
+            plo,
+            phi,
+            stats::mean(&ret),
+            stats::sample_sd(&ret),
+            stats::iqm(&ret),
+            rlo,
+            rhi,
+            stats::mean(&speed),
+            stats::sample_sd(&speed),
+            ends_text.join(", "),
+        );
+        let _ = write!(
+            csv,
+            "{alg},{n},{starts},{k},{lo:.6},{hi:.6},{:.6},{:.6},{:.6},{plo:.6},{phi:.6},{:.6},{:.6},{:.6},{rlo:.6},{rhi:.6},{:.6},{:.6}",
+            stats::mean(&p),
+            stats::sample_sd(&p),
+            stats::iqm(&p),
+            stats::mean(&ret),
+            stats::sample_sd(&ret),
+            stats::iqm(&ret),
+            stats::mean(&speed),
+            stats::sample_sd(&speed),
+        );
+        for c in ends.values() {
+            let _ = write!(csv, ",{c}");
+        }
+        let _ = writeln!(csv, ",{nominal}");
+    }
+    if arms.is_empty() {
+        md.push_str(
+            "\nNo finished job has a held-out evaluation (results older than the protocol).\n",
+        );
+        return (md, csv);
+    }
+    md.push_str(
+        "\n## Between arms\n\n\
+         P(A > B): probability of improvement of A over B on the per-seed success probability \
+         (Mann-Whitney U / (n m); rliable). Fisher: two-sided exact test on seeds succeeded. \
+         Permutation: two-sided exact permutation test on the difference of means over seeds, of \
+         the success probability and of the held-out return. With a handful of seeds per arm these \
+         tests can detect only large effects.\n\n\
+         | A | B | P(A > B), success probability | Fisher p, seeds succeeded | permutation p, success probability | permutation p, held-out return |\n\
+         |---|---|---:|---:|---:|---:|\n",
+    );
+    for (i, (a, ga)) in arms.iter().enumerate() {
+        for (b, gb) in arms.iter().skip(i + 1) {
+            let score = |g: &Vec<&JobResults>| -> Vec<f64> {
+                g.iter().map(|j| j.record.held_out.success_rate).collect()
+            };
+            let ret = |g: &Vec<&JobResults>| -> Vec<f64> {
+                g.iter().map(|j| j.record.held_out.mean_return).collect()
+            };
+            let ka = ga.iter().filter(|j| success(j)).count();
+            let kb = gb.iter().filter(|j| success(j)).count();
+            let _ = writeln!(
+                md,
+                "| {a} | {b} | {:.3} | {:.3} | {:.3} | {:.3} |",
+                stats::probability_of_improvement(&score(ga), &score(gb)),
+                stats::fisher_exact(ka, ga.len(), kb, gb.len()),
+                stats::permutation_test(&score(ga), &score(gb), 20_000, 20_000, 0),
+                stats::permutation_test(&ret(ga), &ret(gb), 20_000, 20_000, 0),
+            );
+        }
+    }
+    (md, csv)
+}
+
+/// Mean over seeds with a bootstrap 95 % band, at the evaluations all seeds
+/// of the group have, of `key` in eval.csv against `x_key`.
+fn curve(group: &[&JobResults], key: &str, x_key: &str) -> Option<(Line, Band)> {
+    let n = group.iter().map(|j| j.eval.len()).min().unwrap_or(0);
+    if n == 0 || group.iter().any(|j| !j.eval[0].contains_key(key)) {
+        return None;
+    }
+    let pts: Vec<(f64, f64, f64, f64)> = (0..n)
+        .map(|k| {
+            let v: Vec<f64> = group.iter().map(|j| j.eval[k][key]).collect();
+            let x = stats::mean(&group.iter().map(|j| j.eval[k][x_key]).collect::<Vec<_>>());
+            let (lo, hi) = interval(&v, stats::mean);
+            (x, stats::mean(&v), lo, hi)
+        })
+        .collect();
+    Some((
+        Line {
+            label: format!("{} ({} seeds)", group[0].algorithm, group.len()),
+            points: pts.iter().map(|p| (p.0, p.1)).collect(),
+        },
+        Band {
+            points: pts.iter().map(|p| (p.0, p.2, p.3)).collect(),
+        },
+    ))
 }
 
 /// Writes tables and figures; returns the files written.
@@ -248,14 +426,17 @@ pub fn write_all(dir: &Path) -> Result<Vec<PathBuf>, String> {
         by_alg.entry(order(&j.algorithm)).or_default().push(j);
     }
     let mut md = String::from(
-        "# Algorithms compared: final policy, 600-step deterministic evaluation, mean +- std over seeds\n\n\
+        "# Algorithms compared: the final policy from the nominal start (a secondary metric; the held-out \
+         evaluation is in heldout.md), mean +- sample SD over seeds\n\n\
          Steps to convergence: learner steps of the first evaluation reaching 90 % of the run's best \
-         evaluation return. Success: the final policy walks 600 steps without a fall at >= 0.5 m/s.\n\n\
-         | algorithm | seeds | final return | paper | steps to convergence | paper | forward speed (m/s) | paper | roll std | roll max | pitch std | pitch max | paper roll std / max | paper pitch std / max | success rate | ES steps |\n\
-         |---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n",
+         nominal evaluation return. Roll and pitch: std, max and min over the episode, as the paper's \
+         Table 1 gives them (its SAC figures are std and max). Seeds succeeded: as heldout.md (at least \
+         half of the held-out starts succeed).\n\n\
+         | algorithm | seeds | final return | paper | steps to convergence | paper | forward speed (m/s) | paper | roll std | roll max | roll min | pitch std | pitch max | pitch min | paper roll std / max / min | paper pitch std / max / min | seeds succeeded | ES steps |\n\
+         |---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n",
     );
     let mut csv = String::from(
-        "algorithm,seeds,return_mean,return_std,convergence_steps_mean,speed_mean,speed_std,roll_std,roll_max,pitch_std,pitch_max,success_rate,es_steps_mean\n",
+        "algorithm,seeds,return_mean,return_sd,convergence_steps_mean,speed_mean,speed_sd,roll_std,roll_max,roll_min,pitch_std,pitch_max,pitch_min,seed_success_rate,es_steps_mean\n",
     );
     for group in by_alg.values() {
         let alg = &group[0].algorithm;
@@ -274,23 +455,11 @@ pub fn write_all(dir: &Path) -> Result<Vec<PathBuf>, String> {
             mean_std(&conv).0
         };
         let rs = col(&|j| j.record.evaluation.roll_std).0;
-        let rmax = col(&|j| {
-            j.record
-                .evaluation
-                .roll_max
-                .abs()
-                .max(j.record.evaluation.roll_min.abs())
-        })
-        .0;
+        let rmax = col(&|j| j.record.evaluation.roll_max).0;
+        let rmin = col(&|j| j.record.evaluation.roll_min).0;
         let ps = col(&|j| j.record.evaluation.pitch_std).0;
-        let pmax = col(&|j| {
-            j.record
-                .evaluation
-                .pitch_max
-                .abs()
-                .max(j.record.evaluation.pitch_min.abs())
-        })
-        .0;
+        let pmax = col(&|j| j.record.evaluation.pitch_max).0;
+        let pmin = col(&|j| j.record.evaluation.pitch_min).0;
         let succ = group.iter().filter(|j| success(j)).count() as f64 / group.len() as f64;
         let es = col(&|j| j.record.es_steps as f64).0;
         let (p_ret, p_conv, p_speed, p_roll, p_pitch) = match alg.as_str() {
@@ -299,28 +468,34 @@ pub fn write_all(dir: &Path) -> Result<Vec<PathBuf>, String> {
                 format!("{:.0}", paper::EEPPO_CONVERGENCE),
                 f(paper::EEPPO_SPEED),
                 format!(
-                    "{} / {}",
+                    "{} / {} / {}",
                     f(paper::TABLE1_ROLL[0]),
-                    f(paper::TABLE1_ROLL[3].abs())
+                    f(paper::TABLE1_ROLL[2]),
+                    f(paper::TABLE1_ROLL[3])
                 ),
                 format!(
-                    "{} / {}",
+                    "{} / {} / {}",
                     f(paper::TABLE1_PITCH[0]),
-                    f(paper::TABLE1_PITCH[2])
+                    f(paper::TABLE1_PITCH[2]),
+                    f(paper::TABLE1_PITCH[3])
                 ),
             ),
             "sac" => (
                 f(paper::SAC_RETURN),
                 format!("{:.0}", paper::SAC_CONVERGENCE),
                 "-".into(),
-                format!("{} / {}", f(paper::SAC_ROLL[0]), f(paper::SAC_ROLL[1])),
-                format!("{} / {}", f(paper::SAC_PITCH[0]), f(paper::SAC_PITCH[1])),
+                format!("{} / {} / -", f(paper::SAC_ROLL[0]), f(paper::SAC_ROLL[1])),
+                format!(
+                    "{} / {} / -",
+                    f(paper::SAC_PITCH[0]),
+                    f(paper::SAC_PITCH[1])
+                ),
             ),
             _ => ("-".into(), "-".into(), "-".into(), "-".into(), "-".into()),
         };
         let _ = writeln!(
             md,
-            "| {alg} | {} | {:.1} +- {:.1} | {p_ret} | {} | {p_conv} | {} +- {} | {p_speed} | {} | {} | {} | {} | {p_roll} | {p_pitch} | {:.0} % | {:.0} |",
+            "| {alg} | {} | {:.1} +- {:.1} | {p_ret} | {} | {p_conv} | {} +- {} | {p_speed} | {} | {} | {} | {} | {} | {} | {p_roll} | {p_pitch} | {} of {} | {:.0} |",
             group.len(),
             ret.0,
             ret.1,
@@ -329,14 +504,17 @@ pub fn write_all(dir: &Path) -> Result<Vec<PathBuf>, String> {
             f(speed.1),
             f(rs),
             f(rmax),
+            f(rmin),
             f(ps),
             f(pmax),
-            100.0 * succ,
+            f(pmin),
+            group.iter().filter(|j| success(j)).count(),
+            group.len(),
             es
         );
         let _ = writeln!(
             csv,
-            "{alg},{},{:.6},{:.6},{:.1},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.4},{:.1}",
+            "{alg},{},{:.6},{:.6},{:.1},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.4},{:.1}",
             group.len(),
             ret.0,
             ret.1,
@@ -345,8 +523,10 @@ pub fn write_all(dir: &Path) -> Result<Vec<PathBuf>, String> {
             speed.1,
             rs,
             rmax,
+            rmin,
             ps,
             pmax,
+            pmin,
             succ,
             es
         );
@@ -356,44 +536,70 @@ pub fn write_all(dir: &Path) -> Result<Vec<PathBuf>, String> {
     );
     put(tdir.join("comparison.md"), md)?;
     put(tdir.join("comparison.csv"), csv)?;
+    let (md, csv) = held_out_tables(&by_alg);
+    put(tdir.join("heldout.md"), md)?;
+    put(tdir.join("heldout.csv"), csv)?;
 
     // Figures.
     std::fs::create_dir_all(&fdir).map_err(|e| format!("{}: {e}", fdir.display()))?;
-    let mut lines = Vec::new();
-    let mut bands = Vec::new();
-    for group in by_alg.values() {
-        let n = group.iter().map(|j| j.eval.len()).min().unwrap_or(0);
-        if n == 0 {
-            continue;
-        }
-        let pts: Vec<(f64, f64, f64)> = (0..n)
-            .map(|k| {
-                let (m, s) = mean_std(
-                    &group
-                        .iter()
-                        .map(|j| j.eval[k]["return"])
-                        .collect::<Vec<_>>(),
-                );
-                (group[0].eval[k]["learner_steps"], m, s)
-            })
-            .collect();
-        lines.push(Line {
-            label: format!("{} ({} seeds)", group[0].algorithm, group.len()),
-            points: pts.iter().map(|p| (p.0, p.1)).collect(),
-        });
-        bands.push(Some(Band {
-            points: pts.iter().map(|p| (p.0, p.1 - p.2, p.1 + p.2)).collect(),
-        }));
-    }
-    let mut fig3 = Panel::lines(
-        "Fig. 3: evaluation return, mean +- std over seeds",
+    let panel = |title: &str, x_label: &str, y_label: &str, key: &str, x_key: &str| {
+        let (lines, bands): (Vec<Line>, Vec<Option<Band>>) = by_alg
+            .values()
+            .filter_map(|g| curve(g, key, x_key))
+            .map(|(l, b)| (l, Some(b)))
+            .unzip();
+        let mut p = Panel::lines(title, x_label, y_label, lines);
+        p.bands = bands;
+        p
+    };
+    let fig3 = panel(
+        "Fig. 3: nominal-start evaluation return, mean over seeds, bootstrap 95 % band",
         "learner steps",
         "episode return",
-        lines,
+        "return",
+        "learner_steps",
     );
-    fig3.bands = bands;
-    save_panels(&fdir.join("fig3_reward"), &[fig3], 1)?;
+    let fig3_total = panel(
+        "the same against all environment steps (learner + ES)",
+        "environment steps, ES included",
+        "episode return",
+        "return",
+        "total_env_steps",
+    );
+    let panels: Vec<Panel> = if by_alg.values().all(|g| {
+        g.iter().all(|j| {
+            j.eval
+                .first()
+                .is_some_and(|r| r.contains_key("total_env_steps"))
+        })
+    }) {
+        vec![fig3, fig3_total]
+    } else {
+        vec![fig3]
+    };
+    let columns = panels.len();
+    save_panels(&fdir.join("fig3_reward"), &panels, columns)?;
     written.push(fdir.join("fig3_reward.svg"));
+    let success_panels = vec![
+        panel(
+            "held-out success probability, mean over seeds, bootstrap 95 % band",
+            "learner steps",
+            "success probability",
+            "held_out_success_rate",
+            "learner_steps",
+        ),
+        panel(
+            "the same against all environment steps (learner + ES)",
+            "environment steps, ES included",
+            "success probability",
+            "held_out_success_rate",
+            "total_env_steps",
+        ),
+    ];
+    if success_panels.iter().all(|p| !p.lines.is_empty()) {
+        save_panels(&fdir.join("held_out_success"), &success_panels, 2)?;
+        written.push(fdir.join("held_out_success.svg"));
+    }
     // Final-policy trajectories: the first seed of each algorithm.
     let firsts: Vec<&JobResults> = by_alg.values().map(|g| g[0]).collect();
     let series = |key: &str| -> Vec<Line> {

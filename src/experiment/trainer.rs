@@ -15,7 +15,10 @@ use std::time::Instant;
 use serde::{Deserialize, Serialize};
 
 use super::config::{ExperimentConfig, Job};
-use super::evaluation::{evaluate_policy, trajectory_csv, EvalSummary};
+use super::evaluation::{
+    episodes_csv, es_start, evaluate_protocol, trajectory_csv, EvalSummary, HeldOutSummary,
+    END_REASONS,
+};
 use crate::env::rl_adapter::GaitVecEnv;
 use crate::env::{TrajectoryGenerator, OBS_DIM};
 use crate::ftg::es::Es;
@@ -25,11 +28,14 @@ use crate::rl::vec_env::VecEnvironment;
 use crate::rl::{Ppo, Sac};
 use crate::robot::A1;
 
-/// One periodic evaluation.
+/// One periodic evaluation: the held-out summary and the nominal episode.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 pub struct EvalRow {
     pub learner_steps: u64,
     pub es_steps: u64,
+    #[serde(default)]
+    pub held_out: HeldOutSummary,
+    /// The nominal start (default when the protocol skips it).
     pub summary: EvalSummary,
 }
 
@@ -65,6 +71,10 @@ pub struct FinalRecord {
     pub seed: u64,
     pub learner_steps: u64,
     pub es_steps: u64,
+    /// The final held-out evaluation (the primary result).
+    #[serde(default)]
+    pub held_out: HeldOutSummary,
+    /// The final nominal-start episode (secondary: Table 1, the figures).
     pub evaluation: EvalSummary,
 }
 
@@ -99,16 +109,14 @@ impl Learner {
             Learner::Sac(s) => s.global_step,
         }
     }
-    fn act(&self, obs: &[f64; OBS_DIM]) -> [f64; 12] {
+    fn act(&self, obs: &[f64; OBS_DIM]) -> Result<[f64; 12], String> {
         let row: Vec<f32> = obs.iter().map(|&x| x as f32).collect();
         let a = match self {
             Learner::Ppo(p) => p.act_deterministic(&row),
             Learner::Sac(s) => s.act_deterministic(&row),
-        };
-        match a {
-            Ok(a) => std::array::from_fn(|j| a[j] as f64),
-            Err(_) => [0.0; 12],
         }
+        .map_err(|e| format!("policy network: {e}"))?;
+        Ok(std::array::from_fn(|j| a[j] as f64))
     }
     fn begin(&mut self, env: &mut dyn VecEnvironment, seed: u64) -> Result<(), String> {
         match self {
@@ -255,7 +263,9 @@ pub fn run_job(
                 let l = &learner;
                 let policy = move |obs: &[f64; OBS_DIM]| l.act(obs);
                 for _ in 0..cfg.es_schedule.iterations {
-                    let (ftg, it) = es.iterate(base, &cfg.env, &a1, &policy)?;
+                    // Its own stream of starts: never the held-out ones.
+                    let start = es_start(&cfg.evaluation.start, job.seed, es.iteration as u64);
+                    let (ftg, it) = es.iterate(base, &cfg.env, &a1, &policy, &start)?;
                     state.es_steps += it.env_steps as u64;
                     state.ftg = Some(ftg);
                 }
@@ -264,12 +274,18 @@ pub fn run_job(
         }
         if steps >= state.next_eval {
             state.next_eval += cfg.eval_every;
-            let (summary, _) =
-                evaluate_policy(&cfg.env, &a1, generator(&state.ftg), &|o| learner.act(o))?;
+            let e = evaluate_protocol(
+                &cfg.evaluation,
+                &cfg.env,
+                &a1,
+                generator(&state.ftg),
+                &|o| learner.act(o),
+            )?;
             state.eval_rows.push(EvalRow {
                 learner_steps: steps,
                 es_steps: state.es_steps,
-                summary,
+                held_out: e.summary,
+                summary: e.nominal.map(|n| n.0).unwrap_or_default(),
             });
         }
         if steps >= state.next_checkpoint && steps < cfg.total_steps {
@@ -289,10 +305,22 @@ pub fn run_job(
             learner.begin(&mut env, boundary_seed(job.seed, state.boundary))?;
         }
     }
-    // The final evaluation, its step-by-step record, and the done marker last.
-    let (summary, trajectory) =
-        evaluate_policy(&cfg.env, &a1, generator(&state.ftg), &|o| learner.act(o))?;
+    // The final evaluation, its per-episode and step-by-step records, and
+    // the done marker last.
+    let e = evaluate_protocol(
+        &cfg.evaluation,
+        &cfg.env,
+        &a1,
+        generator(&state.ftg),
+        &|o| learner.act(o),
+    )?;
     write_logs(&dir, &state)?;
+    write_atomic(
+        &dir.join("final_episodes.csv"),
+        episodes_csv(&e.episodes, cfg.evaluation.min_speed).as_bytes(),
+    )
+    .map_err(|err| err.to_string())?;
+    let (summary, trajectory) = e.nominal.unwrap_or_default();
     write_atomic(
         &dir.join("final_trajectory.csv"),
         trajectory_csv(&trajectory).as_bytes(),
@@ -318,6 +346,7 @@ pub fn run_job(
         seed: job.seed,
         learner_steps: learner.steps(),
         es_steps: state.es_steps,
+        held_out: e.summary,
         evaluation: summary,
     };
     let json = serde_json::to_string_pretty(&record).map_err(|e| e.to_string())?;
@@ -335,15 +364,37 @@ fn sac_config(cfg: &ExperimentConfig) -> crate::rl::SacConfig {
 /// eval.csv and train.csv from the in-memory rows (rewritten whole, so a
 /// resumed run never duplicates or loses a row).
 fn write_logs(dir: &Path, state: &JobState) -> Result<(), String> {
+    // Held-out columns first (the primary metric), then the nominal start's
+    // under their old names.
     let mut eval = String::from(
-        "learner_steps,es_steps,return,length,fell,distance,speed,roll_std,roll_mean,roll_max,roll_min,pitch_std,pitch_mean,pitch_max,pitch_min\n",
+        "learner_steps,es_steps,total_env_steps,held_out_episodes,held_out_success_rate,held_out_return,held_out_length,held_out_speed,held_out_distance",
     );
+    for r in END_REASONS {
+        eval.push_str(&format!(",ends_{r}"));
+    }
+    eval.push_str(",return,length,fell,distance,speed,roll_std,roll_mean,roll_max,roll_min,pitch_std,pitch_mean,pitch_max,pitch_min\n");
     for r in &state.eval_rows {
-        let s = &r.summary;
+        let (h, s) = (&r.held_out, &r.summary);
         eval.push_str(&format!(
-            "{},{},{:.6},{},{},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6}\n",
+            "{},{},{},{},{:.6},{:.6},{:.6},{:.6},{:.6}",
             r.learner_steps,
             r.es_steps,
+            r.learner_steps + r.es_steps,
+            h.episodes,
+            h.success_rate,
+            h.mean_return,
+            h.mean_length,
+            h.mean_speed,
+            h.mean_distance
+        ));
+        for reason in END_REASONS {
+            eval.push_str(&format!(
+                ",{}",
+                h.end_reasons.get(reason).copied().unwrap_or(0)
+            ));
+        }
+        eval.push_str(&format!(
+            ",{:.6},{},{},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6}\n",
             s.episode_return,
             s.length,
             s.fell,

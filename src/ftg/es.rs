@@ -14,7 +14,7 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use super::Ftg;
-use crate::env::{EnvConfig, GaitEnv, OBS_DIM};
+use crate::env::{EnvConfig, GaitEnv, Start, OBS_DIM};
 use crate::rl::nn::rand_distr_normal;
 use crate::robot::A1;
 
@@ -62,12 +62,13 @@ impl Default for EsConfig {
     }
 }
 
-/// A residual policy: observation to action in [-1, 1]^12.
-pub type Policy<'a> = &'a (dyn Fn(&[f64; OBS_DIM]) -> [f64; 12] + Sync);
+/// A residual policy: observation to action in [-1, 1]^12; an error (a
+/// network failure) ends the ES phase.
+pub type Policy<'a> = &'a (dyn Fn(&[f64; OBS_DIM]) -> Result<[f64; 12], String> + Sync);
 
 /// The zero residual: the FTG alone.
-pub fn zero_policy(_: &[f64; OBS_DIM]) -> [f64; 12] {
-    [0.0; 12]
+pub fn zero_policy(_: &[f64; OBS_DIM]) -> Result<[f64; 12], String> {
+    Ok([0.0; 12])
 }
 
 /// The outcome of one evaluation episode.
@@ -80,7 +81,7 @@ pub struct Evaluation {
 }
 
 /// Runs one episode of `steps` control steps (or until a fall) with the FTG
-/// and the residual policy, in a fresh world.
+/// and the residual policy, in a fresh world, from the nominal start.
 pub fn evaluate(
     env_config: &EnvConfig,
     a1: &Arc<A1>,
@@ -88,15 +89,27 @@ pub fn evaluate(
     policy: Policy,
     steps: usize,
 ) -> Result<Evaluation, String> {
+    evaluate_from(env_config, a1, ftg, policy, steps, &Start::nominal())
+}
+
+/// `evaluate` from a given start.
+pub fn evaluate_from(
+    env_config: &EnvConfig,
+    a1: &Arc<A1>,
+    ftg: &Ftg,
+    policy: Policy,
+    steps: usize,
+    start: &Start,
+) -> Result<Evaluation, String> {
     let mut config = env_config.clone();
     config.episode_steps = steps;
     let mut env = GaitEnv::new(config, a1.clone(), 0, 0).map_err(|e| e.to_string())?;
     env.set_generator(Some(Arc::new(ftg.clone())));
-    let mut obs = env.reset().map_err(|e| e.to_string())?;
+    let mut obs = env.reset_from(start).map_err(|e| e.to_string())?;
     let start_x = env.state().base.position[0];
     let mut ret = 0.0;
     for k in 1..=steps {
-        let s = env.step(&policy(&obs)).map_err(|e| e.to_string())?;
+        let s = env.step(&policy(&obs)?).map_err(|e| e.to_string())?;
         ret += s.reward;
         obs = s.obs;
         if s.terminated || s.truncated {
@@ -166,13 +179,15 @@ impl Es {
         Ftg::fit_points(base.config.clone(), &points)
     }
 
-    /// Scores generators in parallel; results in input order.
+    /// Scores generators in parallel, all from `start`; results in input
+    /// order.
     fn score_all(
         &self,
         env: &EnvConfig,
         a1: &Arc<A1>,
         ftgs: &[Ftg],
         policy: Policy,
+        start: &Start,
     ) -> Result<Vec<Evaluation>, String> {
         let steps = self.config.episode_steps;
         let results: Mutex<Vec<Option<Result<Evaluation, String>>>> =
@@ -185,7 +200,7 @@ impl Es {
                     if k >= ftgs.len() {
                         break;
                     }
-                    let r = evaluate(env, a1, &ftgs[k], policy, steps);
+                    let r = evaluate_from(env, a1, &ftgs[k], policy, steps, start);
                     results.lock().unwrap_or_else(|p| p.into_inner())[k] = Some(r);
                 });
             }
@@ -199,13 +214,17 @@ impl Es {
     }
 
     /// One iteration: samples, scores, update. `base` carries the config and
-    /// prior key points; returns the (possibly new) current generator.
+    /// prior key points; every candidate and the current trajectory are
+    /// scored from the same `start` (the trainer draws it from the ES's own
+    /// seed stream, never the held-out evaluation's); returns the (possibly
+    /// new) current generator.
     pub fn iterate(
         &mut self,
         base: &Ftg,
         env: &EnvConfig,
         a1: &Arc<A1>,
         policy: Policy,
+        start: &Start,
     ) -> Result<(Ftg, EsIteration), String> {
         let k = self.theta.len();
         let n = self.config.population.max(1);
@@ -227,7 +246,7 @@ impl Es {
                 .collect();
             candidates.push(Self::generator(base, &theta)?);
         }
-        let scores = self.score_all(env, a1, &candidates, policy)?;
+        let scores = self.score_all(env, a1, &candidates, policy, start)?;
         let used: usize = scores.iter().map(|s| s.steps).sum();
         self.env_steps += used as u64;
         let current = scores[0].episode_return;

@@ -8,6 +8,7 @@ use std::sync::Arc;
 use super::es::{evaluate, zero_policy, Es, EsConfig, Evaluation};
 use super::{Ftg, FtgConfig};
 use crate::env::EnvConfig;
+use crate::env::Start;
 use crate::plot::{save_panels, Line, Panel};
 use crate::robot::A1;
 
@@ -67,7 +68,7 @@ pub fn run_ftg_es(
         String::from("iteration,current,best_sample,mean_sample,sigma,adopted,env_steps\n");
     let mut current = base.clone();
     for _ in 0..iterations {
-        let (ftg, it) = es.iterate(&base, env, &a1, &zero_policy)?;
+        let (ftg, it) = es.iterate(&base, env, &a1, &zero_policy, &Start::nominal())?;
         current = ftg;
         let _ = writeln!(
             csv,

@@ -305,8 +305,12 @@ impl Ppo {
             self.action_dim,
         );
         let mut stats = IterationStats::default();
-        // Learning-rate annealing (CleanRL): linear in the iteration.
-        let total_iters = (self.config.total_steps / (n * t) as u64).max(1);
+        // Learning-rate annealing (CleanRL): linear in the iteration, from 1
+        // down to 1/iterations on the last one. The runner stops at the
+        // first iteration that reaches total_steps, so there are
+        // ceil(total / batch) iterations; counting floor() of them ran the
+        // last one at learning rate 0.
+        let total_iters = self.config.total_steps.div_ceil((n * t) as u64).max(1);
         let frac = 1.0 - (self.iteration as f64 / total_iters as f64).min(1.0);
         self.opt.lr = if self.config.anneal_lr {
             frac * self.config.learning_rate

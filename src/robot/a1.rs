@@ -432,9 +432,23 @@ impl A1Sim {
     /// again from the reset state (motion_imitation clears it and records
     /// once; the torque it records is the last one applied).
     pub fn reset_with(&mut self, q: &[f64; 12], clear_contacts: bool) -> Result<(), SimError> {
+        self.reset_to(q, 0.0, [0.0; 6], clear_contacts)
+    }
+
+    /// `reset_with` from a perturbed start: the base turned by `yaw` about
+    /// z and moving at `velocity` (linear, angular; world frame).
+    pub fn reset_to(
+        &mut self,
+        q: &[f64; 12],
+        yaw: f64,
+        velocity: [f64; 6],
+        clear_contacts: bool,
+    ) -> Result<(), SimError> {
         let h = self.setup.base_height;
+        let (s, c) = (0.5 * yaw).sin_cos();
+        // An exact identity for yaw 0 (sin 0 = 0, cos 0 = 1).
         self.world
-            .reset_base(self.robot, [0.0, 0.0, h, 0.0, 0.0, 0.0, 1.0], [0.0; 6])?;
+            .reset_base(self.robot, [0.0, 0.0, h, 0.0, 0.0, s, c], velocity)?;
         self.set_joints(q, &[0.0; 12])?;
         if clear_contacts {
             self.world.clear_contacts(self.robot)?;
