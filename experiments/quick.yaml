@@ -29,3 +29,7 @@ es:
 es_schedule:
   every_steps: 8192
   iterations: 1
+# 5 held-out starts per evaluation (the protocol's default is 20) keep the
+# main job within minutes.
+evaluation:
+  episodes: 5

@@ -17,10 +17,11 @@ fn temp(tag: &str) -> PathBuf {
     d
 }
 
-/// A tiny experiment: EEPPO (with an ES phase) and SAC, one seed.
+/// A tiny experiment: EEPPO (with an ES phase), SAC and EEPPO reusing the
+/// ES's episodes, one seed.
 fn tiny(results: &Path, total_steps: u64, checkpoint_every: u64) -> String {
     format!(
-        "name: tiny\nresults: {}\nalgorithms: [eeppo, sac]\nseeds: [3]\ntotal_steps: {total_steps}\nnum_envs: 2\nparallel_jobs: 2\n\
+        "name: tiny\nresults: {}\nalgorithms: [eeppo, sac, eeppo_reuse]\nseeds: [3]\ntotal_steps: {total_steps}\nnum_envs: 2\nparallel_jobs: 2\n\
          eval_every: 512\ncheckpoint_every: {checkpoint_every}\nenv:\n  episode_steps: 100\nppo:\n  hidden: [32, 32]\n  num_steps: 64\n  minibatch_size: 64\n  update_epochs: 2\n\
          sac:\n  hidden: [32, 32]\n  learning_starts: 200\n  batch_size: 64\n  buffer_size: 5000\n  updates_per_step: 0.5\n\
          es:\n  population: 3\n  episode_steps: 50\nes_schedule:\n  every_steps: 512\n  iterations: 1\n\
@@ -58,7 +59,7 @@ fn a_tiny_experiment_writes_every_output() {
     std::fs::write(&file, tiny(&d.join("results"), 1024, 512)).unwrap();
     run(&file);
     let exp = d.join("results/tiny");
-    for job in ["eeppo/seed3", "sac/seed3"] {
+    for job in ["eeppo/seed3", "sac/seed3", "eeppo_reuse/seed3"] {
         for f in COMPARED.iter().chain(&["timing.csv"]) {
             assert!(exp.join(job).join(f).is_file(), "{job}/{f}");
         }
@@ -121,6 +122,16 @@ fn a_tiny_experiment_writes_every_output() {
     // The held-out evaluation: 3 starts, each with its end reason; and
     // `gaitlab evaluate` on the stored policy reproduces it, and tests it on
     // other starts.
+    // eeppo_reuse's ES episodes reached PPO; EEPPO's did not.
+    let reused = |alg: &str| -> u64 {
+        let v: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(exp.join(alg).join("seed3/final.json")).unwrap(),
+        )
+        .unwrap();
+        v["es_steps_reused"].as_u64().unwrap()
+    };
+    assert!(reused("eeppo_reuse") > 0);
+    assert_eq!(reused("eeppo"), 0);
     let episodes = std::fs::read_to_string(exp.join("eeppo/seed3/final_episodes.csv")).unwrap();
     assert_eq!(episodes.lines().count(), 4, "{episodes}");
     let ends = [
@@ -261,7 +272,7 @@ fn a_killed_run_resumes_to_the_same_results() {
         "killed before the job finished"
     );
     run(&killed);
-    for job in ["eeppo/seed3", "sac/seed3"] {
+    for job in ["eeppo/seed3", "sac/seed3", "eeppo_reuse/seed3"] {
         for f in COMPARED {
             let a = std::fs::read_to_string(d.join("a/tiny").join(job).join(f)).unwrap();
             let b = std::fs::read_to_string(d.join("b/tiny").join(job).join(f)).unwrap();
@@ -292,7 +303,7 @@ fn bad_experiment_files_name_the_key_and_file() {
         ),
         (
             "alg.yaml",
-            tiny(&d, 1024, 512).replace("[eeppo, sac]", "[eeppo, dqn]"),
+            tiny(&d, 1024, 512).replace("[eeppo, sac, eeppo_reuse]", "[eeppo, dqn]"),
             "dqn",
         ),
         (
@@ -335,7 +346,7 @@ fn list_job_and_slurm() {
         .unwrap();
     assert_eq!(
         String::from_utf8_lossy(&out.stdout),
-        "0\teeppo/seed3\n1\tsac/seed3\n"
+        "0\teeppo/seed3\n1\tsac/seed3\n2\teeppo_reuse/seed3\n"
     );
     let out = gaitlab()
         .arg("experiment")
@@ -346,7 +357,7 @@ fn list_job_and_slurm() {
     assert!(out.status.success());
     let script = std::fs::read_to_string(d.join("results/tiny/tiny.slurm")).unwrap();
     assert!(
-        script.contains("#SBATCH --array=0-1") && script.contains("--job \"$SLURM_ARRAY_TASK_ID\"")
+        script.contains("#SBATCH --array=0-2") && script.contains("--job \"$SLURM_ARRAY_TASK_ID\"")
     );
     let out = gaitlab()
         .arg("experiment")

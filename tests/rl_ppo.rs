@@ -220,3 +220,54 @@ fn the_last_iteration_still_learns_when_the_budget_is_not_a_whole_batch() {
         rates[7]
     );
 }
+
+#[test]
+fn an_external_episode_joins_the_next_update_once() {
+    use gaitlab::rl::ppo::ExternalEpisode;
+    use rand::SeedableRng;
+    let cfg = PpoConfig {
+        num_steps: 32,
+        minibatch_size: 32,
+        update_epochs: 1,
+        total_steps: 10_000,
+        ..PpoConfig::default()
+    };
+    let mut env = PointMass::new(2);
+    let (od, ad) = (env.obs_dim(), env.action_dim());
+    let mut ppo = Ppo::new(cfg, od, ad, 2, 1).unwrap();
+    ppo.begin(&mut env, 1).unwrap();
+    // An episode of 7 steps sampled from the current policy elsewhere.
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+    let obs: Vec<Vec<f32>> = (0..7).map(|k| vec![0.1 * k as f32; od]).collect();
+    let actions: Vec<Vec<f32>> = obs
+        .iter()
+        .map(|o| ppo.sample_action(o, &mut rng).unwrap())
+        .collect();
+    ppo.add_external_episode(&ExternalEpisode {
+        obs,
+        actions,
+        rewards: vec![1.0; 7],
+        terminated: false,
+        final_obs: vec![0.7; od],
+    })
+    .unwrap();
+    assert_eq!(ppo.pending_transitions(), 7);
+    let s = ppo.iterate(&mut env).unwrap();
+    assert_eq!(s.external_transitions, 7, "in the batch of the next update");
+    assert_eq!(ppo.pending_transitions(), 0);
+    assert_eq!(
+        ppo.iterate(&mut env).unwrap().external_transitions,
+        0,
+        "once"
+    );
+    // A malformed episode is an error, not a silent truncation.
+    assert!(ppo
+        .add_external_episode(&ExternalEpisode {
+            obs: vec![vec![0.0; od]; 2],
+            actions: vec![vec![0.0; ad]; 3],
+            rewards: vec![0.0; 2],
+            terminated: true,
+            final_obs: vec![],
+        })
+        .is_err());
+}

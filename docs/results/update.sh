@@ -7,13 +7,15 @@
 #   cargo run --release -- experiment experiments/compare.yaml
 #   cargo run --release -- experiment experiments/compare_sac.yaml
 #   bash docs/results/update.sh
+# EXPERIMENTS picks experiments (default: all five); DEST the directory
+# (default docs/results).
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 for exp in ${EXPERIMENTS:-reproduce reproduce_etg compare compare_sac quick}; do
   src="results/$exp"
   [ -d "$src" ] || { echo "skip $exp: $src missing"; continue; }
   cargo run --release --quiet -- tables "$src" > /dev/null
-  dst="docs/results/$exp"
+  dst="${DEST:-docs/results}/$exp"
   rm -rf "$dst"
   mkdir -p "$dst"
   cp "$src/experiment.yaml" "$dst/"
@@ -24,7 +26,7 @@ for exp in ${EXPERIMENTS:-reproduce reproduce_etg compare compare_sac quick}; do
     [ -f "$job/final.json" ] || continue
     rel="${job#$src/}"
     mkdir -p "$dst/$rel"
-    for f in final.json eval.csv train.csv timing.csv final_trajectory.csv ftg.yaml; do
+    for f in final.json eval.csv train.csv timing.csv final_episodes.csv final_trajectory.csv ftg.yaml; do
       [ -f "$job/$f" ] && cp "$job/$f" "$dst/$rel/"
     done
   done

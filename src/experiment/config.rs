@@ -18,6 +18,10 @@ use crate::rl::{PpoConfig, SacConfig};
 pub enum Algorithm {
     /// The paper's EEPPO: FTG + ES phases + residual PPO.
     Eeppo,
+    /// EEPPO whose ES "experience" reaches PPO: the ES rolls its candidates
+    /// with the current stochastic policy, and the winner's episode (in the
+    /// FTG PPO continues with) joins the next PPO update as on-policy data.
+    EeppoReuse,
     /// The paper's baseline: SAC without the FTG.
     Sac,
     /// Ablation: PPO without the FTG.
@@ -32,6 +36,7 @@ impl Algorithm {
     pub fn name(&self) -> &'static str {
         match self {
             Algorithm::Eeppo => "eeppo",
+            Algorithm::EeppoReuse => "eeppo_reuse",
             Algorithm::Sac => "sac",
             Algorithm::Ppo => "ppo",
             Algorithm::PpoFixedFtg => "ppo_fixed_ftg",
@@ -41,11 +46,18 @@ impl Algorithm {
     pub fn uses_ftg(&self) -> bool {
         matches!(
             self,
-            Algorithm::Eeppo | Algorithm::PpoFixedFtg | Algorithm::SacEtg
+            Algorithm::Eeppo | Algorithm::EeppoReuse | Algorithm::PpoFixedFtg | Algorithm::SacEtg
         )
     }
     pub fn uses_es(&self) -> bool {
-        matches!(self, Algorithm::Eeppo | Algorithm::SacEtg)
+        matches!(
+            self,
+            Algorithm::Eeppo | Algorithm::EeppoReuse | Algorithm::SacEtg
+        )
+    }
+    /// The ES's episodes feed the learner (eeppo_reuse).
+    pub fn reuses_es_experience(&self) -> bool {
+        matches!(self, Algorithm::EeppoReuse)
     }
     pub fn is_sac(&self) -> bool {
         matches!(self, Algorithm::Sac | Algorithm::SacEtg)

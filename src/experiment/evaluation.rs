@@ -386,7 +386,11 @@ mod tests {
         let noise = StartNoise::default();
         let a = held_out_starts(&noise, 20, 0);
         assert_eq!(a, held_out_starts(&noise, 20, 0));
-        assert_ne!(a, held_out_starts(&noise, 20, 1), "another seed, other starts");
+        assert_ne!(
+            a,
+            held_out_starts(&noise, 20, 1),
+            "another seed, other starts"
+        );
         // A longer draw extends the shorter one (the first N are common).
         assert_eq!(&held_out_starts(&noise, 30, 0)[..20], a.as_slice());
         for job_seed in 0..5 {
@@ -396,7 +400,9 @@ mod tests {
             }
         }
         for s in &a {
-            assert!(s.yaw.abs() <= noise.yaw && s.joint_offsets.iter().all(|q| q.abs() <= noise.joint));
+            assert!(
+                s.yaw.abs() <= noise.yaw && s.joint_offsets.iter().all(|q| q.abs() <= noise.joint)
+            );
             assert_eq!(s.base_velocity[2], 0.0, "no vertical velocity");
         }
     }

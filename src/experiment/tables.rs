@@ -106,10 +106,17 @@ pub fn load(dir: &Path) -> Result<Vec<JobResults>, String> {
 }
 
 fn order(alg: &str) -> usize {
-    ["eeppo", "sac", "ppo", "ppo_fixed_ftg", "sac_etg"]
-        .iter()
-        .position(|a| *a == alg)
-        .unwrap_or(99)
+    [
+        "eeppo",
+        "eeppo_reuse",
+        "sac",
+        "ppo",
+        "ppo_fixed_ftg",
+        "sac_etg",
+    ]
+    .iter()
+    .position(|a| *a == alg)
+    .unwrap_or(99)
 }
 
 /// Mean and sample standard deviation (n - 1).

@@ -55,6 +55,9 @@ pub struct TrainRow {
 pub struct JobState {
     pub boundary: u64,
     pub es_steps: u64,
+    /// ES transitions that joined PPO updates (eeppo_reuse).
+    #[serde(default)]
+    pub es_steps_reused: u64,
     pub next_eval: u64,
     pub next_es: u64,
     pub next_checkpoint: u64,
@@ -71,6 +74,9 @@ pub struct FinalRecord {
     pub seed: u64,
     pub learner_steps: u64,
     pub es_steps: u64,
+    /// ES transitions that joined PPO updates (eeppo_reuse; 0 otherwise).
+    #[serde(default)]
+    pub es_steps_reused: u64,
     /// The final held-out evaluation (the primary result).
     #[serde(default)]
     pub held_out: HeldOutSummary,
@@ -117,6 +123,42 @@ impl Learner {
         }
         .map_err(|e| format!("policy network: {e}"))?;
         Ok(std::array::from_fn(|j| a[j] as f64))
+    }
+    /// A sampled action (PPO's stochastic policy) from the caller's stream.
+    fn sample(
+        &self,
+        obs: &[f64; OBS_DIM],
+        rng: &mut rand_chacha::ChaCha8Rng,
+    ) -> Result<[f64; 12], String> {
+        let row: Vec<f32> = obs.iter().map(|&x| x as f32).collect();
+        let a = match self {
+            Learner::Ppo(p) => p.sample_action(&row, rng),
+            Learner::Sac(_) => Err("ES experience reuse is implemented for PPO only".into()),
+        }
+        .map_err(|e| format!("policy network: {e}"))?;
+        Ok(std::array::from_fn(|j| a[j] as f64))
+    }
+    /// Queues an ES episode for the next update (PPO only).
+    fn add_external(&mut self, ep: &crate::ftg::es::EsEpisode) -> Result<(), String> {
+        let episode = crate::rl::ppo::ExternalEpisode {
+            obs: ep
+                .obs
+                .iter()
+                .map(|o| o.iter().map(|&x| x as f32).collect())
+                .collect(),
+            actions: ep
+                .actions
+                .iter()
+                .map(|a| a.iter().map(|&x| x as f32).collect())
+                .collect(),
+            rewards: ep.rewards.iter().map(|&r| r as f32).collect(),
+            terminated: ep.terminated,
+            final_obs: ep.final_obs.iter().map(|&x| x as f32).collect(),
+        };
+        match self {
+            Learner::Ppo(p) => p.add_external_episode(&episode),
+            Learner::Sac(_) => Err("ES experience reuse is implemented for PPO only".into()),
+        }
     }
     fn begin(&mut self, env: &mut dyn VecEnvironment, seed: u64) -> Result<(), String> {
         match self {
@@ -207,6 +249,7 @@ pub fn run_job(
         let state = JobState {
             boundary: 0,
             es_steps: 0,
+            es_steps_reused: 0,
             next_eval: cfg.eval_every,
             next_es: cfg.es_schedule.start_steps.max(cfg.es_schedule.every_steps),
             next_checkpoint: cfg.checkpoint_every,
@@ -260,14 +303,35 @@ pub fn run_job(
         if let (Some(es), Some(base)) = (state.es.as_mut(), base_ftg.as_ref()) {
             if steps >= state.next_es {
                 state.next_es += cfg.es_schedule.every_steps;
-                let l = &learner;
-                let policy = move |obs: &[f64; OBS_DIM]| l.act(obs);
-                for _ in 0..cfg.es_schedule.iterations {
-                    // Its own stream of starts: never the held-out ones.
-                    let start = es_start(&cfg.evaluation.start, job.seed, es.iteration as u64);
-                    let (ftg, it) = es.iterate(base, &cfg.env, &a1, &policy, &start)?;
-                    state.es_steps += it.env_steps as u64;
-                    state.ftg = Some(ftg);
+                let reuse = algorithm.reuses_es_experience();
+                let mut winner = None;
+                {
+                    let l = &learner;
+                    // EEPPO scores with the deterministic policy; eeppo_reuse
+                    // with the stochastic one, whose episodes PPO can learn from.
+                    let policy = move |obs: &[f64; OBS_DIM], rng: &mut rand_chacha::ChaCha8Rng| {
+                        if reuse {
+                            l.sample(obs, rng)
+                        } else {
+                            l.act(obs)
+                        }
+                    };
+                    for _ in 0..cfg.es_schedule.iterations {
+                        // Its own stream of starts: never the held-out ones.
+                        let start = es_start(&cfg.evaluation.start, job.seed, es.iteration as u64);
+                        let (ftg, it, episode) =
+                            es.iterate(base, &cfg.env, &a1, &policy, &start)?;
+                        state.es_steps += it.env_steps as u64;
+                        state.ftg = Some(ftg);
+                        winner = episode;
+                    }
+                }
+                // The last iteration's winner rolled the FTG PPO continues with.
+                if reuse {
+                    if let Some(ep) = &winner {
+                        learner.add_external(ep)?;
+                        state.es_steps_reused += ep.rewards.len() as u64;
+                    }
                 }
                 env.set_generator(generator(&state.ftg));
             }
@@ -346,6 +410,7 @@ pub fn run_job(
         seed: job.seed,
         learner_steps: learner.steps(),
         es_steps: state.es_steps,
+        es_steps_reused: state.es_steps_reused,
         held_out: e.summary,
         evaluation: summary,
     };

@@ -62,13 +62,26 @@ impl Default for EsConfig {
     }
 }
 
-/// A residual policy: observation to action in [-1, 1]^12; an error (a
-/// network failure) ends the ES phase.
-pub type Policy<'a> = &'a (dyn Fn(&[f64; OBS_DIM]) -> Result<[f64; 12], String> + Sync);
+/// A residual policy: observation to action in [-1, 1]^12, given the
+/// episode's own random stream (a stochastic policy samples from it; a
+/// deterministic one ignores it); an error (a network failure) ends the ES
+/// phase.
+pub type Policy<'a> =
+    &'a (dyn Fn(&[f64; OBS_DIM], &mut ChaCha8Rng) -> Result<[f64; 12], String> + Sync);
 
 /// The zero residual: the FTG alone.
-pub fn zero_policy(_: &[f64; OBS_DIM]) -> Result<[f64; 12], String> {
+pub fn zero_policy(_: &[f64; OBS_DIM], _: &mut ChaCha8Rng) -> Result<[f64; 12], String> {
     Ok([0.0; 12])
+}
+
+/// An ES episode step by step: what a learner needs to learn from it.
+#[derive(Debug, Clone, Default)]
+pub struct EsEpisode {
+    pub obs: Vec<[f64; OBS_DIM]>,
+    pub actions: Vec<[f64; 12]>,
+    pub rewards: Vec<f64>,
+    pub terminated: bool,
+    pub final_obs: Vec<f64>,
 }
 
 /// The outcome of one evaluation episode.
@@ -89,10 +102,21 @@ pub fn evaluate(
     policy: Policy,
     steps: usize,
 ) -> Result<Evaluation, String> {
-    evaluate_from(env_config, a1, ftg, policy, steps, &Start::nominal())
+    let mut rng = ChaCha8Rng::seed_from_u64(0);
+    evaluate_from(
+        env_config,
+        a1,
+        ftg,
+        policy,
+        steps,
+        &Start::nominal(),
+        &mut rng,
+    )
+    .map(|r| r.0)
 }
 
-/// `evaluate` from a given start.
+/// `evaluate` from a given start with the episode's random stream; also
+/// returns the episode step by step.
 pub fn evaluate_from(
     env_config: &EnvConfig,
     a1: &Arc<A1>,
@@ -100,7 +124,8 @@ pub fn evaluate_from(
     policy: Policy,
     steps: usize,
     start: &Start,
-) -> Result<Evaluation, String> {
+    rng: &mut ChaCha8Rng,
+) -> Result<(Evaluation, EsEpisode), String> {
     let mut config = env_config.clone();
     config.episode_steps = steps;
     let mut env = GaitEnv::new(config, a1.clone(), 0, 0).map_err(|e| e.to_string())?;
@@ -108,25 +133,32 @@ pub fn evaluate_from(
     let mut obs = env.reset_from(start).map_err(|e| e.to_string())?;
     let start_x = env.state().base.position[0];
     let mut ret = 0.0;
+    let mut episode = EsEpisode::default();
+    let mut ended = (steps, false);
     for k in 1..=steps {
-        let s = env.step(&policy(&obs)?).map_err(|e| e.to_string())?;
+        let action = policy(&obs, rng)?;
+        let s = env.step(&action).map_err(|e| e.to_string())?;
         ret += s.reward;
+        episode.obs.push(obs);
+        episode.actions.push(action);
+        episode.rewards.push(s.reward);
         obs = s.obs;
         if s.terminated || s.truncated {
-            return Ok(Evaluation {
-                episode_return: ret,
-                steps: k,
-                fell: s.terminated,
-                distance: env.state().base.position[0] - start_x,
-            });
+            ended = (k, s.terminated);
+            break;
         }
     }
-    Ok(Evaluation {
-        episode_return: ret,
-        steps,
-        fell: false,
-        distance: env.state().base.position[0] - start_x,
-    })
+    episode.terminated = ended.1;
+    episode.final_obs = obs.to_vec();
+    Ok((
+        Evaluation {
+            episode_return: ret,
+            steps: ended.0,
+            fell: ended.1,
+            distance: env.state().base.position[0] - start_x,
+        },
+        episode,
+    ))
 }
 
 /// Progress of one ES iteration.
@@ -153,6 +185,10 @@ pub struct Es {
     pub rng: ChaCha8Rng,
     /// Total environment steps spent in evaluations.
     pub env_steps: u64,
+    /// Seed of the candidates' episode streams (a stochastic policy's
+    /// sampling), apart from `rng`.
+    #[serde(default)]
+    pub rollout_seed: u64,
 }
 
 impl Es {
@@ -164,6 +200,7 @@ impl Es {
             iteration: 0,
             rng: ChaCha8Rng::seed_from_u64(seed),
             env_steps: 0,
+            rollout_seed: seed ^ 0x524F_4C4C_4F55_5453, // "ROLLOUTS"
         }
     }
 
@@ -188,10 +225,10 @@ impl Es {
         ftgs: &[Ftg],
         policy: Policy,
         start: &Start,
-    ) -> Result<Vec<Evaluation>, String> {
+    ) -> Result<Vec<(Evaluation, EsEpisode)>, String> {
         let steps = self.config.episode_steps;
-        let results: Mutex<Vec<Option<Result<Evaluation, String>>>> =
-            Mutex::new(vec![None; ftgs.len()]);
+        type Scored = Option<Result<(Evaluation, EsEpisode), String>>;
+        let results: Mutex<Vec<Scored>> = Mutex::new(vec![None; ftgs.len()]);
         let next = std::sync::atomic::AtomicUsize::new(0);
         std::thread::scope(|scope| {
             for _ in 0..self.config.threads.max(1).min(ftgs.len().max(1)) {
@@ -200,7 +237,12 @@ impl Es {
                     if k >= ftgs.len() {
                         break;
                     }
-                    let r = evaluate_from(env, a1, &ftgs[k], policy, steps, start);
+                    // Candidate k's own stream: the same whichever thread runs it.
+                    let mut rng = ChaCha8Rng::seed_from_u64(
+                        self.rollout_seed ^ (self.iteration as u64).wrapping_mul(0x9E37_79B9),
+                    );
+                    rng.set_stream(k as u64);
+                    let r = evaluate_from(env, a1, &ftgs[k], policy, steps, start, &mut rng);
                     results.lock().unwrap_or_else(|p| p.into_inner())[k] = Some(r);
                 });
             }
@@ -217,7 +259,8 @@ impl Es {
     /// prior key points; every candidate and the current trajectory are
     /// scored from the same `start` (the trainer draws it from the ES's own
     /// seed stream, never the held-out evaluation's); returns the (possibly
-    /// new) current generator.
+    /// new) current generator, and the episode that scored it (`None` for
+    /// PI^BB, whose new trajectory no candidate rolled).
     pub fn iterate(
         &mut self,
         base: &Ftg,
@@ -225,7 +268,7 @@ impl Es {
         a1: &Arc<A1>,
         policy: Policy,
         start: &Start,
-    ) -> Result<(Ftg, EsIteration), String> {
+    ) -> Result<(Ftg, EsIteration, Option<EsEpisode>), String> {
         let k = self.theta.len();
         let n = self.config.population.max(1);
         let eps: Vec<Vec<[f64; 2]>> = (0..n)
@@ -246,7 +289,10 @@ impl Es {
                 .collect();
             candidates.push(Self::generator(base, &theta)?);
         }
-        let scores = self.score_all(env, a1, &candidates, policy, start)?;
+        let (scores, mut episodes): (Vec<Evaluation>, Vec<EsEpisode>) = self
+            .score_all(env, a1, &candidates, policy, start)?
+            .into_iter()
+            .unzip();
         let used: usize = scores.iter().map(|s| s.steps).sum();
         self.env_steps += used as u64;
         let current = scores[0].episode_return;
@@ -261,6 +307,7 @@ impl Es {
                     |a, (i, v)| if v > a.1 { (i, v) } else { a },
                 );
         let mut adopted = false;
+        let mut winner = Some(0);
         match self.config.method {
             EsMethod::Best => {
                 if best > current {
@@ -269,9 +316,11 @@ impl Es {
                         t[1] += d[1];
                     }
                     adopted = true;
+                    winner = Some(best_i + 1);
                 }
             }
             EsMethod::Pibb => {
+                winner = None;
                 let (lo, hi) = samples
                     .iter()
                     .fold((f64::INFINITY, f64::NEG_INFINITY), |a, &v| {
@@ -303,6 +352,7 @@ impl Es {
             adopted,
             env_steps: used,
         };
-        Ok((Self::generator(base, &self.theta)?, report))
+        let episode = winner.map(|w| std::mem::take(&mut episodes[w]));
+        Ok((Self::generator(base, &self.theta)?, report, episode))
     }
 }

@@ -148,11 +148,13 @@ pub struct IterationStats {
     pub learning_rate: f64,
     /// Episodes finished during the rollout: (return, length).
     pub episodes: Vec<(f64, usize)>,
+    /// Transitions from outside the rollout in this update (eeppo_reuse).
+    pub external_transitions: usize,
 }
 
 /// A collected rollout, flattened time-major: normalised observations,
 /// actions, their log-probabilities and values, GAE advantages and returns.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
 pub struct Rollout {
     pub obs: Vec<f32>,
     pub actions: Vec<f32>,
@@ -176,6 +178,25 @@ struct PpoState {
     obs_stats: RunningStats,
     return_stats: RunningStats,
     discounted_returns: Vec<f64>,
+    /// Transitions collected outside the rollout (eeppo_reuse's ES winner),
+    /// waiting for the next update.
+    #[serde(default)]
+    pending: Option<Rollout>,
+}
+
+/// One episode collected outside PPO's own environments with PPO's
+/// stochastic policy (`sample_action`): raw observations, the actions
+/// sampled, rewards, and how it ended.
+#[derive(Debug, Clone, Default)]
+pub struct ExternalEpisode {
+    pub obs: Vec<Vec<f32>>,
+    pub actions: Vec<Vec<f32>>,
+    pub rewards: Vec<f32>,
+    /// Ended by a termination (no bootstrap).
+    pub terminated: bool,
+    /// The observation after the last step, for the bootstrap of a
+    /// truncated episode.
+    pub final_obs: Vec<f32>,
 }
 
 pub struct Ppo {
@@ -196,6 +217,7 @@ pub struct Ppo {
     pub iteration: u64,
     /// The environments' current (raw) observations.
     obs: Vec<f32>,
+    pending: Option<Rollout>,
 }
 
 impl Ppo {
@@ -251,6 +273,7 @@ impl Ppo {
             global_step: 0,
             iteration: 0,
             obs: Vec::new(),
+            pending: None,
         })
     }
 
@@ -285,6 +308,105 @@ impl Ppo {
             .map_err(e)?
             .to_vec1::<f32>()
             .map_err(e)
+    }
+
+    /// A stochastic action for one raw observation, sampled with `rng` (not
+    /// PPO's own stream, so that callers in parallel stay deterministic).
+    pub fn sample_action(&self, raw_obs: &[f32], rng: &mut ChaCha8Rng) -> R<Vec<f32>> {
+        let mean = self.act_deterministic(raw_obs)?;
+        let log_std = self.log_std.as_tensor().to_vec1::<f32>().map_err(e)?;
+        let noise = rand_distr_normal(rng, self.action_dim);
+        Ok((0..self.action_dim)
+            .map(|j| mean[j] + (log_std[j] as f64).exp() as f32 * noise[j] as f32)
+            .collect())
+    }
+
+    /// Queues an episode collected with the current policy (`sample_action`)
+    /// to join the next update as on-policy data: observations normalised
+    /// with the current statistics (not updated), log-probabilities and
+    /// values from the current networks, rewards scaled as the rollout's
+    /// are, GAE over the episode.
+    pub fn add_external_episode(&mut self, ep: &ExternalEpisode) -> R<()> {
+        let (od, ad) = (self.obs_dim, self.action_dim);
+        let steps = ep.rewards.len();
+        if steps == 0 || ep.obs.len() != steps || ep.actions.len() != steps {
+            return Err(format!(
+                "external episode: {} observations, {} actions, {steps} rewards",
+                ep.obs.len(),
+                ep.actions.len()
+            ));
+        }
+        let obs: Vec<f32> = ep.obs.iter().flat_map(|o| self.normalized(o)).collect();
+        let actions: Vec<f32> = ep.actions.iter().flatten().copied().collect();
+        if obs.len() != steps * od || actions.len() != steps * ad {
+            return Err("external episode: wrong observation or action size".into());
+        }
+        let mean = self
+            .actor
+            .forward(&self.tensor(&obs, od)?)
+            .map_err(e)?
+            .flatten_all()
+            .map_err(e)?
+            .to_vec1::<f32>()
+            .map_err(e)?;
+        let log_std = self.log_std.as_tensor().to_vec1::<f32>().map_err(e)?;
+        let logp: Vec<f32> = (0..steps)
+            .map(|i| {
+                (0..ad)
+                    .map(|j| {
+                        let std = (log_std[j] as f64).exp();
+                        let z = (actions[i * ad + j] - mean[i * ad + j]) as f64 / std;
+                        -0.5 * z * z - log_std[j] as f64 - 0.5 * std::f64::consts::TAU.ln()
+                    })
+                    .sum::<f64>() as f32
+            })
+            .collect();
+        let values = self.values(&obs)?;
+        let mut rewards = ep.rewards.clone();
+        if self.config.normalize_rewards {
+            let scale = (self.return_stats.var[0] + 1e-8).sqrt();
+            for r in rewards.iter_mut() {
+                *r = ((*r as f64) / scale).clamp(-10.0, 10.0) as f32;
+            }
+        }
+        let final_value = if ep.terminated {
+            0.0
+        } else {
+            self.values(&self.normalized(&ep.final_obs))?[0]
+        };
+        let mut term = vec![false; steps];
+        let mut trunc = vec![false; steps];
+        let mut trunc_val = vec![0f32; steps];
+        if ep.terminated {
+            term[steps - 1] = true;
+        } else {
+            trunc[steps - 1] = true;
+            trunc_val[steps - 1] = final_value;
+        }
+        let (advantages, returns) = gae(
+            1,
+            &rewards,
+            &values,
+            &term,
+            &trunc,
+            &trunc_val,
+            &[final_value],
+            self.config.gamma,
+            self.config.gae_lambda,
+        );
+        let pending = self.pending.get_or_insert_with(Rollout::default);
+        pending.obs.extend(obs);
+        pending.actions.extend(actions);
+        pending.logp.extend(logp);
+        pending.values.extend(values);
+        pending.advantages.extend(advantages);
+        pending.returns.extend(returns);
+        Ok(())
+    }
+
+    /// Transitions queued for the next update.
+    pub fn pending_transitions(&self) -> usize {
+        self.pending.as_ref().map_or(0, |p| p.logp.len())
     }
 
     /// Starts (or restarts, after a checkpoint boundary) the environments.
@@ -403,7 +525,7 @@ impl Ppo {
             self.config.gae_lambda,
         );
 
-        let rollout = Rollout {
+        let mut rollout = Rollout {
             obs: b_obs,
             actions: b_act,
             logp: b_logp,
@@ -411,6 +533,17 @@ impl Ppo {
             advantages: adv,
             returns,
         };
+        // eeppo_reuse: the ES winner's episode, collected with this same
+        // policy (no update since), joins the batch.
+        if let Some(p) = self.pending.take() {
+            stats.external_transitions = p.logp.len();
+            rollout.obs.extend(p.obs);
+            rollout.actions.extend(p.actions);
+            rollout.logp.extend(p.logp);
+            rollout.values.extend(p.values);
+            rollout.advantages.extend(p.advantages);
+            rollout.returns.extend(p.returns);
+        }
         self.update(&rollout, &mut stats)?;
         self.iteration += 1;
         stats.global_step = self.global_step;
@@ -550,6 +683,7 @@ impl Ppo {
             obs_stats: self.obs_stats.clone(),
             return_stats: self.return_stats.clone(),
             discounted_returns: self.discounted_returns.clone(),
+            pending: self.pending.clone(),
         }
     }
 
@@ -592,6 +726,7 @@ impl Ppo {
         ppo.obs_stats = state.obs_stats;
         ppo.return_stats = state.return_stats;
         ppo.discounted_returns = state.discounted_returns;
+        ppo.pending = state.pending;
         Ok((
             ppo,
             state_json
