@@ -314,7 +314,8 @@ fn held_out_tables(by_alg: &BTreeMap<usize, Vec<&JobResults>>) -> (String, Strin
 /// of the group have, of `key` in eval.csv against `x_key`.
 fn curve(group: &[&JobResults], key: &str, x_key: &str) -> Option<(Line, Band)> {
     let n = group.iter().map(|j| j.eval.len()).min().unwrap_or(0);
-    if n == 0 || group.iter().any(|j| !j.eval[0].contains_key(key)) {
+    let has = |j: &&JobResults| j.eval[0].contains_key(key) && j.eval[0].contains_key(x_key);
+    if n == 0 || !group.iter().all(has) {
         return None;
     }
     let pts: Vec<(f64, f64, f64, f64)> = (0..n)
