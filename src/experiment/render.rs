@@ -178,6 +178,36 @@ fn job_files(path: &Path) -> Result<(PathBuf, ExperimentConfig), String> {
     Ok((ckpt, cfg))
 }
 
+/// A finished job as stored: its experiment, final checkpoint, robot,
+/// policy and FTG.
+struct StoredJob {
+    ckpt: PathBuf,
+    cfg: ExperimentConfig,
+    a1: Arc<A1>,
+    policy: BoxedPolicy,
+    ftg: Option<Arc<dyn TrajectoryGenerator>>,
+}
+
+impl StoredJob {
+    fn load(path: &Path) -> Result<Self, String> {
+        let (ckpt, cfg) = job_files(path)?;
+        let a1 = Arc::new(A1::from_urdf(&cfg.env.sim.urdf).map_err(|e| e.to_string())?);
+        let (policy, extra) = load_policy(&ckpt, cfg.num_envs)?;
+        let state: JobState = serde_json::from_value(extra)
+            .map_err(|e| format!("checkpoint {}: job state: {e}", ckpt.display()))?;
+        let ftg = state
+            .ftg
+            .map(|f| Arc::new(f) as Arc<dyn TrajectoryGenerator>);
+        Ok(Self {
+            ckpt,
+            cfg,
+            a1,
+            policy,
+            ftg,
+        })
+    }
+}
+
 /// `gaitlab evaluate`: the final policy of a job on `starts` held-out starts
 /// of stream `seed`; writes episodes.csv and summary.json, returns the
 /// summary as one JSON line.
@@ -188,14 +218,13 @@ pub fn evaluate_job(
     out: Option<&Path>,
 ) -> Result<String, String> {
     use super::evaluation::{episodes_csv, evaluate_protocol};
-    let (ckpt, cfg) = job_files(path)?;
-    let a1 = Arc::new(A1::from_urdf(&cfg.env.sim.urdf).map_err(|e| e.to_string())?);
-    let (policy, extra) = load_policy(&ckpt, cfg.num_envs)?;
-    let state: JobState = serde_json::from_value(extra)
-        .map_err(|e| format!("checkpoint {}: job state: {e}", ckpt.display()))?;
-    let ftg = state
-        .ftg
-        .map(|f| Arc::new(f) as Arc<dyn TrajectoryGenerator>);
+    let StoredJob {
+        ckpt,
+        cfg,
+        a1,
+        policy,
+        ftg,
+    } = StoredJob::load(path)?;
     let mut protocol = cfg.evaluation.clone();
     protocol.episodes = starts.unwrap_or(protocol.episodes);
     protocol.seed = seed.unwrap_or(protocol.seed);
@@ -229,15 +258,14 @@ pub fn evaluate_job(
 /// Loads the policy, FTG and environment of a job and renders it.
 pub fn render(path: &Path, out: Option<&Path>) -> Result<Vec<PathBuf>, String> {
     crate::plot::register_fonts();
-    let (ckpt, cfg) = job_files(path)?;
+    let StoredJob {
+        ckpt,
+        cfg,
+        a1,
+        policy,
+        ftg,
+    } = StoredJob::load(path)?;
     let job_dir = ckpt.parent().unwrap_or(Path::new(".")).to_path_buf();
-    let a1 = Arc::new(A1::from_urdf(&cfg.env.sim.urdf).map_err(|e| e.to_string())?);
-    let (policy, extra) = load_policy(&ckpt, cfg.num_envs)?;
-    let state: JobState = serde_json::from_value(extra)
-        .map_err(|e| format!("checkpoint {}: job state: {e}", ckpt.display()))?;
-    let ftg = state
-        .ftg
-        .map(|f| Arc::new(f) as Arc<dyn TrajectoryGenerator>);
     let frames = record(&cfg.env, &a1, ftg, policy.as_ref())?;
     let out_dir = out
         .map(Path::to_path_buf)

@@ -267,6 +267,15 @@ pub fn run_job(
     } else {
         None
     };
+    let evaluate_now = |learner: &Learner, state: &JobState| {
+        evaluate_protocol(
+            &cfg.evaluation,
+            &cfg.env,
+            &a1,
+            generator(&state.ftg),
+            &|o| learner.act(o),
+        )
+    };
     let started = Instant::now();
     let timing_path = dir.join("timing.csv");
     let mut timing = std::fs::read_to_string(&timing_path)
@@ -338,13 +347,7 @@ pub fn run_job(
         }
         if steps >= state.next_eval {
             state.next_eval += cfg.eval_every;
-            let e = evaluate_protocol(
-                &cfg.evaluation,
-                &cfg.env,
-                &a1,
-                generator(&state.ftg),
-                &|o| learner.act(o),
-            )?;
+            let e = evaluate_now(&learner, &state)?;
             state.eval_rows.push(EvalRow {
                 learner_steps: steps,
                 es_steps: state.es_steps,
@@ -371,13 +374,7 @@ pub fn run_job(
     }
     // The final evaluation, its per-episode and step-by-step records, and
     // the done marker last.
-    let e = evaluate_protocol(
-        &cfg.evaluation,
-        &cfg.env,
-        &a1,
-        generator(&state.ftg),
-        &|o| learner.act(o),
-    )?;
+    let e = evaluate_now(&learner, &state)?;
     write_logs(&dir, &state)?;
     write_atomic(
         &dir.join("final_episodes.csv"),
