@@ -108,6 +108,11 @@ fn a_tiny_experiment_writes_every_output() {
     assert!(eval.starts_with(
         "learner_steps,es_steps,total_env_steps,held_out_episodes,held_out_success_rate"
     ));
+    // Training episodes count their end reasons too.
+    let train = std::fs::read_to_string(exp.join("eeppo/seed3/train.csv")).unwrap();
+    assert!(train.lines().next().unwrap().ends_with(
+        "falls,ends_tilt,ends_base_too_low,ends_foot_above_base,ends_heading,ends_stuck,ends_time_limit"
+    ));
     let comparison = std::fs::read_to_string(exp.join("tables/comparison.md")).unwrap();
     assert!(
         comparison.contains("| eeppo | 1 |") && comparison.contains("| sac | 1 |"),

@@ -16,8 +16,8 @@ use serde::{Deserialize, Serialize};
 
 use super::config::{ExperimentConfig, Job};
 use super::evaluation::{
-    episodes_csv, es_start, evaluate_protocol, trajectory_csv, EvalSummary, HeldOutSummary,
-    END_REASONS,
+    end_name, episodes_csv, es_start, evaluate_protocol, trajectory_csv, EvalSummary,
+    HeldOutSummary, END_REASONS,
 };
 use crate::env::rl_adapter::GaitVecEnv;
 use crate::env::{TrajectoryGenerator, OBS_DIM};
@@ -48,6 +48,9 @@ pub struct TrainRow {
     pub mean_return: f64,
     pub mean_speed: f64,
     pub falls: usize,
+    /// Training episodes per end reason (`END_REASONS`).
+    #[serde(default)]
+    pub ends: std::collections::BTreeMap<String, usize>,
 }
 
 /// What a checkpoint holds besides the learner.
@@ -298,6 +301,13 @@ pub fn run_job(
                 mean_return: eps.iter().map(|e| e.episode_return).sum::<f64>() / n,
                 mean_speed: eps.iter().map(|e| e.mean_speed).sum::<f64>() / n,
                 falls: eps.iter().filter(|e| e.fell).count(),
+                ends: END_REASONS
+                    .iter()
+                    .map(|r| {
+                        let n = eps.iter().filter(|e| end_name(Some(e.end)) == *r).count();
+                        (r.to_string(), n)
+                    })
+                    .collect(),
             };
             progress.update(
                 steps,
@@ -473,12 +483,20 @@ fn write_logs(dir: &Path, state: &JobState) -> Result<(), String> {
         ));
     }
     write_atomic(&dir.join("eval.csv"), eval.as_bytes()).map_err(|e| e.to_string())?;
-    let mut train = String::from("learner_steps,es_steps,episodes,mean_return,mean_speed,falls\n");
+    let mut train = String::from("learner_steps,es_steps,episodes,mean_return,mean_speed,falls");
+    for r in END_REASONS {
+        train.push_str(&format!(",ends_{r}"));
+    }
+    train.push('\n');
     for r in &state.train_rows {
         train.push_str(&format!(
-            "{},{},{},{:.6},{:.6},{}\n",
+            "{},{},{},{:.6},{:.6},{}",
             r.learner_steps, r.es_steps, r.episodes, r.mean_return, r.mean_speed, r.falls
         ));
+        for reason in END_REASONS {
+            train.push_str(&format!(",{}", r.ends.get(reason).copied().unwrap_or(0)));
+        }
+        train.push('\n');
     }
     write_atomic(&dir.join("train.csv"), train.as_bytes()).map_err(|e| e.to_string())
 }
