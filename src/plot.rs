@@ -97,10 +97,18 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, panel: &Panel) 
         .lines
         .iter()
         .flat_map(|l| l.points.iter().map(|p| p.0));
+    // The axis holds the bands (intervals) as well as the lines.
+    let band_ys = panel
+        .bands
+        .iter()
+        .flatten()
+        .flat_map(|b| b.points.iter().flat_map(|p| [map_y(p.1), map_y(p.2)]));
     let ys = panel
         .lines
         .iter()
-        .flat_map(|l| l.points.iter().map(|p| map_y(p.1)));
+        .flat_map(|l| l.points.iter().map(|p| map_y(p.1)))
+        .chain(band_ys)
+        .filter(|y| y.is_finite());
     let (x0, x1) = xs.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
         (a.min(x), b.max(x))
     });

@@ -561,14 +561,14 @@ pub fn write_all(dir: &Path) -> Result<Vec<PathBuf>, String> {
         p
     };
     let fig3 = panel(
-        "Fig. 3: nominal-start evaluation return, mean over seeds, bootstrap 95 % band",
+        "Fig. 3: nominal-start return (mean, 95 % bootstrap band)",
         "learner steps",
         "episode return",
         "return",
         "learner_steps",
     );
     let fig3_total = panel(
-        "the same against all environment steps (learner + ES)",
+        "Fig. 3 against all environment steps",
         "environment steps, ES included",
         "episode return",
         "return",
@@ -590,14 +590,14 @@ pub fn write_all(dir: &Path) -> Result<Vec<PathBuf>, String> {
     written.push(fdir.join("fig3_reward.svg"));
     let success_panels = vec![
         panel(
-            "held-out success probability, mean over seeds, bootstrap 95 % band",
+            "held-out success (mean, 95 % bootstrap band)",
             "learner steps",
             "success probability",
             "held_out_success_rate",
             "learner_steps",
         ),
         panel(
-            "the same against all environment steps (learner + ES)",
+            "held-out success against all environment steps",
             "environment steps, ES included",
             "success probability",
             "held_out_success_rate",
