@@ -2,7 +2,7 @@
 """Power of Fisher's exact test (two-sided, 0.05) to tell a seed success rate
 of 0.5 from 0.05, by simulation; the figures REPRODUCTION.md quotes.
 
-    python3 docs/results/compare/power.py > docs/results/compare/power.txt
+    python3 docs/results/power.py > docs/results/power.txt
 """
 import numpy as np
 from scipy.stats import fisher_exact
