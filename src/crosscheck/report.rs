@@ -45,8 +45,7 @@ fn env_layer_section(md: &mut String, env: &[EnvLayerSummary]) {
          zero actions (the ETG alone) for 600 steps; `random_policy`, uniform actions in [-1, 1] \
          (train.py's warm-up) for 600 steps in episodes of at most 200. The joint targets cannot be \
          bitwise equal: MetaGym's ETG signal goes through numpy's own exp, arccos, arcsin and \
-         arctan2 (SIMD implementations that differ from glibc's in the last bit for about a quarter \
-         of arguments, measured here) and OpenBLAS's dot (a different summation order), so the \
+         arctan2 (which can differ from glibc's in the last bit) and OpenBLAS's dot (a different summation order), so the \
          targets differ by about 1e-15 rad, and contacts grow that. Tolerance on \
          observation, reward and done: {TOLERANCE:.0e}; a difference is explained by the state when \
          it is at most {SENSITIVITY:.0e} x the state difference (the observation's finite differences \
