@@ -206,6 +206,11 @@ impl StoredJob {
             ftg,
         })
     }
+
+    /// The job directory (the checkpoint's parent).
+    fn dir(&self) -> PathBuf {
+        self.ckpt.parent().unwrap_or(Path::new(".")).to_path_buf()
+    }
 }
 
 /// `gaitlab evaluate`: the final policy of a job on `starts` held-out starts
@@ -218,24 +223,23 @@ pub fn evaluate_job(
     out: Option<&Path>,
 ) -> Result<String, String> {
     use super::evaluation::{episodes_csv, evaluate_protocol};
-    let StoredJob {
-        ckpt,
-        cfg,
-        a1,
-        policy,
-        ftg,
-    } = StoredJob::load(path)?;
-    let mut protocol = cfg.evaluation.clone();
+    let job = StoredJob::load(path)?;
+    let mut protocol = job.cfg.evaluation.clone();
     protocol.episodes = starts.unwrap_or(protocol.episodes);
     protocol.seed = seed.unwrap_or(protocol.seed);
     protocol.nominal = false;
     if protocol.episodes == 0 {
         return Err("--starts must be >= 1".into());
     }
-    let e = evaluate_protocol(&protocol, &cfg.env, &a1, ftg, policy.as_ref())?;
-    let job_dir = ckpt.parent().unwrap_or(Path::new("."));
+    let e = evaluate_protocol(
+        &protocol,
+        &job.cfg.env,
+        &job.a1,
+        job.ftg.clone(),
+        job.policy.as_ref(),
+    )?;
     let out_dir = out.map(Path::to_path_buf).unwrap_or_else(|| {
-        job_dir.join(format!(
+        job.dir().join(format!(
             "evaluate_seed{}_n{}",
             protocol.seed, protocol.episodes
         ))
@@ -258,15 +262,9 @@ pub fn evaluate_job(
 /// Loads the policy, FTG and environment of a job and renders it.
 pub fn render(path: &Path, out: Option<&Path>) -> Result<Vec<PathBuf>, String> {
     crate::plot::register_fonts();
-    let StoredJob {
-        ckpt,
-        cfg,
-        a1,
-        policy,
-        ftg,
-    } = StoredJob::load(path)?;
-    let job_dir = ckpt.parent().unwrap_or(Path::new(".")).to_path_buf();
-    let frames = record(&cfg.env, &a1, ftg, policy.as_ref())?;
+    let job = StoredJob::load(path)?;
+    let job_dir = job.dir();
+    let frames = record(&job.cfg.env, &job.a1, job.ftg.clone(), job.policy.as_ref())?;
     let out_dir = out
         .map(Path::to_path_buf)
         .unwrap_or_else(|| job_dir.join("render"));
@@ -287,7 +285,7 @@ pub fn render(path: &Path, out: Option<&Path>) -> Result<Vec<PathBuf>, String> {
                 x,
                 &format!(
                     "side view, t = {:.2} s",
-                    (k + 1) as f64 * cfg.env.sim.control_dt()
+                    (k + 1) as f64 * job.cfg.env.sim.control_dt()
                 ),
             )?;
             root.present().map_err(|e| e.to_string())?;
