@@ -199,11 +199,15 @@ pub fn bench_env(
 /// PPO update throughput and SAC updates/s with the paper-sized networks
 /// (49 -> 256 -> 256 -> 12), on one and two threads (candle's matmuls run on
 /// rayon; RAYON_NUM_THREADS sets the count).
-pub fn bench_learners(repeats: usize) -> Result<(), String> {
+/// Measures gaitlab's PPO update (minibatch 64 and 512) and SAC update in
+/// this process, at the thread count its environment sets; prints one JSON
+/// line per measurement, as tests/torch/learners.py does.
+pub fn measure_learners(repeats: usize) -> Result<(), String> {
     use crate::rl::ppo::{IterationStats, Rollout};
     use crate::rl::{Ppo, PpoConfig, Sac, SacConfig};
     use rand::{Rng, SeedableRng};
     let (od, ad, batch) = (49, 12, 2048);
+    let threads = std::env::var("RAYON_NUM_THREADS").unwrap_or_else(|_| "default".into());
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0);
     let mut rows = |n: usize| {
         (0..n)
@@ -221,49 +225,163 @@ pub fn bench_learners(repeats: usize) -> Result<(), String> {
     let transitions: Vec<(Vec<f32>, Vec<f32>, Vec<f32>)> = (0..10_000)
         .map(|_| (rows(od), rows(ad), rows(od)))
         .collect();
-    println!("paper-sized networks 49 -> 256 -> 256 -> 12 (ReLU for SAC, tanh for PPO), f32, best of {repeats}");
-    let saved = std::env::var("RAYON_NUM_THREADS").ok();
-    for threads in [1, 2] {
-        std::env::set_var("RAYON_NUM_THREADS", threads.to_string());
-        for mb in [64, 256] {
-            let cfg = PpoConfig {
-                hidden: vec![256, 256],
-                minibatch_size: mb,
-                update_epochs: 10,
-                ..PpoConfig::default()
-            };
-            let mut best: f64 = 0.0;
-            for _ in 0..repeats.max(1) {
-                let mut ppo = Ppo::new(cfg.clone(), od, ad, 1, 0)?;
-                let start = Instant::now();
-                ppo.update(&rollout, &mut IterationStats::default())?;
-                best = best.max((batch * 10) as f64 / start.elapsed().as_secs_f64());
-            }
-            println!("PPO  {threads} thread(s): minibatch {mb:>3}, 10 epochs of {batch}: {best:9.0} samples/s");
-        }
-        let cfg = SacConfig {
-            learning_starts: 0,
-            batch_size: 256,
-            ..SacConfig::default()
+    for mb in [64, 512] {
+        let cfg = PpoConfig {
+            hidden: vec![256, 256],
+            minibatch_size: mb,
+            update_epochs: 10,
+            ..PpoConfig::default()
         };
         let mut best: f64 = 0.0;
         for _ in 0..repeats.max(1) {
-            let mut sac = Sac::new(cfg.clone(), od, ad, 1, 0)?;
-            for (o, a, n) in &transitions {
-                sac.buffer.push(o, a, 0.1, n, false);
-            }
-            let updates = 200;
+            let mut ppo = Ppo::new(cfg.clone(), od, ad, 1, 0)?;
             let start = Instant::now();
-            for _ in 0..updates {
-                sac.update()?;
-            }
-            best = best.max(updates as f64 / start.elapsed().as_secs_f64());
+            ppo.update(&rollout, &mut IterationStats::default())?;
+            best = best.max((batch * 10) as f64 / start.elapsed().as_secs_f64());
         }
-        println!("SAC  {threads} thread(s): batch 256: {best:9.0} updates/s");
+        println!(
+            "{}",
+            serde_json::json!({"learner": "ppo", "threads": threads, "minibatch": mb, "samples_per_s": best})
+        );
     }
-    match saved {
-        Some(v) => std::env::set_var("RAYON_NUM_THREADS", v),
-        None => std::env::remove_var("RAYON_NUM_THREADS"),
+    let cfg = SacConfig {
+        learning_starts: 0,
+        batch_size: 256,
+        ..SacConfig::default()
+    };
+    let mut best: f64 = 0.0;
+    for _ in 0..repeats.max(1) {
+        let mut sac = Sac::new(cfg.clone(), od, ad, 1, 0)?;
+        for (o, a, n) in &transitions {
+            sac.buffer.push(o, a, 0.1, n, false);
+        }
+        let updates = 200;
+        let start = Instant::now();
+        for _ in 0..updates {
+            sac.update()?;
+        }
+        best = best.max(updates as f64 / start.elapsed().as_secs_f64());
+    }
+    println!(
+        "{}",
+        serde_json::json!({"learner": "sac", "threads": threads, "batch": 256, "updates_per_s": best})
+    );
+    Ok(())
+}
+
+/// Runs a measuring process and parses its JSON lines.
+fn json_lines(
+    mut cmd: std::process::Command,
+    what: &str,
+) -> Result<Vec<serde_json::Value>, String> {
+    let out = cmd.output().map_err(|e| format!("{what}: {e}"))?;
+    if !out.status.success() {
+        return Err(format!(
+            "{what} failed: {}",
+            String::from_utf8_lossy(&out.stderr).trim()
+        ));
+    }
+    String::from_utf8_lossy(&out.stdout)
+        .lines()
+        .filter(|l| l.starts_with('{'))
+        .map(|l| serde_json::from_str(l).map_err(|e| format!("{what}: {e}: {l}")))
+        .collect()
+}
+
+/// `gaitlab bench learners`: gaitlab's updates on 1 and 2 threads (a
+/// process each, RAYON_NUM_THREADS set before it starts), and with `torch`
+/// the torch reference in the same run; prints (and writes to `out`) each
+/// figure with its ratio to torch's.
+pub fn bench_learners(
+    repeats: usize,
+    torch: Option<&std::path::Path>,
+    python: &str,
+    out: Option<&std::path::Path>,
+) -> Result<(), String> {
+    let exe = std::env::current_exe().map_err(|e| e.to_string())?;
+    let cpu = std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|t| {
+            t.lines()
+                .find(|l| l.starts_with("model name"))
+                .and_then(|l| l.split(':').nth(1))
+                .map(|m| m.trim().to_string())
+        })
+        .unwrap_or_else(|| "unknown CPU".into());
+    let cpus = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let mut report = format!(
+        "# gaitlab bench learners{}\n\n{cpu}, {cpus} logical CPUs. Paper-sized networks (PPO 49 -> 256 -> \
+         256 -> 12, tanh, 10 epochs of a 2048 batch; SAC 256 x 256 ReLU, batch 256, twin critics), f32 on \
+         the CPU, best of {repeats}; each thread count in its own process (RAYON_NUM_THREADS for gaitlab, \
+         torch.set_num_threads for torch).\n\n\
+         | learner | threads | setting | gaitlab | torch | gaitlab / torch |\n|---|---:|---|---:|---:|---:|\n",
+        torch.map(|t| format!(" --torch {}", t.display())).unwrap_or_default()
+    );
+    let mut torch_version = None;
+    for threads in [1, 2] {
+        let mut ours = std::process::Command::new(&exe);
+        ours.args([
+            "bench",
+            "learners",
+            "--this-process",
+            "--repeats",
+            &repeats.to_string(),
+        ])
+        .env("RAYON_NUM_THREADS", threads.to_string());
+        let ours = json_lines(ours, "gaitlab's measurement")?;
+        let theirs = match torch {
+            Some(script) => {
+                let mut cmd = std::process::Command::new(python);
+                cmd.arg(script)
+                    .args([
+                        "--threads",
+                        &threads.to_string(),
+                        "--repeats",
+                        &repeats.to_string(),
+                    ])
+                    .env("OMP_NUM_THREADS", threads.to_string());
+                json_lines(cmd, "the torch reference (pip install torch)")?
+            }
+            None => Vec::new(),
+        };
+        torch_version = torch_version.or_else(|| {
+            theirs
+                .first()
+                .and_then(|t| t["torch"].as_str().map(String::from))
+        });
+        for o in &ours {
+            let learner = o["learner"].as_str().unwrap_or("?");
+            let (key, setting, unit) = if learner == "ppo" {
+                (
+                    "minibatch",
+                    format!("minibatch {}", o["minibatch"]),
+                    "samples_per_s",
+                )
+            } else {
+                ("batch", format!("batch {}", o["batch"]), "updates_per_s")
+            };
+            let ref_value = theirs
+                .iter()
+                .find(|t| t["learner"] == o["learner"] && t[key] == o[key])
+                .and_then(|t| t[unit].as_f64());
+            let ours_value = o[unit].as_f64().unwrap_or(f64::NAN);
+            let (t, ratio) = match ref_value {
+                Some(v) => (format!("{v:.0}"), format!("{:.2}", ours_value / v)),
+                None => ("-".into(), "-".into()),
+            };
+            report.push_str(&format!(
+                "| {learner} ({}) | {threads} | {setting} | {ours_value:.0} | {t} | {ratio} |\n",
+                unit.replace('_', " ").replace(" per s", "/s")
+            ));
+        }
+    }
+    if let Some(v) = torch_version {
+        report.push_str(&format!("\ntorch {v}.\n"));
+    }
+    print!("{report}");
+    if let Some(path) = out {
+        crate::io::write_atomic(path, report.as_bytes())
+            .map_err(|e| format!("{}: {e}", path.display()))?;
     }
     Ok(())
 }

@@ -160,10 +160,25 @@ enum Command {
 
 #[derive(Subcommand)]
 enum BenchWhat {
-    /// PPO update throughput and SAC updates/s, paper-sized networks, 1 and 2 threads.
+    /// PPO update throughput and SAC updates/s, paper-sized networks, 1 and
+    /// 2 threads (each in its own process, so that the thread count takes);
+    /// with --torch, the same updates in torch in the same run, and the
+    /// ratios.
     Learners {
         #[arg(long, default_value_t = 3)]
         repeats: usize,
+        /// The torch reference (tests/torch/learners.py).
+        #[arg(long)]
+        torch: Option<PathBuf>,
+        /// Python with torch installed.
+        #[arg(long, default_value = "python3")]
+        python: String,
+        /// Also write the report here.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Internal: measure in this process only, JSON lines out.
+        #[arg(long, hide = true)]
+        this_process: bool,
     },
     /// The gait environment: control steps/s on one and two threads, and
     /// against pybullet's Python env loop.
@@ -284,7 +299,24 @@ fn main() -> ExitCode {
         } => gaitlab::experiment::render::evaluate_job(&job, starts, seed, out.as_deref())
             .map(|line| println!("{line}")),
         Command::Bench { what } => match what {
-            BenchWhat::Learners { repeats } => gaitlab::bench::bench_learners(repeats),
+            BenchWhat::Learners {
+                repeats,
+                torch,
+                python,
+                out,
+                this_process,
+            } => {
+                if this_process {
+                    gaitlab::bench::measure_learners(repeats)
+                } else {
+                    gaitlab::bench::bench_learners(
+                        repeats,
+                        torch.as_deref(),
+                        &python,
+                        out.as_deref(),
+                    )
+                }
+            }
             BenchWhat::Env {
                 envs,
                 steps,
