@@ -44,8 +44,9 @@ fn run(file: &Path) {
     );
 }
 
-const COMPARED: [&str; 5] = [
+const COMPARED: [&str; 6] = [
     "eval.csv",
+    "eval_episodes.csv",
     "train.csv",
     "final.json",
     "final_episodes.csv",
@@ -108,6 +109,10 @@ fn a_tiny_experiment_writes_every_output() {
     assert!(eval.starts_with(
         "learner_steps,es_steps,total_env_steps,held_out_episodes,held_out_success_rate"
     ));
+    // Every periodic evaluation's held-out episodes, one row each.
+    let per_episode = std::fs::read_to_string(exp.join("eeppo/seed3/eval_episodes.csv")).unwrap();
+    assert_eq!(per_episode.lines().count(), 1 + 2 * 3, "{per_episode}");
+    assert!(per_episode.starts_with("learner_steps,start,return,length,end,success"));
     // Training episodes count their end reasons too.
     let train = std::fs::read_to_string(exp.join("eeppo/seed3/train.csv")).unwrap();
     assert!(train.lines().next().unwrap().ends_with(

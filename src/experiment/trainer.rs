@@ -17,7 +17,7 @@ use serde::{Deserialize, Serialize};
 use super::config::{ExperimentConfig, Job};
 use super::evaluation::{
     end_name, episodes_csv, es_start, evaluate_protocol, trajectory_csv, EvalSummary,
-    HeldOutSummary, END_REASONS,
+    HeldOutSummary, END_REASONS, EPISODES_HEADER,
 };
 use crate::env::rl_adapter::GaitVecEnv;
 use crate::env::{TrajectoryGenerator, OBS_DIM};
@@ -35,6 +35,9 @@ pub struct EvalRow {
     pub es_steps: u64,
     #[serde(default)]
     pub held_out: HeldOutSummary,
+    /// The held-out episodes one by one (eval_episodes.csv).
+    #[serde(default)]
+    pub episodes: Vec<EvalSummary>,
     /// The nominal start (default when the protocol skips it).
     pub summary: EvalSummary,
 }
@@ -362,6 +365,7 @@ pub fn run_job(
                 learner_steps: steps,
                 es_steps: state.es_steps,
                 held_out: e.summary,
+                episodes: e.episodes,
                 summary: e.nominal.map(|n| n.0).unwrap_or_default(),
             });
         }
@@ -372,7 +376,7 @@ pub fn run_job(
                 &ckpt,
                 serde_json::to_value(&state).map_err(|e| e.to_string())?,
             )?;
-            write_logs(&dir, &state)?;
+            write_logs(&dir, &state, cfg.evaluation.min_speed)?;
             timing.push_str(&format!(
                 "{steps},{},{:.1}\n",
                 state.es_steps,
@@ -385,7 +389,7 @@ pub fn run_job(
     // The final evaluation, its per-episode and step-by-step records, and
     // the done marker last.
     let e = evaluate_now(&learner, &state)?;
-    write_logs(&dir, &state)?;
+    write_logs(&dir, &state, cfg.evaluation.min_speed)?;
     write_atomic(
         &dir.join("final_episodes.csv"),
         episodes_csv(&e.episodes, cfg.evaluation.min_speed).as_bytes(),
@@ -435,7 +439,15 @@ fn sac_config(cfg: &ExperimentConfig) -> crate::rl::SacConfig {
 
 /// eval.csv and train.csv from the in-memory rows (rewritten whole, so a
 /// resumed run never duplicates or loses a row).
-fn write_logs(dir: &Path, state: &JobState) -> Result<(), String> {
+fn write_logs(dir: &Path, state: &JobState, min_speed: f64) -> Result<(), String> {
+    // Every periodic evaluation's held-out episodes, one row each.
+    let mut episodes = format!("learner_steps,{EPISODES_HEADER}\n");
+    for r in &state.eval_rows {
+        for line in episodes_csv(&r.episodes, min_speed).lines().skip(1) {
+            episodes.push_str(&format!("{},{line}\n", r.learner_steps));
+        }
+    }
+    write_atomic(&dir.join("eval_episodes.csv"), episodes.as_bytes()).map_err(|e| e.to_string())?;
     // Held-out columns first (the primary metric), then the nominal start's
     // under their old names.
     let mut eval = String::from(
