@@ -326,6 +326,32 @@ fn bad_experiment_files_name_the_key_and_file() {
             "name: [unclosed".to_string(),
             "malformed.yaml",
         ),
+        // Values that used to panic or hang, refused before any work.
+        (
+            "steps0.yaml",
+            tiny(&d, 1024, 512).replace("  num_steps: 64", "  num_steps: 0"),
+            "ppo.num_steps",
+        ),
+        (
+            "buffer0.yaml",
+            tiny(&d, 1024, 512).replace("  buffer_size: 5000", "  buffer_size: 0"),
+            "sac.buffer_size",
+        ),
+        (
+            "updates.yaml",
+            tiny(&d, 1024, 512).replace("  updates_per_step: 0.5", "  updates_per_step: 1e30"),
+            "sac.updates_per_step",
+        ),
+        (
+            "twice.yaml",
+            tiny(&d, 1024, 512).replace("seeds: [3]", "seeds: [3, 3]"),
+            "listed twice",
+        ),
+        (
+            "escape.yaml",
+            tiny(&d, 1024, 512).replace("name: tiny", "name: .."),
+            "plain directory name",
+        ),
     ];
     for (name, text, needle) in cases {
         let p = d.join(name);

@@ -147,7 +147,12 @@ impl ExperimentConfig {
     }
 
     pub fn validate(&self) -> Result<(), String> {
-        if self.name.is_empty() || self.name.contains('/') {
+        if self.name.is_empty()
+            || self.name.contains('/')
+            || self.name.contains('\\')
+            || self.name == "."
+            || self.name == ".."
+        {
             return Err(format!(
                 "name '{}' must be a plain directory name",
                 self.name
@@ -167,6 +172,29 @@ impl ExperimentConfig {
         }
         if self.num_envs == 0 || self.parallel_jobs == 0 {
             return Err("num_envs and parallel_jobs must be >= 1".into());
+        }
+        if self.num_envs > super::checks::MAX_ENVS {
+            return Err(format!(
+                "num_envs must be <= {} (about 14 MB each), got {}",
+                super::checks::MAX_ENVS,
+                self.num_envs
+            ));
+        }
+        let mut seen = std::collections::HashSet::new();
+        if let Some(s) = self.seeds.iter().find(|s| !seen.insert(**s)) {
+            return Err(format!(
+                "seeds: seed {s} is listed twice (one job would run twice at once)"
+            ));
+        }
+        let mut seen = std::collections::HashSet::new();
+        if let Some(a) = self.algorithms.iter().find(|a| !seen.insert(**a)) {
+            return Err(format!("algorithms: {} is listed twice", a.name()));
+        }
+        super::checks::ppo(&self.ppo)?;
+        super::checks::sac(&self.sac)?;
+        super::checks::es(&self.es)?;
+        if self.es_schedule.every_steps == 0 {
+            return Err("es_schedule.every_steps must be >= 1".into());
         }
         self.env.validate().map_err(|e| format!("env: {e}"))?;
         self.ftg.validate().map_err(|e| format!("ftg: {e}"))?;
