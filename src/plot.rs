@@ -40,6 +40,32 @@ pub struct Band {
     pub points: Vec<(f64, f64, f64)>,
 }
 
+/// A tick label with the digits its size needs: 2500, 1.5, 0.125, 1.2e-5;
+/// large step counts in thousands (300k) or millions (1.5M).
+fn tick(v: f64) -> String {
+    let a = v.abs();
+    let trim = |s: String| {
+        if s.contains('.') {
+            s.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            s
+        }
+    };
+    if a == 0.0 {
+        "0".into()
+    } else if a >= 1e6 {
+        format!("{}M", trim(format!("{:.2}", v / 1e6)))
+    } else if a >= 1e4 {
+        format!("{}k", trim(format!("{:.1}", v / 1e3)))
+    } else if a >= 100.0 {
+        format!("{v:.0}")
+    } else if a >= 1e-3 {
+        trim(format!("{v:.3}"))
+    } else {
+        format!("{v:.1e}")
+    }
+}
+
 /// A panel: title, axis labels, lines; `log_y` plots log10 of y (values are
 /// floored at `floor` so that exact zeros show).
 #[derive(Debug, Clone)]
@@ -140,9 +166,10 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, panel: &Panel) 
             if log_y {
                 format!("{:.0e}", 10f64.powf(*v))
             } else {
-                format!("{v:.3}")
+                tick(*v)
             }
         })
+        .x_label_formatter(&|v| tick(*v))
         .label_style(("sans-serif", 12))
         .draw()
         .map_err(|e| err(e.to_string()))?;
