@@ -271,3 +271,33 @@ fn an_external_episode_joins_the_next_update_once() {
         })
         .is_err());
 }
+
+#[test]
+fn a_diverged_update_is_an_error_naming_the_update() {
+    use gaitlab::rl::ppo::ExternalEpisode;
+    let cfg = PpoConfig {
+        num_steps: 16,
+        minibatch_size: 64,
+        update_epochs: 1,
+        total_steps: 1000,
+        ..PpoConfig::default()
+    };
+    let mut env = PointMass::new(2);
+    let (od, ad) = (env.obs_dim(), env.action_dim());
+    let mut ppo = Ppo::new(cfg, od, ad, 2, 1).unwrap();
+    ppo.begin(&mut env, 1).unwrap();
+    let before = ppo.param_vector();
+    // A NaN reward poisons the advantages of the next update.
+    ppo.add_external_episode(&ExternalEpisode {
+        obs: vec![vec![0.1; od]; 3],
+        actions: vec![vec![0.0; ad]; 3],
+        rewards: vec![0.0, f32::NAN, 0.0],
+        terminated: true,
+        final_obs: vec![0.0; od],
+    })
+    .unwrap();
+    let err = ppo.iterate(&mut env).unwrap_err();
+    assert!(err.contains("PPO diverged at update 1"), "{err}");
+    assert!(err.contains("ppo.learning_rate"), "{err}");
+    assert_eq!(ppo.param_vector(), before, "no NaN reached the weights");
+}

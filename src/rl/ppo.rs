@@ -636,6 +636,20 @@ impl Ppo {
                     .map_err(e)?
                     + (&v_loss * self.config.vf_coef).map_err(e)?)
                 .map_err(e)?;
+                // A diverged learner stops here, before the step spreads the
+                // NaN into the weights (the last checkpoint stays good).
+                let value = loss.to_scalar::<f32>().map_err(e)?;
+                if !value.is_finite() {
+                    return Err(format!(
+                        "PPO diverged at update {} (iteration {}): the loss is {value} (policy {}, value {}); \
+                         likely ppo.learning_rate ({}) too large, or a non-finite reward or observation",
+                        self.opt.step + 1,
+                        self.iteration,
+                        pg_loss.to_scalar::<f32>().map_err(e)?,
+                        v_loss.to_scalar::<f32>().map_err(e)?,
+                        self.config.learning_rate
+                    ));
+                }
                 let grads = loss.backward().map_err(e)?;
                 self.opt
                     .step(&grads, Some(self.config.max_grad_norm))

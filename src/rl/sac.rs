@@ -381,6 +381,22 @@ impl Sac {
                 .mean_all()
                 .map_err(e)?)
         .map_err(e)?;
+        let update = self.updates + 1;
+        let diverged = move |what: &str, loss: &Tensor, key: &str| -> R<()> {
+            let v = loss.to_scalar::<f32>().map_err(e)?;
+            if v.is_finite() {
+                return Ok(());
+            }
+            Err(format!(
+                "SAC diverged at update {update}: the {what} loss is {v}; likely {key} too large, \
+                 or a non-finite reward or observation"
+            ))
+        };
+        diverged(
+            "critic",
+            &critic_loss,
+            &format!("sac.learning_rate ({})", self.config.learning_rate),
+        )?;
         let grads = critic_loss.backward().map_err(e)?;
         self.q_opt.step(&grads, None).map_err(e)?;
         // Actor: alpha logp - min Q(s, a), a ~ pi.
@@ -391,6 +407,14 @@ impl Sac {
             .map_err(e)?
             .mean_all()
             .map_err(e)?;
+        diverged(
+            "actor",
+            &actor_loss,
+            &format!(
+                "sac.learning_rate ({}) or sac.alpha ({})",
+                self.config.learning_rate, self.config.alpha
+            ),
+        )?;
         let grads = actor_loss.backward().map_err(e)?;
         self.actor_opt.step(&grads, None).map_err(e)?;
         if self.config.auto_alpha {
