@@ -423,3 +423,51 @@ fn list_job_and_slurm() {
     assert!(comparison.contains("| sac | 1 |") && !comparison.contains("| eeppo |"));
     let _ = std::fs::remove_dir_all(&d);
 }
+
+#[test]
+fn runs_from_any_directory() {
+    // The bundled A1 is found outside the project directory; a URDF that is
+    // neither on disk nor bundled is still an error naming it.
+    let d = temp("elsewhere");
+    let out = gaitlab()
+        .current_dir(&d)
+        .args([
+            "sim",
+            "--scenario",
+            "stand",
+            "--steps",
+            "5",
+            "--out",
+            "s.csv",
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_eq!(
+        std::fs::read_to_string(d.join("s.csv"))
+            .unwrap()
+            .lines()
+            .count(),
+        6
+    );
+    let out = gaitlab()
+        .current_dir(&d)
+        .args([
+            "sim",
+            "--scenario",
+            "stand",
+            "--steps",
+            "5",
+            "--urdf",
+            "assets/b2/b2.urdf",
+        ])
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("assets/b2/b2.urdf"));
+    let _ = std::fs::remove_dir_all(&d);
+}

@@ -97,14 +97,35 @@ fn shape_of(path: &Path, link: &str, c: &urdf_rs::Collision) -> Result<ShapeDesc
     })
 }
 
+/// The robots under `assets/`, embedded: a relative path that names one
+/// and does not exist from the working directory (gaitlab run from
+/// elsewhere, or installed) reads the embedded copy. A file that exists is
+/// always read from disk, so an edited asset takes effect.
+pub const BUNDLED_URDFS: [(&str, &str); 1] =
+    [("assets/a1/a1.urdf", include_str!("../../assets/a1/a1.urdf"))];
+
 impl RobotModel {
-    /// Parses a URDF file. Errors name the file and the element.
+    /// Parses a URDF file (or the bundled copy of a missing `assets/` path,
+    /// `BUNDLED_URDFS`). Errors name the file and the element.
     pub fn from_urdf(path: impl AsRef<Path>) -> Result<Self, SimError> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| SimError::UrdfRead {
-            path: path.to_path_buf(),
-            source,
-        })?;
+        let text = match std::fs::read_to_string(path) {
+            Ok(text) => text,
+            Err(source) => {
+                let bundled = BUNDLED_URDFS
+                    .iter()
+                    .find(|(name, _)| path.is_relative() && Path::new(name) == path);
+                match (source.kind(), bundled) {
+                    (std::io::ErrorKind::NotFound, Some((_, text))) => text.to_string(),
+                    _ => {
+                        return Err(SimError::UrdfRead {
+                            path: path.to_path_buf(),
+                            source,
+                        })
+                    }
+                }
+            }
+        };
         Self::from_urdf_str(&text, path)
     }
 
