@@ -170,6 +170,11 @@ pub fn bench_env(
     repeats: usize,
     pybullet: Option<&Path>,
 ) -> Result<(), String> {
+    if n == 0 || steps == 0 || repeats == 0 {
+        return Err(format!(
+            "bench env: --envs, --steps and --repeats must be >= 1, got {n}, {steps}, {repeats}"
+        ));
+    }
     println!("GaitEnv, {n} environments standing (zero action, auto-reset), {steps} steps each, best of {repeats}");
     let one = env_steps_per_s(config, n, 1, steps, repeats)?;
     let two = env_steps_per_s(config, n, 2, steps, repeats)?;

@@ -471,3 +471,32 @@ fn runs_from_any_directory() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("assets/b2/b2.urdf"));
     let _ = std::fs::remove_dir_all(&d);
 }
+
+#[test]
+fn tables_name_a_missing_column_instead_of_panicking() {
+    let d = temp("columns");
+    let job = d.join("broken/ppo/seed0");
+    std::fs::create_dir_all(&job).unwrap();
+    let e = r#"{"episode_return": 1.0, "length": 10, "fell": true, "distance": 0.1, "speed": 0.3,
+        "roll_std": 0, "roll_mean": 0, "roll_max": 0, "roll_min": 0,
+        "pitch_std": 0, "pitch_mean": 0, "pitch_max": 0, "pitch_min": 0}"#;
+    std::fs::write(
+        job.join("final.json"),
+        format!(r#"{{"algorithm": "ppo", "seed": 0, "learner_steps": 10, "es_steps": 0, "evaluation": {e}}}"#),
+    )
+    .unwrap();
+    std::fs::write(job.join("eval.csv"), "learner_steps,length\n10,10\n").unwrap();
+    std::fs::write(job.join("final_trajectory.csv"), "t,x\n0.0,0.0\n").unwrap();
+    let out = gaitlab()
+        .arg("tables")
+        .arg(d.join("broken"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "an error, not a panic: {err}");
+    assert!(
+        err.contains("eval.csv") && err.contains("'return'"),
+        "{err}"
+    );
+    let _ = std::fs::remove_dir_all(&d);
+}

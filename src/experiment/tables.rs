@@ -91,11 +91,43 @@ pub fn load(dir: &Path) -> Result<Vec<JobResults>, String> {
                 .map_err(|e| format!("{}: {e}", final_path.display()))?;
             let record: FinalRecord = serde_json::from_str(&text)
                 .map_err(|e| format!("{}: {e}", final_path.display()))?;
+            let eval = read_csv(&sd.join("eval.csv"))?;
+            let trajectory = read_csv(&sd.join("final_trajectory.csv"))?;
+            // The columns the tables and figures read, named if missing.
+            let need = |rows: &[BTreeMap<String, f64>], file: &str, cols: &[&str]| {
+                for c in cols {
+                    if rows.iter().any(|r| !r.contains_key(*c)) {
+                        return Err(format!("{}: no column '{c}'", sd.join(file).display()));
+                    }
+                }
+                Ok(())
+            };
+            need(&eval, "eval.csv", &["learner_steps", "return"])?;
+            need(
+                &trajectory,
+                "final_trajectory.csv",
+                &[
+                    "t",
+                    "x",
+                    "roll",
+                    "pitch",
+                    "roll_rate",
+                    "pitch_rate",
+                    "FR_x",
+                    "FR_z",
+                    "FL_x",
+                    "FL_z",
+                    "RR_x",
+                    "RR_z",
+                    "RL_x",
+                    "RL_z",
+                ],
+            )?;
             out.push(JobResults {
                 algorithm: record.algorithm.clone(),
                 seed: record.seed,
-                eval: read_csv(&sd.join("eval.csv"))?,
-                trajectory: read_csv(&sd.join("final_trajectory.csv"))?,
+                eval,
+                trajectory,
                 record,
                 episode_steps,
             });

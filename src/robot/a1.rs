@@ -202,8 +202,11 @@ impl A1Setup {
 
     pub fn validate(&self) -> Result<(), String> {
         self.engine.validate()?;
-        if self.substeps == 0 {
-            return Err("substeps must be >= 1".into());
+        if self.substeps == 0 || self.substeps > 10_000 {
+            return Err(format!(
+                "substeps must be in 1..=10000, got {}",
+                self.substeps
+            ));
         }
         for d in &self.link_dynamics {
             let mut all = std::iter::once(d.mass_scale).chain(d.inertia_scale);
