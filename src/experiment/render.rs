@@ -128,27 +128,36 @@ pub fn load_policy(
     num_envs: usize,
 ) -> Result<(BoxedPolicy, serde_json::Value), String> {
     let as_f64 = |a: Vec<f32>| -> [f64; 12] { std::array::from_fn(|j| a[j] as f64) };
-    match Ppo::load(ckpt, num_envs) {
-        Ok((ppo, extra)) => Ok((
-            Box::new(move |o: &[f64; OBS_DIM]| {
-                ppo.act_deterministic(&o.map(|x| x as f32)).map(as_f64)
-            }),
-            extra,
+    let ppo = |ckpt: &Path| -> Result<(BoxedPolicy, serde_json::Value), String> {
+        let (ppo, extra) = Ppo::load(ckpt, num_envs)?;
+        let policy: BoxedPolicy = Box::new(move |o: &[f64; OBS_DIM]| {
+            ppo.act_deterministic(&o.map(|x| x as f32)).map(as_f64)
+        });
+        Ok((policy, extra))
+    };
+    let sac = |ckpt: &Path| -> Result<(BoxedPolicy, serde_json::Value), String> {
+        let (sac, extra) = Sac::load(ckpt, num_envs)?;
+        let policy: BoxedPolicy = Box::new(move |o: &[f64; OBS_DIM]| {
+            sac.act_deterministic(&o.map(|x| x as f32)).map(as_f64)
+        });
+        Ok((policy, extra))
+    };
+    // The checkpoint names its learner; older ones are tried as either.
+    match crate::rl::checkpoint::saved_learner(ckpt)?.as_deref() {
+        Some("ppo") => ppo(ckpt),
+        Some("sac") => sac(ckpt),
+        Some(other) => Err(format!(
+            "{}: a checkpoint of learner '{other}', which gaitlab does not know",
+            ckpt.display()
         )),
-        Err(ppo_error) => {
-            let (sac, extra) = Sac::load(ckpt, num_envs).map_err(|sac_error| {
+        None => ppo(ckpt).or_else(|ppo_error| {
+            sac(ckpt).map_err(|sac_error| {
                 format!(
                     "{}: neither a PPO checkpoint ({ppo_error}) nor a SAC one ({sac_error})",
                     ckpt.display()
                 )
-            })?;
-            Ok((
-                Box::new(move |o: &[f64; OBS_DIM]| {
-                    sac.act_deterministic(&o.map(|x| x as f32)).map(as_f64)
-                }),
-                extra,
-            ))
-        }
+            })
+        }),
     }
 }
 

@@ -10,6 +10,22 @@ use candle_core::{Device, Tensor};
 
 pub const WEIGHTS: &str = "weights.safetensors";
 pub const STATE: &str = "state.json";
+/// The key of `state.json` that names the learner that wrote it.
+pub const LEARNER_KEY: &str = "learner";
+
+/// The learner a checkpoint was written by ("ppo", "sac"), `None` for
+/// checkpoints older than the key.
+pub fn saved_learner(dir: &Path) -> Result<Option<String>, String> {
+    let path = dir.join(STATE);
+    let text = std::fs::read_to_string(&path)
+        .map_err(|e| format!("checkpoint {}: {e}", path.display()))?;
+    let state: serde_json::Value =
+        serde_json::from_str(&text).map_err(|e| format!("checkpoint {}: {e}", path.display()))?;
+    Ok(state
+        .get(LEARNER_KEY)
+        .and_then(|v| v.as_str())
+        .map(String::from))
+}
 
 pub fn save(
     dir: &Path,

@@ -714,6 +714,7 @@ impl Ppo {
         tensors.extend(self.opt.state_tensors("adam"));
         let mut state = serde_json::to_value(self.state()).map_err(e)?;
         state["extra"] = extra;
+        state[checkpoint::LEARNER_KEY] = "ppo".into();
         checkpoint::save(dir, &tensors, &state)
     }
 

@@ -529,6 +529,7 @@ impl Sac {
         };
         let mut json = serde_json::to_value(state).map_err(e)?;
         json["extra"] = extra;
+        json[checkpoint::LEARNER_KEY] = "sac".into();
         checkpoint::save(dir, &tensors, &json)
     }
 
