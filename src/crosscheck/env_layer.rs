@@ -276,11 +276,7 @@ fn compare(
         s.episodes = ra[0] as usize + 1;
         let mut worst = [(0usize, 0.0f64); 7];
         for (k, (&u, &v)) in ra.iter().zip(rb).enumerate() {
-            let d = match (u.is_nan(), v.is_nan()) {
-                (true, true) => 0.0,
-                (false, false) => (u - v).abs(),
-                _ => f64::INFINITY,
-            };
+            let d = super::column_difference(u, v);
             let g = group(k);
             if d > worst[g].1 {
                 worst[g] = (k, d);
@@ -294,9 +290,7 @@ fn compare(
             s.first_difference = Some(place(any.0, any.1));
         }
         state_so_far = state_so_far.max(worst[3].1).max(worst[4].1);
-        if !worst[5].1.is_nan() {
-            target_so_far = target_so_far.max(worst[5].1);
-        }
+        target_so_far = target_so_far.max(worst[5].1);
         s.max_observation = s.max_observation.max(worst[0].1);
         s.max_reward = s.max_reward.max(worst[1].1);
         s.max_done = s.max_done.max(worst[2].1);

@@ -179,6 +179,16 @@ impl Trajectory {
     }
 }
 
+/// |u - v| of one CSV cell; a NaN on one side only is an infinite
+/// difference, NaN on both sides agrees.
+pub(crate) fn column_difference(u: f64, v: f64) -> f64 {
+    match (u.is_nan(), v.is_nan()) {
+        (true, true) => 0.0,
+        (false, false) => (u - v).abs(),
+        _ => f64::INFINITY,
+    }
+}
+
 fn wrap(a: f64) -> f64 {
     (a + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI
 }
@@ -238,17 +248,10 @@ pub fn compare(name: &str, a: &Trajectory, b: &Trajectory) -> Result<ScenarioSum
     let mut first_difference_column = None;
     let mut max_difference = 0.0f64;
     for (i, (ra, rb)) in a.rows.iter().zip(&b.rows).enumerate() {
-        // A NaN on one side only is an infinite difference; NaN on both
-        // sides agrees.
-        let diff = |u: f64, v: f64| match (u.is_nan(), v.is_nan()) {
-            (true, true) => 0.0,
-            (false, false) => (u - v).abs(),
-            _ => f64::INFINITY,
-        };
         let (col, worst) = ra
             .iter()
             .zip(rb)
-            .map(|(&u, &v)| diff(u, v))
+            .map(|(&u, &v)| column_difference(u, v))
             .enumerate()
             .fold((0, 0.0f64), |m, (k, d)| if d > m.1 { (k, d) } else { m });
         if first_difference.is_none() && worst > 0.0 {

@@ -267,36 +267,17 @@ fn held_out_tables(by_alg: &BTreeMap<usize, Vec<&JobResults>>) -> (String, Strin
             .map(|(r, c)| format!("{r} {c}"))
             .collect();
         let nominal = g.iter().filter(|j| nominal_success(j)).count();
+        let (pm, psd, piqm) = (stats::mean(&p), stats::sample_sd(&p), stats::iqm(&p));
+        let (rm, rsd, riqm) = (stats::mean(&ret), stats::sample_sd(&ret), stats::iqm(&ret));
+        let (sm, ssd) = (stats::mean(&speed), stats::sample_sd(&speed));
         let _ = writeln!(
             md,
-            "| {alg} | {n} | {starts} | {k} of {n} [{:.2}, {:.2}] | {:.3} ({:.3}) | {:.3} [{:.3}, {:.3}] | {:.1} ({:.1}) | {:.1} [{:.1}, {:.1}] | {:.3} ({:.3}) | {} | {nominal} of {n} |",
-            lo,
-            hi,
-            stats::mean(&p),
-            stats::sample_sd(&p),
-            stats::iqm(&p),
-            plo,
-            phi,
-            stats::mean(&ret),
-            stats::sample_sd(&ret),
-            stats::iqm(&ret),
-            rlo,
-            rhi,
-            stats::mean(&speed),
-            stats::sample_sd(&speed),
+            "| {alg} | {n} | {starts} | {k} of {n} [{lo:.2}, {hi:.2}] | {pm:.3} ({psd:.3}) | {piqm:.3} [{plo:.3}, {phi:.3}] | {rm:.1} ({rsd:.1}) | {riqm:.1} [{rlo:.1}, {rhi:.1}] | {sm:.3} ({ssd:.3}) | {} | {nominal} of {n} |",
             ends_text.join(", "),
         );
         let _ = write!(
             csv,
-            "{alg},{n},{starts},{k},{lo:.6},{hi:.6},{:.6},{:.6},{:.6},{plo:.6},{phi:.6},{:.6},{:.6},{:.6},{rlo:.6},{rhi:.6},{:.6},{:.6}",
-            stats::mean(&p),
-            stats::sample_sd(&p),
-            stats::iqm(&p),
-            stats::mean(&ret),
-            stats::sample_sd(&ret),
-            stats::iqm(&ret),
-            stats::mean(&speed),
-            stats::sample_sd(&speed),
+            "{alg},{n},{starts},{k},{lo:.6},{hi:.6},{pm:.6},{psd:.6},{piqm:.6},{plo:.6},{phi:.6},{rm:.6},{rsd:.6},{riqm:.6},{rlo:.6},{rhi:.6},{sm:.6},{ssd:.6}",
         );
         for c in ends.values() {
             let _ = write!(csv, ",{c}");
