@@ -81,33 +81,6 @@ pub fn load(dir: &Path) -> Result<(HashMap<String, Tensor>, serde_json::Value), 
     Ok((tensors, state))
 }
 
-/// Sets each named variable from `tensors`; a missing tensor or a shape that
-/// does not match the config is an error naming it.
-pub fn restore_params(
-    params: &super::nn::Params,
-    tensors: &HashMap<String, Tensor>,
-    dir: &Path,
-) -> Result<(), String> {
-    for (name, var) in &params.vars {
-        let t = tensors.get(name).ok_or_else(|| {
-            format!(
-                "checkpoint {}: missing tensor '{name}' (does it match the config?)",
-                dir.display()
-            )
-        })?;
-        if t.dims() != var.dims() {
-            return Err(format!(
-                "checkpoint {}: tensor '{name}' has shape {:?}, the config needs {:?}",
-                dir.display(),
-                t.dims(),
-                var.dims()
-            ));
-        }
-        var.set(t).map_err(|e| e.to_string())?;
-    }
-    Ok(())
-}
-
 /// The typed learner state of `state.json`; errors name the checkpoint.
 pub fn parse_state<T: serde::de::DeserializeOwned>(
     dir: &Path,

@@ -1,8 +1,12 @@
-//! Learners on candle (CPU, f32): networks, PPO, SAC, rollout and replay
-//! storage, checkpoints, and small control tasks to prove them on.
+//! Learners (CPU, f32): networks with a hand-written backward pass
+//! (`mlp`, checked against candle's autograd in `nn`), PPO, SAC, rollout
+//! and replay storage, safetensors checkpoints, and small control tasks to
+//! prove them on.
 
 pub mod checkpoint;
 pub mod gae;
+pub mod kernels;
+pub mod mlp;
 pub mod nn;
 pub mod normalizer;
 pub mod optim;

@@ -1,6 +1,7 @@
-//! Parameters and MLPs on candle (CPU, f32), initialised from a seeded RNG
-//! (candle's own random init is not seedable) with CleanRL's orthogonal
-//! scheme.
+//! The networks' initialisation (CleanRL's orthogonal scheme from a seeded
+//! RNG; candle's own random init is not seedable), and the same MLP on
+//! candle's autograd: the reference the learners' hand-written backward
+//! passes (`mlp`) are checked against in tests/rl_grad.rs.
 
 use std::collections::BTreeMap;
 
@@ -77,7 +78,7 @@ impl Params {
 }
 
 /// A Gaussian matrix's QR factor: an orthogonal init (Saxe et al.), scaled.
-fn orthogonal(rows: usize, cols: usize, gain: f64, rng: &mut ChaCha8Rng) -> Vec<f32> {
+pub fn orthogonal(rows: usize, cols: usize, gain: f64, rng: &mut ChaCha8Rng) -> Vec<f32> {
     let (n, m) = if rows >= cols {
         (rows, cols)
     } else {

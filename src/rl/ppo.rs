@@ -5,10 +5,10 @@
 //! epochs, advantage normalisation, gradient-norm clipping, running
 //! observation normalisation and return-based reward scaling.
 
-use std::collections::HashMap;
+use std::ops::Range;
 use std::path::Path;
 
-use candle_core::{Device, Tensor, Var, D};
+use candle_core::{Tensor, D};
 use rand::seq::SliceRandom;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -16,7 +16,8 @@ use serde::{Deserialize, Serialize};
 
 use super::checkpoint;
 use super::gae::gae;
-use super::nn::{rand_distr_normal, Activation, Mlp, Params};
+use super::mlp::{Mlp, ParamSet, Tape};
+use super::nn::{rand_distr_normal, Activation};
 use super::normalizer::RunningStats;
 use super::optim::Adam;
 use super::vec_env::{check_sizes, VecEnvironment};
@@ -204,11 +205,16 @@ pub struct Ppo {
     pub obs_dim: usize,
     pub action_dim: usize,
     pub num_envs: usize,
-    params: Params,
+    /// Actor, critic, then the log-std, in one flat buffer (one optimiser,
+    /// one gradient norm).
+    params: ParamSet,
     actor: Mlp,
     critic: Mlp,
-    log_std: Var,
+    log_std: Range<usize>,
     opt: Adam,
+    grads: Vec<f32>,
+    actor_tape: Tape,
+    critic_tape: Tape,
     rng: ChaCha8Rng,
     pub obs_stats: RunningStats,
     return_stats: RunningStats,
@@ -220,6 +226,178 @@ pub struct Ppo {
     pending: Option<Rollout>,
 }
 
+/// The per-sample clipped surrogate (eq. 17) and its derivative in the
+/// ratio: max(-A r, -A clip(r, 1 - c, 1 + c)). Where the two branches tie
+/// (inside the clip) the derivative is -A, beyond it the clipped branch
+/// wins and passes none.
+pub fn surrogate_and_grad(ratio: f64, adv: f64, clip: f64) -> (f64, f64) {
+    let unclipped = -adv * ratio;
+    let clipped = -adv * ratio.clamp(1.0 - clip, 1.0 + clip);
+    let inside = (1.0 - clip..=1.0 + clip).contains(&ratio);
+    let grad = if inside || unclipped > clipped {
+        -adv
+    } else {
+        0.0
+    };
+    (unclipped.max(clipped), grad)
+}
+
+/// The losses of one minibatch (for the statistics and the divergence check).
+struct MinibatchLosses {
+    policy: f64,
+    value: f64,
+    entropy: f64,
+    log_ratio: Vec<f64>,
+}
+
+/// One minibatch, gathered from the rollout.
+#[derive(Default)]
+struct Minibatch {
+    rows: usize,
+    obs: Vec<f32>,
+    actions: Vec<f32>,
+    logp: Vec<f32>,
+    advantages: Vec<f32>,
+    returns: Vec<f32>,
+    values: Vec<f32>,
+}
+
+impl Minibatch {
+    fn gather(&mut self, r: &Rollout, index: &[u32], od: usize, ad: usize, norm_adv: bool) {
+        self.rows = index.len();
+        for v in [
+            &mut self.obs,
+            &mut self.actions,
+            &mut self.logp,
+            &mut self.advantages,
+            &mut self.returns,
+            &mut self.values,
+        ] {
+            v.clear();
+        }
+        for &i in index {
+            let i = i as usize;
+            self.obs.extend_from_slice(&r.obs[i * od..(i + 1) * od]);
+            self.actions
+                .extend_from_slice(&r.actions[i * ad..(i + 1) * ad]);
+            self.logp.push(r.logp[i]);
+            self.advantages.push(r.advantages[i]);
+            self.returns.push(r.returns[i]);
+            self.values.push(r.values[i]);
+        }
+        // Advantage normalisation per minibatch (CleanRL; the sample std).
+        if norm_adv && self.rows > 1 {
+            let n = self.rows as f64;
+            let mean = self.advantages.iter().map(|&x| x as f64).sum::<f64>() / n;
+            let var = self
+                .advantages
+                .iter()
+                .map(|&x| (x as f64 - mean).powi(2))
+                .sum::<f64>()
+                / (n - 1.0);
+            let std = var.sqrt() + 1e-8;
+            for x in self.advantages.iter_mut() {
+                *x = ((*x as f64 - mean) / std) as f32;
+            }
+        }
+    }
+}
+
+/// The actor's half of a minibatch: the clipped surrogate through the
+/// Gaussian log-density into the mean (backward through the actor, into
+/// `grads`) and into the log-std (returned, one value per dimension).
+/// Returns (policy loss, log ratios, d loss / d log_std).
+fn actor_minibatch(
+    actor: &Mlp,
+    params: &[f32],
+    log_std: &[f32],
+    mb: &Minibatch,
+    clip: f64,
+    tape: &mut Tape,
+    grads: &mut [f32],
+) -> (f64, Vec<f64>, Vec<f64>) {
+    let (m, ad) = (mb.rows, log_std.len());
+    actor.forward(params, &mb.obs, m, tape);
+    let mean = tape.output();
+    let std: Vec<f64> = log_std.iter().map(|&l| (l as f64).exp()).collect();
+    let half_log_tau = 0.5 * std::f64::consts::TAU.ln();
+    let mut d_mean = vec![0f32; m * ad];
+    let mut d_log_std = vec![0f64; ad];
+    let mut log_ratio = Vec::with_capacity(m);
+    let mut policy = 0.0;
+    for i in 0..m {
+        let row = i * ad..(i + 1) * ad;
+        let z: Vec<f64> = row
+            .clone()
+            .map(|k| (mb.actions[k] - mean[k]) as f64 / std[k - i * ad])
+            .collect();
+        let logp: f64 = (0..ad)
+            .map(|j| -0.5 * z[j] * z[j] - log_std[j] as f64 - half_log_tau)
+            .sum();
+        let lr = logp - mb.logp[i] as f64;
+        let ratio = lr.exp();
+        let (loss, d_ratio) = surrogate_and_grad(ratio, mb.advantages[i] as f64, clip);
+        policy += loss / m as f64;
+        log_ratio.push(lr);
+        // d logp / d mean_j = z_j / std_j; d logp / d log_std_j = z_j^2 - 1.
+        let d_logp = d_ratio * ratio / m as f64;
+        for j in 0..ad {
+            d_mean[i * ad + j] = (d_logp * z[j] / std[j]) as f32;
+            d_log_std[j] += d_logp * (z[j] * z[j] - 1.0);
+        }
+    }
+    actor.backward(params, tape, &d_mean, Some(grads), None);
+    (policy, log_ratio, d_log_std)
+}
+
+/// The critic's half: the (clipped) value loss, 0.5 mean(max(unclipped,
+/// clipped)), backward through the critic scaled by `vf_coef`. Returns the
+/// value loss.
+fn critic_minibatch(
+    critic: &Mlp,
+    params: &[f32],
+    mb: &Minibatch,
+    config: &PpoConfig,
+    tape: &mut Tape,
+    grads: &mut [f32],
+) -> f64 {
+    let m = mb.rows;
+    critic.forward(params, &mb.obs, m, tape);
+    let v = tape.output();
+    let c = config.clip_coef;
+    let mut loss = 0.0;
+    let mut d_v = vec![0f32; m];
+    for i in 0..m {
+        let (vi, ret, old) = (v[i] as f64, mb.returns[i] as f64, mb.values[i] as f64);
+        let unclipped = (vi - ret).powi(2);
+        // d/dv of each branch; the clipped one passes no gradient outside.
+        let d_unclipped = 2.0 * (vi - ret);
+        let (per_sample, d) = if config.clip_vloss {
+            let delta = vi - old;
+            let v_clipped = old + delta.clamp(-c, c);
+            let clipped = (v_clipped - ret).powi(2);
+            let d_clipped = if (-c..=c).contains(&delta) {
+                2.0 * (v_clipped - ret)
+            } else {
+                0.0
+            };
+            if unclipped > clipped {
+                (unclipped, d_unclipped)
+            } else if clipped > unclipped {
+                (clipped, d_clipped)
+            } else {
+                (unclipped, 0.5 * (d_unclipped + d_clipped))
+            }
+        } else {
+            (unclipped, d_unclipped)
+        };
+        loss += 0.5 * per_sample / m as f64;
+        d_v[i] = (config.vf_coef * 0.5 * d / m as f64) as f32;
+    }
+    critic.backward(params, tape, &d_v, Some(grads), None);
+    loss
+}
+
 impl Ppo {
     pub fn new(
         config: PpoConfig,
@@ -229,7 +407,7 @@ impl Ppo {
         seed: u64,
     ) -> R<Self> {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        let mut params = Params::default();
+        let mut params = ParamSet::default();
         let sizes = |out: usize| [vec![obs_dim], config.hidden.clone(), vec![out]].concat();
         let actor = Mlp::new(
             &mut params,
@@ -238,8 +416,7 @@ impl Ppo {
             config.activation,
             0.01,
             &mut rng,
-        )
-        .map_err(e)?;
+        );
         let critic = Mlp::new(
             &mut params,
             "critic",
@@ -247,15 +424,13 @@ impl Ppo {
             config.activation,
             1.0,
             &mut rng,
-        )
-        .map_err(e)?;
-        let log_std = params
-            .add(
-                "actor.log_std",
-                Tensor::full(config.init_log_std as f32, action_dim, &Device::Cpu).map_err(e)?,
-            )
-            .map_err(e)?;
-        let opt = Adam::new(&params, config.learning_rate, config.adam_eps).map_err(e)?;
+        );
+        let log_std = params.add(
+            "actor.log_std",
+            &[action_dim],
+            vec![config.init_log_std as f32; action_dim],
+        );
+        let opt = Adam::new(&params, config.learning_rate, config.adam_eps);
         Ok(Self {
             obs_stats: RunningStats::new(obs_dim),
             return_stats: RunningStats::new(1),
@@ -264,21 +439,20 @@ impl Ppo {
             obs_dim,
             action_dim,
             num_envs,
+            grads: vec![0.0; params.len()],
             params,
             actor,
             critic,
             log_std,
             opt,
+            actor_tape: Tape::default(),
+            critic_tape: Tape::default(),
             rng,
             global_step: 0,
             iteration: 0,
             obs: Vec::new(),
             pending: None,
         })
-    }
-
-    fn tensor(&self, rows: &[f32], width: usize) -> R<Tensor> {
-        Tensor::from_slice(rows, (rows.len() / width, width), &Device::Cpu).map_err(e)
     }
 
     fn normalized(&self, raw: &[f32]) -> Vec<f32> {
@@ -289,32 +463,40 @@ impl Ppo {
         x
     }
 
-    fn values(&self, obs_norm: &[f32]) -> R<Vec<f32>> {
-        let v = self
-            .critic
-            .forward(&self.tensor(obs_norm, self.obs_dim)?)
-            .map_err(e)?;
-        v.flatten_all().map_err(e)?.to_vec1::<f32>().map_err(e)
+    fn means(&self, obs_norm: &[f32]) -> Vec<f32> {
+        let rows = obs_norm.len() / self.obs_dim;
+        self.actor
+            .infer(&self.params.data[self.actor.span()], obs_norm, rows)
+    }
+
+    fn values(&self, obs_norm: &[f32]) -> Vec<f32> {
+        let rows = obs_norm.len() / self.obs_dim;
+        self.critic
+            .infer(&self.params.data[self.critic.span()], obs_norm, rows)
+    }
+
+    fn log_std(&self) -> &[f32] {
+        &self.params.data[self.log_std.clone()]
     }
 
     /// The deterministic action (the policy mean) for raw observations, one
     /// row per environment.
     pub fn act_deterministic(&self, raw_obs: &[f32]) -> R<Vec<f32>> {
-        let x = self.tensor(&self.normalized(raw_obs), self.obs_dim)?;
-        self.actor
-            .forward(&x)
-            .map_err(e)?
-            .flatten_all()
-            .map_err(e)?
-            .to_vec1::<f32>()
-            .map_err(e)
+        if raw_obs.len() % self.obs_dim != 0 {
+            return Err(format!(
+                "PPO: {} observation values are not rows of {}",
+                raw_obs.len(),
+                self.obs_dim
+            ));
+        }
+        Ok(self.means(&self.normalized(raw_obs)))
     }
 
     /// A stochastic action for one raw observation, sampled with `rng` (not
     /// PPO's own stream, so that callers in parallel stay deterministic).
     pub fn sample_action(&self, raw_obs: &[f32], rng: &mut ChaCha8Rng) -> R<Vec<f32>> {
         let mean = self.act_deterministic(raw_obs)?;
-        let log_std = self.log_std.as_tensor().to_vec1::<f32>().map_err(e)?;
+        let log_std = self.log_std();
         let noise = rand_distr_normal(rng, self.action_dim);
         Ok((0..self.action_dim)
             .map(|j| mean[j] + (log_std[j] as f64).exp() as f32 * noise[j] as f32)
@@ -341,15 +523,8 @@ impl Ppo {
         if obs.len() != steps * od || actions.len() != steps * ad {
             return Err("external episode: wrong observation or action size".into());
         }
-        let mean = self
-            .actor
-            .forward(&self.tensor(&obs, od)?)
-            .map_err(e)?
-            .flatten_all()
-            .map_err(e)?
-            .to_vec1::<f32>()
-            .map_err(e)?;
-        let log_std = self.log_std.as_tensor().to_vec1::<f32>().map_err(e)?;
+        let mean = self.means(&obs);
+        let log_std = self.log_std();
         let logp: Vec<f32> = (0..steps)
             .map(|i| {
                 (0..ad)
@@ -361,7 +536,7 @@ impl Ppo {
                     .sum::<f64>() as f32
             })
             .collect();
-        let values = self.values(&obs)?;
+        let values = self.values(&obs);
         let mut rewards = ep.rewards.clone();
         if self.config.normalize_rewards {
             let scale = (self.return_stats.var[0] + 1e-8).sqrt();
@@ -372,7 +547,7 @@ impl Ppo {
         let final_value = if ep.terminated {
             0.0
         } else {
-            self.values(&self.normalized(&ep.final_obs))?[0]
+            self.values(&self.normalized(&ep.final_obs))[0]
         };
         let mut term = vec![false; steps];
         let mut trunc = vec![false; steps];
@@ -450,17 +625,13 @@ impl Ppo {
         let mut b_term = Vec::with_capacity(t * n);
         let mut b_trunc = Vec::with_capacity(t * n);
         let mut b_trunc_val = vec![0f32; t * n];
-        let log_std = self.log_std.as_tensor().to_vec1::<f32>().map_err(e)?;
+        let log_std = self.log_std().to_vec();
         for step in 0..t {
             if self.config.normalize_obs {
                 self.obs_stats.update(&self.obs);
             }
             let obs_norm = self.normalized(&self.obs);
-            let mean = self
-                .actor
-                .forward(&self.tensor(&obs_norm, od)?)
-                .map_err(e)?;
-            let mean = mean.flatten_all().map_err(e)?.to_vec1::<f32>().map_err(e)?;
+            let mean = self.means(&obs_norm);
             let noise = rand_distr_normal(&mut self.rng, n * ad);
             let action: Vec<f32> = (0..n * ad)
                 .map(|k| mean[k] + (log_std[k % ad] as f64).exp() as f32 * noise[k] as f32)
@@ -475,7 +646,7 @@ impl Ppo {
                         .sum::<f64>() as f32
                 })
                 .collect();
-            let values = self.values(&obs_norm)?;
+            let values = self.values(&obs_norm);
             let tr = env.step(&action)?;
             self.global_step += n as u64;
             let mut rewards = tr.rewards.clone();
@@ -499,7 +670,7 @@ impl Ppo {
                     let final_obs = tr.final_obs[i]
                         .as_ref()
                         .ok_or("truncated episode without a final observation")?;
-                    b_trunc_val[step * n + i] = self.values(&self.normalized(final_obs))?[0];
+                    b_trunc_val[step * n + i] = self.values(&self.normalized(final_obs))[0];
                 }
             }
             b_obs.extend_from_slice(&obs_norm);
@@ -512,7 +683,7 @@ impl Ppo {
             stats.episodes.extend(tr.episodes.iter().copied());
             self.obs = tr.obs;
         }
-        let last_values = self.values(&self.normalized(&self.obs))?;
+        let last_values = self.values(&self.normalized(&self.obs));
         let (adv, returns) = gae(
             n,
             &b_rew,
@@ -551,128 +722,60 @@ impl Ppo {
     }
 
     /// The PPO update on a collected rollout: `update_epochs` passes of
-    /// shuffled minibatches. Fills the loss fields of `stats`.
+    /// shuffled minibatches. Fills the loss fields of `stats`. The actor's
+    /// and the critic's halves of each minibatch are independent networks
+    /// and run side by side (rayon::join); each half's arithmetic is the
+    /// same on one thread or two.
     pub fn update(&mut self, rollout: &Rollout, stats: &mut IterationStats) -> R<()> {
         let (od, ad) = (self.obs_dim, self.action_dim);
-        let Rollout {
-            obs: b_obs,
-            actions: b_act,
-            logp: b_logp,
-            values: b_val,
-            advantages: adv,
-            returns,
-        } = rollout;
-        let batch = b_logp.len();
-        let mb = self.config.minibatch_size.min(batch).max(1);
-        let obs_t = self.tensor(b_obs, od)?;
-        let act_t = self.tensor(b_act, ad)?;
-        let vec1 = |v: &[f32]| Tensor::from_slice(v, v.len(), &Device::Cpu).map_err(e);
-        let (logp_t, adv_t, ret_t, val_t) =
-            (vec1(b_logp)?, vec1(adv)?, vec1(returns)?, vec1(b_val)?);
+        let batch = rollout.logp.len();
+        let mb_size = self.config.minibatch_size.min(batch).max(1);
         let mut index: Vec<u32> = (0..batch as u32).collect();
         let (mut pl, mut vl, mut ent, mut kl, mut cf, mut count) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
         let c = self.config.clip_coef;
+        let mut mb = Minibatch::default();
         for _ in 0..self.config.update_epochs {
             index.shuffle(&mut self.rng);
-            for chunk in index.chunks(mb) {
-                let idx = Tensor::from_slice(chunk, chunk.len(), &Device::Cpu).map_err(e)?;
-                let o = obs_t.index_select(&idx, 0).map_err(e)?;
-                let a = act_t.index_select(&idx, 0).map_err(e)?;
-                let old_logp = logp_t.index_select(&idx, 0).map_err(e)?;
-                let mut mb_adv = adv_t.index_select(&idx, 0).map_err(e)?;
-                let mb_ret = ret_t.index_select(&idx, 0).map_err(e)?;
-                let mb_val = val_t.index_select(&idx, 0).map_err(e)?;
-                if self.config.norm_adv && chunk.len() > 1 {
-                    let m = mb_adv.mean_all().map_err(e)?;
-                    let centered = mb_adv.broadcast_sub(&m).map_err(e)?;
-                    let std = centered.sqr().map_err(e)?.sum_all().map_err(e)?;
-                    let std = (std / (chunk.len() as f64 - 1.0))
-                        .map_err(e)?
-                        .sqrt()
-                        .map_err(e)?;
-                    mb_adv = centered
-                        .broadcast_div(&(std + 1e-8).map_err(e)?)
-                        .map_err(e)?;
-                }
-                let mean = self.actor.forward(&o).map_err(e)?;
-                let log_std = self.log_std.as_tensor();
-                let new_logp = gaussian_log_prob(&a, &mean, log_std).map_err(e)?;
-                let pg_loss =
-                    clipped_surrogate_loss(&new_logp, &old_logp, &mb_adv, c).map_err(e)?;
-                let new_v = self
-                    .critic
-                    .forward(&o)
-                    .map_err(e)?
-                    .flatten_all()
-                    .map_err(e)?;
-                let v_loss = if self.config.clip_vloss {
-                    let unclipped = (&new_v - &mb_ret).map_err(e)?.sqr().map_err(e)?;
-                    let clipped_v = (&mb_val
-                        + (&new_v - &mb_val).map_err(e)?.clamp(-c, c).map_err(e)?)
-                    .map_err(e)?;
-                    let clipped = (clipped_v - &mb_ret).map_err(e)?.sqr().map_err(e)?;
-                    (unclipped
-                        .maximum(&clipped)
-                        .map_err(e)?
-                        .mean_all()
-                        .map_err(e)?
-                        * 0.5)
-                        .map_err(e)?
-                } else {
-                    ((&new_v - &mb_ret)
-                        .map_err(e)?
-                        .sqr()
-                        .map_err(e)?
-                        .mean_all()
-                        .map_err(e)?
-                        * 0.5)
-                        .map_err(e)?
-                };
-                // Entropy of the diagonal Gaussian: sum(log_std + 0.5 ln(2 pi e)).
-                let entropy = (log_std.sum_all().map_err(e)?
-                    + 0.5 * (1.0 + std::f64::consts::TAU.ln()) * self.action_dim as f64)
-                    .map_err(e)?;
-                let loss = ((&pg_loss - (&entropy * self.config.ent_coef).map_err(e)?)
-                    .map_err(e)?
-                    + (&v_loss * self.config.vf_coef).map_err(e)?)
-                .map_err(e)?;
+            for chunk in index.chunks(mb_size) {
+                mb.gather(rollout, chunk, od, ad, self.config.norm_adv);
+                let losses = self.minibatch(&mb);
+                let loss = losses.policy - self.config.ent_coef * losses.entropy
+                    + self.config.vf_coef * losses.value;
                 // A diverged learner stops here, before the step spreads the
                 // NaN into the weights (the last checkpoint stays good).
-                let value = loss.to_scalar::<f32>().map_err(e)?;
-                if !value.is_finite() {
+                if !loss.is_finite() {
                     return Err(format!(
-                        "PPO diverged at update {} (iteration {}): the loss is {value} (policy {}, value {}); \
+                        "PPO diverged at update {} (iteration {}): the loss is {loss} (policy {}, value {}); \
                          likely ppo.learning_rate ({}) too large, or a non-finite reward or observation",
                         self.opt.step + 1,
                         self.iteration,
-                        pg_loss.to_scalar::<f32>().map_err(e)?,
-                        v_loss.to_scalar::<f32>().map_err(e)?,
+                        losses.policy,
+                        losses.value,
                         self.config.learning_rate
                     ));
                 }
-                let grads = loss.backward().map_err(e)?;
-                self.opt
-                    .step(&grads, Some(self.config.max_grad_norm))
-                    .map_err(e)?;
+                self.opt.step(
+                    &mut self.params.data,
+                    &self.grads,
+                    Some(self.config.max_grad_norm),
+                );
                 // Diagnostics (CleanRL's approx_kl and clip fraction).
-                let log_ratio = (&new_logp - &old_logp)
-                    .map_err(e)?
-                    .to_vec1::<f32>()
-                    .map_err(e)?;
-                let m = log_ratio.len() as f64;
-                kl += log_ratio
+                let m = losses.log_ratio.len() as f64;
+                kl += losses
+                    .log_ratio
                     .iter()
-                    .map(|&lr| ((lr as f64).exp() - 1.0) - lr as f64)
+                    .map(|&lr| (lr.exp() - 1.0) - lr)
                     .sum::<f64>()
                     / m;
-                cf += log_ratio
+                cf += losses
+                    .log_ratio
                     .iter()
-                    .filter(|&&lr| ((lr as f64).exp() - 1.0).abs() > c)
+                    .filter(|&&lr| (lr.exp() - 1.0).abs() > c)
                     .count() as f64
                     / m;
-                pl += pg_loss.to_scalar::<f32>().map_err(e)? as f64;
-                vl += v_loss.to_scalar::<f32>().map_err(e)? as f64;
-                ent += entropy.to_scalar::<f32>().map_err(e)? as f64;
+                pl += losses.policy;
+                vl += losses.value;
+                ent += losses.entropy;
                 count += 1.0;
             }
         }
@@ -682,6 +785,76 @@ impl Ppo {
         stats.approx_kl = kl / count;
         stats.clip_fraction = cf / count;
         Ok(())
+    }
+
+    /// The loss and its gradient (laid out as `params()`) on the rows
+    /// `index` of `rollout`, without a step (for the gradient checks).
+    pub fn loss_gradient(&mut self, rollout: &Rollout, index: &[u32]) -> (f64, Vec<f32>) {
+        let mut mb = Minibatch::default();
+        mb.gather(
+            rollout,
+            index,
+            self.obs_dim,
+            self.action_dim,
+            self.config.norm_adv,
+        );
+        let l = self.minibatch(&mb);
+        let loss = l.policy - self.config.ent_coef * l.entropy + self.config.vf_coef * l.value;
+        (loss, self.grads.clone())
+    }
+
+    /// The parameters: actor, critic, then the log-std.
+    pub fn params(&self) -> &ParamSet {
+        &self.params
+    }
+
+    /// The loss gradient of one minibatch into `self.grads`.
+    fn minibatch(&mut self, mb: &Minibatch) -> MinibatchLosses {
+        self.grads.fill(0.0);
+        let (actor_span, critic_span) = (self.actor.span(), self.critic.span());
+        let data = &self.params.data;
+        let log_std = &data[self.log_std.clone()];
+        // Spans in creation order: actor, critic, log-std.
+        let (g_actor, rest) = self.grads.split_at_mut(critic_span.start);
+        let (g_critic, g_log_std) = rest.split_at_mut(critic_span.len());
+        let (actor, critic, config) = (&self.actor, &self.critic, &self.config);
+        let (actor_tape, critic_tape) = (&mut self.actor_tape, &mut self.critic_tape);
+        let ((policy, log_ratio, d_log_std), value) = rayon::join(
+            || {
+                actor_minibatch(
+                    actor,
+                    &data[actor_span],
+                    log_std,
+                    mb,
+                    config.clip_coef,
+                    actor_tape,
+                    g_actor,
+                )
+            },
+            || {
+                critic_minibatch(
+                    critic,
+                    &data[critic_span.clone()],
+                    mb,
+                    config,
+                    critic_tape,
+                    g_critic,
+                )
+            },
+        );
+        // Entropy of the diagonal Gaussian: sum(log_std + 0.5 ln(2 pi e));
+        // the loss carries -ent_coef times it.
+        for (g, d) in g_log_std.iter_mut().zip(&d_log_std) {
+            *g = (d - config.ent_coef) as f32;
+        }
+        let entropy = log_std.iter().map(|&l| l as f64).sum::<f64>()
+            + 0.5 * (1.0 + std::f64::consts::TAU.ln()) * self.action_dim as f64;
+        MinibatchLosses {
+            policy,
+            value,
+            entropy,
+            log_ratio,
+        }
     }
 
     fn state(&self) -> PpoState {
@@ -705,13 +878,8 @@ impl Ppo {
     /// iteration boundary; the run continues after `begin` with the boundary
     /// seed, in the saved run and in the resumed one alike.
     pub fn save(&self, dir: &Path, extra: serde_json::Value) -> R<()> {
-        let mut tensors: HashMap<String, Tensor> = self
-            .params
-            .vars
-            .iter()
-            .map(|(k, v)| (k.clone(), v.as_tensor().clone()))
-            .collect();
-        tensors.extend(self.opt.state_tensors("adam"));
+        let mut tensors = self.params.tensors(&self.params.data, "", "");
+        tensors.extend(self.opt.state_tensors(&self.params, "adam"));
         let mut state = serde_json::to_value(self.state()).map_err(e)?;
         state["extra"] = extra;
         state[checkpoint::LEARNER_KEY] = "ppo".into();
@@ -731,10 +899,11 @@ impl Ppo {
             num_envs,
             0,
         )?;
-        checkpoint::restore_params(&ppo.params, &tensors, dir)?;
+        let mut data = std::mem::take(&mut ppo.params.data);
+        ppo.params.restore(&mut data, &tensors, "", "", dir)?;
+        ppo.params.data = data;
         ppo.opt
-            .load_state("adam", &tensors, state.adam_step)
-            .map_err(|m| format!("checkpoint {}: {m}", dir.display()))?;
+            .load_state(&ppo.params, "adam", &tensors, state.adam_step, dir)?;
         ppo.global_step = state.global_step;
         ppo.iteration = state.iteration;
         ppo.rng = state.rng;
@@ -753,6 +922,6 @@ impl Ppo {
 
     /// Parameter values, for tests and diagnostics.
     pub fn param_vector(&self) -> Vec<f32> {
-        self.params.flat()
+        self.params.data.clone()
     }
 }

@@ -12,7 +12,9 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use super::checkpoint;
-use super::nn::{rand_distr_normal, Activation, Mlp, Params};
+use super::kernels;
+use super::mlp::{Mlp, ParamSet, Tape};
+use super::nn::{rand_distr_normal, Activation};
 use super::optim::Adam;
 use super::vec_env::{check_sizes, VecEnvironment};
 
@@ -154,15 +156,15 @@ impl ReplayBuffer {
         self.len = (self.len + 1).min(self.capacity);
     }
 
-    /// A batch of rows as a (batch, width) tensor.
-    fn sample(&self, batch: usize, rng: &mut ChaCha8Rng) -> R<Tensor> {
+    /// A batch of rows (batch x width), drawn with replacement.
+    fn sample(&self, batch: usize, rng: &mut ChaCha8Rng) -> Vec<f32> {
         let w = self.row_width();
         let mut rows = Vec::with_capacity(batch * w);
         for _ in 0..batch {
             let i = rng.gen_range(0..self.len);
             rows.extend_from_slice(&self.data[i * w..(i + 1) * w]);
         }
-        Tensor::from_vec(rows, (batch, w), &Device::Cpu).map_err(e)
+        rows
     }
 }
 
@@ -191,23 +193,97 @@ pub struct SacStats {
     pub episodes: Vec<(f64, usize)>,
 }
 
+/// 2 (ln 2 - u - softplus(-2u)) = log(1 - tanh(u)^2), stable for large |u|.
+fn log_one_minus_tanh_sq_f64(u: f64) -> f64 {
+    let x = -2.0 * u;
+    let softplus = x.max(0.0) + (-x.abs()).exp().ln_1p();
+    2.0 * (2f64.ln() - u - softplus)
+}
+
+/// A squashed Gaussian sample for each row of the actor's output
+/// (mean | log-std, log-std clamped): the pre-squash u, the action tanh(u),
+/// log pi(a|s) with the tanh correction, and what the backward pass needs.
+struct Squashed {
+    actions: Vec<f32>,
+    logp: Vec<f64>,
+    u_tanh: Vec<f64>,
+    noise: Vec<f64>,
+    std: Vec<f64>,
+    /// The log-std was inside its clamp (a gradient passes).
+    inside: Vec<bool>,
+}
+
+fn squash(out: &[f32], ad: usize, min: f64, max: f64, noise: Vec<f64>) -> Squashed {
+    let rows = out.len() / (2 * ad);
+    let half_log_tau = 0.5 * std::f64::consts::TAU.ln();
+    let mut s = Squashed {
+        actions: Vec::with_capacity(rows * ad),
+        logp: Vec::with_capacity(rows),
+        u_tanh: Vec::with_capacity(rows * ad),
+        std: Vec::with_capacity(rows * ad),
+        inside: Vec::with_capacity(rows * ad),
+        noise,
+    };
+    for i in 0..rows {
+        let mut logp = 0.0;
+        for j in 0..ad {
+            let mean = out[i * 2 * ad + j] as f64;
+            let raw = out[i * 2 * ad + ad + j] as f64;
+            let log_std = raw.clamp(min, max);
+            let std = log_std.exp();
+            let eps = s.noise[i * ad + j];
+            let u = mean + std * eps;
+            logp += -0.5 * eps * eps - log_std - half_log_tau - log_one_minus_tanh_sq_f64(u);
+            let t = u.tanh();
+            s.actions.push(t as f32);
+            s.u_tanh.push(t);
+            s.std.push(std);
+            s.inside.push((min..=max).contains(&raw));
+        }
+        s.logp.push(logp);
+    }
+    s
+}
+
+/// Rows [a | b] from rows of `a` (width wa) and `b` (width wb).
+fn concat_rows(a: &[f32], wa: usize, b: &[f32], wb: usize) -> Vec<f32> {
+    let rows = a.len() / wa;
+    let mut out = Vec::with_capacity(rows * (wa + wb));
+    for i in 0..rows {
+        out.extend_from_slice(&a[i * wa..(i + 1) * wa]);
+        out.extend_from_slice(&b[i * wb..(i + 1) * wb]);
+    }
+    out
+}
+
+/// Reusable forward tapes of the four networks' passes.
+#[derive(Default)]
+struct Tapes {
+    actor: Tape,
+    q1: Tape,
+    q2: Tape,
+}
+
 pub struct Sac {
     pub config: SacConfig,
     pub obs_dim: usize,
     pub action_dim: usize,
     pub num_envs: usize,
-    actor_params: Params,
-    q_params: Params,
-    target_params: Params,
-    alpha_params: Params,
+    actor_params: ParamSet,
+    /// q1 then q2; the targets have the same layout, so `q1` and `q2`
+    /// describe both.
+    q_params: ParamSet,
+    target_params: ParamSet,
+    alpha_params: ParamSet,
     actor: Mlp,
     q1: Mlp,
     q2: Mlp,
-    q1_target: Mlp,
-    q2_target: Mlp,
     actor_opt: Adam,
     q_opt: Adam,
     alpha_opt: Adam,
+    actor_grads: Vec<f32>,
+    q_grads: Vec<f32>,
+    tapes: Tapes,
     pub buffer: ReplayBuffer,
     rng: ChaCha8Rng,
     pub global_step: u64,
@@ -227,10 +303,10 @@ impl Sac {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let sizes = |i: usize, o: usize| [vec![i], config.hidden.clone(), vec![o]].concat();
         let (mut ap, mut qp, mut tp, mut alp) = (
-            Params::default(),
-            Params::default(),
-            Params::default(),
-            Params::default(),
+            ParamSet::default(),
+            ParamSet::default(),
+            ParamSet::default(),
+            ParamSet::default(),
         );
         let act = config.activation;
         let actor = Mlp::new(
@@ -240,25 +316,25 @@ impl Sac {
             act,
             0.01,
             &mut rng,
-        )
-        .map_err(e)?;
+        );
         let q_sizes = sizes(obs_dim + action_dim, 1);
         let mut q_net =
-            |p: &mut Params, name: &str| Mlp::new(p, name, &q_sizes, act, 1.0, &mut rng).map_err(e);
-        let (q1, q2) = (q_net(&mut qp, "q1")?, q_net(&mut qp, "q2")?);
-        // Targets start as copies of the online critics.
-        let (q1_target, q2_target) = (q_net(&mut tp, "q1")?, q_net(&mut tp, "q2")?);
-        tp.copy_from(&qp).map_err(e)?;
-        alp.add(
-            "log_alpha",
-            Tensor::new(&[config.alpha.ln() as f32], &Device::Cpu).map_err(e)?,
-        )
-        .map_err(e)?;
+            |p: &mut ParamSet, name: &str| Mlp::new(p, name, &q_sizes, act, 1.0, &mut rng);
+        let (q1, q2) = (q_net(&mut qp, "q1"), q_net(&mut qp, "q2"));
+        // Targets start as copies of the online critics (drawn and then
+        // overwritten, as the reference implementation does: the stream of
+        // draws stays the same).
+        let _ = (q_net(&mut tp, "q1"), q_net(&mut tp, "q2"));
+        tp.data.copy_from_slice(&qp.data);
+        alp.add("log_alpha", &[1], vec![config.alpha.ln() as f32]);
         let lr = config.learning_rate;
         Ok(Self {
-            actor_opt: Adam::new(&ap, lr, 1e-8).map_err(e)?,
-            q_opt: Adam::new(&qp, lr, 1e-8).map_err(e)?,
-            alpha_opt: Adam::new(&alp, lr, 1e-8).map_err(e)?,
+            actor_opt: Adam::new(&ap, lr, 1e-8),
+            q_opt: Adam::new(&qp, lr, 1e-8),
+            alpha_opt: Adam::new(&alp, lr, 1e-8),
+            actor_grads: vec![0.0; ap.len()],
+            q_grads: vec![0.0; qp.len()],
+            tapes: Tapes::default(),
             buffer: ReplayBuffer::new(obs_dim, action_dim, config.buffer_size),
             config,
             obs_dim,
@@ -271,8 +347,6 @@ impl Sac {
             actor,
             q1,
             q2,
-            q1_target,
-            q2_target,
             rng,
             global_step: 0,
             updates: 0,
@@ -281,167 +355,268 @@ impl Sac {
         })
     }
 
-    fn log_alpha(&self) -> Tensor {
-        self.alpha_params.vars["log_alpha"].as_tensor().clone()
-    }
-
+    /// The temperature.
     pub fn alpha(&self) -> f64 {
-        self.log_alpha()
-            .to_vec1::<f32>()
-            .map(|v| (v[0] as f64).exp())
-            .unwrap_or(f64::NAN)
+        (self.alpha_params.data[0] as f64).exp()
     }
 
-    /// Mean and clamped log-std of the pre-squash Gaussian.
-    fn policy(&self, obs: &Tensor) -> candle_core::Result<(Tensor, Tensor)> {
-        let out = self.actor.forward(obs)?;
-        let mean = out.narrow(1, 0, self.action_dim)?;
-        let log_std = out
-            .narrow(1, self.action_dim, self.action_dim)?
-            .clamp(self.config.log_std_min, self.config.log_std_max)?;
-        Ok((mean, log_std))
+    /// Samples squashed actions for rows of `obs` (SAC's own stream).
+    fn sample_actions(&mut self, obs: &[f32]) -> Squashed {
+        let rows = obs.len() / self.obs_dim;
+        let out = self.actor.infer(&self.actor_params.data, obs, rows);
+        let noise = rand_distr_normal(&mut self.rng, rows * self.action_dim);
+        squash(
+            &out,
+            self.action_dim,
+            self.config.log_std_min,
+            self.config.log_std_max,
+            noise,
+        )
     }
 
-    /// A reparameterised squashed sample and its log-probability.
-    fn sample_action(&mut self, obs: &Tensor) -> R<(Tensor, Tensor)> {
-        let (mean, log_std) = self.policy(obs).map_err(e)?;
-        let n = mean.dims()[0] * self.action_dim;
-        let noise: Vec<f32> = rand_distr_normal(&mut self.rng, n)
-            .into_iter()
-            .map(|x| x as f32)
-            .collect();
-        let eps = Tensor::from_vec(noise, mean.dims(), &Device::Cpu).map_err(e)?;
-        let u = (&mean + (log_std.exp().map_err(e)? * eps).map_err(e)?).map_err(e)?;
-        let logp = squashed_log_prob(&u, &mean, &log_std).map_err(e)?;
-        Ok((u.tanh().map_err(e)?, logp))
-    }
-
-    fn q(net: &Mlp, obs: &Tensor, act: &Tensor) -> candle_core::Result<Tensor> {
-        net.forward(&Tensor::cat(&[obs, act], 1)?)?.flatten_all()
-    }
-
-    /// The deterministic action tanh(mean), one row per environment.
+    /// The deterministic action tanh(mean) for observations, one row each.
     pub fn act_deterministic(&self, obs: &[f32]) -> R<Vec<f32>> {
-        let x = Tensor::from_slice(obs, (obs.len() / self.obs_dim, self.obs_dim), &Device::Cpu)
-            .map_err(e)?;
-        let (mean, _) = self.policy(&x).map_err(e)?;
-        mean.tanh()
-            .map_err(e)?
-            .flatten_all()
-            .map_err(e)?
-            .to_vec1::<f32>()
-            .map_err(e)
+        if obs.len() % self.obs_dim != 0 {
+            return Err(format!(
+                "SAC: {} observation values are not rows of {}",
+                obs.len(),
+                self.obs_dim
+            ));
+        }
+        let rows = obs.len() / self.obs_dim;
+        let out = self.actor.infer(&self.actor_params.data, obs, rows);
+        let ad = self.action_dim;
+        Ok((0..rows * ad)
+            .map(|k| kernels::tanh_f32(out[(k / ad) * 2 * ad + k % ad]))
+            .collect())
     }
 
+    /// Starts (or restarts, after a checkpoint boundary) the environments.
     pub fn begin(&mut self, env: &mut dyn VecEnvironment, seed: u64) -> R<()> {
         check_sizes(env, "SAC", self.num_envs, self.obs_dim, self.action_dim)?;
         self.obs = env.reset(seed)?;
         Ok(())
     }
 
-    /// One gradient update from a sampled batch.
+    /// One gradient update from a sampled batch; returns (critic loss,
+    /// actor loss).
     pub fn update(&mut self) -> R<(f64, f64)> {
-        let (od, ad) = (self.obs_dim, self.action_dim);
-        let b = self.buffer.sample(self.config.batch_size, &mut self.rng)?;
-        let obs = b.narrow(1, 0, od).map_err(e)?;
-        let act = b.narrow(1, od, ad).map_err(e)?;
-        let rew = b
-            .narrow(1, od + ad, 1)
-            .map_err(e)?
-            .flatten_all()
-            .map_err(e)?;
-        let next = b.narrow(1, od + ad + 1, od).map_err(e)?;
-        let done = b
-            .narrow(1, 2 * od + ad + 1, 1)
-            .map_err(e)?
-            .flatten_all()
-            .map_err(e)?;
-        let alpha = self.alpha();
-        // Critic: y = r + gamma (1 - done) (min Q'(s', a') - alpha logp(a'|s')).
-        let (next_act, next_logp) = self.sample_action(&next)?;
-        let q1t = Self::q(&self.q1_target, &next, &next_act).map_err(e)?;
-        let q2t = Self::q(&self.q2_target, &next, &next_act).map_err(e)?;
-        let soft = (q1t.minimum(&q2t).map_err(e)? - (next_logp * alpha).map_err(e)?).map_err(e)?;
-        let not_done = (done.neg().map_err(e)? + 1.0).map_err(e)?;
-        let y = (rew + (not_done * soft).map_err(e)? * self.config.gamma)
-            .map_err(e)?
-            .detach();
-        let q1 = Self::q(&self.q1, &obs, &act).map_err(e)?;
-        let q2 = Self::q(&self.q2, &obs, &act).map_err(e)?;
-        let critic_loss = ((&q1 - &y)
-            .map_err(e)?
-            .sqr()
-            .map_err(e)?
-            .mean_all()
-            .map_err(e)?
-            + (&q2 - &y)
-                .map_err(e)?
-                .sqr()
-                .map_err(e)?
-                .mean_all()
-                .map_err(e)?)
-        .map_err(e)?;
+        let (od, ad, b) = (self.obs_dim, self.action_dim, self.config.batch_size);
+        let rows = self.buffer.sample(b, &mut self.rng);
         let update = self.updates + 1;
-        let diverged = move |what: &str, loss: &Tensor, key: &str| -> R<()> {
-            let v = loss.to_scalar::<f32>().map_err(e)?;
-            if v.is_finite() {
+        let diverged = move |what: &str, loss: f64, key: &str| -> R<()> {
+            if loss.is_finite() {
                 return Ok(());
             }
             Err(format!(
-                "SAC diverged at update {update}: the {what} loss is {v}; likely {key} too large, \
+                "SAC diverged at update {update}: the {what} loss is {loss}; likely {key} too large, \
                  or a non-finite reward or observation"
             ))
         };
+        let next_noise = rand_distr_normal(&mut self.rng, b * ad);
+        let critic_loss = self.critic_gradient(&rows, next_noise);
         diverged(
             "critic",
-            &critic_loss,
+            critic_loss,
             &format!("sac.learning_rate ({})", self.config.learning_rate),
         )?;
-        let grads = critic_loss.backward().map_err(e)?;
-        self.q_opt.step(&grads, None).map_err(e)?;
-        // Actor: alpha logp - min Q(s, a), a ~ pi.
-        let (new_act, logp) = self.sample_action(&obs)?;
-        let q1p = Self::q(&self.q1, &obs, &new_act).map_err(e)?;
-        let q2p = Self::q(&self.q2, &obs, &new_act).map_err(e)?;
-        let actor_loss = ((&logp * alpha).map_err(e)? - q1p.minimum(&q2p).map_err(e)?)
-            .map_err(e)?
-            .mean_all()
-            .map_err(e)?;
+        self.q_opt
+            .step(&mut self.q_params.data, &self.q_grads, None);
+        let obs: Vec<f32> = rows
+            .chunks_exact(self.buffer.row_width())
+            .flat_map(|r| r[..od].iter().copied())
+            .collect();
+        let noise = rand_distr_normal(&mut self.rng, b * ad);
+        let (actor_loss, logp) = self.actor_gradient(&obs, noise);
         diverged(
             "actor",
-            &actor_loss,
+            actor_loss,
             &format!(
                 "sac.learning_rate ({}) or sac.alpha ({})",
                 self.config.learning_rate, self.config.alpha
             ),
         )?;
-        let grads = actor_loss.backward().map_err(e)?;
-        self.actor_opt.step(&grads, None).map_err(e)?;
+        self.actor_opt
+            .step(&mut self.actor_params.data, &self.actor_grads, None);
         if self.config.auto_alpha {
+            // alpha loss = -mean(log_alpha (logp + target)), target = -|A|.
             let target = -(self.action_dim as f64);
-            let la = self.log_alpha();
-            let alpha_loss = (la
-                .broadcast_mul(&(logp.detach() + target).map_err(e)?)
-                .map_err(e)?
-                .mean_all()
-                .map_err(e)?
-                * -1.0)
-                .map_err(e)?;
-            let grads = alpha_loss.backward().map_err(e)?;
-            self.alpha_opt.step(&grads, None).map_err(e)?;
+            let g = -(logp.iter().map(|&l| l + target).sum::<f64>() / b as f64);
+            self.alpha_opt
+                .step(&mut self.alpha_params.data, &[g as f32], None);
         }
-        self.target_params
-            .soft_update(&self.q_params, self.config.tau)
-            .map_err(e)?;
+        kernels::polyak(
+            &mut self.target_params.data,
+            &self.q_params.data,
+            self.config.tau as f32,
+        );
         self.updates += 1;
-        Ok((
-            critic_loss.to_scalar::<f32>().map_err(e)? as f64,
-            actor_loss.to_scalar::<f32>().map_err(e)? as f64,
-        ))
+        Ok((critic_loss, actor_loss))
     }
 
-    /// One step of every environment (random before `learning_starts`),
-    /// stored, then the updates it pays for.
+    /// The critics' loss on replay rows, mean (Q_i - y)^2 summed over the
+    /// twins with y = r + gamma (1 - done) (min Q'(s', a') - alpha
+    /// logp(a'|s')), a' drawn with `next_noise`; its gradient goes into the
+    /// critics' gradient buffer (`gradients().0`). The twins are
+    /// independent networks and run side by side (rayon::join); each one's
+    /// arithmetic is the same on one thread or two.
+    pub fn critic_gradient(&mut self, rows: &[f32], next_noise: Vec<f64>) -> f64 {
+        let (od, ad) = (self.obs_dim, self.action_dim);
+        let w = self.buffer.row_width();
+        let b = rows.len() / w;
+        let col = |from: usize, width: usize| -> Vec<f32> {
+            rows.chunks_exact(w)
+                .flat_map(|r| r[from..from + width].iter().copied())
+                .collect()
+        };
+        let (obs, act, rew, next, done) = (
+            col(0, od),
+            col(od, ad),
+            col(od + ad, 1),
+            col(od + ad + 1, od),
+            col(2 * od + ad + 1, 1),
+        );
+        let alpha = self.alpha();
+        let (q1_span, q2_span) = (self.q1.span(), self.q2.span());
+        let out = self.actor.infer(&self.actor_params.data, &next, b);
+        let next_pi = squash(
+            &out,
+            ad,
+            self.config.log_std_min,
+            self.config.log_std_max,
+            next_noise,
+        );
+        let next_in = concat_rows(&next, od, &next_pi.actions, ad);
+        let target = &self.target_params.data;
+        let (q1t, q2t) = rayon::join(
+            || self.q1.infer(&target[q1_span.clone()], &next_in, b),
+            || self.q2.infer(&target[q2_span.clone()], &next_in, b),
+        );
+        let y: Vec<f64> = (0..b)
+            .map(|i| {
+                let soft = (q1t[i].min(q2t[i]) as f64) - alpha * next_pi.logp[i];
+                rew[i] as f64 + self.config.gamma * (1.0 - done[i] as f64) * soft
+            })
+            .collect();
+        let q_in = concat_rows(&obs, od, &act, ad);
+        self.q_grads.fill(0.0);
+        let (g1, g2) = self.q_grads.split_at_mut(q2_span.start);
+        let data = &self.q_params.data;
+        let (tape1, tape2) = (&mut self.tapes.q1, &mut self.tapes.q2);
+        let critic_half = |net: &Mlp, params: &[f32], tape: &mut Tape, grads: &mut [f32]| {
+            net.forward(params, &q_in, b, tape);
+            let q = tape.output();
+            let loss = (0..b).map(|i| (q[i] as f64 - y[i]).powi(2)).sum::<f64>() / b as f64;
+            let d: Vec<f32> = (0..b)
+                .map(|i| (2.0 * (q[i] as f64 - y[i]) / b as f64) as f32)
+                .collect();
+            net.backward(params, tape, &d, Some(grads), None);
+            loss
+        };
+        let (l1, l2) = rayon::join(
+            || critic_half(&self.q1, &data[q1_span.clone()], tape1, g1),
+            || critic_half(&self.q2, &data[q2_span.clone()], tape2, g2),
+        );
+        l1 + l2
+    }
+
+    /// The actor's loss mean(alpha logp(a|s) - min Q(s, a)) on observation
+    /// rows, a drawn with `noise`, through the current critics; its
+    /// gradient goes into the actor's gradient buffer (`gradients().1`).
+    /// Returns the loss and each row's logp.
+    pub fn actor_gradient(&mut self, obs: &[f32], noise: Vec<f64>) -> (f64, Vec<f64>) {
+        let (od, ad) = (self.obs_dim, self.action_dim);
+        let b = obs.len() / od;
+        let alpha = self.alpha();
+        let (q1_span, q2_span) = (self.q1.span(), self.q2.span());
+        self.actor
+            .forward(&self.actor_params.data, obs, b, &mut self.tapes.actor);
+        let pi = squash(
+            self.tapes.actor.output(),
+            ad,
+            self.config.log_std_min,
+            self.config.log_std_max,
+            noise,
+        );
+        let pi_in = concat_rows(obs, od, &pi.actions, ad);
+        let data = &self.q_params.data;
+        let (tape1, tape2) = (&mut self.tapes.q1, &mut self.tapes.q2);
+        let (q1p, q2p) = rayon::join(
+            || {
+                self.q1.forward(&data[q1_span.clone()], &pi_in, b, tape1);
+                tape1.output().to_vec()
+            },
+            || {
+                self.q2.forward(&data[q2_span.clone()], &pi_in, b, tape2);
+                tape2.output().to_vec()
+            },
+        );
+        // d/dq of -mean(min(q1, q2)): to the smaller one (halves on a tie).
+        let share = |mine: f32, other: f32| -> f32 {
+            if mine < other {
+                1.0
+            } else if mine > other {
+                0.0
+            } else {
+                0.5
+            }
+        };
+        let d1: Vec<f32> = (0..b).map(|i| -share(q1p[i], q2p[i]) / b as f32).collect();
+        let d2: Vec<f32> = (0..b).map(|i| -share(q2p[i], q1p[i]) / b as f32).collect();
+        let input_grad = |net: &Mlp, params: &[f32], tape: &mut Tape, d: &[f32]| {
+            let mut dx = vec![0f32; b * (od + ad)];
+            net.backward(params, tape, d, None, Some(&mut dx));
+            dx
+        };
+        let (dx1, dx2) = rayon::join(
+            || input_grad(&self.q1, &data[q1_span.clone()], tape1, &d1),
+            || input_grad(&self.q2, &data[q2_span.clone()], tape2, &d2),
+        );
+        let actor_loss = (0..b)
+            .map(|i| alpha * pi.logp[i] - q1p[i].min(q2p[i]) as f64)
+            .sum::<f64>()
+            / b as f64;
+        // Back through tanh and the reparameterisation: d logp / du =
+        // 2 tanh(u) (the squash correction), d logp / d log_std = -1 (the
+        // Gaussian's normaliser), du / d mean = 1, du / d log_std = std eps.
+        let mut d_out = vec![0f32; b * 2 * ad];
+        let scale = alpha / b as f64;
+        for i in 0..b {
+            for j in 0..ad {
+                let k = i * ad + j;
+                let d_action = (dx1[i * (od + ad) + od + j] + dx2[i * (od + ad) + od + j]) as f64;
+                let t = pi.u_tanh[k];
+                let d_u = d_action * (1.0 - t * t) + scale * 2.0 * t;
+                d_out[i * 2 * ad + j] = d_u as f32;
+                if pi.inside[k] {
+                    d_out[i * 2 * ad + ad + j] = (d_u * pi.noise[k] * pi.std[k] - scale) as f32;
+                }
+            }
+        }
+        self.actor_grads.fill(0.0);
+        self.actor.backward(
+            &self.actor_params.data,
+            &mut self.tapes.actor,
+            &d_out,
+            Some(&mut self.actor_grads),
+            None,
+        );
+        (actor_loss, pi.logp)
+    }
+
+    /// The last gradients: (critics q1 then q2, actor), laid out as
+    /// `params()`.
+    pub fn gradients(&self) -> (&[f32], &[f32]) {
+        (&self.q_grads, &self.actor_grads)
+    }
+
+    /// The parameter sets: (actor, critics q1 then q2, targets).
+    pub fn params(&self) -> (&ParamSet, &ParamSet, &ParamSet) {
+        (&self.actor_params, &self.q_params, &self.target_params)
+    }
+
+    /// One environment step of every environment (random actions during
+    /// warm-up), then `updates_per_step` updates per environment step.
     pub fn step(&mut self, env: &mut dyn VecEnvironment) -> R<SacStats> {
         let (n, ad) = (self.num_envs, self.action_dim);
         let actions: Vec<f32> = if self.global_step < self.config.learning_starts {
@@ -449,9 +624,8 @@ impl Sac {
                 .map(|_| self.rng.gen_range(-1.0f32..1.0))
                 .collect()
         } else {
-            let x = Tensor::from_slice(&self.obs, (n, self.obs_dim), &Device::Cpu).map_err(e)?;
-            let (a, _) = self.sample_action(&x)?;
-            a.flatten_all().map_err(e)?.to_vec1::<f32>().map_err(e)?
+            let obs = self.obs.clone();
+            self.sample_actions(&obs).actions
         };
         let tr = env.step(&actions)?;
         let od = self.obs_dim;
@@ -494,18 +668,26 @@ impl Sac {
     pub fn save(&self, dir: &Path, extra: serde_json::Value) -> R<()> {
         let mut tensors: HashMap<String, Tensor> = HashMap::new();
         for (prefix, p) in [
-            ("actor", &self.actor_params),
-            ("q", &self.q_params),
-            ("target", &self.target_params),
-            ("alpha", &self.alpha_params),
+            ("actor/", &self.actor_params),
+            ("q/", &self.q_params),
+            ("alpha/", &self.alpha_params),
         ] {
-            for (k, v) in &p.vars {
-                tensors.insert(format!("{prefix}/{k}"), v.as_tensor().clone());
-            }
+            tensors.extend(p.tensors(&p.data, prefix, ""));
         }
-        tensors.extend(self.actor_opt.state_tensors("adam_actor"));
-        tensors.extend(self.q_opt.state_tensors("adam_q"));
-        tensors.extend(self.alpha_opt.state_tensors("adam_alpha"));
+        // The targets share the critics' layout.
+        tensors.extend(
+            self.q_params
+                .tensors(&self.target_params.data, "target/", ""),
+        );
+        tensors.extend(
+            self.actor_opt
+                .state_tensors(&self.actor_params, "adam_actor"),
+        );
+        tensors.extend(self.q_opt.state_tensors(&self.q_params, "adam_q"));
+        tensors.extend(
+            self.alpha_opt
+                .state_tensors(&self.alpha_params, "adam_alpha"),
+        );
         let w = self.buffer.row_width();
         if self.buffer.len > 0 {
             let rows = self.buffer.data.len() / w;
@@ -538,31 +720,33 @@ impl Sac {
         let s: SacState = checkpoint::parse_state(dir, &json)?;
         checkpoint::check_num_envs(dir, s.num_envs, num_envs)?;
         let mut sac = Sac::new(s.config.clone(), s.obs_dim, s.action_dim, num_envs, 0)?;
-        for (prefix, p) in [
-            ("actor", &sac.actor_params),
-            ("q", &sac.q_params),
-            ("target", &sac.target_params),
-            ("alpha", &sac.alpha_params),
-        ] {
-            let sub: HashMap<String, Tensor> = tensors
-                .iter()
-                .filter_map(|(k, v)| {
-                    k.strip_prefix(&format!("{prefix}/"))
-                        .map(|n| (n.to_string(), v.clone()))
-                })
-                .collect();
-            checkpoint::restore_params(p, &sub, dir)?;
+        for (prefix, which) in [("actor/", 0), ("q/", 1), ("target/", 2), ("alpha/", 3)] {
+            let set = match which {
+                0 => &mut sac.actor_params,
+                1 => &mut sac.q_params,
+                2 => &mut sac.target_params,
+                _ => &mut sac.alpha_params,
+            };
+            let mut data = std::mem::take(&mut set.data);
+            set.restore(&mut data, &tensors, prefix, "", dir)?;
+            set.data = data;
         }
-        let wrap = |m: String| format!("checkpoint {}: {m}", dir.display());
-        sac.actor_opt
-            .load_state("adam_actor", &tensors, s.adam_steps[0])
-            .map_err(wrap)?;
+        sac.actor_opt.load_state(
+            &sac.actor_params,
+            "adam_actor",
+            &tensors,
+            s.adam_steps[0],
+            dir,
+        )?;
         sac.q_opt
-            .load_state("adam_q", &tensors, s.adam_steps[1])
-            .map_err(wrap)?;
-        sac.alpha_opt
-            .load_state("adam_alpha", &tensors, s.adam_steps[2])
-            .map_err(wrap)?;
+            .load_state(&sac.q_params, "adam_q", &tensors, s.adam_steps[1], dir)?;
+        sac.alpha_opt.load_state(
+            &sac.alpha_params,
+            "adam_alpha",
+            &tensors,
+            s.adam_steps[2],
+            dir,
+        )?;
         if s.buffer_len > 0 {
             let t = tensors
                 .get("replay")
@@ -591,12 +775,12 @@ impl Sac {
             &self.alpha_params,
         ]
         .iter()
-        .flat_map(|p| p.flat())
+        .flat_map(|p| p.data.iter().copied())
         .collect()
     }
 
     /// For tests of the soft update: the online and target critic vectors.
     pub fn critic_vectors(&self) -> (Vec<f32>, Vec<f32>) {
-        (self.q_params.flat(), self.target_params.flat())
+        (self.q_params.data.clone(), self.target_params.data.clone())
     }
 }
