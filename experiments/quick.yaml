@@ -20,7 +20,7 @@ ppo:
 sac:
   hidden: [64, 64]
   learning_starts: 2000
-  updates_per_step: 0.25
+  updates_per_step: 1.0
   buffer_size: 100000
 ftg: {}
 es:

@@ -180,6 +180,29 @@ enum BenchWhat {
         #[arg(long, hide = true)]
         this_process: bool,
     },
+    /// End-to-end training steps/s (updates included) of PPO and SAC on
+    /// the paper's MDP, 1 and 2 threads; with --sb3, Stable-Baselines3 +
+    /// pybullet on the same MDP in the same run, and the ratios.
+    Train {
+        /// The SB3 reference (tests/sb3/train.py).
+        #[arg(long)]
+        sb3: Option<PathBuf>,
+        /// Python with torch, stable-baselines3, gymnasium and pybullet.
+        #[arg(long, default_value = "python3")]
+        python: String,
+        /// Also write the report here.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// PPO environment steps (a multiple of 4096 is whole iterations).
+        #[arg(long, default_value_t = 8192)]
+        ppo_steps: u64,
+        /// SAC environment steps (the first 1000 random).
+        #[arg(long, default_value_t = 3500)]
+        sac_steps: u64,
+        /// Internal: measure in this process only, JSON lines out.
+        #[arg(long, hide = true)]
+        this_process: bool,
+    },
     /// The gait environment: control steps/s on one and two threads, and
     /// against pybullet's Python env loop.
     Env {
@@ -314,6 +337,30 @@ fn main() -> ExitCode {
                         torch.as_deref(),
                         &python,
                         out.as_deref(),
+                    )
+                }
+            }
+            BenchWhat::Train {
+                sb3,
+                python,
+                out,
+                ppo_steps,
+                sac_steps,
+                this_process,
+            } => {
+                if ppo_steps == 0 || sac_steps < 2 {
+                    Err(format!(
+                        "bench train: --ppo-steps must be >= 1 and --sac-steps >= 2, got {ppo_steps}, {sac_steps}"
+                    ))
+                } else if this_process {
+                    gaitlab::bench::measure_train(ppo_steps, sac_steps, 1000.min(sac_steps / 2))
+                } else {
+                    gaitlab::bench::bench_train(
+                        sb3.as_deref(),
+                        &python,
+                        out.as_deref(),
+                        ppo_steps,
+                        sac_steps,
                     )
                 }
             }
