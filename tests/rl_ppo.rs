@@ -5,7 +5,7 @@ use candle_core::{Device, Tensor, Var};
 use gaitlab::rl::gae::gae;
 use gaitlab::rl::ppo::clipped_surrogate_loss;
 use gaitlab::rl::tasks::PointMass;
-use gaitlab::rl::{Ppo, PpoConfig, VecEnvironment};
+use gaitlab::rl::{Ppo, PpoConfig, RlError, VecEnvironment};
 
 fn point_mass_config() -> PpoConfig {
     PpoConfig {
@@ -156,13 +156,14 @@ fn resume_continues_exactly() {
     assert_eq!(ppo.param_vector(), full_params, "parameters after resume");
     // A checkpoint that does not match: wrong environment count, missing tensor.
     let err = Ppo::load(&dir, 5).err().unwrap();
-    assert!(err.contains("4 environments"), "{err}");
+    assert!(matches!(err, RlError::Checkpoint { .. }), "{err:?}");
+    assert!(err.to_string().contains("4 environments"), "{err}");
     let weights = dir.join("weights.safetensors");
     let mut tensors = candle_core::safetensors::load(&weights, &Device::Cpu).unwrap();
     tensors.remove("critic.0.weight");
     candle_core::safetensors::save(&tensors, &weights).unwrap();
     let err = Ppo::load(&dir, 4).err().unwrap();
-    assert!(err.contains("critic.0.weight"), "{err}");
+    assert!(err.to_string().contains("critic.0.weight"), "{err}");
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -297,7 +298,14 @@ fn a_diverged_update_is_an_error_naming_the_update() {
     })
     .unwrap();
     let err = ppo.iterate(&mut env).unwrap_err();
-    assert!(err.contains("PPO diverged at update 1"), "{err}");
-    assert!(err.contains("ppo.learning_rate"), "{err}");
+    assert!(
+        matches!(err, RlError::Diverged { update: 1, .. }),
+        "{err:?}"
+    );
+    assert!(
+        err.to_string().contains("PPO diverged at update 1"),
+        "{err}"
+    );
+    assert!(err.to_string().contains("ppo.learning_rate"), "{err}");
     assert_eq!(ppo.param_vector(), before, "no NaN reached the weights");
 }

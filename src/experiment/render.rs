@@ -131,14 +131,18 @@ pub fn load_policy(
     let ppo = |ckpt: &Path| -> Result<(BoxedPolicy, serde_json::Value), String> {
         let (ppo, extra) = Ppo::load(ckpt, num_envs)?;
         let policy: BoxedPolicy = Box::new(move |o: &[f64; OBS_DIM]| {
-            ppo.act_deterministic(&o.map(|x| x as f32)).map(as_f64)
+            ppo.act_deterministic(&o.map(|x| x as f32))
+                .map(as_f64)
+                .map_err(String::from)
         });
         Ok((policy, extra))
     };
     let sac = |ckpt: &Path| -> Result<(BoxedPolicy, serde_json::Value), String> {
         let (sac, extra) = Sac::load(ckpt, num_envs)?;
         let policy: BoxedPolicy = Box::new(move |o: &[f64; OBS_DIM]| {
-            sac.act_deterministic(&o.map(|x| x as f32)).map(as_f64)
+            sac.act_deterministic(&o.map(|x| x as f32))
+                .map(as_f64)
+                .map_err(String::from)
         });
         Ok((policy, extra))
     };

@@ -138,8 +138,8 @@ impl Learner {
     ) -> Result<[f64; 12], String> {
         let row: Vec<f32> = obs.iter().map(|&x| x as f32).collect();
         let a = match self {
-            Learner::Ppo(p) => p.sample_action(&row, rng),
-            Learner::Sac(_) => Err("ES experience reuse is implemented for PPO only".into()),
+            Learner::Ppo(p) => p.sample_action(&row, rng).map_err(String::from),
+            Learner::Sac(_) => Err("ES experience reuse is implemented for PPO only".to_string()),
         }
         .map_err(|e| format!("policy network: {e}"))?;
         Ok(std::array::from_fn(|j| a[j] as f64))
@@ -162,7 +162,7 @@ impl Learner {
             final_obs: ep.final_obs.iter().map(|&x| x as f32).collect(),
         };
         match self {
-            Learner::Ppo(p) => p.add_external_episode(&episode),
+            Learner::Ppo(p) => p.add_external_episode(&episode).map_err(String::from),
             Learner::Sac(_) => Err("ES experience reuse is implemented for PPO only".into()),
         }
     }
@@ -171,6 +171,7 @@ impl Learner {
             Learner::Ppo(p) => p.begin(env, seed),
             Learner::Sac(s) => s.begin(env, seed),
         }
+        .map_err(String::from)
     }
     /// One learner unit: a PPO iteration, or a SAC environment step.
     fn advance(&mut self, env: &mut dyn VecEnvironment) -> Result<(), String> {
@@ -178,12 +179,14 @@ impl Learner {
             Learner::Ppo(p) => p.iterate(env).map(|_| ()),
             Learner::Sac(s) => s.step(env).map(|_| ()),
         }
+        .map_err(String::from)
     }
     fn save(&self, dir: &Path, extra: serde_json::Value) -> Result<(), String> {
         match self {
             Learner::Ppo(p) => p.save(dir, extra),
             Learner::Sac(s) => s.save(dir, extra),
         }
+        .map_err(String::from)
     }
 }
 

@@ -17,6 +17,7 @@ use rand_chacha::ChaCha8Rng;
 
 use super::kernels;
 use super::nn::{orthogonal, Activation};
+use super::{RlError, R};
 
 /// One named tensor of a [`ParamSet`]: where it sits in the flat buffer.
 #[derive(Debug, Clone)]
@@ -102,28 +103,30 @@ impl ParamSet {
         prefix: &str,
         suffix: &str,
         dir: &Path,
-    ) -> Result<(), String> {
+    ) -> R<()> {
         for e in &self.entries {
             let key = format!("{prefix}{}{suffix}", e.name);
             let t = tensors.get(&key).ok_or_else(|| {
-                format!(
-                    "checkpoint {}: missing tensor '{key}' (does it match the config?)",
-                    dir.display()
+                RlError::checkpoint(
+                    dir,
+                    format!("missing tensor '{key}' (does it match the config?)"),
                 )
             })?;
             if t.dims() != e.shape.as_slice() {
-                return Err(format!(
-                    "checkpoint {}: tensor '{key}' has shape {:?}, the config needs {:?}",
-                    dir.display(),
-                    t.dims(),
-                    e.shape
+                return Err(RlError::checkpoint(
+                    dir,
+                    format!(
+                        "tensor '{key}' has shape {:?}, the config needs {:?}",
+                        t.dims(),
+                        e.shape
+                    ),
                 ));
             }
             let flat = t
                 .flatten_all()
                 .and_then(|t| t.to_dtype(candle_core::DType::F32))
                 .and_then(|t| t.to_vec1::<f32>())
-                .map_err(|err| format!("checkpoint {}: tensor '{key}': {err}", dir.display()))?;
+                .map_err(|err| RlError::checkpoint(dir, format!("tensor '{key}': {err}")))?;
             values[e.range()].copy_from_slice(&flat);
         }
         Ok(())

@@ -19,9 +19,59 @@ pub use ppo::{Ppo, PpoConfig};
 pub use sac::{Sac, SacConfig};
 pub use vec_env::{Transition, VecEnvironment};
 
-/// The learners report errors as strings naming what failed.
-pub(crate) type R<T> = Result<T, String>;
+use std::path::{Path, PathBuf};
 
-pub(crate) fn e<E: std::fmt::Display>(err: E) -> String {
-    err.to_string()
+/// What a learner reports when it cannot go on; each names what failed.
+#[derive(Debug, thiserror::Error)]
+pub enum RlError {
+    /// A non-finite loss, caught before the optimiser step: the weights
+    /// and the last checkpoint stay good.
+    #[error(
+        "{learner} diverged at update {update}{context}: {detail}; likely {likely} too large, \
+         or a non-finite reward or observation"
+    )]
+    Diverged {
+        learner: &'static str,
+        update: u64,
+        /// Where in the run (" (iteration 3)"), or empty.
+        context: String,
+        /// Which loss and its value.
+        detail: String,
+        /// The config key (and value) most likely at fault.
+        likely: String,
+    },
+    /// A checkpoint that cannot be written, read, or matched to the config.
+    #[error("checkpoint {}: {message}", path.display())]
+    Checkpoint { path: PathBuf, message: String },
+    /// Data of the wrong size or shape for the learner.
+    #[error("{0}")]
+    Shape(String),
+    /// The environment's own error, passed through.
+    #[error("{0}")]
+    Env(String),
 }
+
+impl RlError {
+    pub fn checkpoint(path: &Path, message: impl std::fmt::Display) -> Self {
+        RlError::Checkpoint {
+            path: path.to_path_buf(),
+            message: message.to_string(),
+        }
+    }
+}
+
+/// Environments report their errors as strings (`VecEnvironment`).
+impl From<String> for RlError {
+    fn from(message: String) -> Self {
+        RlError::Env(message)
+    }
+}
+
+/// The layers above still speak strings.
+impl From<RlError> for String {
+    fn from(err: RlError) -> Self {
+        err.to_string()
+    }
+}
+
+pub type R<T> = Result<T, RlError>;

@@ -8,6 +8,7 @@ use candle_core::Tensor;
 
 use super::kernels::{self, AdamConstants};
 use super::mlp::ParamSet;
+use super::R;
 
 #[derive(Debug, Clone)]
 pub struct Adam {
@@ -77,7 +78,7 @@ impl Adam {
         tensors: &HashMap<String, Tensor>,
         step: u64,
         dir: &Path,
-    ) -> Result<(), String> {
+    ) -> R<()> {
         params.restore(&mut self.m, tensors, &format!("{prefix}."), ".m", dir)?;
         params.restore(&mut self.v, tensors, &format!("{prefix}."), ".v", dir)?;
         self.step = step;

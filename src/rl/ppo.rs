@@ -22,7 +22,7 @@ use super::normalizer::RunningStats;
 use super::optim::Adam;
 use super::vec_env::{check_sizes, VecEnvironment};
 
-use super::{e, R};
+use super::{RlError, R};
 
 /// Every PPO hyperparameter, with its source. Defaults: CleanRL's
 /// `ppo_continuous_action.py` (MuJoCo) unless noted; the paper gives none.
@@ -483,11 +483,11 @@ impl Ppo {
     /// row per environment.
     pub fn act_deterministic(&self, raw_obs: &[f32]) -> R<Vec<f32>> {
         if raw_obs.len() % self.obs_dim != 0 {
-            return Err(format!(
+            return Err(RlError::Shape(format!(
                 "PPO: {} observation values are not rows of {}",
                 raw_obs.len(),
                 self.obs_dim
-            ));
+            )));
         }
         Ok(self.means(&self.normalized(raw_obs)))
     }
@@ -512,16 +512,18 @@ impl Ppo {
         let (od, ad) = (self.obs_dim, self.action_dim);
         let steps = ep.rewards.len();
         if steps == 0 || ep.obs.len() != steps || ep.actions.len() != steps {
-            return Err(format!(
+            return Err(RlError::Shape(format!(
                 "external episode: {} observations, {} actions, {steps} rewards",
                 ep.obs.len(),
                 ep.actions.len()
-            ));
+            )));
         }
         let obs: Vec<f32> = ep.obs.iter().flat_map(|o| self.normalized(o)).collect();
         let actions: Vec<f32> = ep.actions.iter().flatten().copied().collect();
         if obs.len() != steps * od || actions.len() != steps * ad {
-            return Err("external episode: wrong observation or action size".into());
+            return Err(RlError::Shape(
+                "external episode: wrong observation or action size".into(),
+            ));
         }
         let mean = self.means(&obs);
         let log_std = self.log_std();
@@ -667,9 +669,9 @@ impl Ppo {
                     self.discounted_returns[i] = 0.0;
                 }
                 if tr.truncated[i] && !tr.terminated[i] {
-                    let final_obs = tr.final_obs[i]
-                        .as_ref()
-                        .ok_or("truncated episode without a final observation")?;
+                    let final_obs = tr.final_obs[i].as_ref().ok_or_else(|| {
+                        RlError::Env("truncated episode without a final observation".into())
+                    })?;
                     b_trunc_val[step * n + i] = self.values(&self.normalized(final_obs))[0];
                 }
             }
@@ -744,15 +746,16 @@ impl Ppo {
                 // A diverged learner stops here, before the step spreads the
                 // NaN into the weights (the last checkpoint stays good).
                 if !loss.is_finite() {
-                    return Err(format!(
-                        "PPO diverged at update {} (iteration {}): the loss is {loss} (policy {}, value {}); \
-                         likely ppo.learning_rate ({}) too large, or a non-finite reward or observation",
-                        self.opt.step + 1,
-                        self.iteration,
-                        losses.policy,
-                        losses.value,
-                        self.config.learning_rate
-                    ));
+                    return Err(RlError::Diverged {
+                        learner: "PPO",
+                        update: self.opt.step + 1,
+                        context: format!(" (iteration {})", self.iteration),
+                        detail: format!(
+                            "the loss is {loss} (policy {}, value {})",
+                            losses.policy, losses.value
+                        ),
+                        likely: format!("ppo.learning_rate ({})", self.config.learning_rate),
+                    });
                 }
                 self.opt.step(
                     &mut self.params.data,
@@ -880,7 +883,8 @@ impl Ppo {
     pub fn save(&self, dir: &Path, extra: serde_json::Value) -> R<()> {
         let mut tensors = self.params.tensors(&self.params.data, "", "");
         tensors.extend(self.opt.state_tensors(&self.params, "adam"));
-        let mut state = serde_json::to_value(self.state()).map_err(e)?;
+        let mut state =
+            serde_json::to_value(self.state()).map_err(|err| RlError::checkpoint(dir, err))?;
         state["extra"] = extra;
         state[checkpoint::LEARNER_KEY] = "ppo".into();
         checkpoint::save(dir, &tensors, &state)

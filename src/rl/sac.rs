@@ -18,7 +18,7 @@ use super::nn::{rand_distr_normal, Activation};
 use super::optim::Adam;
 use super::vec_env::{check_sizes, VecEnvironment};
 
-use super::{e, R};
+use super::{RlError, R};
 
 /// Every SAC hyperparameter. Defaults: ETG-RL's SAC (PaddleRobotics
 /// QuadrupedalRobots/ETGRL/train.py and alg/sac.py).
@@ -377,11 +377,11 @@ impl Sac {
     /// The deterministic action tanh(mean) for observations, one row each.
     pub fn act_deterministic(&self, obs: &[f32]) -> R<Vec<f32>> {
         if obs.len() % self.obs_dim != 0 {
-            return Err(format!(
+            return Err(RlError::Shape(format!(
                 "SAC: {} observation values are not rows of {}",
                 obs.len(),
                 self.obs_dim
-            ));
+            )));
         }
         let rows = obs.len() / self.obs_dim;
         let out = self.actor.infer(&self.actor_params.data, obs, rows);
@@ -408,10 +408,13 @@ impl Sac {
             if loss.is_finite() {
                 return Ok(());
             }
-            Err(format!(
-                "SAC diverged at update {update}: the {what} loss is {loss}; likely {key} too large, \
-                 or a non-finite reward or observation"
-            ))
+            Err(RlError::Diverged {
+                learner: "SAC",
+                update,
+                context: String::new(),
+                detail: format!("the {what} loss is {loss}"),
+                likely: key.to_string(),
+            })
         };
         let next_noise = rand_distr_normal(&mut self.rng, b * ad);
         let critic_loss = self.critic_gradient(&rows, next_noise);
@@ -693,7 +696,8 @@ impl Sac {
             let rows = self.buffer.data.len() / w;
             tensors.insert(
                 "replay".into(),
-                Tensor::from_slice(&self.buffer.data, (rows, w), &Device::Cpu).map_err(e)?,
+                Tensor::from_slice(&self.buffer.data, (rows, w), &Device::Cpu)
+                    .map_err(|err| RlError::checkpoint(dir, err))?,
             );
         }
         let state = SacState {
@@ -709,7 +713,7 @@ impl Sac {
             buffer_len: self.buffer.len,
             buffer_next: self.buffer.next,
         };
-        let mut json = serde_json::to_value(state).map_err(e)?;
+        let mut json = serde_json::to_value(state).map_err(|err| RlError::checkpoint(dir, err))?;
         json["extra"] = extra;
         json[checkpoint::LEARNER_KEY] = "sac".into();
         checkpoint::save(dir, &tensors, &json)
@@ -750,8 +754,11 @@ impl Sac {
         if s.buffer_len > 0 {
             let t = tensors
                 .get("replay")
-                .ok_or_else(|| format!("checkpoint {}: missing tensor 'replay'", dir.display()))?;
-            sac.buffer.data = t.flatten_all().map_err(e)?.to_vec1::<f32>().map_err(e)?;
+                .ok_or_else(|| RlError::checkpoint(dir, "missing tensor 'replay'"))?;
+            sac.buffer.data = t
+                .flatten_all()
+                .and_then(|t| t.to_vec1::<f32>())
+                .map_err(|err| RlError::checkpoint(dir, format!("tensor 'replay': {err}")))?;
         }
         sac.buffer.len = s.buffer_len;
         sac.buffer.next = s.buffer_next;

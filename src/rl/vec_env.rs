@@ -34,14 +34,14 @@ pub fn check_sizes(
     n: usize,
     obs_dim: usize,
     action_dim: usize,
-) -> Result<(), String> {
+) -> super::R<()> {
     if (env.num_envs(), env.obs_dim(), env.action_dim()) != (n, obs_dim, action_dim) {
-        return Err(format!(
+        return Err(super::RlError::Shape(format!(
             "environment is {} x (obs {}, action {}), {learner} was built for {n} x (obs {obs_dim}, action {action_dim})",
             env.num_envs(),
             env.obs_dim(),
             env.action_dim()
-        ));
+        )));
     }
     Ok(())
 }
