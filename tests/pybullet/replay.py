@@ -286,6 +286,39 @@ def bench(settings, steps, repeats):
                       "engine_control_steps_per_s": best_engine}))
 
 
+def paper_observation_reward(robot, n_links, energy):
+    """The paper's 49-D observation (yaw-frame velocity, contacts, rpy, body
+    rates, joints, a zero FTG slice) and eq. 5-8 reward (toe velocities,
+    non-foot contacts, energy) of one control step, and whether the robot
+    fell (|roll| or |pitch| > 0.8 rad, base below 0.15 m). Shared with
+    tests/sb3/train.py."""
+    import math
+    c = robot.client
+    pos, orn = pb.getBasePositionAndOrientation(robot.id, physicsClientId=c)
+    lin, ang = pb.getBaseVelocity(robot.id, physicsClientId=c)
+    roll, pitch, yaw = pb.getEulerFromQuaternion(orn)
+    m = pb.getMatrixFromQuaternion(orn)
+    rates = [m[0] * ang[0] + m[3] * ang[1] + m[6] * ang[2],
+             m[1] * ang[0] + m[4] * ang[1] + m[7] * ang[2],
+             m[2] * ang[0] + m[5] * ang[1] + m[8] * ang[2]]
+    cy, sy = math.cos(yaw), math.sin(yaw)
+    vel = [cy * lin[0] + sy * lin[1], -sy * lin[0] + cy * lin[1], lin[2]]
+    states = pb.getJointStates(robot.id, robot.motors, physicsClientId=c)
+    touching = set(cp[3] for cp in pb.getContactPoints(bodyA=robot.id, bodyB=robot.ground,
+                                                        physicsClientId=c))
+    contacts = [1.0 if f in touching else 0.0 for f in robot.feet]
+    feet = pb.getLinkStates(robot.id, robot.feet, computeLinkVelocity=1,
+                            computeForwardKinematics=1, physicsClientId=c)
+    obs = vel + contacts + [roll, pitch, yaw] + rates
+    obs += [s[0] for s in states] + [s[1] for s in states] + [0.0] * 12
+    collisions = sum(1 for k in touching if k not in robot.feet and k < n_links)
+    r = (1.0 * lin[0] + 0.2 * sum(f[6][0] for f in feet)
+         - 0.3 * math.sqrt(roll * roll + pitch * pitch) - 0.1 * collisions
+         - 0.1 * max(4 - sum(contacts) - 2, 0) - 0.1 * energy)
+    fell = abs(roll) > 0.8 or abs(pitch) > 0.8 or pos[2] < 0.15
+    return obs, r, fell
+
+
 def bench_env(settings, steps, repeats):
     """The gait environment's work in pybullet, one env on one core: the
     paper-style loop of `bench`, plus every control step the 49-D
@@ -307,27 +340,7 @@ def bench_env(settings, steps, repeats):
                 tau, states = robot.paper_pd(targets)
                 energy += abs(sum(t * s[1] for t, s in zip(tau, states))) * dt
                 pb.stepSimulation(physicsClientId=c)
-            pos, orn = pb.getBasePositionAndOrientation(robot.id, physicsClientId=c)
-            lin, ang = pb.getBaseVelocity(robot.id, physicsClientId=c)
-            roll, pitch, yaw = pb.getEulerFromQuaternion(orn)
-            m = pb.getMatrixFromQuaternion(orn)
-            rates = [m[0] * ang[0] + m[3] * ang[1] + m[6] * ang[2],
-                     m[1] * ang[0] + m[4] * ang[1] + m[7] * ang[2],
-                     m[2] * ang[0] + m[5] * ang[1] + m[8] * ang[2]]
-            cy, sy = math.cos(yaw), math.sin(yaw)
-            vel = [cy * lin[0] + sy * lin[1], -sy * lin[0] + cy * lin[1], lin[2]]
-            states = pb.getJointStates(robot.id, robot.motors, physicsClientId=c)
-            touching = set(cp[3] for cp in pb.getContactPoints(bodyA=robot.id, bodyB=robot.ground,
-                                                                physicsClientId=c))
-            contacts = [1.0 if f in touching else 0.0 for f in robot.feet]
-            feet = pb.getLinkStates(robot.id, robot.feet, computeLinkVelocity=1,
-                                    computeForwardKinematics=1, physicsClientId=c)
-            obs = vel + contacts + [roll, pitch, yaw] + rates
-            obs += [s[0] for s in states] + [s[1] for s in states] + [0.0] * 12
-            collisions = sum(1 for k in touching if k not in robot.feet and k < n_links)
-            r = (1.0 * lin[0] + 0.2 * sum(f[6][0] for f in feet)
-                 - 0.3 * math.sqrt(roll * roll + pitch * pitch) - 0.1 * collisions
-                 - 0.1 * max(4 - sum(contacts) - 2, 0) - 0.1 * energy)
+            obs, r, _ = paper_observation_reward(robot, n_links, energy)
             assert len(obs) == 49 and math.isfinite(r)
         best = max(best, steps / (time.perf_counter() - start))
         pb.disconnect(physicsClientId=c)

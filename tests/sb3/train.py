@@ -25,7 +25,6 @@ Benchmark dependency only (never in CI or in gaitlab):
 """
 import argparse
 import json
-import math
 import os
 import sys
 import time
@@ -36,7 +35,7 @@ import gymnasium as gym  # noqa: E402
 import numpy as np  # noqa: E402
 import pybullet as pb  # noqa: E402
 import torch  # noqa: E402
-from replay import Robot, load_settings  # noqa: E402
+from replay import Robot, load_settings, paper_observation_reward  # noqa: E402
 
 
 class PaperEnv(gym.Env):
@@ -66,29 +65,7 @@ class PaperEnv(gym.Env):
         return obs, {}
 
     def observe(self, energy):
-        r, c = self.robot, self.c
-        pos, orn = pb.getBasePositionAndOrientation(r.id, physicsClientId=c)
-        lin, ang = pb.getBaseVelocity(r.id, physicsClientId=c)
-        roll, pitch, yaw = pb.getEulerFromQuaternion(orn)
-        m = pb.getMatrixFromQuaternion(orn)
-        rates = [m[0] * ang[0] + m[3] * ang[1] + m[6] * ang[2],
-                 m[1] * ang[0] + m[4] * ang[1] + m[7] * ang[2],
-                 m[2] * ang[0] + m[5] * ang[1] + m[8] * ang[2]]
-        cy, sy = math.cos(yaw), math.sin(yaw)
-        vel = [cy * lin[0] + sy * lin[1], -sy * lin[0] + cy * lin[1], lin[2]]
-        states = pb.getJointStates(r.id, r.motors, physicsClientId=c)
-        touching = set(cp[3] for cp in pb.getContactPoints(bodyA=r.id, bodyB=r.ground,
-                                                            physicsClientId=c))
-        contacts = [1.0 if f in touching else 0.0 for f in r.feet]
-        feet = pb.getLinkStates(r.id, r.feet, computeLinkVelocity=1, computeForwardKinematics=1,
-                                physicsClientId=c)
-        obs = vel + contacts + [roll, pitch, yaw] + rates
-        obs += [s[0] for s in states] + [s[1] for s in states] + [0.0] * 12
-        collisions = sum(1 for k in touching if k not in r.feet and k < self.n_links)
-        reward = (1.0 * lin[0] + 0.2 * sum(f[6][0] for f in feet)
-                  - 0.3 * math.sqrt(roll * roll + pitch * pitch) - 0.1 * collisions
-                  - 0.1 * max(4 - sum(contacts) - 2, 0) - 0.1 * energy)
-        fell = abs(roll) > 0.8 or abs(pitch) > 0.8 or pos[2] < 0.15
+        obs, reward, fell = paper_observation_reward(self.robot, self.n_links, energy)
         return np.asarray(obs, dtype=np.float32), reward, fell
 
     def step(self, action):
