@@ -29,7 +29,7 @@ impl Activation {
     }
 }
 
-/// Named trainable parameters (the unit saved to and loaded from safetensors).
+/// Named candle variables (the autograd reference's parameters).
 #[derive(Default)]
 pub struct Params {
     pub vars: BTreeMap<String, Var>,
@@ -40,40 +40,6 @@ impl Params {
         let var = Var::from_tensor(&tensor)?;
         self.vars.insert(name.to_string(), var.clone());
         Ok(var)
-    }
-
-    pub fn all(&self) -> Vec<Var> {
-        self.vars.values().cloned().collect()
-    }
-
-    /// Every value, in name order (tests and diagnostics).
-    pub fn flat(&self) -> Vec<f32> {
-        self.vars
-            .values()
-            .flat_map(|v| {
-                v.as_tensor()
-                    .flatten_all()
-                    .and_then(|t| t.to_vec1::<f32>())
-                    .unwrap_or_default()
-            })
-            .collect()
-    }
-
-    /// Copies values from `other` (same names): target networks.
-    pub fn copy_from(&self, other: &Params) -> Result<()> {
-        for (name, var) in &self.vars {
-            var.set(other.vars[name].as_tensor())?;
-        }
-        Ok(())
-    }
-
-    /// Polyak update: self = tau * other + (1 - tau) * self.
-    pub fn soft_update(&self, other: &Params, tau: f64) -> Result<()> {
-        for (name, var) in &self.vars {
-            let mixed = ((other.vars[name].as_tensor() * tau)? + (var.as_tensor() * (1.0 - tau))?)?;
-            var.set(&mixed)?;
-        }
-        Ok(())
     }
 }
 

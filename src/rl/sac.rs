@@ -256,7 +256,7 @@ fn concat_rows(a: &[f32], wa: usize, b: &[f32], wb: usize) -> Vec<f32> {
     out
 }
 
-/// Reusable forward tapes of the four networks' passes.
+/// Reusable forward tapes of the actor's and the online critics' passes.
 #[derive(Default)]
 struct Tapes {
     actor: Tape,
