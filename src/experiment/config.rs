@@ -97,6 +97,11 @@ pub struct ExperimentConfig {
     pub seeds: Vec<u64>,
     /// Learner environment steps per job (ES steps are counted apart).
     pub total_steps: u64,
+    /// Per-algorithm budgets that replace `total_steps` for those
+    /// algorithms (the sweep's SAC arms stop at 0.4 M, the paper's SAC
+    /// convergence point, while the PPO family runs 1 M).
+    #[serde(default, skip_serializing_if = "std::collections::BTreeMap::is_empty")]
+    pub budgets: std::collections::BTreeMap<Algorithm, u64>,
     /// Parallel environments per job.
     #[serde(default = "default_num_envs")]
     pub num_envs: usize,
@@ -170,6 +175,22 @@ impl ExperimentConfig {
                 return Err(format!("{key} must be > 0"));
             }
         }
+        for (a, v) in &self.budgets {
+            if *v == 0 {
+                return Err(format!("budgets.{}: must be > 0", a.name()));
+            }
+            if !self.algorithms.contains(a) {
+                return Err(format!(
+                    "budgets.{}: not one of this file's algorithms ({})",
+                    a.name(),
+                    self.algorithms
+                        .iter()
+                        .map(|a| a.name())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ));
+            }
+        }
         if self.num_envs == 0 || self.parallel_jobs == 0 {
             return Err("num_envs and parallel_jobs must be >= 1".into());
         }
@@ -208,6 +229,14 @@ impl ExperimentConfig {
             .iter()
             .flat_map(|&algorithm| self.seeds.iter().map(move |&seed| Job { algorithm, seed }))
             .collect()
+    }
+
+    /// Learner steps of one job of `algorithm`.
+    pub fn total_steps_for(&self, algorithm: Algorithm) -> u64 {
+        self.budgets
+            .get(&algorithm)
+            .copied()
+            .unwrap_or(self.total_steps)
     }
 
     pub fn experiment_dir(&self) -> PathBuf {

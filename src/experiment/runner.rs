@@ -45,7 +45,7 @@ pub fn run_jobs(cfg: &ExperimentConfig, jobs: &[Job]) -> Result<Vec<FinalRecord>
                 if i >= jobs.len() {
                     break;
                 }
-                let b = bar(&multi, &jobs[i], cfg.total_steps);
+                let b = bar(&multi, &jobs[i], cfg.total_steps_for(jobs[i].algorithm));
                 let r = run_job(cfg, jobs[i], &b);
                 match &r {
                     Ok(rec) => b.finish_with_message(format!(

@@ -213,6 +213,7 @@ pub fn run_job(
     let a1 = Arc::new(A1::from_urdf(&cfg.env.sim.urdf).map_err(|e| e.to_string())?);
     let mut env = GaitVecEnv::new(cfg.env.clone(), cfg.num_envs, 1)?;
     let algorithm = job.algorithm;
+    let total_steps = cfg.total_steps_for(algorithm);
     let (mut learner, mut state) = if ckpt.exists() {
         let (learner, extra) = if algorithm.is_sac() {
             let (s, e) = Sac::load(&ckpt, cfg.num_envs)?;
@@ -226,7 +227,7 @@ pub fn run_job(
         (learner, state)
     } else {
         let learner = if algorithm.is_sac() {
-            let sac = sac_config(cfg);
+            let sac = sac_config(cfg, total_steps);
             Learner::Sac(Box::new(Sac::new(
                 sac,
                 OBS_DIM,
@@ -236,7 +237,7 @@ pub fn run_job(
             )?))
         } else {
             let mut ppo = cfg.ppo.clone();
-            ppo.total_steps = cfg.total_steps;
+            ppo.total_steps = total_steps;
             Learner::Ppo(Box::new(Ppo::new(
                 ppo,
                 OBS_DIM,
@@ -291,12 +292,12 @@ pub fn run_job(
         .unwrap_or_else(|_| "learner_steps,es_steps,wall_seconds_this_session\n".into());
     let log_every = (cfg.eval_every / 4).max(1);
     let mut next_log = learner.steps() + log_every;
-    while learner.steps() < cfg.total_steps {
+    while learner.steps() < total_steps {
         learner.advance(&mut env)?;
         let steps = learner.steps();
         // A log row at every checkpoint too, so that no finished episode is
         // pending across a boundary (a resumed run would not see it).
-        if steps >= next_log || steps >= cfg.total_steps || steps >= state.next_checkpoint {
+        if steps >= next_log || steps >= total_steps || steps >= state.next_checkpoint {
             next_log = steps + log_every;
             let eps: Vec<_> = env.finished.drain(..).collect();
             let n = eps.len().max(1) as f64;
@@ -372,7 +373,7 @@ pub fn run_job(
                 summary: e.nominal.map(|n| n.0).unwrap_or_default(),
             });
         }
-        if steps >= state.next_checkpoint && steps < cfg.total_steps {
+        if steps >= state.next_checkpoint && steps < total_steps {
             state.next_checkpoint += cfg.checkpoint_every;
             state.boundary += 1;
             learner.save(
@@ -434,9 +435,9 @@ pub fn run_job(
     Ok(record)
 }
 
-fn sac_config(cfg: &ExperimentConfig) -> crate::rl::SacConfig {
+fn sac_config(cfg: &ExperimentConfig, total_steps: u64) -> crate::rl::SacConfig {
     let mut sac = cfg.sac.clone();
-    sac.total_steps = cfg.total_steps;
+    sac.total_steps = total_steps;
     sac
 }
 
