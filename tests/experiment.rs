@@ -57,7 +57,12 @@ const COMPARED: [&str; 6] = [
 fn a_tiny_experiment_writes_every_output() {
     let d = temp("full");
     let file = d.join("tiny.yaml");
-    std::fs::write(&file, tiny(&d.join("results"), 1024, 512)).unwrap();
+    // SAC on a budget of its own (the sweep's SAC arms stop earlier).
+    let text = tiny(&d.join("results"), 1024, 512).replace(
+        "total_steps: 1024",
+        "total_steps: 1024\nbudgets:\n  sac: 768",
+    );
+    std::fs::write(&file, text).unwrap();
     run(&file);
     let exp = d.join("results/tiny");
     for job in ["eeppo/seed3", "sac/seed3", "eeppo_reuse/seed3"] {
@@ -178,6 +183,25 @@ fn a_tiny_experiment_writes_every_output() {
         again, record["held_out"],
         "the stored held-out evaluation reproduces"
     );
+    // SAC's compact final policy (no buffer, no critics) too.
+    let sac_record: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(exp.join("sac/seed3/final.json")).unwrap())
+            .unwrap();
+    assert_eq!(sac_record["learner_steps"], 768, "SAC's own budget");
+    assert_eq!(record["learner_steps"], 1024);
+    let out = gaitlab()
+        .arg("evaluate")
+        .arg(exp.join("sac/seed3"))
+        .args(["--out", d.join("ev_sac").to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let sac_again: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(sac_again, sac_record["held_out"]);
     let other = evaluate(&[
         "--starts",
         "2",
@@ -346,6 +370,12 @@ fn bad_experiment_files_name_the_key_and_file() {
             "twice.yaml",
             tiny(&d, 1024, 512).replace("seeds: [3]", "seeds: [3, 3]"),
             "listed twice",
+        ),
+        (
+            "budget.yaml",
+            tiny(&d, 1024, 512)
+                .replace("total_steps: 1024", "total_steps: 1024\nbudgets:\n  ppo: 5"),
+            "budgets.ppo",
         ),
         (
             "escape.yaml",

@@ -11,7 +11,6 @@ use plotters::prelude::*;
 use super::config::ExperimentConfig;
 use super::trainer::JobState;
 use crate::env::{GaitEnv, TrajectoryGenerator, OBS_DIM};
-use crate::rl::{Ppo, Sac};
 use crate::robot::A1;
 
 /// Legs as chains of link names, hip to toe.
@@ -121,48 +120,17 @@ fn draw<DB: DrawingBackend>(
     Ok(())
 }
 
-/// A stored policy (PPO or SAC checkpoint) as a deterministic policy, and
-/// the job state saved with it.
+/// A stored policy (a checkpoint or a compact final policy, of whichever
+/// learner wrote it) as a deterministic policy, and the job state saved
+/// with it.
 pub fn load_policy(
     ckpt: &Path,
     num_envs: usize,
 ) -> Result<(BoxedPolicy, serde_json::Value), String> {
-    let as_f64 = |a: Vec<f32>| -> [f64; 12] { std::array::from_fn(|j| a[j] as f64) };
-    let ppo = |ckpt: &Path| -> Result<(BoxedPolicy, serde_json::Value), String> {
-        let (ppo, extra) = Ppo::load(ckpt, num_envs)?;
-        let policy: BoxedPolicy = Box::new(move |o: &[f64; OBS_DIM]| {
-            ppo.act_deterministic(&o.map(|x| x as f32))
-                .map(as_f64)
-                .map_err(String::from)
-        });
-        Ok((policy, extra))
-    };
-    let sac = |ckpt: &Path| -> Result<(BoxedPolicy, serde_json::Value), String> {
-        let (sac, extra) = Sac::load(ckpt, num_envs)?;
-        let policy: BoxedPolicy = Box::new(move |o: &[f64; OBS_DIM]| {
-            sac.act_deterministic(&o.map(|x| x as f32))
-                .map(as_f64)
-                .map_err(String::from)
-        });
-        Ok((policy, extra))
-    };
-    // The checkpoint names its learner; older ones are tried as either.
-    match crate::rl::checkpoint::saved_learner(ckpt)?.as_deref() {
-        Some("ppo") => ppo(ckpt),
-        Some("sac") => sac(ckpt),
-        Some(other) => Err(format!(
-            "{}: a checkpoint of learner '{other}', which gaitlab does not know",
-            ckpt.display()
-        )),
-        None => ppo(ckpt).or_else(|ppo_error| {
-            sac(ckpt).map_err(|sac_error| {
-                format!(
-                    "{}: neither a PPO checkpoint ({ppo_error}) nor a SAC one ({sac_error})",
-                    ckpt.display()
-                )
-            })
-        }),
-    }
+    let (learner, extra) = crate::rl::learner::load(ckpt, num_envs)?;
+    let policy: BoxedPolicy =
+        Box::new(move |o: &[f64; OBS_DIM]| super::trainer::act(learner.as_ref(), o));
+    Ok((policy, extra))
 }
 
 /// The experiment file and final checkpoint of a job directory (or of the

@@ -14,7 +14,7 @@ use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 
-use super::config::{ExperimentConfig, Job};
+use super::config::{Algorithm, ExperimentConfig, Job};
 use super::evaluation::{
     end_name, episodes_csv, es_start, evaluate_protocol, trajectory_csv, EvalSummary,
     HeldOutSummary, END_REASONS, EPISODES_HEADER,
@@ -24,8 +24,8 @@ use crate::env::{TrajectoryGenerator, OBS_DIM};
 use crate::ftg::es::Es;
 use crate::ftg::Ftg;
 use crate::io::write_atomic;
-use crate::rl::vec_env::VecEnvironment;
-use crate::rl::{Ppo, Sac};
+use crate::rl::ppo::ExternalEpisode;
+use crate::rl::{Learner, Ppo, Sac};
 use crate::robot::A1;
 
 /// One periodic evaluation: the held-out summary and the nominal episode.
@@ -109,85 +109,67 @@ impl Progress for indicatif::ProgressBar {
     }
 }
 
-enum Learner {
-    Ppo(Box<Ppo>),
-    Sac(Box<Sac>),
+/// The deterministic action of `learner` for an env observation.
+pub fn act(learner: &dyn Learner, obs: &[f64; OBS_DIM]) -> Result<[f64; 12], String> {
+    let a = learner
+        .act(&obs.map(|x| x as f32))
+        .map_err(|e| format!("policy network: {e}"))?;
+    Ok(std::array::from_fn(|j| a[j] as f64))
 }
 
-impl Learner {
-    fn steps(&self) -> u64 {
-        match self {
-            Learner::Ppo(p) => p.global_step,
-            Learner::Sac(s) => s.global_step,
-        }
-    }
-    fn act(&self, obs: &[f64; OBS_DIM]) -> Result<[f64; 12], String> {
-        let row: Vec<f32> = obs.iter().map(|&x| x as f32).collect();
-        let a = match self {
-            Learner::Ppo(p) => p.act_deterministic(&row),
-            Learner::Sac(s) => s.act_deterministic(&row),
-        }
+/// A sampled action (an on-policy learner's stochastic policy) from the
+/// caller's stream.
+fn sample(
+    learner: &dyn Learner,
+    obs: &[f64; OBS_DIM],
+    rng: &mut rand_chacha::ChaCha8Rng,
+) -> Result<[f64; 12], String> {
+    let a = learner
+        .sample(&obs.map(|x| x as f32), rng)
         .map_err(|e| format!("policy network: {e}"))?;
-        Ok(std::array::from_fn(|j| a[j] as f64))
+    Ok(std::array::from_fn(|j| a[j] as f64))
+}
+
+/// An ES episode in the learner's terms (f32 rows).
+fn external_episode(ep: &crate::ftg::es::EsEpisode) -> ExternalEpisode {
+    let rows = |v: &[[f64; OBS_DIM]]| -> Vec<Vec<f32>> {
+        v.iter()
+            .map(|o| o.iter().map(|&x| x as f32).collect())
+            .collect()
+    };
+    ExternalEpisode {
+        obs: rows(&ep.obs),
+        actions: ep
+            .actions
+            .iter()
+            .map(|a| a.iter().map(|&x| x as f32).collect())
+            .collect(),
+        rewards: ep.rewards.iter().map(|&r| r as f32).collect(),
+        terminated: ep.terminated,
+        final_obs: ep.final_obs.iter().map(|&x| x as f32).collect(),
     }
-    /// A sampled action (PPO's stochastic policy) from the caller's stream.
-    fn sample(
-        &self,
-        obs: &[f64; OBS_DIM],
-        rng: &mut rand_chacha::ChaCha8Rng,
-    ) -> Result<[f64; 12], String> {
-        let row: Vec<f32> = obs.iter().map(|&x| x as f32).collect();
-        let a = match self {
-            Learner::Ppo(p) => p.sample_action(&row, rng).map_err(String::from),
-            Learner::Sac(_) => Err("ES experience reuse is implemented for PPO only".to_string()),
-        }
-        .map_err(|e| format!("policy network: {e}"))?;
-        Ok(std::array::from_fn(|j| a[j] as f64))
-    }
-    /// Queues an ES episode for the next update (PPO only).
-    fn add_external(&mut self, ep: &crate::ftg::es::EsEpisode) -> Result<(), String> {
-        let episode = crate::rl::ppo::ExternalEpisode {
-            obs: ep
-                .obs
-                .iter()
-                .map(|o| o.iter().map(|&x| x as f32).collect())
-                .collect(),
-            actions: ep
-                .actions
-                .iter()
-                .map(|a| a.iter().map(|&x| x as f32).collect())
-                .collect(),
-            rewards: ep.rewards.iter().map(|&r| r as f32).collect(),
-            terminated: ep.terminated,
-            final_obs: ep.final_obs.iter().map(|&x| x as f32).collect(),
-        };
-        match self {
-            Learner::Ppo(p) => p.add_external_episode(&episode).map_err(String::from),
-            Learner::Sac(_) => Err("ES experience reuse is implemented for PPO only".into()),
-        }
-    }
-    fn begin(&mut self, env: &mut dyn VecEnvironment, seed: u64) -> Result<(), String> {
-        match self {
-            Learner::Ppo(p) => p.begin(env, seed),
-            Learner::Sac(s) => s.begin(env, seed),
-        }
-        .map_err(String::from)
-    }
-    /// One learner unit: a PPO iteration, or a SAC environment step.
-    fn advance(&mut self, env: &mut dyn VecEnvironment) -> Result<(), String> {
-        match self {
-            Learner::Ppo(p) => p.iterate(env).map(|_| ()),
-            Learner::Sac(s) => s.step(env).map(|_| ()),
-        }
-        .map_err(String::from)
-    }
-    fn save(&self, dir: &Path, extra: serde_json::Value) -> Result<(), String> {
-        match self {
-            Learner::Ppo(p) => p.save(dir, extra),
-            Learner::Sac(s) => s.save(dir, extra),
-        }
-        .map_err(String::from)
-    }
+}
+
+/// A new learner for `algorithm`: SAC for the SAC arms, PPO otherwise.
+fn new_learner(
+    cfg: &ExperimentConfig,
+    algorithm: Algorithm,
+    total_steps: u64,
+    seed: u64,
+) -> Result<Box<dyn Learner>, String> {
+    Ok(if algorithm.is_sac() {
+        Box::new(Sac::new(
+            sac_config(cfg, total_steps),
+            OBS_DIM,
+            12,
+            cfg.num_envs,
+            seed,
+        )?)
+    } else {
+        let mut ppo = cfg.ppo.clone();
+        ppo.total_steps = total_steps;
+        Box::new(Ppo::new(ppo, OBS_DIM, 12, cfg.num_envs, seed)?)
+    })
 }
 
 fn generator(ftg: &Option<Ftg>) -> Option<Arc<dyn TrajectoryGenerator>> {
@@ -215,37 +197,26 @@ pub fn run_job(
     let algorithm = job.algorithm;
     let total_steps = cfg.total_steps_for(algorithm);
     let (mut learner, mut state) = if ckpt.exists() {
-        let (learner, extra) = if algorithm.is_sac() {
-            let (s, e) = Sac::load(&ckpt, cfg.num_envs)?;
-            (Learner::Sac(Box::new(s)), e)
-        } else {
-            let (p, e) = Ppo::load(&ckpt, cfg.num_envs)?;
-            (Learner::Ppo(Box::new(p)), e)
-        };
+        let (learner, extra) = crate::rl::learner::load(&ckpt, cfg.num_envs)?;
+        let wanted = if algorithm.is_sac() { "sac" } else { "ppo" };
+        if learner.kind() != wanted || crate::rl::checkpoint::saved_policy_only(&ckpt)? {
+            return Err(format!(
+                "checkpoint {}: a {} checkpoint{}, but {} resumes from a full {wanted} one",
+                ckpt.display(),
+                learner.kind(),
+                if learner.kind() == wanted {
+                    " without its training state"
+                } else {
+                    ""
+                },
+                job.id()
+            ));
+        }
         let state: JobState = serde_json::from_value(extra)
             .map_err(|e| format!("checkpoint {}: job state: {e}", ckpt.display()))?;
         (learner, state)
     } else {
-        let learner = if algorithm.is_sac() {
-            let sac = sac_config(cfg, total_steps);
-            Learner::Sac(Box::new(Sac::new(
-                sac,
-                OBS_DIM,
-                12,
-                cfg.num_envs,
-                job.seed,
-            )?))
-        } else {
-            let mut ppo = cfg.ppo.clone();
-            ppo.total_steps = total_steps;
-            Learner::Ppo(Box::new(Ppo::new(
-                ppo,
-                OBS_DIM,
-                12,
-                cfg.num_envs,
-                job.seed,
-            )?))
-        };
+        let learner = new_learner(cfg, algorithm, total_steps, job.seed)?;
         let ftg = if algorithm.uses_ftg() {
             Some(Ftg::fit(cfg.ftg.clone())?)
         } else {
@@ -277,13 +248,13 @@ pub fn run_job(
     } else {
         None
     };
-    let evaluate_now = |learner: &Learner, state: &JobState| {
+    let evaluate_now = |learner: &dyn Learner, state: &JobState| {
         evaluate_protocol(
             &cfg.evaluation,
             &cfg.env,
             &a1,
             generator(&state.ftg),
-            &|o| learner.act(o),
+            &|o| act(learner, o),
         )
     };
     let started = Instant::now();
@@ -332,14 +303,14 @@ pub fn run_job(
                 let reuse = algorithm.reuses_es_experience();
                 let mut winner = None;
                 {
-                    let l = &learner;
+                    let l: &dyn Learner = learner.as_ref();
                     // EEPPO scores with the deterministic policy; eeppo_reuse
                     // with the stochastic one, whose episodes PPO can learn from.
                     let policy = move |obs: &[f64; OBS_DIM], rng: &mut rand_chacha::ChaCha8Rng| {
                         if reuse {
-                            l.sample(obs, rng)
+                            sample(l, obs, rng)
                         } else {
-                            l.act(obs)
+                            act(l, obs)
                         }
                     };
                     for _ in 0..cfg.es_schedule.iterations {
@@ -355,7 +326,7 @@ pub fn run_job(
                 // The last iteration's winner rolled the FTG PPO continues with.
                 if reuse {
                     if let Some(ep) = &winner {
-                        learner.add_external(ep)?;
+                        learner.add_external_episode(&external_episode(ep))?;
                         state.es_steps_reused += ep.rewards.len() as u64;
                     }
                 }
@@ -364,7 +335,7 @@ pub fn run_job(
         }
         if steps >= state.next_eval {
             state.next_eval += cfg.eval_every;
-            let e = evaluate_now(&learner, &state)?;
+            let e = evaluate_now(learner.as_ref(), &state)?;
             state.eval_rows.push(EvalRow {
                 learner_steps: steps,
                 es_steps: state.es_steps,
@@ -392,7 +363,7 @@ pub fn run_job(
     }
     // The final evaluation, its per-episode and step-by-step records, and
     // the done marker last.
-    let e = evaluate_now(&learner, &state)?;
+    let e = evaluate_now(learner.as_ref(), &state)?;
     write_logs(&dir, &state, cfg.evaluation.min_speed)?;
     write_atomic(
         &dir.join("final_episodes.csv"),
@@ -409,7 +380,7 @@ pub fn run_job(
         write_atomic(&dir.join("ftg.yaml"), ftg.to_yaml()?.as_bytes())
             .map_err(|e| e.to_string())?;
     }
-    learner.save(
+    learner.save_policy(
         &dir.join("final_policy"),
         serde_json::to_value(&state).map_err(|e| e.to_string())?,
     )?;

@@ -15,14 +15,53 @@ pub const STATE: &str = "state.json";
 /// The key of `state.json` that names the learner that wrote it.
 pub const LEARNER_KEY: &str = "learner";
 
+/// The key of `state.json` that marks a compact final policy: the actor's
+/// weights only, no optimiser moments, critics or replay buffer. It acts;
+/// it does not resume training.
+pub const POLICY_ONLY_KEY: &str = "policy_only";
+
+pub fn is_policy_only(state: &serde_json::Value) -> bool {
+    state
+        .get(POLICY_ONLY_KEY)
+        .and_then(|v| v.as_bool())
+        .unwrap_or(false)
+}
+
+/// Whether the checkpoint in `dir` is a compact final policy.
+pub fn saved_policy_only(dir: &Path) -> R<bool> {
+    Ok(is_policy_only(&read_state(dir)?))
+}
+
+fn read_state(dir: &Path) -> R<serde_json::Value> {
+    let path = dir.join(STATE);
+    let text = std::fs::read_to_string(&path).map_err(|e| RlError::checkpoint(&path, e))?;
+    serde_json::from_str(&text).map_err(|e| RlError::checkpoint(&path, e))
+}
+
+/// The learner that wrote a checkpoint: the name in its `state.json`, or,
+/// for checkpoints older than that key (before 2026-12-15), read from its
+/// tensor names (SAC's are prefixed `q/`, PPO's `critic.`).
+pub fn learner_of(dir: &Path) -> R<String> {
+    if let Some(kind) = saved_learner(dir)? {
+        return Ok(kind);
+    }
+    let (tensors, _) = load(dir)?;
+    if tensors.keys().any(|k| k.starts_with("q/")) {
+        Ok("sac".into())
+    } else if tensors.keys().any(|k| k.starts_with("critic.")) {
+        Ok("ppo".into())
+    } else {
+        Err(RlError::checkpoint(
+            dir,
+            "state.json names no learner and the tensors are neither PPO's nor SAC's",
+        ))
+    }
+}
+
 /// The learner a checkpoint was written by ("ppo", "sac"), `None` for
 /// checkpoints older than the key.
 pub fn saved_learner(dir: &Path) -> R<Option<String>> {
-    let path = dir.join(STATE);
-    let text = std::fs::read_to_string(&path).map_err(|e| RlError::checkpoint(&path, e))?;
-    let state: serde_json::Value =
-        serde_json::from_str(&text).map_err(|e| RlError::checkpoint(&path, e))?;
-    Ok(state
+    Ok(read_state(dir)?
         .get(LEARNER_KEY)
         .and_then(|v| v.as_str())
         .map(String::from))

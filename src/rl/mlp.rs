@@ -83,8 +83,20 @@ impl ParamSet {
     /// safetensors), from `values` laid out as this set (its own data, or
     /// an optimiser moment).
     pub fn tensors(&self, values: &[f32], prefix: &str, suffix: &str) -> HashMap<String, Tensor> {
+        self.tensors_where(values, prefix, suffix, &|_| true)
+    }
+
+    /// `tensors` of the entries whose names `keep` accepts.
+    pub fn tensors_where(
+        &self,
+        values: &[f32],
+        prefix: &str,
+        suffix: &str,
+        keep: &dyn Fn(&str) -> bool,
+    ) -> HashMap<String, Tensor> {
         self.entries
             .iter()
+            .filter(|e| keep(&e.name))
             .map(|e| {
                 let t = Tensor::from_slice(&values[e.range()], e.shape.as_slice(), &Device::Cpu)
                     .expect("a tensor from a slice of its own shape");
@@ -104,7 +116,21 @@ impl ParamSet {
         suffix: &str,
         dir: &Path,
     ) -> R<()> {
-        for e in &self.entries {
+        self.restore_where(values, tensors, prefix, suffix, dir, &|_| true)
+    }
+
+    /// `restore` of the entries whose names `keep` accepts (the others are
+    /// left as they are).
+    pub fn restore_where(
+        &self,
+        values: &mut [f32],
+        tensors: &HashMap<String, Tensor>,
+        prefix: &str,
+        suffix: &str,
+        dir: &Path,
+        keep: &dyn Fn(&str) -> bool,
+    ) -> R<()> {
+        for e in self.entries.iter().filter(|e| keep(&e.name)) {
             let key = format!("{prefix}{}{suffix}", e.name);
             let t = tensors.get(&key).ok_or_else(|| {
                 RlError::checkpoint(

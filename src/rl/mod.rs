@@ -6,6 +6,7 @@
 pub mod checkpoint;
 pub mod gae;
 pub mod kernels;
+pub mod learner;
 pub mod mlp;
 pub mod nn;
 pub mod normalizer;
@@ -15,6 +16,7 @@ pub mod sac;
 pub mod tasks;
 pub mod vec_env;
 
+pub use learner::Learner;
 pub use ppo::{Ppo, PpoConfig};
 pub use sac::{Sac, SacConfig};
 pub use vec_env::{Transition, VecEnvironment};

@@ -165,6 +165,11 @@ pub struct Rollout {
     pub returns: Vec<f32>,
 }
 
+/// The parameters a compact final policy keeps (`Ppo::save_policy`).
+fn is_actor(name: &str) -> bool {
+    name.starts_with("actor.")
+}
+
 /// Everything of a PPO run that a checkpoint must hold besides the weights.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 struct PpoState {
@@ -224,6 +229,9 @@ pub struct Ppo {
     /// The environments' current (raw) observations.
     obs: Vec<f32>,
     pending: Option<Rollout>,
+    /// Loaded from a compact final policy (`save_policy`): it acts, and
+    /// refuses to train (no critic, no optimiser moments).
+    pub policy_only: bool,
 }
 
 /// The per-sample clipped surrogate (eq. 17) and its derivative in the
@@ -452,6 +460,7 @@ impl Ppo {
             iteration: 0,
             obs: Vec::new(),
             pending: None,
+            policy_only: false,
         })
     }
 
@@ -890,6 +899,20 @@ impl Ppo {
         checkpoint::save(dir, &tensors, &state)
     }
 
+    /// Saves what acting needs: the actor (and its log-std) and the
+    /// observation normaliser; no critic, no optimiser moments.
+    pub fn save_policy(&self, dir: &Path, extra: serde_json::Value) -> R<()> {
+        let tensors = self
+            .params
+            .tensors_where(&self.params.data, "", "", &is_actor);
+        let mut state =
+            serde_json::to_value(self.state()).map_err(|err| RlError::checkpoint(dir, err))?;
+        state["extra"] = extra;
+        state[checkpoint::LEARNER_KEY] = "ppo".into();
+        state[checkpoint::POLICY_ONLY_KEY] = true.into();
+        checkpoint::save(dir, &tensors, &state)
+    }
+
     /// Rebuilds a PPO from a checkpoint; `config` must match the saved one
     /// in every network size. Returns the `extra` value saved with it.
     pub fn load(dir: &Path, num_envs: usize) -> R<(Self, serde_json::Value)> {
@@ -903,11 +926,20 @@ impl Ppo {
             num_envs,
             0,
         )?;
+        ppo.policy_only = checkpoint::is_policy_only(&state_json);
+        let keep: &dyn Fn(&str) -> bool = if ppo.policy_only {
+            &is_actor
+        } else {
+            &|_| true
+        };
         let mut data = std::mem::take(&mut ppo.params.data);
-        ppo.params.restore(&mut data, &tensors, "", "", dir)?;
+        ppo.params
+            .restore_where(&mut data, &tensors, "", "", dir, keep)?;
         ppo.params.data = data;
-        ppo.opt
-            .load_state(&ppo.params, "adam", &tensors, state.adam_step, dir)?;
+        if !ppo.policy_only {
+            ppo.opt
+                .load_state(&ppo.params, "adam", &tensors, state.adam_step, dir)?;
+        }
         ppo.global_step = state.global_step;
         ppo.iteration = state.iteration;
         ppo.rng = state.rng;

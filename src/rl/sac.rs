@@ -290,6 +290,9 @@ pub struct Sac {
     pub updates: u64,
     update_debt: f64,
     obs: Vec<f32>,
+    /// Loaded from a compact final policy (`save_policy`): it acts, and
+    /// refuses to train (no critics, no optimiser moments, no buffer).
+    pub policy_only: bool,
 }
 
 impl Sac {
@@ -351,6 +354,7 @@ impl Sac {
             global_step: 0,
             updates: 0,
             update_debt: 0.0,
+            policy_only: false,
             obs: Vec::new(),
         })
     }
@@ -668,6 +672,22 @@ impl Sac {
         Ok(stats)
     }
 
+    fn state(&self) -> SacState {
+        SacState {
+            config: self.config.clone(),
+            obs_dim: self.obs_dim,
+            action_dim: self.action_dim,
+            num_envs: self.num_envs,
+            global_step: self.global_step,
+            updates: self.updates,
+            update_debt: self.update_debt,
+            rng: self.rng.clone(),
+            adam_steps: [self.actor_opt.step, self.q_opt.step, self.alpha_opt.step],
+            buffer_len: self.buffer.len,
+            buffer_next: self.buffer.next,
+        }
+    }
+
     pub fn save(&self, dir: &Path, extra: serde_json::Value) -> R<()> {
         let mut tensors: HashMap<String, Tensor> = HashMap::new();
         for (prefix, p) in [
@@ -700,22 +720,26 @@ impl Sac {
                     .map_err(|err| RlError::checkpoint(dir, err))?,
             );
         }
-        let state = SacState {
-            config: self.config.clone(),
-            obs_dim: self.obs_dim,
-            action_dim: self.action_dim,
-            num_envs: self.num_envs,
-            global_step: self.global_step,
-            updates: self.updates,
-            update_debt: self.update_debt,
-            rng: self.rng.clone(),
-            adam_steps: [self.actor_opt.step, self.q_opt.step, self.alpha_opt.step],
-            buffer_len: self.buffer.len,
-            buffer_next: self.buffer.next,
-        };
-        let mut json = serde_json::to_value(state).map_err(|err| RlError::checkpoint(dir, err))?;
+        let mut json =
+            serde_json::to_value(self.state()).map_err(|err| RlError::checkpoint(dir, err))?;
         json["extra"] = extra;
         json[checkpoint::LEARNER_KEY] = "sac".into();
+        checkpoint::save(dir, &tensors, &json)
+    }
+
+    /// Saves what acting needs: the actor's weights (a 0.4 M-step SAC's
+    /// checkpoint is mostly its replay buffer, ~170 MB; this is ~0.3 MB).
+    pub fn save_policy(&self, dir: &Path, extra: serde_json::Value) -> R<()> {
+        let tensors = self
+            .actor_params
+            .tensors(&self.actor_params.data, "actor/", "");
+        let mut json =
+            serde_json::to_value(self.state()).map_err(|err| RlError::checkpoint(dir, err))?;
+        json["buffer_len"] = 0.into();
+        json["buffer_next"] = 0.into();
+        json["extra"] = extra;
+        json[checkpoint::LEARNER_KEY] = "sac".into();
+        json[checkpoint::POLICY_ONLY_KEY] = true.into();
         checkpoint::save(dir, &tensors, &json)
     }
 
@@ -724,6 +748,17 @@ impl Sac {
         let s: SacState = checkpoint::parse_state(dir, &json)?;
         checkpoint::check_num_envs(dir, s.num_envs, num_envs)?;
         let mut sac = Sac::new(s.config.clone(), s.obs_dim, s.action_dim, num_envs, 0)?;
+        sac.policy_only = checkpoint::is_policy_only(&json);
+        if sac.policy_only {
+            let mut data = std::mem::take(&mut sac.actor_params.data);
+            sac.actor_params
+                .restore(&mut data, &tensors, "actor/", "", dir)?;
+            sac.actor_params.data = data;
+            sac.global_step = s.global_step;
+            sac.updates = s.updates;
+            let extra = json.get("extra").cloned();
+            return Ok((sac, extra.unwrap_or(serde_json::Value::Null)));
+        }
         for (prefix, which) in [("actor/", 0), ("q/", 1), ("target/", 2), ("alpha/", 3)] {
             let set = match which {
                 0 => &mut sac.actor_params,
