@@ -8,6 +8,9 @@
 # paper. Seeds 1-20 are listed; the runs committed under docs/results/sweep/
 # name the jobs that finished (REPRODUCTION.md gives the job order).
 name: sweep
+# Each finished job's compact results go here, to be committed; a machine
+# without results/ takes the finished jobs from here.
+archive: docs/results/sweep
 algorithms: [ppo, ppo_fixed_ftg, eeppo, eeppo_reuse, sac, sac_etg]
 seeds: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20]
 total_steps: 1000000

@@ -3,6 +3,7 @@
 # seeds 1-10; otherwise as experiments/sweep.yaml (the MetaGym world, a fall
 # only ends an episode, 20 held-out starts every 50 k steps).
 name: sweep_paper
+archive: docs/results/sweep_paper
 algorithms: [ppo, ppo_fixed_ftg, eeppo]
 seeds: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10]
 total_steps: 300000

@@ -530,3 +530,76 @@ fn tables_name_a_missing_column_instead_of_panicking() {
     );
     let _ = std::fs::remove_dir_all(&d);
 }
+
+#[test]
+fn finished_jobs_are_archived_compactly_and_taken_from_the_archive() {
+    let d = temp("archive");
+    let file = d.join("tiny.yaml");
+    let text = tiny(&d.join("results"), 512, 512)
+        .replace("[eeppo, sac, eeppo_reuse]", "[ppo, sac]")
+        .replace(
+            "name: tiny\n",
+            &format!("name: tiny\narchive: {}\n", d.join("archive").display()),
+        );
+    std::fs::write(&file, &text).unwrap();
+    run(&file);
+    let archive = d.join("archive");
+    assert!(archive.join("experiment.yaml").is_file());
+    for job in ["ppo/seed3", "sac/seed3"] {
+        for f in COMPARED.iter().chain(&["timing.csv"]) {
+            assert_eq!(
+                std::fs::read(archive.join(job).join(f)).unwrap(),
+                std::fs::read(d.join("results/tiny").join(job).join(f)).unwrap(),
+                "{job}/{f}"
+            );
+        }
+        let state: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(archive.join(job).join("final_policy/state.json")).unwrap(),
+        )
+        .unwrap();
+        assert_eq!(state["policy_only"], true, "{job}: the compact policy");
+        assert!(!archive.join(job).join("checkpoint").exists());
+    }
+    // The archive's tables are the results' tables.
+    for dir in [archive.clone(), d.join("results/tiny")] {
+        assert!(gaitlab()
+            .arg("tables")
+            .arg(&dir)
+            .output()
+            .unwrap()
+            .status
+            .success());
+    }
+    assert_eq!(
+        std::fs::read(archive.join("tables/heldout.md")).unwrap(),
+        std::fs::read(d.join("results/tiny/tables/heldout.md")).unwrap()
+    );
+    // A fresh machine: no results/, the archive committed. The runner takes
+    // the finished jobs from there (a marker in the archive's log comes
+    // back) instead of running them again.
+    std::fs::remove_dir_all(d.join("results")).unwrap();
+    let marked = archive.join("ppo/seed3/train.csv");
+    let mut log = std::fs::read_to_string(&marked).unwrap();
+    log.push_str("# from the archive\n");
+    std::fs::write(&marked, &log).unwrap();
+    run(&file);
+    assert_eq!(
+        std::fs::read_to_string(d.join("results/tiny/ppo/seed3/train.csv")).unwrap(),
+        log
+    );
+    assert!(d
+        .join("results/tiny/sac/seed3/final_policy/weights.safetensors")
+        .is_file());
+    let out = gaitlab()
+        .arg("evaluate")
+        .arg(d.join("results/tiny/sac/seed3"))
+        .args(["--out", d.join("ev").to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let _ = std::fs::remove_dir_all(&d);
+}

@@ -93,6 +93,11 @@ pub struct ExperimentConfig {
     pub name: String,
     #[serde(default = "default_results")]
     pub results: PathBuf,
+    /// Where each finished job's compact results are copied (to be
+    /// committed), and where the runner takes finished jobs from on a
+    /// machine without `results/` (`archive.rs`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub archive: Option<PathBuf>,
     pub algorithms: Vec<Algorithm>,
     pub seeds: Vec<u64>,
     /// Learner environment steps per job (ES steps are counted apart).

@@ -1,6 +1,7 @@
 //! Experiments: configuration, the job runner, evaluation, tables, figures
 //! and renders.
 
+pub mod archive;
 pub mod checks;
 pub mod config;
 pub mod evaluation;

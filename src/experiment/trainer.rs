@@ -185,7 +185,8 @@ pub fn run_job(
 ) -> Result<FinalRecord, String> {
     let dir = job.dir(&cfg.experiment_dir());
     let final_path = dir.join(FINAL);
-    if final_path.exists() {
+    if final_path.exists() || super::archive::restore(cfg, job)? {
+        super::archive::store(cfg, job)?;
         let text = std::fs::read_to_string(&final_path)
             .map_err(|e| format!("{}: {e}", final_path.display()))?;
         return serde_json::from_str(&text).map_err(|e| format!("{}: {e}", final_path.display()));
@@ -403,6 +404,7 @@ pub fn run_job(
     let json = serde_json::to_string_pretty(&record).map_err(|e| e.to_string())?;
     write_atomic(&final_path, json.as_bytes()).map_err(|e| e.to_string())?;
     let _ = std::fs::remove_dir_all(&ckpt);
+    super::archive::store(cfg, job)?;
     Ok(record)
 }
 

@@ -1,0 +1,94 @@
+//! The archive: where a finished job's compact results go to be committed
+//! (`archive:` in an experiment file, e.g. `docs/results/sweep`), and where
+//! the runner takes finished jobs from on a machine without `results/`.
+//! Compact means what the tables, figures and re-evaluations read: the
+//! final record, the evaluation and training logs, the FTG, and the
+//! actor-only final policy; no checkpoints, no replay buffers.
+
+use std::path::Path;
+
+use super::config::{ExperimentConfig, Job};
+use super::trainer::FINAL;
+
+/// The files of a finished job that the archive keeps.
+pub const FILES: [&str; 8] = [
+    FINAL,
+    "eval.csv",
+    "eval_episodes.csv",
+    "train.csv",
+    "timing.csv",
+    "final_episodes.csv",
+    "final_trajectory.csv",
+    "ftg.yaml",
+];
+/// The compact final policy's directory.
+pub const POLICY: &str = "final_policy";
+
+/// Copies the archived files of a job; its final policy is written in the
+/// compact form whatever form it has (`num_envs` as the job's).
+fn copy_job(from: &Path, to: &Path, num_envs: usize) -> Result<(), String> {
+    let err = |p: &Path, e: std::io::Error| format!("{}: {e}", p.display());
+    std::fs::create_dir_all(to).map_err(|e| err(to, e))?;
+    for f in FILES {
+        let src = from.join(f);
+        if src.is_file() {
+            std::fs::copy(&src, to.join(f)).map_err(|e| err(&src, e))?;
+        }
+    }
+    let policy = from.join(POLICY);
+    if policy.is_dir() {
+        let (learner, extra) = crate::rl::learner::load(&policy, num_envs)?;
+        learner.save_policy(&to.join(POLICY), extra)?;
+    }
+    Ok(())
+}
+
+/// Copies `from` to `to` whole or not at all: into a temporary sibling,
+/// then renamed over `to`.
+fn copy_job_atomic(from: &Path, to: &Path, num_envs: usize) -> Result<(), String> {
+    let parent = to.parent().unwrap_or(Path::new("."));
+    let name = to.file_name().unwrap_or_default().to_string_lossy();
+    let tmp = parent.join(format!(".{name}.tmp{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&tmp);
+    copy_job(from, &tmp, num_envs)?;
+    if to.exists() {
+        std::fs::remove_dir_all(to).map_err(|e| format!("{}: {e}", to.display()))?;
+    }
+    std::fs::rename(&tmp, to).map_err(|e| format!("{}: {e}", to.display()))
+}
+
+/// After a job finishes: its compact results into the archive (and the
+/// experiment's resolved file beside them, for the tables). A job already
+/// archived is left as it is.
+pub fn store(cfg: &ExperimentConfig, job: Job) -> Result<(), String> {
+    let Some(archive) = &cfg.archive else {
+        return Ok(());
+    };
+    if job.dir(archive).join(FINAL).is_file() {
+        return Ok(());
+    }
+    let from = job.dir(&cfg.experiment_dir());
+    copy_job_atomic(&from, &job.dir(archive), cfg.num_envs)?;
+    let resolved = cfg.experiment_dir().join("experiment.yaml");
+    let text = std::fs::read(&resolved).map_err(|e| format!("{}: {e}", resolved.display()))?;
+    crate::io::write_atomic(&archive.join("experiment.yaml"), &text)
+        .map_err(|e| format!("{}: {e}", archive.display()))
+}
+
+/// Before a job runs: if the archive holds it finished, restore it into
+/// the results directory and report true (the job is not rerun).
+pub fn restore(cfg: &ExperimentConfig, job: Job) -> Result<bool, String> {
+    let Some(archive) = &cfg.archive else {
+        return Ok(false);
+    };
+    let from = job.dir(archive);
+    if !from.join(FINAL).is_file() {
+        return Ok(false);
+    }
+    let to = job.dir(&cfg.experiment_dir());
+    if let Some(parent) = to.parent() {
+        std::fs::create_dir_all(parent).map_err(|e| format!("{}: {e}", parent.display()))?;
+    }
+    copy_job_atomic(&from, &to, cfg.num_envs)?;
+    Ok(true)
+}
