@@ -121,6 +121,10 @@ enum Command {
         /// Run only this job (an id from --list, or its index).
         #[arg(long)]
         job: Option<String>,
+        /// Threads per job (default: the experiment file's threads_per_job,
+        /// else the cores shared among the jobs running at once).
+        #[arg(long)]
+        threads: Option<usize>,
         /// Write a cluster script instead of running (`slurm`).
         #[arg(long)]
         emit: Option<String>,
@@ -300,8 +304,9 @@ fn main() -> ExitCode {
             file,
             list,
             job,
+            threads,
             emit,
-        } => cmd_experiment(&file, list, job.as_deref(), emit.as_deref()),
+        } => cmd_experiment(&file, list, job.as_deref(), threads, emit.as_deref()),
         Command::Tables { dir } => gaitlab::experiment::tables::write_all(&dir).map(|files| {
             for f in files {
                 println!("wrote {}", f.display());
@@ -399,6 +404,7 @@ fn cmd_experiment(
     file: &std::path::Path,
     list: bool,
     job: Option<&str>,
+    threads: Option<usize>,
     emit: Option<&str>,
 ) -> Result<(), String> {
     use gaitlab::experiment::{runner, ExperimentConfig};
@@ -423,7 +429,10 @@ fn cmd_experiment(
         Some(id) => vec![runner::find_job(&cfg, id)?],
         None => cfg.jobs(),
     };
-    runner::run_jobs(&cfg, &jobs)?;
+    if threads == Some(0) {
+        return Err("--threads must be >= 1".into());
+    }
+    runner::run_jobs(&cfg, &jobs, threads)?;
     if job.is_none() {
         let dir = cfg.experiment_dir();
         for f in gaitlab::experiment::tables::write_all(&dir)? {

@@ -603,3 +603,47 @@ fn finished_jobs_are_archived_compactly_and_taken_from_the_archive() {
     );
     let _ = std::fs::remove_dir_all(&d);
 }
+
+#[test]
+fn same_results_on_one_thread_per_job_and_on_two() {
+    let d = temp("threads");
+    let mut dirs = Vec::new();
+    for threads in ["1", "2"] {
+        let file = d.join(format!("t{threads}.yaml"));
+        let results = d.join(format!("r{threads}"));
+        std::fs::write(
+            &file,
+            tiny(&results, 1024, 512).replace("[eeppo, sac, eeppo_reuse]", "[eeppo, sac]"),
+        )
+        .unwrap();
+        let out = gaitlab()
+            .arg("experiment")
+            .arg(&file)
+            .args(["--threads", threads])
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        dirs.push(results.join("tiny"));
+    }
+    for job in ["eeppo/seed3", "sac/seed3"] {
+        for f in COMPARED {
+            assert_eq!(
+                std::fs::read_to_string(dirs[0].join(job).join(f)).unwrap(),
+                std::fs::read_to_string(dirs[1].join(job).join(f)).unwrap(),
+                "{job}/{f}: 1 thread against 2"
+            );
+        }
+    }
+    let out = gaitlab()
+        .arg("experiment")
+        .arg(d.join("t1.yaml"))
+        .args(["--threads", "0"])
+        .output()
+        .unwrap();
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--threads"));
+    let _ = std::fs::remove_dir_all(&d);
+}

@@ -8,7 +8,7 @@
 use std::path::Path;
 
 use super::config::{ExperimentConfig, Job};
-use super::trainer::FINAL;
+use super::trainer::{JobState, FINAL};
 
 /// The files of a finished job that the archive keeps.
 pub const FILES: [&str; 8] = [
@@ -38,6 +38,9 @@ fn copy_job(from: &Path, to: &Path, num_envs: usize) -> Result<(), String> {
     let policy = from.join(POLICY);
     if policy.is_dir() {
         let (learner, extra) = crate::rl::learner::load(&policy, num_envs)?;
+        let state: JobState = serde_json::from_value(extra)
+            .map_err(|e| format!("{}: job state: {e}", policy.display()))?;
+        let extra = serde_json::to_value(state.compact()).map_err(|e| e.to_string())?;
         learner.save_policy(&to.join(POLICY), extra)?;
     }
     Ok(())

@@ -110,9 +110,15 @@ pub struct ExperimentConfig {
     /// Parallel environments per job.
     #[serde(default = "default_num_envs")]
     pub num_envs: usize,
-    /// Jobs run at once (each on one thread).
+    /// Jobs run at once.
     #[serde(default = "default_jobs")]
     pub parallel_jobs: usize,
+    /// Threads of one job (its environment workers, and its learner's
+    /// actor/critic halves); unset: the machine's cores shared among the
+    /// jobs running at once, so that a job alone uses every core. The
+    /// numbers do not depend on it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub threads_per_job: Option<usize>,
     /// Evaluation (the held-out protocol, `evaluation`) every this many
     /// learner steps, and at the end.
     pub eval_every: u64,
@@ -195,6 +201,9 @@ impl ExperimentConfig {
                         .join(", ")
                 ));
             }
+        }
+        if self.threads_per_job == Some(0) {
+            return Err("threads_per_job must be >= 1".into());
         }
         if self.num_envs == 0 || self.parallel_jobs == 0 {
             return Err("num_envs and parallel_jobs must be >= 1".into());

@@ -23,12 +23,38 @@ fn bar(multi: &MultiProgress, job: &Job, total: u64) -> ProgressBar {
     b
 }
 
-/// Runs the given jobs, `parallel_jobs` at a time; each resumes from its
-/// checkpoint and a finished job is not redone.
-pub fn run_jobs(cfg: &ExperimentConfig, jobs: &[Job]) -> Result<Vec<FinalRecord>, String> {
-    // One thread per job: the learners' matmuls stay on their job's thread,
-    // which also keeps the numbers independent of the machine's core count.
-    std::env::set_var("RAYON_NUM_THREADS", "1");
+/// How many jobs run at once, and on how many threads each: `parallel_jobs`
+/// (at most one per job) and `threads` (`--threads`, else `threads_per_job`),
+/// or else the cores shared among them (`docs/bench/scaling.md` measures
+/// the choice).
+pub fn plan(
+    cfg: &ExperimentConfig,
+    jobs: usize,
+    threads: Option<usize>,
+    cores: usize,
+) -> (usize, usize) {
+    let workers = cfg.parallel_jobs.min(jobs).max(1);
+    let threads = threads
+        .or(cfg.threads_per_job)
+        .unwrap_or_else(|| (cores / workers).max(1));
+    (workers, threads)
+}
+
+/// The cores this process may run on (its affinity mask: a Slurm task's
+/// allocation, a container's limit).
+pub fn available_cores() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
+}
+
+/// Runs the given jobs, `parallel_jobs` at a time (on `threads` each, see
+/// `plan`); each resumes from its checkpoint and a finished job is not
+/// redone.
+pub fn run_jobs(
+    cfg: &ExperimentConfig,
+    jobs: &[Job],
+    threads: Option<usize>,
+) -> Result<Vec<FinalRecord>, String> {
+    let (workers, threads) = plan(cfg, jobs.len(), threads, available_cores());
     let dir = cfg.experiment_dir();
     std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     let resolved = serde_yaml_ng::to_string(cfg).map_err(|e| e.to_string())?;
@@ -39,14 +65,19 @@ pub fn run_jobs(cfg: &ExperimentConfig, jobs: &[Job]) -> Result<Vec<FinalRecord>
     let results: Mutex<Vec<Option<Result<FinalRecord, String>>>> =
         Mutex::new(vec![None; jobs.len()]);
     std::thread::scope(|scope| {
-        for _ in 0..cfg.parallel_jobs.min(jobs.len()).max(1) {
+        for _ in 0..workers {
             scope.spawn(|| loop {
                 let i = next.fetch_add(1, Ordering::SeqCst);
                 if i >= jobs.len() {
                     break;
                 }
                 let b = bar(&multi, &jobs[i], cfg.total_steps_for(jobs[i].algorithm));
-                let r = run_job(cfg, jobs[i], &b);
+                // Each job's learner splits its work on a pool of its own.
+                let r = rayon::ThreadPoolBuilder::new()
+                    .num_threads(threads)
+                    .build()
+                    .map_err(|e| format!("thread pool: {e}"))
+                    .and_then(|pool| pool.install(|| run_job(cfg, jobs[i], threads, &b)));
                 match &r {
                     Ok(rec) => b.finish_with_message(format!(
                         "done: eval return {:.1}, {:.2} m/s, {} steps{}",
@@ -118,4 +149,34 @@ pub fn slurm_script(cfg: &ExperimentConfig, file: &Path) -> String {
         last = n.saturating_sub(1),
         dir = cfg.experiment_dir().display(),
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn cfg(extra: &str) -> ExperimentConfig {
+        serde_yaml_ng::from_str(&format!(
+            "name: t\nalgorithms: [ppo]\nseeds: [1]\ntotal_steps: 10\neval_every: 5\n\
+             checkpoint_every: 5\nparallel_jobs: 2\n{extra}"
+        ))
+        .unwrap()
+    }
+
+    #[test]
+    fn a_job_alone_gets_every_core_and_jobs_side_by_side_share_them() {
+        assert_eq!(plan(&cfg(""), 1, None, 2), (1, 2), "alone: both cores");
+        assert_eq!(
+            plan(&cfg(""), 8, None, 2),
+            (2, 1),
+            "two jobs, one core each"
+        );
+        assert_eq!(plan(&cfg(""), 8, None, 1), (2, 1), "never zero threads");
+        assert_eq!(plan(&cfg("threads_per_job: 3"), 8, None, 2), (2, 3));
+        assert_eq!(
+            plan(&cfg("threads_per_job: 3"), 8, Some(1), 2),
+            (2, 1),
+            "--threads wins"
+        );
+    }
 }

@@ -73,6 +73,18 @@ pub struct JobState {
     pub train_rows: Vec<TrainRow>,
 }
 
+impl JobState {
+    /// What a compact final policy keeps: the FTG and ES state, without
+    /// the evaluation and training rows (they are in eval*.csv, train.csv).
+    pub fn compact(&self) -> JobState {
+        JobState {
+            eval_rows: Vec::new(),
+            train_rows: Vec::new(),
+            ..self.clone()
+        }
+    }
+}
+
 /// The final record of a finished job: its presence marks the job done.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 pub struct FinalRecord {
@@ -177,10 +189,13 @@ fn generator(ftg: &Option<Ftg>) -> Option<Arc<dyn TrajectoryGenerator>> {
         .map(|f| Arc::new(f) as Arc<dyn TrajectoryGenerator>)
 }
 
-/// Runs (or resumes, or skips if finished) one job; returns its final record.
+/// Runs (or resumes, or skips if finished) one job, its environments on
+/// `threads` workers (the numbers are the same for any count); returns its
+/// final record.
 pub fn run_job(
     cfg: &ExperimentConfig,
     job: Job,
+    threads: usize,
     progress: &dyn Progress,
 ) -> Result<FinalRecord, String> {
     let dir = job.dir(&cfg.experiment_dir());
@@ -194,7 +209,7 @@ pub fn run_job(
     std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     let ckpt = checkpoint_dir(&dir);
     let a1 = Arc::new(A1::from_urdf(&cfg.env.sim.urdf).map_err(|e| e.to_string())?);
-    let mut env = GaitVecEnv::new(cfg.env.clone(), cfg.num_envs, 1)?;
+    let mut env = GaitVecEnv::new(cfg.env.clone(), cfg.num_envs, threads)?;
     let algorithm = job.algorithm;
     let total_steps = cfg.total_steps_for(algorithm);
     let (mut learner, mut state) = if ckpt.exists() {
@@ -383,7 +398,7 @@ pub fn run_job(
     }
     learner.save_policy(
         &dir.join("final_policy"),
-        serde_json::to_value(&state).map_err(|e| e.to_string())?,
+        serde_json::to_value(state.compact()).map_err(|e| e.to_string())?,
     )?;
     timing.push_str(&format!(
         "{},{},{:.1}\n",
