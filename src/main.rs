@@ -207,6 +207,21 @@ enum BenchWhat {
         #[arg(long, hide = true)]
         this_process: bool,
     },
+    /// How to spend the cores on an experiment's jobs: one job on one
+    /// thread, one job on every core, one job per core; steps/s of each.
+    Scaling {
+        /// The experiment file whose settings the jobs use.
+        #[arg(long, default_value = "experiments/sweep.yaml")]
+        file: PathBuf,
+        #[arg(long, default_value = "eeppo")]
+        algorithm: String,
+        /// Learner steps per job.
+        #[arg(long, default_value_t = 100_000)]
+        steps: u64,
+        /// Also write the report here.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// The gait environment: control steps/s on one and two threads, and
     /// against pybullet's Python env loop.
     Env {
@@ -369,6 +384,12 @@ fn main() -> ExitCode {
                     )
                 }
             }
+            BenchWhat::Scaling {
+                file,
+                algorithm,
+                steps,
+                out,
+            } => gaitlab::bench::bench_scaling(&file, &algorithm, steps, out.as_deref()),
             BenchWhat::Env {
                 envs,
                 steps,

@@ -202,7 +202,7 @@ fn stats(v: &[f64]) -> (f64, f64, f64, f64) {
 }
 
 /// A deterministic policy; an error (a network failure) ends the evaluation.
-pub type EvalPolicy<'a> = &'a dyn Fn(&[f64; OBS_DIM]) -> Result<[f64; 12], String>;
+pub type EvalPolicy<'a> = &'a (dyn Fn(&[f64; OBS_DIM]) -> Result<[f64; 12], String> + Sync);
 
 /// Runs the evaluation episode from the nominal start.
 pub fn evaluate_policy(
@@ -230,11 +230,37 @@ pub fn evaluate_protocol(
     a1: &Arc<A1>,
     generator: Option<Arc<dyn TrajectoryGenerator>>,
     policy: EvalPolicy,
+    threads: usize,
 ) -> Result<Evaluation, String> {
-    let episodes = held_out_starts(&cfg.start, cfg.episodes, cfg.seed)
-        .iter()
-        .map(|start| evaluate_from(env_config, a1, generator.clone(), policy, start).map(|r| r.0))
-        .collect::<Result<Vec<_>, String>>()?;
+    // The starts split over `threads` workers, each episode in a world of
+    // its own: the same episodes whatever the count.
+    let starts = held_out_starts(&cfg.start, cfg.episodes, cfg.seed);
+    let per = starts.len().div_ceil(threads.max(1)).max(1);
+    let episodes = std::thread::scope(|scope| {
+        let workers: Vec<_> = starts
+            .chunks(per)
+            .map(|chunk| {
+                let generator = generator.clone();
+                scope.spawn(move || {
+                    chunk
+                        .iter()
+                        .map(|start| {
+                            evaluate_from(env_config, a1, generator.clone(), policy, start)
+                                .map(|r| r.0)
+                        })
+                        .collect::<Result<Vec<_>, String>>()
+                })
+            })
+            .collect();
+        workers
+            .into_iter()
+            .map(|w| {
+                w.join()
+                    .unwrap_or_else(|_| Err("an evaluation worker panicked".into()))
+            })
+            .collect::<Result<Vec<Vec<_>>, String>>()
+    })?
+    .concat();
     let nominal = if cfg.nominal {
         Some(evaluate_from(
             env_config,

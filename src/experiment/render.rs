@@ -22,7 +22,7 @@ const LEGS: [[&str; 4]; 4] = [
 ];
 
 type Frame = Vec<Vec<[f64; 3]>>; // trunk outline, then the four legs
-type BoxedPolicy = Box<dyn Fn(&[f64; OBS_DIM]) -> Result<[f64; 12], String>>;
+type BoxedPolicy = Box<dyn Fn(&[f64; OBS_DIM]) -> Result<[f64; 12], String> + Send + Sync>;
 
 /// Records the stick figure of every control step of one episode.
 fn record(
@@ -218,6 +218,7 @@ pub fn evaluate_job(
         &job.a1,
         job.ftg.clone(),
         job.policy.as_ref(),
+        crate::experiment::runner::available_cores(),
     )?;
     let out_dir = out.map(Path::to_path_buf).unwrap_or_else(|| {
         job.dir().join(format!(

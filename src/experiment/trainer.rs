@@ -271,6 +271,7 @@ pub fn run_job(
             &a1,
             generator(&state.ftg),
             &|o| act(learner, o),
+            threads,
         )
     };
     let started = Instant::now();
@@ -329,6 +330,9 @@ pub fn run_job(
                             act(l, obs)
                         }
                     };
+                    // The job's threads score the candidates (the same
+                    // numbers for any count).
+                    es.config.threads = threads;
                     for _ in 0..cfg.es_schedule.iterations {
                         // Its own stream of starts: never the held-out ones.
                         let start = es_start(&cfg.evaluation.start, job.seed, es.iteration as u64);

@@ -43,7 +43,8 @@ pub struct EsConfig {
     pub pibb_h: f64,
     /// Control steps an evaluation episode (paper: 600; ETG-RL: 400).
     pub episode_steps: usize,
-    /// Worker threads for evaluations.
+    /// Worker threads for evaluations (inside an experiment, the job's
+    /// threads instead; the numbers do not depend on it).
     pub threads: usize,
 }
 
