@@ -131,6 +131,17 @@ enum Command {
     },
     /// Regenerate the tables and figures of an experiment from its stored results.
     Tables { dir: PathBuf },
+    /// The final policies of an experiment (RUN_DIR) in the worlds of a
+    /// sensitivity file, without retraining; tables of success and gait
+    /// per arm and variant, and which comparisons survive.
+    Sensitivity {
+        run_dir: PathBuf,
+        #[arg(long, default_value = "experiments/sensitivity.yaml")]
+        file: PathBuf,
+        /// Default: RUN_DIR/sensitivity.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// Animated GIF and side, rear and top snapshots of a trained policy
     /// walking (a job directory or its final_policy checkpoint).
     Render {
@@ -322,6 +333,14 @@ fn main() -> ExitCode {
             threads,
             emit,
         } => cmd_experiment(&file, list, job.as_deref(), threads, emit.as_deref()),
+        Command::Sensitivity { run_dir, file, out } => {
+            let out = out.unwrap_or_else(|| run_dir.join("sensitivity"));
+            gaitlab::experiment::sensitivity::run(&run_dir, &file, &out).map(|files| {
+                for f in files {
+                    println!("wrote {}", f.display());
+                }
+            })
+        }
         Command::Tables { dir } => gaitlab::experiment::tables::write_all(&dir).map(|files| {
             for f in files {
                 println!("wrote {}", f.display());

@@ -647,3 +647,94 @@ fn same_results_on_one_thread_per_job_and_on_two() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("--threads"));
     let _ = std::fs::remove_dir_all(&d);
 }
+
+#[test]
+fn sensitivity_repeats_the_final_evaluation_and_names_a_bad_variant() {
+    let d = temp("sensitivity");
+    let file = d.join("tiny.yaml");
+    std::fs::write(
+        &file,
+        tiny(&d.join("results"), 512, 512)
+            .replace("[eeppo, sac, eeppo_reuse]", "[ppo_fixed_ftg, sac]"),
+    )
+    .unwrap();
+    run(&file);
+    let variants = d.join("variants.yaml");
+    std::fs::write(
+        &variants,
+        "starts: 3\nvariants:\n  - name: trained\n  - name: icy\n    env: {sim: {ground: {lateral_friction: 0.05}}}\n  - name: old_world\n    env: {sim: gaitlab_v1}\ncomparisons:\n  - [ppo_fixed_ftg, sac]\n",
+    )
+    .unwrap();
+    let exp = d.join("results/tiny");
+    let out = gaitlab()
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .arg("sensitivity")
+        .arg(&exp)
+        .arg("--file")
+        .arg(&variants)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let csv = std::fs::read_to_string(exp.join("sensitivity/sensitivity.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + 2 * 3, "{csv}");
+    // `trained` is the job's own final held-out evaluation, episode for episode.
+    for alg in ["ppo_fixed_ftg", "sac"] {
+        let record: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(exp.join(alg).join("seed3/final.json")).unwrap(),
+        )
+        .unwrap();
+        let row: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(
+                exp.join(format!("sensitivity/rows/{alg}_seed3_trained.json")),
+            )
+            .unwrap(),
+        )
+        .unwrap();
+        assert_eq!(row["success_rate"], record["held_out"]["success_rate"]);
+        assert_eq!(row["mean_speed"], record["held_out"]["mean_speed"]);
+        assert_eq!(row["end_reasons"], record["held_out"]["end_reasons"]);
+        let icy: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(exp.join(format!("sensitivity/rows/{alg}_seed3_icy.json")))
+                .unwrap(),
+        )
+        .unwrap();
+        assert_ne!(
+            icy["mean_speed"], row["mean_speed"],
+            "{alg}: ice changes the episodes"
+        );
+    }
+    let md = std::fs::read_to_string(exp.join("sensitivity/sensitivity.md")).unwrap();
+    assert!(
+        md.contains("| icy |") && md.contains("| ppo_fixed_ftg | sac | icy |"),
+        "{md}"
+    );
+    assert!(std::fs::read_to_string(exp.join("sensitivity/gait.md"))
+        .unwrap()
+        .contains("| sac |"));
+    // A variant that names a key the environment does not have.
+    std::fs::write(
+        &variants,
+        "variants:\n  - name: typo\n    env: {sim: {engine: {gravty: [0, 0, -9]}}}\n",
+    )
+    .unwrap();
+    let out = gaitlab()
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .arg("sensitivity")
+        .arg(&exp)
+        .arg("--file")
+        .arg(&variants)
+        .arg("--out")
+        .arg(d.join("s2"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success() && err.contains("typo") && err.contains("gravty"),
+        "{err}"
+    );
+    let _ = std::fs::remove_dir_all(&d);
+}

@@ -190,6 +190,8 @@ pub struct EvalStep {
     pub rpy: [f64; 3],
     pub rates: [f64; 3],
     pub feet_body: [[f64; 3]; 4],
+    /// Foot contacts (FR, FL, RR, RL) after the step.
+    pub contacts: [bool; 4],
 }
 
 fn stats(v: &[f64]) -> (f64, f64, f64, f64) {
@@ -313,6 +315,7 @@ pub fn evaluate_from(
             rpy: st.rpy,
             rates: [rates[0], rates[1], rates[2]],
             feet_body,
+            contacts: st.foot_contact,
         });
         if s.terminated {
             fell = true;

@@ -22,7 +22,8 @@ const LEGS: [[&str; 4]; 4] = [
 ];
 
 type Frame = Vec<Vec<[f64; 3]>>; // trunk outline, then the four legs
-type BoxedPolicy = Box<dyn Fn(&[f64; OBS_DIM]) -> Result<[f64; 12], String> + Send + Sync>;
+pub(crate) type BoxedPolicy =
+    Box<dyn Fn(&[f64; OBS_DIM]) -> Result<[f64; 12], String> + Send + Sync>;
 
 /// Records the stick figure of every control step of one episode.
 fn record(
@@ -161,16 +162,16 @@ fn job_files(path: &Path) -> Result<(PathBuf, ExperimentConfig), String> {
 
 /// A finished job as stored: its experiment, final checkpoint, robot,
 /// policy and FTG.
-struct StoredJob {
-    ckpt: PathBuf,
-    cfg: ExperimentConfig,
-    a1: Arc<A1>,
-    policy: BoxedPolicy,
-    ftg: Option<Arc<dyn TrajectoryGenerator>>,
+pub(crate) struct StoredJob {
+    pub ckpt: PathBuf,
+    pub cfg: ExperimentConfig,
+    pub a1: Arc<A1>,
+    pub policy: BoxedPolicy,
+    pub ftg: Option<Arc<dyn TrajectoryGenerator>>,
 }
 
 impl StoredJob {
-    fn load(path: &Path) -> Result<Self, String> {
+    pub fn load(path: &Path) -> Result<Self, String> {
         let (ckpt, cfg) = job_files(path)?;
         let a1 = Arc::new(A1::from_urdf(&cfg.env.sim.urdf).map_err(|e| e.to_string())?);
         let (policy, extra) = load_policy(&ckpt, cfg.num_envs)?;

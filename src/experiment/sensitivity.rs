@@ -1,0 +1,536 @@
+//! `gaitlab sensitivity RUN_DIR FILE`: the final policies of an experiment,
+//! without retraining, in worlds that depart one at a time from the one
+//! they were trained in (another world profile, gravity, friction, solver
+//! iterations, start height, the termination rule). Each job meets the same
+//! held-out starts in every variant; per job and variant: success, speed,
+//! end reasons and the gait (`gait.rs`). Then which of the comparisons
+//! between arms keep their direction and significance in each variant.
+//!
+//! Resumable: one record per job and variant under `OUT/rows/`, written
+//! atomically; the tables are made from the records alone.
+
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use super::evaluation::{evaluate_from, held_out_starts, success, EvalSummary, END_REASONS};
+use super::gait::{gait_metrics, GaitMetrics, FEET};
+use super::render::StoredJob;
+use super::stats::{fisher_exact, wilson};
+use crate::env::EnvConfig;
+
+/// A sensitivity file.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SensitivityConfig {
+    /// Held-out starts per job and variant (the stream of each job's own
+    /// evaluation protocol, so `trained` repeats its final evaluation).
+    #[serde(default = "default_starts")]
+    pub starts: usize,
+    /// The departures, each a partial `env:` mapping laid over the job's
+    /// own environment (mappings merge, other values replace).
+    pub variants: Vec<Variant>,
+    /// Arm pairs whose comparison is checked in every variant.
+    #[serde(default)]
+    pub comparisons: Vec<[String; 2]>,
+}
+
+fn default_starts() -> usize {
+    20
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Variant {
+    pub name: String,
+    #[serde(default)]
+    pub about: String,
+    #[serde(default = "empty_mapping")]
+    pub env: serde_yaml_ng::Value,
+}
+
+fn empty_mapping() -> serde_yaml_ng::Value {
+    serde_yaml_ng::Value::Mapping(Default::default())
+}
+
+/// One job in one variant.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct Row {
+    pub algorithm: String,
+    pub seed: u64,
+    pub variant: String,
+    pub episodes: usize,
+    pub success_rate: f64,
+    pub mean_speed: f64,
+    pub mean_length: f64,
+    pub end_reasons: BTreeMap<String, usize>,
+    /// Episodes long enough for gait metrics, and their metrics.
+    pub gaits: Vec<GaitMetrics>,
+}
+
+impl SensitivityConfig {
+    pub fn from_file(path: &Path) -> Result<Self, String> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| format!("sensitivity file {}: {e}", path.display()))?;
+        let cfg: Self = serde_yaml_ng::from_str(&text)
+            .map_err(|e| format!("sensitivity file {}: {e}", path.display()))?;
+        if cfg.starts == 0 || cfg.variants.is_empty() {
+            return Err(format!(
+                "sensitivity file {}: starts and variants must not be empty",
+                path.display()
+            ));
+        }
+        let mut seen = std::collections::HashSet::new();
+        for v in &cfg.variants {
+            if v.name.is_empty() || v.name.contains(['/', '\\', ' ']) || !seen.insert(&v.name) {
+                return Err(format!(
+                    "sensitivity file {}: variant name '{}' must be unique, non-empty, without / or spaces",
+                    path.display(),
+                    v.name
+                ));
+            }
+        }
+        Ok(cfg)
+    }
+}
+
+/// Lays `overlay` over `base`: mappings merge key by key, anything else
+/// replaces.
+fn merge(base: &mut serde_yaml_ng::Value, overlay: &serde_yaml_ng::Value) {
+    use serde_yaml_ng::Value;
+    match (base, overlay) {
+        (Value::Mapping(b), Value::Mapping(o)) => {
+            for (k, v) in o {
+                match b.get_mut(k) {
+                    Some(slot) => merge(slot, v),
+                    None => {
+                        b.insert(k.clone(), v.clone());
+                    }
+                }
+            }
+        }
+        (slot, v) => *slot = v.clone(),
+    }
+}
+
+/// The job's environment with a variant laid over it; errors name the
+/// variant.
+pub fn variant_env(base: &EnvConfig, variant: &Variant) -> Result<EnvConfig, String> {
+    let mut value = serde_yaml_ng::to_value(base).map_err(|e| e.to_string())?;
+    // A profile name for `sim` replaces the whole mapping.
+    merge(&mut value, &variant.env);
+    let env: EnvConfig = serde_yaml_ng::from_value(value)
+        .map_err(|e| format!("variant '{}': env: {e}", variant.name))?;
+    env.validate()
+        .map_err(|e| format!("variant '{}': env: {e}", variant.name))?;
+    Ok(env)
+}
+
+/// Finished jobs with a final policy under a run directory, sorted.
+fn job_dirs(run_dir: &Path) -> Result<Vec<PathBuf>, String> {
+    let mut out = Vec::new();
+    let read = |d: &Path| -> Result<Vec<PathBuf>, String> {
+        let mut v: Vec<PathBuf> = std::fs::read_dir(d)
+            .map_err(|e| format!("{}: {e}", d.display()))?
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| p.is_dir())
+            .collect();
+        v.sort();
+        Ok(v)
+    };
+    for alg in read(run_dir)? {
+        for job in read(&alg)? {
+            if job.join("final_policy").is_dir() && job.join(super::trainer::FINAL).is_file() {
+                out.push(job);
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// One job in one variant: its held-out starts, in parallel on `threads`.
+fn run_one(
+    job: &StoredJob,
+    variant: &Variant,
+    starts: usize,
+    threads: usize,
+) -> Result<Row, String> {
+    let env = variant_env(&job.cfg.env, variant)?;
+    let protocol = &job.cfg.evaluation;
+    let all = held_out_starts(&protocol.start, starts, protocol.seed);
+    let per = all.len().div_ceil(threads.max(1)).max(1);
+    let dt = env.sim.control_dt();
+    let results: Vec<(EvalSummary, Option<GaitMetrics>)> = std::thread::scope(|scope| {
+        let workers: Vec<_> = all
+            .chunks(per)
+            .map(|chunk| {
+                let env = &env;
+                scope.spawn(move || {
+                    chunk
+                        .iter()
+                        .map(|start| {
+                            let (summary, steps) = evaluate_from(
+                                env,
+                                &job.a1,
+                                job.ftg.clone(),
+                                job.policy.as_ref(),
+                                start,
+                            )?;
+                            Ok((summary, gait_metrics(&steps, dt)))
+                        })
+                        .collect::<Result<Vec<_>, String>>()
+                })
+            })
+            .collect();
+        workers
+            .into_iter()
+            .map(|w| w.join().unwrap_or_else(|_| Err("a worker panicked".into())))
+            .collect::<Result<Vec<Vec<_>>, String>>()
+    })?
+    .concat();
+    let n = results.len().max(1) as f64;
+    let mut end_reasons: BTreeMap<String, usize> =
+        END_REASONS.iter().map(|r| (r.to_string(), 0)).collect();
+    for (e, _) in &results {
+        *end_reasons.entry(e.end.clone()).or_default() += 1;
+    }
+    Ok(Row {
+        algorithm: String::new(),
+        seed: 0,
+        variant: variant.name.clone(),
+        episodes: results.len(),
+        success_rate: results
+            .iter()
+            .filter(|(e, _)| success(e, protocol.min_speed))
+            .count() as f64
+            / n,
+        mean_speed: results.iter().map(|(e, _)| e.speed).sum::<f64>() / n,
+        mean_length: results.iter().map(|(e, _)| e.length as f64).sum::<f64>() / n,
+        end_reasons,
+        gaits: results.iter().filter_map(|(_, g)| *g).collect(),
+    })
+}
+
+/// Runs every job of `run_dir` in every variant (records already in
+/// `out/rows/` are kept), then writes the tables; returns the files written.
+pub fn run(run_dir: &Path, file: &Path, out: &Path) -> Result<Vec<PathBuf>, String> {
+    let cfg = SensitivityConfig::from_file(file)?;
+    let jobs = job_dirs(run_dir)?;
+    if jobs.is_empty() {
+        return Err(format!(
+            "{}: no finished job with a final_policy",
+            run_dir.display()
+        ));
+    }
+    let rows_dir = out.join("rows");
+    std::fs::create_dir_all(&rows_dir).map_err(|e| format!("{}: {e}", rows_dir.display()))?;
+    let threads = super::runner::available_cores();
+    let bar = indicatif::ProgressBar::new((jobs.len() * cfg.variants.len()) as u64);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "sensitivity {bar:30} {pos}/{len} {msg} [{elapsed_precise} < {eta_precise}]",
+        )
+        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    for dir in &jobs {
+        let seed_name = dir
+            .file_name()
+            .unwrap_or_default()
+            .to_string_lossy()
+            .to_string();
+        let algorithm = dir
+            .parent()
+            .and_then(|p| p.file_name())
+            .unwrap_or_default()
+            .to_string_lossy()
+            .to_string();
+        let seed: u64 = seed_name
+            .strip_prefix("seed")
+            .and_then(|s| s.parse().ok())
+            .ok_or_else(|| format!("{}: not a seedK directory", dir.display()))?;
+        let mut job = None;
+        for variant in &cfg.variants {
+            let path = rows_dir.join(format!("{algorithm}_{seed_name}_{}.json", variant.name));
+            bar.set_message(format!("{algorithm}/{seed_name} {}", variant.name));
+            if !path.is_file() {
+                if job.is_none() {
+                    job = Some(StoredJob::load(dir)?);
+                }
+                let job = job.as_ref().expect("loaded above");
+                let mut row = run_one(job, variant, cfg.starts, threads)
+                    .map_err(|e| format!("{}: {e}", dir.display()))?;
+                row.algorithm = algorithm.clone();
+                row.seed = seed;
+                let json = serde_json::to_string_pretty(&row).map_err(|e| e.to_string())?;
+                crate::io::write_atomic(&path, json.as_bytes())
+                    .map_err(|e| format!("{}: {e}", path.display()))?;
+            }
+            bar.inc(1);
+        }
+    }
+    bar.finish_and_clear();
+    write_tables(&cfg, out)
+}
+
+/// Reads every record under `out/rows/`.
+fn read_rows(out: &Path) -> Result<Vec<Row>, String> {
+    let dir = out.join("rows");
+    let mut paths: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .map_err(|e| format!("{}: {e}", dir.display()))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "json"))
+        .collect();
+    paths.sort();
+    paths
+        .iter()
+        .map(|p| {
+            let text = std::fs::read_to_string(p).map_err(|e| format!("{}: {e}", p.display()))?;
+            serde_json::from_str(&text).map_err(|e| format!("{}: {e}", p.display()))
+        })
+        .collect()
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.retain(|x| x.is_finite());
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    v.sort_by(|a, b| a.total_cmp(b));
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
+}
+
+/// Circular mean of phases (cycles), NaN if none is finite.
+fn circular_mean(v: &[f64]) -> f64 {
+    let (s, c) = v
+        .iter()
+        .filter(|x| x.is_finite())
+        .fold((0.0, 0.0), |(s, c), p| {
+            let a = 2.0 * std::f64::consts::PI * p;
+            (s + a.sin(), c + a.cos())
+        });
+    if s == 0.0 && c == 0.0 {
+        return f64::NAN;
+    }
+    (s.atan2(c) / (2.0 * std::f64::consts::PI)).rem_euclid(1.0)
+}
+
+fn cell(x: f64, digits: usize) -> String {
+    if x.is_finite() {
+        format!("{x:.digits$}")
+    } else {
+        "-".into()
+    }
+}
+
+/// sensitivity.md and sensitivity.csv (and gait.md from the first
+/// variant, the world the policies were trained in) from the records.
+pub fn write_tables(cfg: &SensitivityConfig, out: &Path) -> Result<Vec<PathBuf>, String> {
+    let rows = read_rows(out)?;
+    let mut arms: Vec<String> = rows.iter().map(|r| r.algorithm.clone()).collect();
+    arms.sort();
+    arms.dedup();
+    let find = |arm: &str, variant: &str| -> Vec<&Row> {
+        rows.iter()
+            .filter(|r| r.algorithm == arm && r.variant == variant)
+            .collect()
+    };
+    let succeeded = |rs: &[&Row]| rs.iter().filter(|r| r.success_rate >= 0.5).count();
+
+    let mut csv = String::from(
+        "algorithm,seed,variant,episodes,success_rate,mean_speed,mean_length,gait_episodes,trot_share,hind_drag_share",
+    );
+    for f in FEET {
+        let _ = write!(csv, ",duty_{f}");
+    }
+    for f in &FEET[1..] {
+        let _ = write!(csv, ",phase_{f}");
+    }
+    for r in END_REASONS {
+        let _ = write!(csv, ",ends_{r}");
+    }
+    csv.push('\n');
+    for r in &rows {
+        let g = r.gaits.len().max(1) as f64;
+        let _ = write!(
+            csv,
+            "{},{},{},{},{:.4},{:.4},{:.1},{},{:.4},{:.4}",
+            r.algorithm,
+            r.seed,
+            r.variant,
+            r.episodes,
+            r.success_rate,
+            r.mean_speed,
+            r.mean_length,
+            r.gaits.len(),
+            r.gaits.iter().filter(|m| m.trot).count() as f64 / g,
+            r.gaits.iter().filter(|m| m.hind_drag).count() as f64 / g,
+        );
+        for f in 0..4 {
+            let _ = write!(
+                csv,
+                ",{}",
+                cell(median(r.gaits.iter().map(|m| m.duty[f]).collect()), 4)
+            );
+        }
+        for f in 1..4 {
+            let p: Vec<f64> = r.gaits.iter().map(|m| m.phase[f]).collect();
+            let _ = write!(csv, ",{}", cell(circular_mean(&p), 4));
+        }
+        for e in END_REASONS {
+            let _ = write!(csv, ",{}", r.end_reasons.get(e).copied().unwrap_or(0));
+        }
+        csv.push('\n');
+    }
+
+    let mut md = String::from(
+        "# Sensitivity of the final policies (no retraining)\n\n\
+         Each cell: seeds that succeed (at least half of their held-out starts reach the time limit at \
+         >= 0.5 m/s) of seeds, the Wilson 95 % interval of that share, and the mean success rate over seeds. \
+         The first variant is the world the policies were trained in.\n\n| variant |",
+    );
+    for a in &arms {
+        let _ = write!(md, " {a} |");
+    }
+    md.push_str("\n|---|");
+    md.push_str(&"---|".repeat(arms.len()));
+    md.push('\n');
+    for v in &cfg.variants {
+        let _ = write!(md, "| {} |", v.name);
+        for a in &arms {
+            let rs = find(a, &v.name);
+            if rs.is_empty() {
+                md.push_str(" - |");
+                continue;
+            }
+            let (k, n) = (succeeded(&rs), rs.len());
+            let (lo, hi) = wilson(k, n, 1.96);
+            let mean = rs.iter().map(|r| r.success_rate).sum::<f64>() / n as f64;
+            let _ = write!(md, " {k}/{n} [{lo:.2}, {hi:.2}] {mean:.2} |");
+        }
+        md.push('\n');
+    }
+    md.push_str("\nVariants:\n\n");
+    for v in &cfg.variants {
+        let overlay = serde_yaml_ng::to_string(&v.env)
+            .unwrap_or_default()
+            .trim()
+            .replace('\n', "; ");
+        let _ = writeln!(md, "- `{}`: {} (`env: {}`)", v.name, v.about, overlay);
+    }
+    if !cfg.comparisons.is_empty() {
+        md.push_str(
+            "\n## Which comparisons survive\n\nSeeds succeeded, A against B, and Fisher's exact test (two-sided). \
+             A comparison survives a variant when its direction is the one in the training world and p < 0.05 \
+             in both.\n\n| A | B | variant | A | B | p | survives |\n|---|---|---|---:|---:|---:|---|\n",
+        );
+        let reference = &cfg.variants[0].name;
+        for [a, b] in &cfg.comparisons {
+            let counts = |v: &str| {
+                let (ra, rb) = (find(a, v), find(b, v));
+                (succeeded(&ra), ra.len(), succeeded(&rb), rb.len())
+            };
+            let (ka0, na0, kb0, nb0) = counts(reference);
+            if na0 == 0 || nb0 == 0 {
+                continue;
+            }
+            let sign = |ka: usize, na: usize, kb: usize, nb: usize| {
+                (ka as f64 / na as f64 - kb as f64 / nb as f64).signum()
+            };
+            let p0 = fisher_exact(ka0, na0, kb0, nb0);
+            for v in &cfg.variants {
+                let (ka, na, kb, nb) = counts(&v.name);
+                if na == 0 || nb == 0 {
+                    continue;
+                }
+                let p = fisher_exact(ka, na, kb, nb);
+                let survives =
+                    p0 < 0.05 && p < 0.05 && sign(ka, na, kb, nb) == sign(ka0, na0, kb0, nb0);
+                let _ = writeln!(
+                    md,
+                    "| {a} | {b} | {} | {ka}/{na} | {kb}/{nb} | {p:.3} | {} |",
+                    v.name,
+                    if p0 >= 0.05 {
+                        "not significant in the training world"
+                    } else if survives {
+                        "yes"
+                    } else {
+                        "no"
+                    }
+                );
+            }
+        }
+    }
+
+    // The gait in the training world.
+    let reference = &cfg.variants[0].name;
+    let mut gait = format!(
+        "# Gait of the final policies ({reference}, held-out starts)\n\n\
+         From foot contacts after the first {} s of each held-out episode that lasts at least {} s more. \
+         A seed trots when at least half of its analysed episodes trot (diagonal pairs within {} cycle of \
+         together, the pairs half a cycle apart, every duty factor between 0.05 and {}); a hind foot drags \
+         when it is down at least {} of the time. Duty factors and phases: medians over seeds of each \
+         seed's median (duty) and circular mean (phase, cycles behind FR).\n\n\
+         | arm | seeds | seeds that trot | seeds dragging a hind foot | duty FR | duty FL | duty RR | duty RL | phase FL | phase RR | phase RL |\n\
+         |---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n",
+        super::gait::SETTLE_S,
+        super::gait::MIN_DURATION_S,
+        super::gait::TROT_TOLERANCE,
+        super::gait::DRAG_DUTY,
+        super::gait::DRAG_DUTY,
+    );
+    for a in &arms {
+        let rs: Vec<&Row> = find(a, reference)
+            .into_iter()
+            .filter(|r| !r.gaits.is_empty())
+            .collect();
+        let n_all = find(a, reference).len();
+        let share = |r: &Row, f: &dyn Fn(&GaitMetrics) -> bool| {
+            r.gaits.iter().filter(|m| f(m)).count() as f64 / r.gaits.len() as f64
+        };
+        let trots = rs.iter().filter(|r| share(r, &|m| m.trot) >= 0.5).count();
+        let drags = rs
+            .iter()
+            .filter(|r| share(r, &|m| m.hind_drag) >= 0.5)
+            .count();
+        let _ = write!(
+            gait,
+            "| {a} | {} of {n_all} with gait data | {trots} | {drags} |",
+            rs.len()
+        );
+        for f in 0..4 {
+            let per_seed: Vec<f64> = rs
+                .iter()
+                .map(|r| median(r.gaits.iter().map(|m| m.duty[f]).collect()))
+                .collect();
+            let _ = write!(gait, " {} |", cell(median(per_seed), 2));
+        }
+        for f in 1..4 {
+            let per_seed: Vec<f64> = rs
+                .iter()
+                .map(|r| circular_mean(&r.gaits.iter().map(|m| m.phase[f]).collect::<Vec<_>>()))
+                .collect();
+            let m = circular_mean(&per_seed);
+            let _ = write!(gait, " {} |", cell(m, 2));
+        }
+        gait.push('\n');
+    }
+    let mut written = Vec::new();
+    for (name, text) in [
+        ("sensitivity.csv", csv),
+        ("sensitivity.md", md),
+        ("gait.md", gait),
+    ] {
+        let path = out.join(name);
+        crate::io::write_atomic(&path, text.as_bytes())
+            .map_err(|e| format!("{}: {e}", path.display()))?;
+        written.push(path);
+    }
+    Ok(written)
+}
