@@ -738,3 +738,61 @@ fn sensitivity_repeats_the_final_evaluation_and_names_a_bad_variant() {
     );
     let _ = std::fs::remove_dir_all(&d);
 }
+
+#[test]
+fn every_committed_experiment_file_is_valid_and_the_smoke_run_writes_its_outputs() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut files: Vec<PathBuf> = std::fs::read_dir(root.join("experiments"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "yaml") && !p.ends_with("sensitivity.yaml"))
+        .collect();
+    files.sort();
+    assert!(files.len() >= 8, "{files:?}");
+    for f in &files {
+        let out = gaitlab()
+            .arg("experiment")
+            .arg(f)
+            .arg("--list")
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}: {}",
+            f.display(),
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+    // The smoke run, from the project directory as the README runs things.
+    let d = temp("smoke");
+    let text = std::fs::read_to_string(root.join("experiments/smoke.yaml"))
+        .unwrap()
+        .replace(
+            "name: smoke\n",
+            &format!("name: smoke\nresults: {}\n", d.display()),
+        );
+    let file = d.join("smoke.yaml");
+    std::fs::write(&file, text).unwrap();
+    let out = gaitlab()
+        .current_dir(root)
+        .arg("experiment")
+        .arg(&file)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    for f in [
+        "tables/heldout.md",
+        "tables/table1.md",
+        "figures/held_out_success.png",
+        "figures/fig5_eeppo/walk.gif",
+        "eeppo/seed0/final_policy/weights.safetensors",
+        "sac/seed0/final.json",
+    ] {
+        assert!(d.join("smoke").join(f).is_file(), "{f}");
+    }
+    let _ = std::fs::remove_dir_all(&d);
+}
