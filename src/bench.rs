@@ -621,7 +621,11 @@ pub fn bench_scaling(
             cfg.seeds = (1..=jobs as u64).collect();
             cfg.parallel_jobs = jobs;
             let started = Instant::now();
-            let records = runner::run_jobs(&cfg, &cfg.jobs(), Some(threads))?;
+            let options = runner::RunOptions {
+                threads: Some(threads),
+                restart: false,
+            };
+            let records = runner::run_jobs(&cfg, &cfg.jobs(), &options)?;
             let wall = started.elapsed().as_secs_f64();
             let total: u64 = records.iter().map(|r| r.learner_steps).sum();
             let rate = total as f64 / wall;

@@ -125,6 +125,10 @@ enum Command {
         /// else the cores shared among the jobs running at once).
         #[arg(long)]
         threads: Option<usize>,
+        /// Start the selected jobs afresh, deleting their results so far
+        /// (needed after changing settings that decide a job's numbers).
+        #[arg(long)]
+        restart: bool,
         /// Write a cluster script instead of running (`slurm`).
         #[arg(long)]
         emit: Option<String>,
@@ -331,8 +335,15 @@ fn main() -> ExitCode {
             list,
             job,
             threads,
+            restart,
             emit,
-        } => cmd_experiment(&file, list, job.as_deref(), threads, emit.as_deref()),
+        } => cmd_experiment(
+            &file,
+            list,
+            job.as_deref(),
+            gaitlab::experiment::runner::RunOptions { threads, restart },
+            emit.as_deref(),
+        ),
         Command::Sensitivity { run_dir, file, out } => {
             let out = out.unwrap_or_else(|| run_dir.join("sensitivity"));
             gaitlab::experiment::sensitivity::run(&run_dir, &file, &out).map(|files| {
@@ -444,7 +455,7 @@ fn cmd_experiment(
     file: &std::path::Path,
     list: bool,
     job: Option<&str>,
-    threads: Option<usize>,
+    options: gaitlab::experiment::runner::RunOptions,
     emit: Option<&str>,
 ) -> Result<(), String> {
     use gaitlab::experiment::{runner, ExperimentConfig};
@@ -469,10 +480,10 @@ fn cmd_experiment(
         Some(id) => vec![runner::find_job(&cfg, id)?],
         None => cfg.jobs(),
     };
-    if threads == Some(0) {
+    if options.threads == Some(0) {
         return Err("--threads must be >= 1".into());
     }
-    runner::run_jobs(&cfg, &jobs, threads)?;
+    runner::run_jobs(&cfg, &jobs, &options)?;
     if job.is_none() {
         let dir = cfg.experiment_dir();
         for f in gaitlab::experiment::tables::write_all(&dir)? {

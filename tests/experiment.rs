@@ -299,6 +299,20 @@ fn a_killed_run_resumes_to_the_same_results() {
         );
         std::thread::sleep(Duration::from_millis(5));
     }
+    // A second process on the same job is refused, naming the first.
+    let second = gaitlab()
+        .arg("experiment")
+        .arg(&killed)
+        .args(["--job", "eeppo/seed3"])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&second.stderr);
+    assert!(
+        !second.status.success()
+            && err.contains("another process")
+            && err.contains(&format!("pid {}", child.id())),
+        "{err}"
+    );
     child.kill().unwrap(); // SIGKILL
     child.wait().unwrap();
     assert!(
@@ -794,5 +808,49 @@ fn every_committed_experiment_file_is_valid_and_the_smoke_run_writes_its_outputs
     ] {
         assert!(d.join("smoke").join(f).is_file(), "{f}");
     }
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn a_job_never_resumes_or_reports_under_changed_settings() {
+    let d = temp("changed");
+    let file = d.join("tiny.yaml");
+    let text = tiny(&d.join("results"), 512, 512).replace("[eeppo, sac, eeppo_reuse]", "[ppo]");
+    std::fs::write(&file, &text).unwrap();
+    run(&file);
+    let final_json = d.join("results/tiny/ppo/seed3/final.json");
+    let before = std::fs::read_to_string(&final_json).unwrap();
+    // What only decides where jobs run may change.
+    std::fs::write(&file, text.replace("parallel_jobs: 2", "parallel_jobs: 1")).unwrap();
+    run(&file);
+    // A setting that decides the numbers may not.
+    let changed = text.replace("  update_epochs: 2", "  update_epochs: 3");
+    std::fs::write(&file, &changed).unwrap();
+    let out = gaitlab().arg("experiment").arg(&file).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "accepted a changed config");
+    assert!(
+        err.contains("ppo.update_epochs: 2 -> 3") && err.contains("--restart"),
+        "{err}"
+    );
+    assert_eq!(
+        std::fs::read_to_string(&final_json).unwrap(),
+        before,
+        "nothing lost"
+    );
+    // --restart runs it afresh under the new settings.
+    let out = gaitlab()
+        .arg("experiment")
+        .arg(&file)
+        .args(["--job", "ppo/seed3", "--restart"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_ne!(std::fs::read_to_string(&final_json).unwrap(), before);
+    run(&file);
     let _ = std::fs::remove_dir_all(&d);
 }

@@ -11,8 +11,9 @@ use super::config::{ExperimentConfig, Job};
 use super::trainer::{JobState, FINAL};
 
 /// The files of a finished job that the archive keeps.
-pub const FILES: [&str; 8] = [
+pub const FILES: [&str; 9] = [
     FINAL,
+    super::guard::JOB_CONFIG,
     "eval.csv",
     "eval_episodes.csv",
     "train.csv",
@@ -62,12 +63,12 @@ fn copy_job_atomic(from: &Path, to: &Path, num_envs: usize) -> Result<(), String
 
 /// After a job finishes: its compact results into the archive (and the
 /// experiment's resolved file beside them, for the tables). A job already
-/// archived is left as it is.
-pub fn store(cfg: &ExperimentConfig, job: Job) -> Result<(), String> {
+/// archived is left as it is unless `replace`.
+pub fn store(cfg: &ExperimentConfig, job: Job, replace: bool) -> Result<(), String> {
     let Some(archive) = &cfg.archive else {
         return Ok(());
     };
-    if job.dir(archive).join(FINAL).is_file() {
+    if !replace && job.dir(archive).join(FINAL).is_file() {
         return Ok(());
     }
     let from = job.dir(&cfg.experiment_dir());
@@ -79,7 +80,9 @@ pub fn store(cfg: &ExperimentConfig, job: Job) -> Result<(), String> {
 }
 
 /// Before a job runs: if the archive holds it finished, restore it into
-/// the results directory and report true (the job is not rerun).
+/// the (locked) job directory and report true (the job is not rerun). The
+/// files come first and final.json last, each renamed into place, so an
+/// interrupted restore is redone.
 pub fn restore(cfg: &ExperimentConfig, job: Job) -> Result<bool, String> {
     let Some(archive) = &cfg.archive else {
         return Ok(false);
@@ -89,9 +92,20 @@ pub fn restore(cfg: &ExperimentConfig, job: Job) -> Result<bool, String> {
         return Ok(false);
     }
     let to = job.dir(&cfg.experiment_dir());
-    if let Some(parent) = to.parent() {
-        std::fs::create_dir_all(parent).map_err(|e| format!("{}: {e}", parent.display()))?;
+    let copy = |src: &Path, dst: &Path| -> Result<(), String> {
+        let bytes = std::fs::read(src).map_err(|e| format!("{}: {e}", src.display()))?;
+        crate::io::write_atomic(dst, &bytes).map_err(|e| format!("{}: {e}", dst.display()))
+    };
+    for name in [crate::rl::checkpoint::WEIGHTS, crate::rl::checkpoint::STATE] {
+        let src = from.join(POLICY).join(name);
+        if src.is_file() {
+            copy(&src, &to.join(POLICY).join(name))?;
+        }
     }
-    copy_job_atomic(&from, &to, cfg.num_envs)?;
+    for f in FILES.iter().rev() {
+        if from.join(f).is_file() {
+            copy(&from.join(f), &to.join(f))?;
+        }
+    }
     Ok(true)
 }

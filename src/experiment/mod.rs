@@ -6,6 +6,7 @@ pub mod checks;
 pub mod config;
 pub mod evaluation;
 pub mod gait;
+pub mod guard;
 pub mod render;
 pub mod runner;
 pub mod sensitivity;

@@ -23,6 +23,16 @@ fn bar(multi: &MultiProgress, job: &Job, total: u64) -> ProgressBar {
     b
 }
 
+/// How `run_jobs` runs.
+#[derive(Debug, Clone, Default)]
+pub struct RunOptions {
+    /// Threads per job (`--threads`); `None`: see `plan`.
+    pub threads: Option<usize>,
+    /// Start the jobs afresh: their results so far (and their archived
+    /// copies) are replaced (`--restart`).
+    pub restart: bool,
+}
+
 /// How many jobs run at once, and on how many threads each: `parallel_jobs`
 /// (at most one per job) and `threads` (`--threads`, else `threads_per_job`),
 /// or else the cores shared among them (`docs/bench/scaling.md` measures
@@ -52,9 +62,9 @@ pub fn available_cores() -> usize {
 pub fn run_jobs(
     cfg: &ExperimentConfig,
     jobs: &[Job],
-    threads: Option<usize>,
+    options: &RunOptions,
 ) -> Result<Vec<FinalRecord>, String> {
-    let (workers, threads) = plan(cfg, jobs.len(), threads, available_cores());
+    let (workers, threads) = plan(cfg, jobs.len(), options.threads, available_cores());
     let dir = cfg.experiment_dir();
     std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     let resolved = serde_yaml_ng::to_string(cfg).map_err(|e| e.to_string())?;
@@ -77,7 +87,9 @@ pub fn run_jobs(
                     .num_threads(threads)
                     .build()
                     .map_err(|e| format!("thread pool: {e}"))
-                    .and_then(|pool| pool.install(|| run_job(cfg, jobs[i], threads, &b)));
+                    .and_then(|pool| {
+                        pool.install(|| run_job(cfg, jobs[i], threads, options.restart, &b))
+                    });
                 match &r {
                     Ok(rec) => b.finish_with_message(format!(
                         "done: eval return {:.1}, {:.2} m/s, {} steps{}",

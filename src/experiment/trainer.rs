@@ -196,12 +196,23 @@ pub fn run_job(
     cfg: &ExperimentConfig,
     job: Job,
     threads: usize,
+    restart: bool,
     progress: &dyn Progress,
 ) -> Result<FinalRecord, String> {
     let dir = job.dir(&cfg.experiment_dir());
+    // One process per job; the lock goes when this function returns.
+    let _lock = super::guard::lock(&dir)?;
+    if restart {
+        clear_job_dir(&dir)?;
+    }
     let final_path = dir.join(FINAL);
-    if final_path.exists() || super::archive::restore(cfg, job)? {
-        super::archive::store(cfg, job)?;
+    if !restart && !final_path.exists() {
+        super::archive::restore(cfg, job)?;
+    }
+    // Resumed, restored or finished: only under the settings it ran with.
+    super::guard::check_config(cfg, job, &dir)?;
+    if final_path.exists() {
+        super::archive::store(cfg, job, false)?;
         let text = std::fs::read_to_string(&final_path)
             .map_err(|e| format!("{}: {e}", final_path.display()))?;
         return serde_json::from_str(&text).map_err(|e| format!("{}: {e}", final_path.display()));
@@ -423,8 +434,25 @@ pub fn run_job(
     let json = serde_json::to_string_pretty(&record).map_err(|e| e.to_string())?;
     write_atomic(&final_path, json.as_bytes()).map_err(|e| e.to_string())?;
     let _ = std::fs::remove_dir_all(&ckpt);
-    super::archive::store(cfg, job)?;
+    super::archive::store(cfg, job, restart)?;
     Ok(record)
+}
+
+/// Empties a job directory but for its lock (`--restart`).
+fn clear_job_dir(dir: &Path) -> Result<(), String> {
+    for entry in std::fs::read_dir(dir).map_err(|e| format!("{}: {e}", dir.display()))? {
+        let path = entry.map_err(|e| format!("{}: {e}", dir.display()))?.path();
+        if path.file_name().is_some_and(|n| n == ".lock") {
+            continue;
+        }
+        let removed = if path.is_dir() {
+            std::fs::remove_dir_all(&path)
+        } else {
+            std::fs::remove_file(&path)
+        };
+        removed.map_err(|e| format!("{}: {e}", path.display()))?;
+    }
+    Ok(())
 }
 
 fn sac_config(cfg: &ExperimentConfig, total_steps: u64) -> crate::rl::SacConfig {

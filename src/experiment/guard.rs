@@ -1,0 +1,150 @@
+//! What keeps a job's directory honest: one process at a time (a lock that
+//! names its holder), and the job's effective configuration written when
+//! it starts, so that a job never resumes, or reports as finished, under a
+//! config other than the one it ran with.
+
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+
+use super::config::{ExperimentConfig, Job};
+
+/// The file holding a job's effective configuration.
+pub const JOB_CONFIG: &str = "job_config.json";
+const LOCK: &str = ".lock";
+
+/// A held lock on a job directory; released when dropped (or when the
+/// process dies: the operating system releases it).
+pub struct JobLock {
+    _file: std::fs::File,
+}
+
+/// Takes the job directory's lock, or names the process that holds it.
+pub fn lock(dir: &Path) -> Result<JobLock, String> {
+    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let path = dir.join(LOCK);
+    let mut file = std::fs::OpenOptions::new()
+        .read(true)
+        .write(true)
+        .create(true)
+        .truncate(false)
+        .open(&path)
+        .map_err(|e| format!("{}: {e}", path.display()))?;
+    match file.try_lock() {
+        Ok(()) => {}
+        Err(std::fs::TryLockError::WouldBlock) => {
+            let holder = std::fs::read_to_string(&path).unwrap_or_default();
+            return Err(format!(
+                "{}: the job is being run by another process ({}); wait for it or stop it",
+                dir.display(),
+                holder.trim()
+            ));
+        }
+        Err(std::fs::TryLockError::Error(e)) => {
+            return Err(format!("{}: cannot lock: {e}", path.display()))
+        }
+    }
+    let host = std::fs::read_to_string("/proc/sys/kernel/hostname").unwrap_or_default();
+    file.set_len(0)
+        .and_then(|_| write!(file, "pid {} on {}", std::process::id(), host.trim()))
+        .map_err(|e| format!("{}: {e}", path.display()))?;
+    Ok(JobLock { _file: file })
+}
+
+/// The settings that decide a job's numbers: the experiment file without
+/// what only chooses which jobs run where (name, results, archive, the
+/// algorithm and seed lists, parallelism), with the job's own algorithm,
+/// seed and budget.
+pub fn effective_config(cfg: &ExperimentConfig, job: Job) -> Result<serde_json::Value, String> {
+    let mut value = serde_json::to_value(cfg).map_err(|e| e.to_string())?;
+    let map = value
+        .as_object_mut()
+        .ok_or("experiment config is not a mapping")?;
+    for key in [
+        "name",
+        "results",
+        "archive",
+        "algorithms",
+        "seeds",
+        "budgets",
+        "parallel_jobs",
+        "threads_per_job",
+    ] {
+        map.remove(key);
+    }
+    // Inside an experiment the ES scores on the job's threads.
+    if let Some(es) = map.get_mut("es").and_then(|e| e.as_object_mut()) {
+        es.remove("threads");
+    }
+    map.insert("algorithm".into(), job.algorithm.name().into());
+    map.insert("seed".into(), job.seed.into());
+    map.insert(
+        "total_steps".into(),
+        cfg.total_steps_for(job.algorithm).into(),
+    );
+    Ok(value)
+}
+
+/// Flattens JSON to dotted paths and leaf values.
+fn flatten(prefix: &str, v: &serde_json::Value, out: &mut Vec<(String, String)>) {
+    match v {
+        serde_json::Value::Object(m) => {
+            for (k, x) in m {
+                let p = if prefix.is_empty() {
+                    k.clone()
+                } else {
+                    format!("{prefix}.{k}")
+                };
+                flatten(&p, x, out);
+            }
+        }
+        other => out.push((prefix.to_string(), other.to_string())),
+    }
+}
+
+/// The dotted keys whose values differ between two configs, each with its
+/// stored and its new value.
+pub fn changed_keys(stored: &serde_json::Value, now: &serde_json::Value) -> Vec<String> {
+    let (mut a, mut b) = (Vec::new(), Vec::new());
+    flatten("", stored, &mut a);
+    flatten("", now, &mut b);
+    let a: std::collections::BTreeMap<_, _> = a.into_iter().collect();
+    let b: std::collections::BTreeMap<_, _> = b.into_iter().collect();
+    let keys: std::collections::BTreeSet<&String> = a.keys().chain(b.keys()).collect();
+    keys.into_iter()
+        .filter(|k| a.get(*k) != b.get(*k))
+        .map(|k| {
+            format!(
+                "{k}: {} -> {}",
+                a.get(k).map_or("(absent)", |s| s.as_str()),
+                b.get(k).map_or("(absent)", |s| s.as_str())
+            )
+        })
+        .collect()
+}
+
+/// Checks the job directory's stored effective config against `cfg` (and
+/// writes it when the directory has none yet).
+pub fn check_config(cfg: &ExperimentConfig, job: Job, dir: &Path) -> Result<(), String> {
+    let now = effective_config(cfg, job)?;
+    let path: PathBuf = dir.join(JOB_CONFIG);
+    if path.is_file() {
+        let text =
+            std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+        let stored: serde_json::Value =
+            serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
+        let changed = changed_keys(&stored, &now);
+        if !changed.is_empty() {
+            return Err(format!(
+                "{}: the job ran with other settings than the experiment file gives now ({}); \
+                 restore them, or start the job afresh with `gaitlab experiment FILE --job {} --restart` \
+                 (its results so far are deleted)",
+                dir.display(),
+                changed.join("; "),
+                job.id()
+            ));
+        }
+        return Ok(());
+    }
+    let text = serde_json::to_string_pretty(&now).map_err(|e| e.to_string())?;
+    crate::io::write_atomic(&path, text.as_bytes()).map_err(|e| format!("{}: {e}", path.display()))
+}
