@@ -491,7 +491,7 @@ impl Ppo {
     /// The deterministic action (the policy mean) for raw observations, one
     /// row per environment.
     pub fn act_deterministic(&self, raw_obs: &[f32]) -> R<Vec<f32>> {
-        if raw_obs.len() % self.obs_dim != 0 {
+        if !raw_obs.len().is_multiple_of(self.obs_dim) {
             return Err(RlError::Shape(format!(
                 "PPO: {} observation values are not rows of {}",
                 raw_obs.len(),

@@ -380,7 +380,7 @@ impl Sac {
 
     /// The deterministic action tanh(mean) for observations, one row each.
     pub fn act_deterministic(&self, obs: &[f32]) -> R<Vec<f32>> {
-        if obs.len() % self.obs_dim != 0 {
+        if !obs.len().is_multiple_of(self.obs_dim) {
             return Err(RlError::Shape(format!(
                 "SAC: {} observation values are not rows of {}",
                 obs.len(),
