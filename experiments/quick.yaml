@@ -1,35 +1,33 @@
-# The README's main job: EEPPO and SAC, two seeds, a tiny budget. Finishes in
-# a few minutes on two cores and produces every output (tables, figures, a
-# GIF); far too short to learn a gait. See experiments/paper.yaml for the
-# paper's settings.
+# The README's main job: the shortest EEPPO run here that trots from unseen
+# starts. EEPPO on the paper's eq. 5-8 reward in MetaGym's world, 300 k
+# learner steps, the settings of experiments/sweep_paper.yaml, seed 3: it is
+# that sweep's job eeppo/seed3 (the same numbers), whose final policy
+# succeeds from all 20 held-out starts at about 1.1 m/s
+# (docs/results/sweep_paper/eeppo/seed3/final.json). The seed was chosen
+# because it trots: a demonstration, not an estimate; how often a seed
+# trots is in REPRODUCTION.md. One job alone on the machine uses every core.
 name: quick
-algorithms: [eeppo, sac]
-seeds: [0, 1]
-total_steps: 16384
-num_envs: 4
-parallel_jobs: 2
-eval_every: 4096
-checkpoint_every: 8192
+algorithms: [eeppo]
+seeds: [3]
+total_steps: 300000
+num_envs: 8
+parallel_jobs: 1
+eval_every: 50000
+checkpoint_every: 100000
 env:
-  episode_steps: 600
+  reward:
+    kind: paper
 ppo:
   hidden: [256, 256]
-  num_steps: 256
-  minibatch_size: 256
+  num_steps: 512
+  minibatch_size: 512
   update_epochs: 5
-sac:
-  hidden: [64, 64]
-  learning_starts: 2000
-  updates_per_step: 1.0
-  buffer_size: 100000
+  init_log_std: -0.5
 ftg: {}
 es:
-  population: 10
+  population: 20
   episode_steps: 300
+  threads: 1
 es_schedule:
-  every_steps: 8192
-  iterations: 1
-# 5 held-out starts per evaluation (the protocol's default is 20) keep the
-# main job within minutes.
-evaluation:
-  episodes: 5
+  every_steps: 100000
+  iterations: 3
