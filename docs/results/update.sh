@@ -16,7 +16,9 @@ for exp in ${EXPERIMENTS:-reproduce reproduce_etg compare compare_sac quick}; do
   [ -d "$src" ] || { echo "skip $exp: $src missing"; continue; }
   cargo run --release --quiet -- tables "$src" > /dev/null
   dst="${DEST:-docs/results}/$exp"
-  rm -rf "$dst"
+  # Replace what this script writes and nothing else (folders such as a
+  # job's evaluate_* from `gaitlab evaluate` stay).
+  rm -rf "$dst/tables" "$dst/figures"
   mkdir -p "$dst"
   cp "$src/experiment.yaml" "$dst/"
   cp -r "$src/tables" "$src/figures" "$dst/"
