@@ -26,13 +26,29 @@ pub struct GaitMetrics {
     /// Share of the analysed steps each foot is in contact.
     pub duty: [f64; 4],
     /// Each foot's lag behind FR, cycles in [0, 1) (a trot: FL 0.5, RR 0.5,
-    /// RL 0); NaN for a foot without a rhythm (always or never down).
+    /// RL 0); NaN for a foot without a rhythm (always or never down),
+    /// stored as null.
+    #[serde(with = "nan_as_null")]
     pub phase: [f64; 4],
     /// FR's stepping frequency, Hz.
     pub frequency: f64,
     pub trot: bool,
-    /// A hind foot (RR or RL) is dragged.
+    /// A hind foot (RR or RL) is dragged: down at least `DRAG_DUTY` of the
+    /// time while another foot steps.
     pub hind_drag: bool,
+}
+
+/// JSON has no NaN: a missing phase is written as null and read back as NaN.
+mod nan_as_null {
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    pub fn serialize<S: Serializer>(v: &[f64; 4], s: S) -> Result<S::Ok, S::Error> {
+        v.map(|x| x.is_finite().then_some(x)).serialize(s)
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<[f64; 4], D::Error> {
+        Ok(<[Option<f64>; 4]>::deserialize(d)?.map(|x| x.unwrap_or(f64::NAN)))
+    }
 }
 
 /// Circular distance of two phases, cycles in [0, 0.5].
@@ -100,7 +116,9 @@ pub fn gait_metrics(steps: &[EvalStep], dt: f64) -> Option<GaitMetrics> {
         _ => f64::NAN,
     });
     let near = |p: f64, target: f64| p.is_finite() && phase_distance(p, target) <= TROT_TOLERANCE;
-    let hind_drag = duty[2] >= DRAG_DUTY || duty[3] >= DRAG_DUTY;
+    // Dragged while another foot steps (all four down is standing).
+    let hind_drag =
+        (duty[2] >= DRAG_DUTY || duty[3] >= DRAG_DUTY) && duty.iter().any(|&d| d < DRAG_DUTY);
     let trot = near(phase[1], 0.5)
         && near(phase[2], 0.5)
         && near(phase[3], 0.0)
@@ -166,6 +184,14 @@ mod tests {
         assert!(m.hind_drag && !m.trot, "{m:?}");
         assert_eq!(m.duty[3], 1.0);
         assert!(m.phase[3].is_nan());
+        // All four down is standing, not dragging.
+        let standing = synthetic(2.0, [0.0; 4], [-2.0; 4], dt, 600);
+        let m = gait_metrics(&standing, dt).unwrap();
+        assert!(!m.hind_drag && !m.trot && m.duty == [1.0; 4], "{m:?}");
+        let m = gait_metrics(&steps, dt).unwrap();
+        // A missing phase survives a round trip through JSON.
+        let back: GaitMetrics = serde_json::from_str(&serde_json::to_string(&m).unwrap()).unwrap();
+        assert!(back.phase[3].is_nan() && back.duty == m.duty);
         // Too short an episode has no metrics.
         assert!(gait_metrics(&steps[..100], dt).is_none());
     }

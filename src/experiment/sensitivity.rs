@@ -475,7 +475,7 @@ pub fn write_tables(cfg: &SensitivityConfig, out: &Path) -> Result<Vec<PathBuf>,
          From foot contacts after the first {} s of each held-out episode that lasts at least {} s more. \
          A seed trots when at least half of its analysed episodes trot (diagonal pairs within {} cycle of \
          together, the pairs half a cycle apart, every duty factor between 0.05 and {}); a hind foot drags \
-         when it is down at least {} of the time. Duty factors and phases: medians over seeds of each \
+         when it is down at least {} of the time while another foot steps. Duty factors and phases: medians over seeds of each \
          seed's median (duty) and circular mean (phase, cycles behind FR).\n\n\
          | arm | seeds | seeds that trot | seeds dragging a hind foot | duty FR | duty FL | duty RR | duty RL | phase FL | phase RR | phase RL |\n\
          |---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n",
