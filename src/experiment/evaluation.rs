@@ -234,35 +234,10 @@ pub fn evaluate_protocol(
     policy: EvalPolicy,
     threads: usize,
 ) -> Result<Evaluation, String> {
-    // The starts split over `threads` workers, each episode in a world of
-    // its own: the same episodes whatever the count.
     let starts = held_out_starts(&cfg.start, cfg.episodes, cfg.seed);
-    let per = starts.len().div_ceil(threads.max(1)).max(1);
-    let episodes = std::thread::scope(|scope| {
-        let workers: Vec<_> = starts
-            .chunks(per)
-            .map(|chunk| {
-                let generator = generator.clone();
-                scope.spawn(move || {
-                    chunk
-                        .iter()
-                        .map(|start| {
-                            evaluate_from(env_config, a1, generator.clone(), policy, start)
-                                .map(|r| r.0)
-                        })
-                        .collect::<Result<Vec<_>, String>>()
-                })
-            })
-            .collect();
-        workers
-            .into_iter()
-            .map(|w| {
-                w.join()
-                    .unwrap_or_else(|_| Err("an evaluation worker panicked".into()))
-            })
-            .collect::<Result<Vec<Vec<_>>, String>>()
-    })?
-    .concat();
+    let episodes = per_start(&starts, threads, |start| {
+        evaluate_from(env_config, a1, generator.clone(), policy, start).map(|r| r.0)
+    })?;
     let nominal = if cfg.nominal {
         Some(evaluate_from(
             env_config,
@@ -279,6 +254,34 @@ pub fn evaluate_protocol(
         episodes,
         nominal,
     })
+}
+
+/// `episode` from every start, the starts split in order over `threads`
+/// workers; each episode runs in a world of its own, so the results are the
+/// same (and in the same order) whatever the count.
+pub fn per_start<T: Send>(
+    starts: &[Start],
+    threads: usize,
+    episode: impl Fn(&Start) -> Result<T, String> + Sync,
+) -> Result<Vec<T>, String> {
+    let per = starts.len().div_ceil(threads.max(1)).max(1);
+    let episode = &episode;
+    std::thread::scope(|scope| {
+        let workers: Vec<_> = starts
+            .chunks(per)
+            .map(|chunk| {
+                scope.spawn(move || chunk.iter().map(episode).collect::<Result<Vec<_>, _>>())
+            })
+            .collect();
+        workers
+            .into_iter()
+            .map(|w| {
+                w.join()
+                    .unwrap_or_else(|_| Err("an evaluation worker panicked".into()))
+            })
+            .collect::<Result<Vec<Vec<T>>, String>>()
+    })
+    .map(|v| v.into_iter().flatten().collect())
 }
 
 /// One deterministic episode from `start` in a fresh world.

@@ -15,7 +15,9 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use super::evaluation::{evaluate_from, held_out_starts, success, EvalSummary, END_REASONS};
+use super::evaluation::{
+    evaluate_from, held_out_starts, per_start, success, EvalSummary, END_REASONS,
+};
 use super::gait::{gait_metrics, GaitMetrics, FEET};
 use super::render::StoredJob;
 use super::stats::{fisher_exact, wilson};
@@ -160,36 +162,12 @@ fn run_one(
     let env = variant_env(&job.cfg.env, variant)?;
     let protocol = &job.cfg.evaluation;
     let all = held_out_starts(&protocol.start, starts, protocol.seed);
-    let per = all.len().div_ceil(threads.max(1)).max(1);
     let dt = env.sim.control_dt();
-    let results: Vec<(EvalSummary, Option<GaitMetrics>)> = std::thread::scope(|scope| {
-        let workers: Vec<_> = all
-            .chunks(per)
-            .map(|chunk| {
-                let env = &env;
-                scope.spawn(move || {
-                    chunk
-                        .iter()
-                        .map(|start| {
-                            let (summary, steps) = evaluate_from(
-                                env,
-                                &job.a1,
-                                job.ftg.clone(),
-                                job.policy.as_ref(),
-                                start,
-                            )?;
-                            Ok((summary, gait_metrics(&steps, dt)))
-                        })
-                        .collect::<Result<Vec<_>, String>>()
-                })
-            })
-            .collect();
-        workers
-            .into_iter()
-            .map(|w| w.join().unwrap_or_else(|_| Err("a worker panicked".into())))
-            .collect::<Result<Vec<Vec<_>>, String>>()
-    })?
-    .concat();
+    let results: Vec<(EvalSummary, Option<GaitMetrics>)> = per_start(&all, threads, |start| {
+        let (summary, steps) =
+            evaluate_from(&env, &job.a1, job.ftg.clone(), job.policy.as_ref(), start)?;
+        Ok((summary, gait_metrics(&steps, dt)))
+    })?;
     let n = results.len().max(1) as f64;
     let mut end_reasons: BTreeMap<String, usize> =
         END_REASONS.iter().map(|r| (r.to_string(), 0)).collect();
