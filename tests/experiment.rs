@@ -437,8 +437,24 @@ fn list_job_and_slurm() {
     assert!(out.status.success());
     let script = std::fs::read_to_string(d.join("results/tiny/tiny.slurm")).unwrap();
     assert!(
-        script.contains("#SBATCH --array=0-2") && script.contains("--job \"$SLURM_ARRAY_TASK_ID\"")
+        script.contains("#SBATCH --array=0-2")
+            && script.contains("--job \"$SLURM_ARRAY_TASK_ID\"")
+            && script.contains("./target/release/gaitlab")
+            && !script.contains("cargo run")
     );
+    // An array task as Slurm runs it: the script under bash with its task id.
+    let task = Command::new("bash")
+        .arg(d.join("results/tiny/tiny.slurm"))
+        .env("SLURM_ARRAY_TASK_ID", "1")
+        .env("GAITLAB", env!("CARGO_BIN_EXE_gaitlab"))
+        .output()
+        .unwrap();
+    assert!(
+        task.status.success(),
+        "{}",
+        String::from_utf8_lossy(&task.stderr)
+    );
+    assert!(d.join("results/tiny/sac/seed3/final.json").is_file());
     let out = gaitlab()
         .arg("experiment")
         .arg(&file)

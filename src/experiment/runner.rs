@@ -140,12 +140,15 @@ pub fn find_job(cfg: &ExperimentConfig, id: &str) -> Result<Job, String> {
     })
 }
 
-/// A SLURM job-array script: one array task per job.
+/// A SLURM job-array script: one array task per job, each running the
+/// built binary (cargo's lock would serialise `cargo run` in every task).
 pub fn slurm_script(cfg: &ExperimentConfig, file: &Path) -> String {
     let n = cfg.jobs().len();
     format!(
         "#!/bin/bash\n\
          # gaitlab experiment {file}: {n} jobs (see `gaitlab experiment {file} --list`).\n\
+         # Submit from the project directory after `cargo build --release`\n\
+         # (or set GAITLAB to an installed gaitlab).\n\
          #SBATCH --job-name=gaitlab-{name}\n\
          #SBATCH --array=0-{last}\n\
          #SBATCH --cpus-per-task=1\n\
@@ -153,9 +156,11 @@ pub fn slurm_script(cfg: &ExperimentConfig, file: &Path) -> String {
          #SBATCH --time=48:00:00\n\
          #SBATCH --requeue\n\
          set -euo pipefail\n\
+         GAITLAB=${{GAITLAB:-./target/release/gaitlab}}\n\
+         [ -x \"$GAITLAB\" ] || {{ echo \"$GAITLAB not found: run cargo build --release first\" >&2; exit 1; }}\n\
          # Each task runs one job; a requeued task resumes from its checkpoint.\n\
-         cargo run --release -- experiment {file} --job \"$SLURM_ARRAY_TASK_ID\"\n\
-         # When all tasks are done: cargo run --release -- tables {dir}\n",
+         \"$GAITLAB\" experiment {file} --job \"$SLURM_ARRAY_TASK_ID\"\n\
+         # When all tasks are done: \"$GAITLAB\" tables {dir}\n",
         file = file.display(),
         name = cfg.name,
         last = n.saturating_sub(1),
