@@ -132,24 +132,10 @@ pub fn variant_env(base: &EnvConfig, variant: &Variant) -> Result<EnvConfig, Str
 
 /// Finished jobs with a final policy under a run directory, sorted.
 fn job_dirs(run_dir: &Path) -> Result<Vec<PathBuf>, String> {
-    let mut out = Vec::new();
-    let read = |d: &Path| -> Result<Vec<PathBuf>, String> {
-        let mut v: Vec<PathBuf> = std::fs::read_dir(d)
-            .map_err(|e| format!("{}: {e}", d.display()))?
-            .filter_map(|e| e.ok().map(|e| e.path()))
-            .filter(|p| p.is_dir())
-            .collect();
-        v.sort();
-        Ok(v)
-    };
-    for alg in read(run_dir)? {
-        for job in read(&alg)? {
-            if job.join("final_policy").is_dir() && job.join(super::trainer::FINAL).is_file() {
-                out.push(job);
-            }
-        }
-    }
-    Ok(out)
+    Ok(super::tables::finished_job_dirs(run_dir)?
+        .into_iter()
+        .filter(|job| job.join("final_policy").is_dir())
+        .collect())
 }
 
 /// One job in one variant: its held-out starts, in parallel on `threads`.

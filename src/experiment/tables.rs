@@ -61,6 +61,30 @@ fn read_csv(path: &Path) -> Result<Vec<BTreeMap<String, f64>>, String> {
         .collect()
 }
 
+/// The directories of the finished jobs (`ALG/seedK/final.json`) under an
+/// experiment directory, sorted by algorithm and seed directory name.
+pub fn finished_job_dirs(dir: &Path) -> Result<Vec<PathBuf>, String> {
+    let sorted = |d: &Path| -> Result<Vec<PathBuf>, String> {
+        let mut v: Vec<PathBuf> = std::fs::read_dir(d)
+            .map_err(|e| format!("results directory {}: {e}", d.display()))?
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| p.is_dir())
+            .collect();
+        v.sort();
+        Ok(v)
+    };
+    let mut out = Vec::new();
+    for alg in sorted(dir)? {
+        // Unfinished jobs are merged when they finish.
+        out.extend(
+            sorted(&alg)?
+                .into_iter()
+                .filter(|job| job.join(FINAL).is_file()),
+        );
+    }
+    Ok(out)
+}
+
 /// Every finished job under an experiment directory, sorted by algorithm
 /// and seed.
 pub fn load(dir: &Path) -> Result<Vec<JobResults>, String> {
@@ -70,68 +94,52 @@ pub fn load(dir: &Path) -> Result<Vec<JobResults>, String> {
         .map(|c| c.env.episode_steps)
         .unwrap_or(600);
     let mut out = Vec::new();
-    let mut algs: Vec<PathBuf> = std::fs::read_dir(dir)
-        .map_err(|e| format!("results directory {}: {e}", dir.display()))?
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.is_dir())
-        .collect();
-    algs.sort();
-    for alg in algs {
-        let mut seeds: Vec<PathBuf> = std::fs::read_dir(&alg)
-            .map_err(|e| e.to_string())?
-            .filter_map(|e| e.ok().map(|e| e.path()))
-            .collect();
-        seeds.sort();
-        for sd in seeds {
-            let final_path = sd.join(FINAL);
-            if !final_path.is_file() {
-                continue; // unfinished: merged when it finishes
-            }
-            let text = std::fs::read_to_string(&final_path)
-                .map_err(|e| format!("{}: {e}", final_path.display()))?;
-            let record: FinalRecord = serde_json::from_str(&text)
-                .map_err(|e| format!("{}: {e}", final_path.display()))?;
-            let eval = read_csv(&sd.join("eval.csv"))?;
-            let trajectory = read_csv(&sd.join("final_trajectory.csv"))?;
-            // The columns the tables and figures read, named if missing.
-            let need = |rows: &[BTreeMap<String, f64>], file: &str, cols: &[&str]| {
-                for c in cols {
-                    if rows.iter().any(|r| !r.contains_key(*c)) {
-                        return Err(format!("{}: no column '{c}'", sd.join(file).display()));
-                    }
+    for sd in finished_job_dirs(dir)? {
+        let final_path = sd.join(FINAL);
+        let text = std::fs::read_to_string(&final_path)
+            .map_err(|e| format!("{}: {e}", final_path.display()))?;
+        let record: FinalRecord =
+            serde_json::from_str(&text).map_err(|e| format!("{}: {e}", final_path.display()))?;
+        let eval = read_csv(&sd.join("eval.csv"))?;
+        let trajectory = read_csv(&sd.join("final_trajectory.csv"))?;
+        // The columns the tables and figures read, named if missing.
+        let need = |rows: &[BTreeMap<String, f64>], file: &str, cols: &[&str]| {
+            for c in cols {
+                if rows.iter().any(|r| !r.contains_key(*c)) {
+                    return Err(format!("{}: no column '{c}'", sd.join(file).display()));
                 }
-                Ok(())
-            };
-            need(&eval, "eval.csv", &["learner_steps", "return"])?;
-            need(
-                &trajectory,
-                "final_trajectory.csv",
-                &[
-                    "t",
-                    "x",
-                    "roll",
-                    "pitch",
-                    "roll_rate",
-                    "pitch_rate",
-                    "FR_x",
-                    "FR_z",
-                    "FL_x",
-                    "FL_z",
-                    "RR_x",
-                    "RR_z",
-                    "RL_x",
-                    "RL_z",
-                ],
-            )?;
-            out.push(JobResults {
-                algorithm: record.algorithm.clone(),
-                seed: record.seed,
-                eval,
-                trajectory,
-                record,
-                episode_steps,
-            });
-        }
+            }
+            Ok(())
+        };
+        need(&eval, "eval.csv", &["learner_steps", "return"])?;
+        need(
+            &trajectory,
+            "final_trajectory.csv",
+            &[
+                "t",
+                "x",
+                "roll",
+                "pitch",
+                "roll_rate",
+                "pitch_rate",
+                "FR_x",
+                "FR_z",
+                "FL_x",
+                "FL_z",
+                "RR_x",
+                "RR_z",
+                "RL_x",
+                "RL_z",
+            ],
+        )?;
+        out.push(JobResults {
+            algorithm: record.algorithm.clone(),
+            seed: record.seed,
+            eval,
+            trajectory,
+            record,
+            episode_steps,
+        });
     }
     out.sort_by_key(|j| (order(&j.algorithm), j.seed));
     Ok(out)
