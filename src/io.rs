@@ -1,27 +1,330 @@
 //! Atomic file writes: a temporary file in the same directory, then rename,
-//! so a reader (or a kill) never sees a half-written result.
+//! so a reader (or a kill) never sees a half-written result; stale
+//! temporaries of a killed writer are found by their names and removed.
+//!
+//! What the rename replaces is only ever a regular file: a symlink is
+//! followed (the file it points to is replaced, the link stays), a device
+//! node or FIFO (`--out /dev/stdout`) is written through, a directory is
+//! refused.
 
 use std::io::Write;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d,
-        _ => Path::new("."),
-    };
-    std::fs::create_dir_all(dir)?;
+/// Where the bytes for a user-named path go.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Target {
+    /// A regular file (or none yet): written to a temporary file beside it,
+    /// then renamed over it.
+    Atomic(PathBuf),
+    /// A device node, FIFO or socket: opened and written in place.
+    Through(PathBuf),
+}
+
+/// Resolves `path`: symlinks are followed to the file they name (also when
+/// it does not exist yet), so that the link is kept and its target written.
+pub fn target(path: &Path) -> std::io::Result<Target> {
+    let mut path = path.to_path_buf();
+    for _ in 0..40 {
+        let meta = match std::fs::symlink_metadata(&path) {
+            Ok(m) => m,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Target::Atomic(path)),
+            Err(e) => return Err(e),
+        };
+        let kind = meta.file_type();
+        if kind.is_symlink() {
+            let link = std::fs::read_link(&path)?;
+            path = match path.parent() {
+                Some(parent) if link.is_relative() => parent.join(link),
+                _ => link,
+            };
+            continue;
+        }
+        if kind.is_file() {
+            return Ok(Target::Atomic(path));
+        }
+        if kind.is_dir() {
+            return Err(std::io::Error::other(format!(
+                "{} is a directory, not a file to write",
+                path.display()
+            )));
+        }
+        return Ok(Target::Through(path));
+    }
+    Err(std::io::Error::other(format!(
+        "{}: too many levels of symbolic links",
+        path.display()
+    )))
+}
+
+/// The temporary name a writer of `path` uses: hidden, in the same
+/// directory (so the rename stays on one file system), with the writer's
+/// process id.
+pub fn temporary_for(path: &Path) -> std::io::Result<PathBuf> {
+    let dir = parent_of(path);
     let name = path
         .file_name()
         .ok_or_else(|| std::io::Error::other(format!("{} has no file name", path.display())))?;
-    let tmp = dir.join(format!(
+    Ok(dir.join(format!(
         ".{}.tmp{}",
         name.to_string_lossy(),
         std::process::id()
-    ));
-    {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
+    )))
+}
+
+/// A temporary for `path` that keeps its extension (`.fig.tmpPID.png`), for
+/// writers that pick the format by it (plotters' bitmap encoder).
+pub fn temporary_keeping_extension(path: &Path) -> std::io::Result<PathBuf> {
+    let dir = parent_of(path);
+    let stem = path
+        .file_stem()
+        .ok_or_else(|| std::io::Error::other(format!("{} has no file name", path.display())))?;
+    let ext = path
+        .extension()
+        .map(|e| format!(".{}", e.to_string_lossy()))
+        .unwrap_or_default();
+    Ok(dir.join(format!(
+        ".{}.tmp{}{ext}",
+        stem.to_string_lossy(),
+        std::process::id()
+    )))
+}
+
+fn parent_of(path: &Path) -> &Path {
+    match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
     }
-    std::fs::rename(&tmp, path)
+}
+
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    match target(path)? {
+        Target::Through(device) => {
+            let mut f = std::fs::OpenOptions::new().write(true).open(&device)?;
+            f.write_all(bytes)?;
+            f.flush()
+        }
+        Target::Atomic(path) => {
+            std::fs::create_dir_all(parent_of(&path))?;
+            let tmp = temporary_for(&path)?;
+            {
+                let mut f = std::fs::File::create(&tmp)?;
+                f.write_all(bytes)?;
+                f.sync_all()?;
+            }
+            std::fs::rename(&tmp, &path)
+        }
+    }
+}
+
+/// Moves a finished temporary file `tmp` (written beside `path`, e.g. by a
+/// library that only writes to paths) to `path`, with the rules of
+/// [`write_atomic`].
+pub fn commit_temporary(tmp: &Path, path: &Path) -> std::io::Result<()> {
+    match target(path)? {
+        Target::Atomic(dest) if parent_of(&dest) == parent_of(tmp) => std::fs::rename(tmp, &dest),
+        // Elsewhere (a symlink into another directory) or a device: copy the
+        // bytes with the same rules, then drop the temporary.
+        _ => {
+            let bytes = std::fs::read(tmp)?;
+            write_atomic(path, &bytes)?;
+            std::fs::remove_file(tmp)
+        }
+    }
+}
+
+/// Whether `name` is a temporary of [`temporary_for`] or of a checkpoint's
+/// two-step replace (`.NAME.tmpPID`, `.NAME.oldPID`).
+pub fn is_temporary_name(name: &str) -> bool {
+    is_bare_temporary_name(name)
+        || name
+            .rsplit_once('.')
+            .is_some_and(|(head, ext)| !ext.is_empty() && is_bare_temporary_name(head))
+}
+
+fn is_bare_temporary_name(name: &str) -> bool {
+    let Some(rest) = name.strip_prefix('.') else {
+        return false;
+    };
+    ["tmp", "old"].iter().any(|tag| {
+        rest.rfind(&format!(".{tag}")).is_some_and(|i| {
+            let pid = &rest[i + 1 + tag.len()..];
+            i > 0 && !pid.is_empty() && pid.bytes().all(|b| b.is_ascii_digit())
+        })
+    })
+}
+
+/// Removes the temporaries a killed writer left directly in `dir` (files
+/// and directories); the caller must own `dir` (hold its lock), since a
+/// live writer's temporary looks the same. Returns what was removed.
+pub fn remove_stale_temporaries(dir: &Path) -> std::io::Result<Vec<PathBuf>> {
+    let mut removed = Vec::new();
+    let entries = match std::fs::read_dir(dir) {
+        Ok(e) => e,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(removed),
+        Err(e) => return Err(e),
+    };
+    for entry in entries {
+        let entry = entry?;
+        let name = entry.file_name();
+        if !is_temporary_name(&name.to_string_lossy()) {
+            continue;
+        }
+        let path = entry.path();
+        if entry.file_type()?.is_dir() {
+            std::fs::remove_dir_all(&path)?;
+        } else {
+            std::fs::remove_file(&path)?;
+        }
+        removed.push(path);
+    }
+    removed.sort();
+    Ok(removed)
+}
+
+/// Serde for an f64 that may be infinite or NaN (a `max_grad_norm: .inf`):
+/// finite values stay JSON numbers, the others are the strings "inf",
+/// "-inf" and "nan", which JSON can carry and YAML reads back too (besides
+/// its own `.inf`). Plain serde_json writes them as `null` and cannot read
+/// them back.
+pub mod non_finite {
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    pub fn serialize<S: Serializer>(v: &f64, s: S) -> Result<S::Ok, S::Error> {
+        if v.is_finite() {
+            s.serialize_f64(*v)
+        } else if v.is_nan() {
+            s.serialize_str("nan")
+        } else if *v > 0.0 {
+            s.serialize_str("inf")
+        } else {
+            s.serialize_str("-inf")
+        }
+    }
+
+    #[derive(Deserialize)]
+    #[serde(untagged)]
+    enum NumberOrWord {
+        Number(f64),
+        Word(String),
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+        match NumberOrWord::deserialize(d)? {
+            NumberOrWord::Number(v) => Ok(v),
+            NumberOrWord::Word(w) => match w.trim().to_ascii_lowercase().as_str() {
+                "inf" | "+inf" | ".inf" | "infinity" => Ok(f64::INFINITY),
+                "-inf" | "-.inf" | "-infinity" => Ok(f64::NEG_INFINITY),
+                "nan" | ".nan" => Ok(f64::NAN),
+                _ => Err(serde::de::Error::custom(format!(
+                    "expected a number, inf, -inf or nan, got '{w}'"
+                ))),
+            },
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn scratch(name: &str) -> PathBuf {
+        let dir = std::env::temp_dir().join(format!("gaitlab-io-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        dir
+    }
+
+    #[test]
+    fn a_symlink_is_kept_and_its_target_written() {
+        let dir = scratch("symlink");
+        let real = dir.join("real.csv");
+        std::fs::write(&real, "old").unwrap();
+        let link = dir.join("link.csv");
+        std::os::unix::fs::symlink("real.csv", &link).unwrap();
+        write_atomic(&link, b"new").unwrap();
+        assert!(std::fs::symlink_metadata(&link)
+            .unwrap()
+            .file_type()
+            .is_symlink());
+        assert_eq!(std::fs::read_to_string(&real).unwrap(), "new");
+        // A dangling link: the file it names is created.
+        let dangling = dir.join("dangling.csv");
+        std::os::unix::fs::symlink("later.csv", &dangling).unwrap();
+        write_atomic(&dangling, b"x").unwrap();
+        assert_eq!(std::fs::read_to_string(dir.join("later.csv")).unwrap(), "x");
+        assert!(std::fs::symlink_metadata(&dangling)
+            .unwrap()
+            .file_type()
+            .is_symlink());
+    }
+
+    #[test]
+    fn a_device_is_written_through_and_a_directory_refused() {
+        write_atomic(Path::new("/dev/null"), b"bytes").unwrap();
+        use std::os::unix::fs::FileTypeExt;
+        let kind = std::fs::metadata("/dev/null").unwrap().file_type();
+        assert!(kind.is_char_device(), "/dev/null is still a device");
+        let dir = scratch("dir");
+        let err = write_atomic(&dir, b"x").unwrap_err().to_string();
+        assert!(err.contains("is a directory"), "{err}");
+        assert_eq!(
+            target(Path::new("/dev/null")).unwrap(),
+            Target::Through("/dev/null".into())
+        );
+    }
+
+    #[test]
+    fn stale_temporaries_are_recognised_by_name_only() {
+        for name in [
+            ".eval.csv.tmp123",
+            ".checkpoint.old9",
+            ".checkpoint.tmp42",
+            ".fig3.tmp5.png",
+        ] {
+            assert!(is_temporary_name(name), "{name}");
+        }
+        for name in [
+            "eval.csv",
+            ".tmp123",
+            ".x.tmp",
+            ".x.tmpabc",
+            "x.tmp1",
+            ".hidden",
+        ] {
+            assert!(!is_temporary_name(name), "{name}");
+        }
+        let dir = scratch("stale");
+        std::fs::write(dir.join(".train.csv.tmp77"), "half").unwrap();
+        std::fs::create_dir_all(dir.join(".checkpoint.tmp77")).unwrap();
+        std::fs::write(dir.join("train.csv"), "kept").unwrap();
+        let removed = remove_stale_temporaries(&dir).unwrap();
+        assert_eq!(removed.len(), 2);
+        assert!(dir.join("train.csv").exists());
+        assert!(!dir.join(".train.csv.tmp77").exists());
+    }
+
+    #[derive(serde::Serialize, serde::Deserialize, PartialEq, Debug)]
+    struct Limit {
+        #[serde(with = "non_finite")]
+        v: f64,
+    }
+
+    #[test]
+    fn non_finite_values_round_trip_through_json_and_yaml() {
+        for v in [0.5, f64::INFINITY, f64::NEG_INFINITY] {
+            let json = serde_json::to_string(&Limit { v }).unwrap();
+            assert_eq!(serde_json::from_str::<Limit>(&json).unwrap(), Limit { v });
+        }
+        let nan: Limit =
+            serde_json::from_str(&serde_json::to_string(&Limit { v: f64::NAN }).unwrap()).unwrap();
+        assert!(nan.v.is_nan());
+        assert_eq!(
+            serde_json::to_string(&Limit { v: 0.5 }).unwrap(),
+            r#"{"v":0.5}"#
+        );
+        let yaml: Limit = serde_yaml_ng::from_str("v: .inf").unwrap();
+        assert_eq!(yaml.v, f64::INFINITY);
+        let err = serde_json::from_str::<Limit>(r#"{"v":"lots"}"#).unwrap_err();
+        assert!(err.to_string().contains("lots"), "{err}");
+    }
 }

@@ -238,8 +238,9 @@ pub fn save_panels(stem: &Path, panels: &[Panel], cols: usize) -> PlotResult {
     // Written to temporary names, then renamed: never a half-written figure.
     let svg = stem.with_extension("svg");
     let png = stem.with_extension("png");
-    let svg_tmp = stem.with_extension("svg.tmp");
-    let png_tmp = stem.with_extension("tmp.png");
+    let io_err = |p: &std::path::Path, e: std::io::Error| format!("{}: {e}", p.display());
+    let svg_tmp = crate::io::temporary_keeping_extension(&svg).map_err(|e| io_err(&svg, e))?;
+    let png_tmp = crate::io::temporary_keeping_extension(&png).map_err(|e| io_err(&png, e))?;
     draw_grid(
         SVGBackend::new(&svg_tmp, size).into_drawing_area(),
         panels,
@@ -250,7 +251,7 @@ pub fn save_panels(stem: &Path, panels: &[Panel], cols: usize) -> PlotResult {
         panels,
         cols,
     )?;
-    std::fs::rename(&svg_tmp, &svg).map_err(|e| format!("{}: {e}", svg.display()))?;
-    std::fs::rename(&png_tmp, &png).map_err(|e| format!("{}: {e}", png.display()))?;
+    crate::io::commit_temporary(&svg_tmp, &svg).map_err(|e| io_err(&svg, e))?;
+    crate::io::commit_temporary(&png_tmp, &png).map_err(|e| io_err(&png, e))?;
     Ok(())
 }

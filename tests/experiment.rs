@@ -319,7 +319,28 @@ fn a_killed_run_resumes_to_the_same_results() {
         !d.join("b/tiny/eeppo/seed3/final.json").exists(),
         "killed before the job finished"
     );
-    run(&killed);
+    // As if the kill had come between a checkpoint's two renames: no
+    // `checkpoint/`, a complete `.checkpoint.tmpPID` beside it; and a
+    // killed writer's temporary file.
+    let job = d.join("b/tiny/eeppo/seed3");
+    // (If the kill itself came inside a replace, `checkpoint/` is already
+    // missing and the run's own temporary is the one to recover.)
+    let moved = job.join("checkpoint").exists();
+    if moved {
+        std::fs::rename(job.join("checkpoint"), job.join(".checkpoint.tmp999999")).unwrap();
+    }
+    std::fs::write(job.join(".train.csv.tmp999999"), "half a file").unwrap();
+    let out = gaitlab().arg("experiment").arg(&killed).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    assert!(
+        err.contains("recovered from") && (!moved || err.contains(".checkpoint.tmp999999")),
+        "the checkpoint is recovered, not the job restarted: {err}"
+    );
+    assert!(
+        !job.join(".train.csv.tmp999999").exists(),
+        "stale temporary removed"
+    );
     for job in ["eeppo/seed3", "sac/seed3", "eeppo_reuse/seed3"] {
         for f in COMPARED {
             let a = std::fs::read_to_string(d.join("a/tiny").join(job).join(f)).unwrap();

@@ -30,7 +30,9 @@ fn tensor_names(path: &Path) -> Vec<String> {
     names
 }
 
+/// Edits state.json as an older gaitlab wrote it: without a manifest.
 fn set_state_key(dir: &Path, key: &str, value: Option<serde_json::Value>) {
+    let _ = std::fs::remove_file(dir.join("manifest.json"));
     let path = dir.join("state.json");
     let mut state: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();

@@ -163,6 +163,13 @@ fn resume_continues_exactly() {
     tensors.remove("critic.0.weight");
     candle_core::safetensors::save(&tensors, &weights).unwrap();
     let err = Ppo::load(&dir, 4).err().unwrap();
+    assert!(
+        err.to_string().contains("corrupt"),
+        "the manifest catches the edit: {err}"
+    );
+    // As an older checkpoint, without a manifest: the tensor is named.
+    std::fs::remove_file(dir.join("manifest.json")).unwrap();
+    let err = Ppo::load(&dir, 4).err().unwrap();
     assert!(err.to_string().contains("critic.0.weight"), "{err}");
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -96,10 +96,14 @@ pub fn restore(cfg: &ExperimentConfig, job: Job) -> Result<bool, String> {
         let bytes = std::fs::read(src).map_err(|e| format!("{}: {e}", src.display()))?;
         crate::io::write_atomic(dst, &bytes).map_err(|e| format!("{}: {e}", dst.display()))
     };
-    for name in [crate::rl::checkpoint::WEIGHTS, crate::rl::checkpoint::STATE] {
-        let src = from.join(POLICY).join(name);
+    use crate::rl::checkpoint::{MANIFEST, STATE, WEIGHTS};
+    for name in [WEIGHTS, STATE, MANIFEST] {
+        let (src, dst) = (from.join(POLICY).join(name), to.join(POLICY).join(name));
         if src.is_file() {
-            copy(&src, &to.join(POLICY).join(name))?;
+            copy(&src, &dst)?;
+        } else if dst.is_file() {
+            // Archived before manifests: no stale one may vouch for it.
+            std::fs::remove_file(&dst).map_err(|e| format!("{}: {e}", dst.display()))?;
         }
     }
     for f in FILES.iter().rev() {

@@ -253,7 +253,8 @@ pub fn render(path: &Path, out: Option<&Path>) -> Result<Vec<PathBuf>, String> {
         .unwrap_or_else(|| job_dir.join("render"));
     std::fs::create_dir_all(&out_dir).map_err(|e| format!("{}: {e}", out_dir.display()))?;
     let gif = out_dir.join("walk.gif");
-    let tmp = out_dir.join("walk.tmp.gif");
+    let io_err = |p: &Path, e: std::io::Error| format!("{}: {e}", p.display());
+    let tmp = crate::io::temporary_keeping_extension(&gif).map_err(|e| io_err(&gif, e))?;
     {
         let root = BitMapBackend::gif(&tmp, (480, 300), 52)
             .map_err(|e| e.to_string())?
@@ -274,9 +275,9 @@ pub fn render(path: &Path, out: Option<&Path>) -> Result<Vec<PathBuf>, String> {
             root.present().map_err(|e| e.to_string())?;
         }
     }
-    std::fs::rename(&tmp, &gif).map_err(|e| e.to_string())?;
+    crate::io::commit_temporary(&tmp, &gif).map_err(|e| io_err(&gif, e))?;
     let snap = out_dir.join("snapshots.png");
-    let snap_tmp = out_dir.join("snapshots.tmp.png");
+    let snap_tmp = crate::io::temporary_keeping_extension(&snap).map_err(|e| io_err(&snap, e))?;
     {
         let root = BitMapBackend::new(&snap_tmp, (1200, 320)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| e.to_string())?;
@@ -289,6 +290,6 @@ pub fn render(path: &Path, out: Option<&Path>) -> Result<Vec<PathBuf>, String> {
         draw(&areas[2], mid, (0, 2), true, cx, "left")?;
         root.present().map_err(|e| e.to_string())?;
     }
-    std::fs::rename(&snap_tmp, &snap).map_err(|e| e.to_string())?;
+    crate::io::commit_temporary(&snap_tmp, &snap).map_err(|e| io_err(&snap, e))?;
     Ok(vec![gif, snap])
 }

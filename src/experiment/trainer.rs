@@ -205,6 +205,7 @@ pub fn run_job(
     if restart {
         clear_job_dir(&dir)?;
     }
+    recover_job_dir(&dir)?;
     let final_path = dir.join(FINAL);
     if !restart && !final_path.exists() {
         super::archive::restore(cfg, job)?;
@@ -412,7 +413,7 @@ pub fn run_job(
             .map_err(|e| e.to_string())?;
     }
     learner.save_policy(
-        &dir.join("final_policy"),
+        &dir.join(super::archive::POLICY),
         serde_json::to_value(state.compact()).map_err(|e| e.to_string())?,
     )?;
     timing.push_str(&format!(
@@ -538,6 +539,28 @@ fn write_logs(dir: &Path, state: &JobState, min_speed: f64) -> Result<(), String
 }
 
 /// Where a job keeps its resumable state.
+/// What a killed run left in a job directory: a checkpoint caught between
+/// its two renames is put back in place (the newest complete copy), and
+/// the temporaries of unfinished writes are removed. Runs under the job's
+/// lock, so no live writer owns them.
+fn recover_job_dir(dir: &Path) -> Result<(), String> {
+    if !dir.is_dir() {
+        return Ok(());
+    }
+    for ckpt in [checkpoint_dir(dir), dir.join(super::archive::POLICY)] {
+        if let Some(from) = crate::rl::checkpoint::recover(&ckpt).map_err(|e| e.to_string())? {
+            // On stderr, beside the progress bars: a user should know.
+            eprintln!(
+                "{}: recovered from {} (a run was stopped while replacing it)",
+                ckpt.display(),
+                from.display()
+            );
+        }
+    }
+    crate::io::remove_stale_temporaries(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    Ok(())
+}
+
 pub fn checkpoint_dir(job_dir: &Path) -> PathBuf {
     job_dir.join("checkpoint")
 }

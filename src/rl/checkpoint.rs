@@ -67,11 +67,137 @@ pub fn saved_learner(dir: &Path) -> R<Option<String>> {
         .map(String::from))
 }
 
-pub fn save(dir: &Path, tensors: &HashMap<String, Tensor>, state: &serde_json::Value) -> R<()> {
-    let parent = dir
-        .parent()
+/// The file that lists every other file of a checkpoint with its length
+/// and FNV-1a 64 checksum; written last, so a checkpoint with a manifest
+/// is complete. Checkpoints without one (before 2026-12-16) load unchecked.
+pub const MANIFEST: &str = "manifest.json";
+
+/// FNV-1a, 64 bits, over bytes: cheap, streamable, and enough to catch
+/// flipped bytes (not an adversary).
+#[derive(Debug, Clone, Copy)]
+pub struct Fnv1a64(u64);
+
+impl Default for Fnv1a64 {
+    fn default() -> Self {
+        Self(0xcbf2_9ce4_8422_2325)
+    }
+}
+
+impl Fnv1a64 {
+    pub fn update(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.0 = (self.0 ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    }
+
+    pub fn hex(&self) -> String {
+        format!("{:016x}", self.0)
+    }
+}
+
+/// Length and checksum of a file, read in chunks.
+fn digest_file(path: &Path) -> R<(u64, String)> {
+    use std::io::Read;
+    let mut f = std::fs::File::open(path).map_err(|e| RlError::checkpoint(path, e))?;
+    let mut hash = Fnv1a64::default();
+    let mut buf = vec![0u8; 1 << 16];
+    let mut len = 0u64;
+    loop {
+        let n = f.read(&mut buf).map_err(|e| RlError::checkpoint(path, e))?;
+        if n == 0 {
+            break;
+        }
+        hash.update(&buf[..n]);
+        len += n as u64;
+    }
+    Ok((len, hash.hex()))
+}
+
+/// An f32 array stored beside the tensors as raw little-endian bytes
+/// (SAC's replay buffer): streamed to disk from the learner's own memory,
+/// without the copy a safetensors tensor would need.
+pub struct RawArray<'a> {
+    pub name: &'a str,
+    pub data: &'a [f32],
+}
+
+/// Writes `data` to `path` in chunks, returning its length and checksum.
+fn write_raw(path: &Path, data: &[f32]) -> R<(u64, String)> {
+    use std::io::Write;
+    let f = std::fs::File::create(path).map_err(|e| RlError::checkpoint(path, e))?;
+    let mut w = std::io::BufWriter::with_capacity(1 << 16, f);
+    let mut hash = Fnv1a64::default();
+    let mut chunk = Vec::with_capacity(4 * 4096);
+    for block in data.chunks(4096) {
+        chunk.clear();
+        for v in block {
+            chunk.extend_from_slice(&v.to_le_bytes());
+        }
+        hash.update(&chunk);
+        w.write_all(&chunk)
+            .map_err(|e| RlError::checkpoint(path, e))?;
+    }
+    let f = w
+        .into_inner()
+        .map_err(|e| RlError::checkpoint(path, e.error()))?;
+    f.sync_all().map_err(|e| RlError::checkpoint(path, e))?;
+    Ok((4 * data.len() as u64, hash.hex()))
+}
+
+fn sync_dir(dir: &Path) {
+    // Makes the renames durable; not every file system allows it.
+    if let Ok(f) = std::fs::File::open(dir) {
+        let _ = f.sync_all();
+    }
+}
+
+fn temporary_dirs(dir: &Path) -> R<Vec<PathBuf>> {
+    let parent = parent_of(dir);
+    let name = dir
+        .file_name()
+        .ok_or_else(|| RlError::checkpoint(dir, "not a directory name"))?
+        .to_string_lossy()
+        .to_string();
+    let mut found = Vec::new();
+    let entries = match std::fs::read_dir(parent) {
+        Ok(e) => e,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(found),
+        Err(e) => return Err(RlError::checkpoint(parent, e)),
+    };
+    for entry in entries.flatten() {
+        let file = entry.file_name().to_string_lossy().to_string();
+        if let Some(rest) = file.strip_prefix(&format!(".{name}.")) {
+            let tag = rest.trim_end_matches(|c: char| c.is_ascii_digit());
+            if (tag == "tmp" || tag == "old") && tag.len() < rest.len() {
+                found.push(entry.path());
+            }
+        }
+    }
+    found.sort();
+    Ok(found)
+}
+
+fn parent_of(dir: &Path) -> &Path {
+    dir.parent()
         .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
+        .unwrap_or(Path::new("."))
+}
+
+pub fn save(dir: &Path, tensors: &HashMap<String, Tensor>, state: &serde_json::Value) -> R<()> {
+    save_with(dir, tensors, state, &[])
+}
+
+/// Writes a checkpoint: tensors, `state`, raw arrays and the manifest into
+/// a temporary directory, then replaces `dir` in two renames (`dir` to
+/// `.NAME.oldPID`, the temporary to `dir`). A crash between the two leaves
+/// no `dir` but a complete temporary, which [`recover`] puts in place.
+pub fn save_with(
+    dir: &Path,
+    tensors: &HashMap<String, Tensor>,
+    state: &serde_json::Value,
+    raw: &[RawArray],
+) -> R<()> {
+    let parent = parent_of(dir);
     std::fs::create_dir_all(parent).map_err(|e| RlError::checkpoint(parent, e))?;
     let name = dir
         .file_name()
@@ -83,15 +209,37 @@ pub fn save(dir: &Path, tensors: &HashMap<String, Tensor>, state: &serde_json::V
     ));
     let _ = std::fs::remove_dir_all(&tmp);
     std::fs::create_dir_all(&tmp).map_err(|e| RlError::checkpoint(&tmp, e))?;
-    candle_core::safetensors::save(tensors, tmp.join(WEIGHTS))
-        .map_err(|e| RlError::checkpoint(&tmp, e))?;
+    let mut files = serde_json::Map::new();
+    let mut record = |file: &str, (bytes, hash): (u64, String)| {
+        files.insert(
+            file.to_string(),
+            serde_json::json!({"bytes": bytes, "fnv1a64": hash}),
+        );
+    };
+    let weights = tmp.join(WEIGHTS);
+    candle_core::safetensors::save(tensors, &weights).map_err(|e| RlError::checkpoint(&tmp, e))?;
+    std::fs::File::open(&weights)
+        .and_then(|f| f.sync_all())
+        .map_err(|e| RlError::checkpoint(&weights, e))?;
+    record(WEIGHTS, digest_file(&weights)?);
     let json = serde_json::to_vec_pretty(state).map_err(|e| RlError::checkpoint(dir, e))?;
-    std::fs::write(tmp.join(STATE), json).map_err(|e| RlError::checkpoint(&tmp, e))?;
-    for f in [WEIGHTS, STATE] {
-        std::fs::File::open(tmp.join(f))
-            .and_then(|f| f.sync_all())
-            .map_err(|e| RlError::checkpoint(&tmp, e))?;
+    let state_path = tmp.join(STATE);
+    crate::io::write_atomic(&state_path, &json).map_err(|e| RlError::checkpoint(&state_path, e))?;
+    let mut hash = Fnv1a64::default();
+    hash.update(&json);
+    record(STATE, (json.len() as u64, hash.hex()));
+    for array in raw {
+        let file = format!("{}.f32", array.name);
+        record(&file, write_raw(&tmp.join(&file), array.data)?);
     }
+    let manifest = serde_json::json!({"format": 1, "files": files});
+    let manifest_path = tmp.join(MANIFEST);
+    crate::io::write_atomic(
+        &manifest_path,
+        &serde_json::to_vec_pretty(&manifest).map_err(|e| RlError::checkpoint(dir, e))?,
+    )
+    .map_err(|e| RlError::checkpoint(&manifest_path, e))?;
+    sync_dir(&tmp);
     let old: PathBuf = parent.join(format!(
         ".{}.old{}",
         name.to_string_lossy(),
@@ -101,11 +249,87 @@ pub fn save(dir: &Path, tensors: &HashMap<String, Tensor>, state: &serde_json::V
         std::fs::rename(dir, &old).map_err(|e| RlError::checkpoint(dir, e))?;
     }
     std::fs::rename(&tmp, dir).map_err(|e| RlError::checkpoint(dir, e))?;
+    sync_dir(parent);
     let _ = std::fs::remove_dir_all(&old);
     Ok(())
 }
 
+/// Checks every file the manifest of `dir` lists against its length and
+/// checksum; `Ok(false)` if there is no manifest (an older checkpoint).
+pub fn verify(dir: &Path) -> R<bool> {
+    let path = dir.join(MANIFEST);
+    let text = match std::fs::read_to_string(&path) {
+        Ok(t) => t,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(false),
+        Err(e) => return Err(RlError::checkpoint(&path, e)),
+    };
+    let manifest: serde_json::Value =
+        serde_json::from_str(&text).map_err(|e| RlError::checkpoint(&path, e))?;
+    let files = manifest
+        .get("files")
+        .and_then(|f| f.as_object())
+        .ok_or_else(|| RlError::checkpoint(&path, "no 'files' table"))?;
+    for (file, want) in files {
+        let (bytes, hash) = digest_file(&dir.join(file))?;
+        let want_bytes = want.get("bytes").and_then(|b| b.as_u64());
+        let want_hash = want.get("fnv1a64").and_then(|h| h.as_str());
+        if want_bytes != Some(bytes) || want_hash != Some(hash.as_str()) {
+            return Err(RlError::checkpoint(
+                &dir.join(file),
+                format!(
+                    "corrupt: {bytes} bytes with checksum {hash}, but the manifest says {} bytes, {}; the checkpoint cannot be trusted (delete it, or rerun with --restart)",
+                    want_bytes.map_or("?".into(), |b| b.to_string()),
+                    want_hash.unwrap_or("?")
+                ),
+            ));
+        }
+    }
+    Ok(true)
+}
+
+/// After a crash inside [`save_with`]'s two renames: if `dir` is missing
+/// but a complete temporary (its manifest verifies) or the previous
+/// checkpoint (`.NAME.old*`) is there, puts the newest good one in place.
+/// Then removes the leftover temporaries. Returns what was restored. The
+/// caller must own the directory (hold the job's lock).
+pub fn recover(dir: &Path) -> R<Option<PathBuf>> {
+    let leftovers = temporary_dirs(dir)?;
+    let mut restored = None;
+    if !dir.exists() {
+        let complete = |p: &PathBuf| p.join(STATE).exists() && p.join(WEIGHTS).exists();
+        let newest_first = leftovers
+            .iter()
+            .filter(|p| p.to_string_lossy().contains(".tmp"))
+            .chain(
+                leftovers
+                    .iter()
+                    .filter(|p| p.to_string_lossy().contains(".old")),
+            );
+        for candidate in newest_first {
+            let good = match verify(candidate) {
+                Ok(true) => true,
+                // A temporary without a manifest is unfinished; an old
+                // checkpoint may predate manifests.
+                Ok(false) => candidate.to_string_lossy().contains(".old") && complete(candidate),
+                Err(_) => false,
+            };
+            if good {
+                std::fs::rename(candidate, dir).map_err(|e| RlError::checkpoint(dir, e))?;
+                restored = Some(candidate.clone());
+                break;
+            }
+        }
+    }
+    for p in leftovers {
+        if Some(&p) != restored.as_ref() {
+            std::fs::remove_dir_all(&p).map_err(|e| RlError::checkpoint(&p, e))?;
+        }
+    }
+    Ok(restored)
+}
+
 pub fn load(dir: &Path) -> R<(HashMap<String, Tensor>, serde_json::Value)> {
+    verify(dir)?;
     let weights = dir.join(WEIGHTS);
     let tensors = candle_core::safetensors::load(&weights, &Device::Cpu)
         .map_err(|e| RlError::checkpoint(&weights, e))?;
@@ -114,6 +338,56 @@ pub fn load(dir: &Path) -> R<(HashMap<String, Tensor>, serde_json::Value)> {
         std::fs::read_to_string(&state_path).map_err(|e| RlError::checkpoint(&state_path, e))?;
     let state = serde_json::from_str(&text).map_err(|e| RlError::checkpoint(&state_path, e))?;
     Ok((tensors, state))
+}
+
+/// Reads a raw array written by [`save_with`] (`None` if the checkpoint has
+/// none of that name); [`load`] has verified its checksum.
+pub fn load_raw(dir: &Path, name: &str) -> R<Option<Vec<f32>>> {
+    use std::io::Read;
+    let path = dir.join(format!("{name}.f32"));
+    let mut f = match std::fs::File::open(&path) {
+        Ok(f) => f,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+        Err(e) => return Err(RlError::checkpoint(&path, e)),
+    };
+    let len = f
+        .metadata()
+        .map_err(|e| RlError::checkpoint(&path, e))?
+        .len();
+    if len % 4 != 0 {
+        return Err(RlError::checkpoint(
+            &path,
+            format!("{len} bytes is not a whole number of f32"),
+        ));
+    }
+    let mut out = Vec::with_capacity((len / 4) as usize);
+    let mut buf = vec![0u8; 1 << 16];
+    loop {
+        let n = f
+            .read(&mut buf)
+            .map_err(|e| RlError::checkpoint(&path, e))?;
+        if n == 0 {
+            break;
+        }
+        if n % 4 != 0 {
+            // Keep f32 boundaries: finish the partial value.
+            let extra = 4 - n % 4;
+            f.read_exact(&mut buf[n..n + extra])
+                .map_err(|e| RlError::checkpoint(&path, e))?;
+            out.extend(
+                buf[..n + extra]
+                    .chunks_exact(4)
+                    .map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])),
+            );
+        } else {
+            out.extend(
+                buf[..n]
+                    .chunks_exact(4)
+                    .map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])),
+            );
+        }
+    }
+    Ok(Some(out))
 }
 
 /// The typed learner state of `state.json`; errors name the checkpoint.

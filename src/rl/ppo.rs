@@ -57,12 +57,14 @@ pub struct PpoConfig {
     /// CleanRL: 0.5.
     pub vf_coef: f64,
     /// CleanRL: 0.5.
+    #[serde(with = "crate::io::non_finite")]
     pub max_grad_norm: f64,
     /// CleanRL: on.
     pub norm_adv: bool,
     /// Running observation normalisation (CleanRL: gym NormalizeObservation).
     pub normalize_obs: bool,
     /// Clip of normalised observations (CleanRL: 10).
+    #[serde(with = "crate::io::non_finite")]
     pub obs_clip: f64,
     /// Divide rewards by the running std of the discounted return (CleanRL:
     /// gym NormalizeReward), clipped to +-10.

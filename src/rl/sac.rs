@@ -6,7 +6,7 @@
 use std::collections::HashMap;
 use std::path::Path;
 
-use candle_core::{Device, Tensor, D};
+use candle_core::{Tensor, D};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
@@ -92,8 +92,12 @@ pub fn squashed_log_prob(
     (gauss - log_one_minus_tanh_sq(u)?)?.sum(D::Minus1)
 }
 
+/// The name of the replay buffer's raw file in a checkpoint (`replay.f32`).
+const REPLAY: &str = "replay";
+
 /// A bounded ring buffer of transitions as f32 rows:
 /// [obs, action, reward, next_obs, terminated].
+#[derive(Debug, Clone)]
 pub struct ReplayBuffer {
     pub obs_dim: usize,
     pub action_dim: usize,
@@ -711,20 +715,17 @@ impl Sac {
             self.alpha_opt
                 .state_tensors(&self.alpha_params, "adam_alpha"),
         );
-        let w = self.buffer.row_width();
-        if self.buffer.len > 0 {
-            let rows = self.buffer.data.len() / w;
-            tensors.insert(
-                "replay".into(),
-                Tensor::from_slice(&self.buffer.data, (rows, w), &Device::Cpu)
-                    .map_err(|err| RlError::checkpoint(dir, err))?,
-            );
-        }
         let mut json =
             serde_json::to_value(self.state()).map_err(|err| RlError::checkpoint(dir, err))?;
         json["extra"] = extra;
         json[checkpoint::LEARNER_KEY] = "sac".into();
-        checkpoint::save(dir, &tensors, &json)
+        // The replay buffer is streamed from its own memory: no copy.
+        let replay = [checkpoint::RawArray {
+            name: REPLAY,
+            data: &self.buffer.data,
+        }];
+        let raw: &[checkpoint::RawArray] = if self.buffer.len > 0 { &replay } else { &[] };
+        checkpoint::save_with(dir, &tensors, &json, raw)
     }
 
     /// Saves what acting needs: the actor's weights (a 0.4 M-step SAC's
@@ -787,13 +788,27 @@ impl Sac {
             dir,
         )?;
         if s.buffer_len > 0 {
-            let t = tensors
-                .get("replay")
-                .ok_or_else(|| RlError::checkpoint(dir, "missing tensor 'replay'"))?;
-            sac.buffer.data = t
-                .flatten_all()
-                .and_then(|t| t.to_vec1::<f32>())
-                .map_err(|err| RlError::checkpoint(dir, format!("tensor 'replay': {err}")))?;
+            sac.buffer.data = match checkpoint::load_raw(dir, REPLAY)? {
+                Some(rows) => rows,
+                // Checkpoints before 2026-12-16 kept it as a tensor.
+                None => tensors
+                    .get("replay")
+                    .ok_or_else(|| RlError::checkpoint(dir, "missing the replay buffer"))?
+                    .flatten_all()
+                    .and_then(|t| t.to_vec1::<f32>())
+                    .map_err(|err| RlError::checkpoint(dir, format!("tensor 'replay': {err}")))?,
+            };
+            let w = sac.buffer.row_width();
+            if sac.buffer.data.len() % w != 0 || sac.buffer.data.len() / w < s.buffer_len {
+                return Err(RlError::checkpoint(
+                    dir,
+                    format!(
+                        "replay buffer of {} values is not {} rows of {w}",
+                        sac.buffer.data.len(),
+                        s.buffer_len
+                    ),
+                ));
+            }
         }
         sac.buffer.len = s.buffer_len;
         sac.buffer.next = s.buffer_next;
