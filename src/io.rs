@@ -181,6 +181,85 @@ pub fn remove_stale_temporaries(dir: &Path) -> std::io::Result<Vec<PathBuf>> {
     Ok(removed)
 }
 
+/// The largest YAML file gaitlab reads (its own are a few kB).
+pub const MAX_YAML_BYTES: u64 = 1 << 20;
+/// The deepest nesting of flow collections (`[`, `{`) or of block
+/// indentation levels a YAML file may have (gaitlab's go 4 deep).
+pub const MAX_YAML_DEPTH: usize = 64;
+
+/// Reads a YAML file for `what` ("experiment file", ...), refusing one too
+/// large or too deeply nested before the parser sees it (the parser's time
+/// grows with the square of the nesting).
+pub fn read_yaml(path: &Path, what: &str) -> Result<String, String> {
+    let err = |e: String| format!("{what} {}: {e}", path.display());
+    let meta = std::fs::metadata(path).map_err(|e| err(e.to_string()))?;
+    if meta.is_file() && meta.len() > MAX_YAML_BYTES {
+        return Err(err(format!(
+            "{} bytes; at most {MAX_YAML_BYTES} are read",
+            meta.len()
+        )));
+    }
+    let mut text = String::new();
+    {
+        use std::io::Read;
+        std::fs::File::open(path)
+            .map_err(|e| err(e.to_string()))?
+            .take(MAX_YAML_BYTES + 1)
+            .read_to_string(&mut text)
+            .map_err(|e| err(e.to_string()))?;
+    }
+    if text.len() as u64 > MAX_YAML_BYTES {
+        return Err(err(format!("more than {MAX_YAML_BYTES} bytes")));
+    }
+    check_yaml_depth(&text).map_err(err)?;
+    Ok(text)
+}
+
+/// Nesting of flow brackets outside quotes and comments, and the number of
+/// distinct indentation levels open at once.
+pub fn check_yaml_depth(text: &str) -> Result<(), String> {
+    let mut flow = 0usize;
+    let mut indents: Vec<usize> = Vec::new();
+    for (n, line) in text.lines().enumerate() {
+        let body = line.trim_start_matches([' ', '-']);
+        if flow == 0 && !body.is_empty() && !body.starts_with('#') {
+            let indent = line.len() - line.trim_start().len();
+            while indents.last().is_some_and(|&i| i > indent) {
+                indents.pop();
+            }
+            if indents.last() != Some(&indent) {
+                indents.push(indent);
+            }
+            if indents.len() > MAX_YAML_DEPTH {
+                return Err(format!(
+                    "line {}: nested more than {MAX_YAML_DEPTH} levels deep",
+                    n + 1
+                ));
+            }
+        }
+        let mut quote: Option<char> = None;
+        for c in line.chars() {
+            match (quote, c) {
+                (None, '#') => break,
+                (None, '"' | '\'') => quote = Some(c),
+                (Some(q), c) if c == q => quote = None,
+                (None, '[' | '{') => {
+                    flow += 1;
+                    if flow > MAX_YAML_DEPTH {
+                        return Err(format!(
+                            "line {}: brackets nested more than {MAX_YAML_DEPTH} deep",
+                            n + 1
+                        ));
+                    }
+                }
+                (None, ']' | '}') => flow = flow.saturating_sub(1),
+                _ => {}
+            }
+        }
+    }
+    Ok(())
+}
+
 /// Serde for an f64 that may be infinite or NaN (a `max_grad_norm: .inf`):
 /// finite values stay JSON numbers, the others are the strings "inf",
 /// "-inf" and "nan", which JSON can carry and YAML reads back too (besides
@@ -301,6 +380,49 @@ mod tests {
         assert_eq!(removed.len(), 2);
         assert!(dir.join("train.csv").exists());
         assert!(!dir.join(".train.csv.tmp77").exists());
+    }
+
+    #[test]
+    fn yaml_too_large_or_too_deep_is_refused_before_parsing() {
+        let dir = scratch("yaml");
+        let deep = dir.join("deep.yaml");
+        std::fs::write(
+            &deep,
+            format!("a: {}{}", "[".repeat(100_000), "]".repeat(100_000)),
+        )
+        .unwrap();
+        let err = read_yaml(&deep, "experiment file").unwrap_err();
+        assert!(err.contains("deep.yaml") && err.contains("nested"), "{err}");
+        let indented = dir.join("indented.yaml");
+        let text: String = (0..100)
+            .map(|i| format!("{}k{i}:\n", " ".repeat(i)))
+            .collect();
+        std::fs::write(&indented, text).unwrap();
+        let err = read_yaml(&indented, "experiment file").unwrap_err();
+        assert!(err.contains("levels deep"), "{err}");
+        let big = dir.join("big.yaml");
+        std::fs::write(&big, "# padding\n".repeat(200_000)).unwrap();
+        let err = read_yaml(&big, "experiment file").unwrap_err();
+        assert!(err.contains("bytes"), "{err}");
+        // Brackets in quotes and comments do not count; gaitlab's files pass.
+        assert!(check_yaml_depth("a: '[[[['\n# {{{{\nb: [1, [2]]\n").is_ok());
+        let mut dirs = vec![PathBuf::from(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/experiments"
+        ))];
+        let mut checked = 0;
+        while let Some(d) = dirs.pop() {
+            for f in std::fs::read_dir(d).unwrap() {
+                let f = f.unwrap().path();
+                if f.is_dir() {
+                    dirs.push(f);
+                } else if f.extension().is_some_and(|e| e == "yaml") {
+                    read_yaml(&f, "experiment file").unwrap();
+                    checked += 1;
+                }
+            }
+        }
+        assert!(checked > 5, "{checked} files");
     }
 
     #[derive(serde::Serialize, serde::Deserialize, PartialEq, Debug)]

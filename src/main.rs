@@ -483,6 +483,8 @@ fn cmd_experiment(
     if options.threads == Some(0) {
         return Err("--threads must be >= 1".into());
     }
+    runner::check_memory(&cfg, &jobs, &options)
+        .map_err(|e| format!("experiment file {}: {e}", file.display()))?;
     runner::run_jobs(&cfg, &jobs, &options)?;
     if job.is_none() {
         let dir = cfg.experiment_dir();

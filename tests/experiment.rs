@@ -417,6 +417,18 @@ fn bad_experiment_files_name_the_key_and_file() {
             tiny(&d, 1024, 512).replace("name: tiny", "name: .."),
             "plain directory name",
         ),
+        // More memory than any machine has: refused before a world is built.
+        (
+            "memory.yaml",
+            tiny(&d, 1024, 512).replace("  buffer_size: 5000", "  buffer_size: 100000000000"),
+            "sac.buffer_size",
+        ),
+        // Nesting that makes the parser's time grow as its square.
+        (
+            "brackets.yaml",
+            format!("name: {}{}", "[".repeat(200_000), "]".repeat(200_000)),
+            "nested more than",
+        ),
     ];
     for (name, text, needle) in cases {
         let p = d.join(name);

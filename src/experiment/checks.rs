@@ -88,9 +88,95 @@ pub fn es(c: &EsConfig) -> Result<(), String> {
     within("es.pibb_h", c.pibb_h, 0.0, 1e3)
 }
 
+/// What one environment (a Bullet world with the A1) holds, measured.
+pub const ENV_BYTES: u64 = 14 << 20;
+
+/// Memory one job needs at its peak, roughly: its worlds, a full replay
+/// buffer for the SAC arms (saved and loaded in place, docs/bench/memory.md)
+/// and its networks with their Adam moments.
+pub fn job_bytes(cfg: &super::ExperimentConfig, algorithm: super::Algorithm) -> u64 {
+    let (od, ad) = (crate::env::OBS_DIM as u64, 12u64);
+    let envs = cfg.num_envs as u64 * ENV_BYTES;
+    let mlp = |hidden: &[usize], inputs: u64, outputs: u64| {
+        let mut sizes = vec![inputs];
+        sizes.extend(hidden.iter().map(|&h| h as u64));
+        sizes.push(outputs);
+        sizes.windows(2).map(|w| (w[0] + 1) * w[1]).sum::<u64>()
+    };
+    // Weights, gradients and two Adam moments, f32.
+    let params = |n: u64| 16 * n;
+    if algorithm.is_sac() {
+        let row = 2 * od + ad + 2;
+        let buffer = 4 * row * cfg.sac.buffer_size as u64;
+        let actor = mlp(&cfg.sac.hidden, od, 2 * ad);
+        let critics = 2 * mlp(&cfg.sac.hidden, od + ad, 1);
+        envs + buffer + params(actor + 2 * critics)
+    } else {
+        let nets = mlp(&cfg.ppo.hidden, od, ad) + mlp(&cfg.ppo.hidden, od, 1);
+        let rollout = 4 * (od + ad + 4) * (cfg.ppo.num_steps * cfg.num_envs) as u64;
+        envs + rollout + params(nets)
+    }
+}
+
+/// Refuses settings whose jobs, `workers` at a time, need more memory than
+/// `available` bytes (the machine's MemAvailable), naming what to lower.
+pub fn fits_memory(
+    cfg: &super::ExperimentConfig,
+    jobs: &[super::Job],
+    workers: usize,
+    available: u64,
+) -> Result<(), String> {
+    let mut per_job: Vec<u64> = jobs.iter().map(|j| job_bytes(cfg, j.algorithm)).collect();
+    per_job.sort_unstable_by(|a, b| b.cmp(a));
+    let needed: u64 = per_job.iter().take(workers.max(1)).sum();
+    if needed > available {
+        let gib = |b: u64| b as f64 / (1u64 << 30) as f64;
+        return Err(format!(
+            "{} job(s) at once need about {:.1} GiB ({} environments per job at ~14 MB, \
+             sac.buffer_size {} rows at {} bytes for the SAC arms), but {:.1} GiB is available; \
+             lower parallel_jobs, num_envs or sac.buffer_size",
+            workers.max(1).min(jobs.len()),
+            gib(needed),
+            cfg.num_envs,
+            cfg.sac.buffer_size,
+            4 * (2 * crate::env::OBS_DIM + 12 + 2),
+            gib(available)
+        ));
+    }
+    Ok(())
+}
+
+/// This machine's available memory (/proc/meminfo MemAvailable), if known.
+pub fn available_memory() -> Option<u64> {
+    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
+    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn memory_is_checked_against_what_the_machine_has() {
+        let cfg: super::super::ExperimentConfig = serde_yaml_ng::from_str(
+            "name: m\nalgorithms: [sac, ppo]\nseeds: [1, 2]\ntotal_steps: 1000\neval_every: 500\ncheckpoint_every: 500\nnum_envs: 2\nsac: {buffer_size: 1000000}\n",
+        )
+        .unwrap();
+        let jobs = cfg.jobs();
+        let sac = job_bytes(&cfg, super::super::Algorithm::Sac);
+        // 2 worlds and a 1e6-row buffer of 112 floats: 28 MB + 448 MB + nets.
+        assert!(sac > 476_000_000 && sac < 490_000_000, "{sac}");
+        assert!(fits_memory(&cfg, &jobs, 2, 4 << 30).is_ok());
+        let err = fits_memory(&cfg, &jobs, 2, 512 << 20).unwrap_err();
+        assert!(
+            err.contains("sac.buffer_size") && err.contains("parallel_jobs"),
+            "{err}"
+        );
+        // One at a time fits where two do not.
+        assert!(fits_memory(&cfg, &jobs, 1, 600 << 20).is_ok());
+    }
 
     #[test]
     fn the_defaults_pass_and_bad_values_name_their_key() {

@@ -153,8 +153,7 @@ fn default_jobs() -> usize {
 
 impl ExperimentConfig {
     pub fn from_file(path: &Path) -> Result<Self, String> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| format!("experiment file {}: {e}", path.display()))?;
+        let text = crate::io::read_yaml(path, "experiment file")?;
         let cfg: Self = serde_yaml_ng::from_str(&text)
             .map_err(|e| format!("experiment file {}: {e}", path.display()))?;
         cfg.validate()

@@ -149,14 +149,11 @@ fn job_files(path: &Path) -> Result<(PathBuf, ExperimentConfig), String> {
         .ok_or("checkpoint has no parent directory")?
         .to_path_buf();
     let exp_file = job_dir.join("../../experiment.yaml");
-    let cfg: ExperimentConfig =
-        serde_yaml_ng::from_str(&std::fs::read_to_string(&exp_file).map_err(|e| {
-            format!(
-                "{}: {e} (this takes a job directory of an experiment, RUN_DIR/ALG/seedK)",
-                exp_file.display()
-            )
-        })?)
-        .map_err(|e| format!("{}: {e}", exp_file.display()))?;
+    let text = crate::io::read_yaml(&exp_file, "experiment file").map_err(|e| {
+        format!("{e} (this takes a job directory of an experiment, RUN_DIR/ALG/seedK)")
+    })?;
+    let cfg: ExperimentConfig = serde_yaml_ng::from_str(&text)
+        .map_err(|e| format!("experiment file {}: {e}", exp_file.display()))?;
     Ok((ckpt, cfg))
 }
 

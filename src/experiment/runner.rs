@@ -56,6 +56,20 @@ pub fn available_cores() -> usize {
     std::thread::available_parallelism().map_or(1, |n| n.get())
 }
 
+/// Refuses to start `jobs` if, as many at once as `plan` runs, they need
+/// more memory than the machine has available.
+pub fn check_memory(
+    cfg: &ExperimentConfig,
+    jobs: &[Job],
+    options: &RunOptions,
+) -> Result<(), String> {
+    let (workers, _) = plan(cfg, jobs.len(), options.threads, available_cores());
+    match super::checks::available_memory() {
+        Some(available) => super::checks::fits_memory(cfg, jobs, workers, available),
+        None => Ok(()),
+    }
+}
+
 /// Runs the given jobs, `parallel_jobs` at a time (on `threads` each, see
 /// `plan`); each resumes from its checkpoint and a finished job is not
 /// redone.

@@ -74,8 +74,7 @@ pub struct Row {
 
 impl SensitivityConfig {
     pub fn from_file(path: &Path) -> Result<Self, String> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| format!("sensitivity file {}: {e}", path.display()))?;
+        let text = crate::io::read_yaml(path, "sensitivity file")?;
         let cfg: Self = serde_yaml_ng::from_str(&text)
             .map_err(|e| format!("sensitivity file {}: {e}", path.display()))?;
         if cfg.starts == 0 || cfg.variants.is_empty() {

@@ -185,10 +185,11 @@ impl A1Setup {
 
     /// Reads a setup YAML; unknown keys are errors naming the file.
     pub fn from_yaml_file(path: &Path) -> Result<Self, SimError> {
-        let text = std::fs::read_to_string(path).map_err(|e| SimError::Invalid {
-            what: format!("settings file {}", path.display()),
-            message: e.to_string(),
-        })?;
+        let text =
+            crate::io::read_yaml(path, "settings file").map_err(|message| SimError::Invalid {
+                what: format!("settings file {}", path.display()),
+                message,
+            })?;
         let setup: Self = serde_yaml_ng::from_str(&text).map_err(|e| SimError::Invalid {
             what: format!("settings file {}", path.display()),
             message: e.to_string(),
