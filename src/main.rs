@@ -222,6 +222,22 @@ enum BenchWhat {
         #[arg(long, hide = true)]
         this_process: bool,
     },
+    /// Peak memory of a SAC learner with a full replay buffer while it
+    /// checkpoints and resumes, against copying the buffer into a tensor.
+    Memory {
+        /// Replay buffer rows (the sweep's buffer_size).
+        #[arg(long, default_value_t = 1_000_000)]
+        rows: usize,
+        /// Also write the report here.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Internal: one phase in this process (save, resume, tensor).
+        #[arg(long, hide = true)]
+        phase: Option<String>,
+        /// Internal: the phase's checkpoint directory.
+        #[arg(long, hide = true)]
+        dir: Option<PathBuf>,
+    },
     /// How to spend the cores on an experiment's jobs: one job on one
     /// thread, one job on every core, one job per core; steps/s of each.
     Scaling {
@@ -414,6 +430,17 @@ fn main() -> ExitCode {
                     )
                 }
             }
+            BenchWhat::Memory {
+                rows,
+                out,
+                phase,
+                dir,
+            } => match (phase, dir) {
+                _ if rows == 0 => Err("bench memory: --rows must be >= 1".into()),
+                (Some(phase), Some(dir)) => gaitlab::bench::measure_memory(&phase, &dir, rows),
+                (None, None) => gaitlab::bench::bench_memory(rows, out.as_deref()),
+                _ => Err("bench memory: --phase and --dir go together".into()),
+            },
             BenchWhat::Scaling {
                 file,
                 algorithm,

@@ -119,6 +119,12 @@ impl ReplayBuffer {
         }
     }
 
+    /// The stored rows, flat (`len` rows of `row_width` values, in ring
+    /// order).
+    pub fn as_slice(&self) -> &[f32] {
+        &self.data
+    }
+
     pub fn row_width(&self) -> usize {
         2 * self.obs_dim + self.action_dim + 2
     }
