@@ -9,6 +9,7 @@ pub mod gait;
 pub mod guard;
 pub mod render;
 pub mod runner;
+pub mod scene;
 pub mod sensitivity;
 pub mod stats;
 pub mod tables;

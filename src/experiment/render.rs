@@ -1,67 +1,38 @@
-//! `gaitlab render CHECKPOINT`: the robot walking, as an animated GIF (side
-//! view, following the robot) and side, rear and left snapshots (Fig. 5),
-//! drawn as stick figures from the simulated link positions.
+//! `gaitlab render CHECKPOINT`: the robot walking, as an animated GIF (a
+//! three-quarter view following the robot) and side, rear and top
+//! snapshots (Fig. 5), drawn in 3-D from the URDF's collision shapes at the
+//! link poses of one re-simulated episode (`scene`).
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::config::ExperimentConfig;
+use super::scene::{self, link_poses, Poses, RobotMesh, View};
 use super::trainer::JobState;
 use crate::env::{GaitEnv, TrajectoryGenerator, OBS_DIM};
 use crate::robot::A1;
 
-/// Legs as chains of link names, hip to toe.
-const LEGS: [[&str; 4]; 4] = [
-    ["FR_hip", "FR_upper", "FR_lower", "FR_toe"],
-    ["FL_hip", "FL_upper", "FL_lower", "FL_toe"],
-    ["RR_hip", "RR_upper", "RR_lower", "RR_toe"],
-    ["RL_hip", "RL_upper", "RL_lower", "RL_toe"],
-];
-
-type Frame = Vec<Vec<[f64; 3]>>; // trunk outline, then the four legs
 pub(crate) type BoxedPolicy =
     Box<dyn Fn(&[f64; OBS_DIM]) -> Result<[f64; 12], String> + Send + Sync>;
 
-/// Records the stick figure of every control step of one episode.
+/// Records the link poses of every control step of one episode (from the
+/// environment's first start, as `final_trajectory.csv`).
 fn record(
     env_cfg: &crate::env::EnvConfig,
     a1: &Arc<A1>,
     ftg: Option<Arc<dyn TrajectoryGenerator>>,
     policy: super::evaluation::EvalPolicy,
-) -> Result<Vec<Frame>, String> {
+) -> Result<Vec<Poses>, String> {
     let mut env = GaitEnv::new(env_cfg.clone(), a1.clone(), 0, 0).map_err(|e| e.to_string())?;
     env.set_generator(ftg);
     let mut obs = env.reset().map_err(|e| e.to_string())?;
-    let index = |name: &str| a1.model.link_index(name).map_err(|e| e.to_string());
-    let legs: Vec<Vec<usize>> = LEGS
-        .iter()
-        .map(|l| l.iter().map(|n| index(n)).collect::<Result<Vec<_>, _>>())
-        .collect::<Result<_, _>>()?;
     let mut frames = Vec::new();
     for _ in 0..env_cfg.episode_steps {
         let s = env.step(&policy(&obs)?).map_err(|e| e.to_string())?;
         obs = s.obs;
-        let links = env
-            .sim()
-            .world()
-            .link_states(env.sim().robot())
-            .map_err(|e| e.to_string())?;
-        let pos = |k: usize| links[k - 1].position;
-        let hips = [
-            pos(legs[0][0]),
-            pos(legs[1][0]),
-            pos(legs[3][0]),
-            pos(legs[2][0]),
-            pos(legs[0][0]),
-        ];
-        let mut frame = vec![hips.to_vec()];
-        for leg in &legs {
-            frame.push(leg.iter().map(|&k| pos(k)).collect());
-        }
-        frames.push(frame);
+        frames.push(link_poses(&a1.model, env.sim().world(), env.sim().robot())?);
         if s.terminated || s.truncated {
             break;
         }
@@ -69,56 +40,24 @@ fn record(
     Ok(frames)
 }
 
-/// Draws one frame projected on two axes, centred on `centre`.
-fn draw<DB: DrawingBackend>(
-    area: &DrawingArea<DB, Shift>,
-    frame: &Frame,
-    axes: (usize, usize),
-    mirror: bool,
-    centre: f64,
-    title: &str,
-) -> Result<(), String> {
-    let e = |x: String| x;
-    area.fill(&WHITE).map_err(|x| e(x.to_string()))?;
-    let h = 0.45;
-    let mut chart = ChartBuilder::on(area)
-        .caption(title, ("sans-serif", 16))
-        .margin(6)
-        .x_label_area_size(24)
-        .y_label_area_size(36)
-        .build_cartesian_2d((centre - h)..(centre + h), -0.05..0.45)
-        .map_err(|x| e(x.to_string()))?;
-    chart
-        .configure_mesh()
-        .label_style(("sans-serif", 10))
-        .draw()
-        .map_err(|x| e(x.to_string()))?;
-    chart
-        .draw_series(std::iter::once(PathElement::new(
-            vec![(centre - h, 0.0), (centre + h, 0.0)],
-            BLACK.stroke_width(2),
-        )))
-        .map_err(|x| e(x.to_string()))?;
-    let proj = |p: &[f64; 3]| {
-        let u = p[axes.0];
-        (if mirror { 2.0 * centre - u } else { u }, p[axes.1])
-    };
-    let colors = [
-        RGBColor(255, 108, 10),
-        RGBColor(31, 119, 180),
-        RGBColor(31, 119, 180),
-        RGBColor(214, 39, 40),
-        RGBColor(214, 39, 40),
-    ];
-    for (i, chain) in frame.iter().enumerate() {
-        chart
-            .draw_series(std::iter::once(PathElement::new(
-                chain.iter().map(proj).collect::<Vec<_>>(),
-                colors[i].stroke_width(3),
-            )))
-            .map_err(|x| e(x.to_string()))?;
+/// Where the camera looks: the base, at a fixed height (no bobbing).
+fn follow(poses: &Poses) -> nalgebra::Point3<f64> {
+    let b = poses[0].translation.vector;
+    nalgebra::Point3::new(b.x, b.y, 0.2)
+}
+
+/// The base's heading (yaw of its x axis), averaged over the frames
+/// within `half` steps of `k` so that the camera does not sway with the gait.
+fn heading(frames: &[Poses], k: usize, half: usize) -> f64 {
+    let (lo, hi) = (k.saturating_sub(half), (k + half + 1).min(frames.len()));
+    let (mut c, mut s) = (0.0, 0.0);
+    for poses in &frames[lo..hi] {
+        let x = poses[0].rotation * nalgebra::Vector3::x();
+        let yaw = x.y.atan2(x.x);
+        c += yaw.cos();
+        s += yaw.sin();
     }
-    Ok(())
+    s.atan2(c)
 }
 
 /// A stored policy (a checkpoint or a compact final policy, of whichever
@@ -249,26 +188,27 @@ pub fn render(path: &Path, out: Option<&Path>) -> Result<Vec<PathBuf>, String> {
         .map(Path::to_path_buf)
         .unwrap_or_else(|| job_dir.join("render"));
     std::fs::create_dir_all(&out_dir).map_err(|e| format!("{}: {e}", out_dir.display()))?;
+    let mesh = RobotMesh::new(&job.a1.model);
+    let dt = job.cfg.env.sim.control_dt();
     let gif = out_dir.join("walk.gif");
     let io_err = |p: &Path, e: std::io::Error| format!("{}: {e}", p.display());
     let tmp = crate::io::temporary_keeping_extension(&gif).map_err(|e| io_err(&gif, e))?;
     {
-        let root = BitMapBackend::gif(&tmp, (480, 300), 52)
+        // Every third control step, in real time (about 13 frames/s).
+        let (w, h) = (400, 270);
+        let stride = 3;
+        let delay_ms = (stride as f64 * dt * 1000.0).round() as u32;
+        let root = BitMapBackend::gif(&tmp, (w, h), delay_ms)
             .map_err(|e| e.to_string())?
             .into_drawing_area();
-        for (k, frame) in frames.iter().enumerate().step_by(2) {
-            let x = frame[0][0][0] - 0.18;
-            draw(
-                &root,
-                frame,
-                (0, 2),
-                false,
-                x,
-                &format!(
-                    "side view, t = {:.2} s",
-                    (k + 1) as f64 * job.cfg.env.sim.control_dt()
-                ),
-            )?;
+        for (k, poses) in frames.iter().enumerate().step_by(stride) {
+            let camera = View::ThreeQuarter.camera(follow(poses), heading(&frames, k, 20), h);
+            let title = format!(
+                "t = {:.2} s, x = {:.2} m",
+                (k + 1) as f64 * dt,
+                poses[0].translation.x
+            );
+            scene::draw(&root, &mesh, poses, &camera, &title)?;
             root.present().map_err(|e| e.to_string())?;
         }
     }
@@ -276,15 +216,16 @@ pub fn render(path: &Path, out: Option<&Path>) -> Result<Vec<PathBuf>, String> {
     let snap = out_dir.join("snapshots.png");
     let snap_tmp = crate::io::temporary_keeping_extension(&snap).map_err(|e| io_err(&snap, e))?;
     {
-        let root = BitMapBackend::new(&snap_tmp, (1200, 320)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        let (w, h) = (1200, 360);
+        let root = BitMapBackend::new(&snap_tmp, (w, h)).into_drawing_area();
         let areas = root.split_evenly((1, 3));
-        let mid = &frames[frames.len() / 2];
-        let cx = mid[0][0][0] - 0.18;
-        let cy = (mid[0][0][1] + mid[0][1][1]) / 2.0;
-        draw(&areas[0], mid, (0, 2), false, cx, "side")?;
-        draw(&areas[1], mid, (1, 2), false, cy, "rear")?;
-        draw(&areas[2], mid, (0, 2), true, cx, "left")?;
+        let k = frames.len() / 2;
+        let poses = &frames[k];
+        for (area, view) in areas.iter().zip([View::Side, View::Rear, View::Top]) {
+            let camera = view.camera(follow(poses), heading(&frames, k, 0), h);
+            let title = format!("{}, t = {:.2} s", view.label(), (k + 1) as f64 * dt);
+            scene::draw(area, &mesh, poses, &camera, &title)?;
+        }
         root.present().map_err(|e| e.to_string())?;
     }
     crate::io::commit_temporary(&snap_tmp, &snap).map_err(|e| io_err(&snap, e))?;

@@ -6,6 +6,8 @@ pub mod error;
 pub mod urdf;
 pub mod world;
 
+/// A model's collision primitives (the render draws them).
+pub use bridge::ffi::{ShapeDesc, ShapeKind};
 pub use engine::{EngineSettings, GroundSettings, GroundShape, ImportOptions};
 pub use error::SimError;
 pub use urdf::{ModelLink, RobotModel};
