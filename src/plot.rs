@@ -51,7 +51,8 @@ fn tick(v: f64) -> String {
             s
         }
     };
-    if a == 0.0 {
+    // Axis arithmetic leaves 1e-16 where 0 is meant.
+    if a < 1e-10 {
         "0".into()
     } else if a >= 1e6 {
         format!("{}M", trim(format!("{:.2}", v / 1e6)))
@@ -150,7 +151,17 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, panel: &Panel) 
     }
     let pad = 0.05 * (y1 - y0);
     let err = |e: String| format!("plot '{}': {e}", panel.title);
-    let mut chart = ChartBuilder::on(area)
+    // The legend gets a strip of its own under the chart: never on the data.
+    let (width, height) = area.dim_in_pixel();
+    let per_row = ((width as usize).saturating_sub(60) / 170).max(1);
+    let legend_rows = panel.lines.len().div_ceil(per_row);
+    let strip = if legend_rows > 0 {
+        18 * legend_rows as u32 + 6
+    } else {
+        0
+    };
+    let (area, legend) = area.split_vertically(height.saturating_sub(strip));
+    let mut chart = ChartBuilder::on(&area)
         .caption(&panel.title, ("sans-serif", 18))
         .margin(8)
         .x_label_area_size(36)
@@ -190,25 +201,32 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, panel: &Panel) 
         }
     }
     for (i, line) in panel.lines.iter().enumerate() {
-        let color = palette(i);
         chart
             .draw_series(LineSeries::new(
                 line.points.iter().map(|&(x, y)| (x, map_y(y))),
-                color.stroke_width(2),
+                palette(i).stroke_width(2),
             ))
-            .map_err(|e| err(e.to_string()))?
-            .label(line.label.as_str())
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 16, y)], color.stroke_width(2))
-            });
+            .map_err(|e| err(e.to_string()))?;
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 12))
-        .draw()
-        .map_err(|e| err(e.to_string()))?;
+    for (i, line) in panel.lines.iter().enumerate() {
+        let (x, y) = (
+            60 + 170 * (i % per_row) as i32,
+            4 + 18 * (i / per_row) as i32,
+        );
+        legend
+            .draw(&PathElement::new(
+                vec![(x, y + 7), (x + 18, y + 7)],
+                palette(i).stroke_width(3),
+            ))
+            .map_err(|e| err(e.to_string()))?;
+        legend
+            .draw(&Text::new(
+                line.label.clone(),
+                (x + 24, y),
+                ("sans-serif", 12).into_font(),
+            ))
+            .map_err(|e| err(e.to_string()))?;
+    }
     Ok(())
 }
 
@@ -254,4 +272,19 @@ pub fn save_panels(stem: &Path, panels: &[Panel], cols: usize) -> PlotResult {
     crate::io::commit_temporary(&svg_tmp, &svg).map_err(|e| io_err(&svg, e))?;
     crate::io::commit_temporary(&png_tmp, &png).map_err(|e| io_err(&png, e))?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::tick;
+
+    #[test]
+    fn ticks_print_the_digits_they_need() {
+        assert_eq!(tick(2500.0), "2500");
+        assert_eq!(tick(300_000.0), "300k");
+        assert_eq!(tick(1_500_000.0), "1.5M");
+        assert_eq!(tick(-2.220446049250313e-16), "0", "rounding noise is zero");
+        assert_eq!(tick(0.125), "0.125");
+        assert!(tick(1.2e-5).contains("e-5"), "{}", tick(1.2e-5));
+    }
 }
