@@ -135,6 +135,15 @@ enum Command {
     },
     /// Regenerate the tables and figures of an experiment from its stored results.
     Tables { dir: PathBuf },
+    /// One self-contained page (DIR/index.html) with an experiment's
+    /// tables, figures and the 3-D render of each arm's best seed (rendered
+    /// first where missing).
+    Report {
+        dir: PathBuf,
+        /// Default: DIR/index.html.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// The final policies of an experiment (RUN_DIR) in the worlds of a
     /// sensitivity file, without retraining; tables of success and gait
     /// per arm and variant, and which comparisons survive.
@@ -373,6 +382,8 @@ fn main() -> ExitCode {
                 println!("wrote {}", f.display());
             }
         }),
+        Command::Report { dir, out } => gaitlab::experiment::report::write(&dir, out.as_deref())
+            .map(|f| println!("wrote {}", f.display())),
         Command::Render { checkpoint, out } => {
             gaitlab::experiment::render::render(&checkpoint, out.as_deref()).map(|files| {
                 for f in files {

@@ -8,6 +8,7 @@ pub mod evaluation;
 pub mod gait;
 pub mod guard;
 pub mod render;
+pub mod report;
 pub mod runner;
 pub mod scene;
 pub mod sensitivity;

@@ -195,7 +195,7 @@ pub fn render(path: &Path, out: Option<&Path>) -> Result<Vec<PathBuf>, String> {
     let tmp = crate::io::temporary_keeping_extension(&gif).map_err(|e| io_err(&gif, e))?;
     {
         // Every third control step, in real time (about 13 frames/s).
-        let (w, h) = (400, 270);
+        let (w, h) = (360, 240);
         let stride = 3;
         let delay_ms = (stride as f64 * dt * 1000.0).round() as u32;
         let root = BitMapBackend::gif(&tmp, (w, h), delay_ms)

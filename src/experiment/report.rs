@@ -1,0 +1,330 @@
+//! `gaitlab report DIR`: one self-contained `index.html` for an experiment
+//! directory: its tables (the markdown `gaitlab tables` and `gaitlab
+//! sensitivity` wrote, as HTML), its figures and the 3-D render of the best
+//! seed of each arm, every image embedded, nothing fetched. A script on the
+//! page counts the images that decoded (`data-images` on `<body>`), which
+//! `tests/report/check.sh` reads back from a headless chromium.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use super::tables::{self, JobResults};
+use super::ExperimentConfig;
+
+/// The figures `gaitlab tables` writes, in the order the page shows them.
+const FIGURES: [(&str, &str); 6] = [
+    (
+        "held_out_success",
+        "Held-out success per arm (Wilson 95 % interval)",
+    ),
+    ("fig3_reward", "Fig. 3: episode return over training"),
+    ("fig4_x_displacement", "Fig. 4: forward displacement"),
+    (
+        "fig6_roll_pitch",
+        "Fig. 6: roll and pitch of the final policy",
+    ),
+    ("fig7_rates", "Fig. 7: roll and pitch rates"),
+    (
+        "fig8_foot_trajectories",
+        "Fig. 8: foot trajectories in the body xOz plane",
+    ),
+];
+
+/// The markdown files shown, relative to the experiment directory.
+const TABLES: [&str; 5] = [
+    "tables/heldout.md",
+    "tables/table1.md",
+    "tables/comparison.md",
+    "sensitivity/sensitivity.md",
+    "sensitivity/gait.md",
+];
+
+pub fn base64(bytes: &[u8]) -> String {
+    const A: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    let mut out = String::with_capacity(bytes.len().div_ceil(3) * 4);
+    for chunk in bytes.chunks(3) {
+        let b = [
+            chunk[0],
+            *chunk.get(1).unwrap_or(&0),
+            *chunk.get(2).unwrap_or(&0),
+        ];
+        let n = (b[0] as u32) << 16 | (b[1] as u32) << 8 | b[2] as u32;
+        for (i, shift) in [18, 12, 6, 0].into_iter().enumerate() {
+            if i <= chunk.len() {
+                out.push(A[(n >> shift) as usize & 63] as char);
+            } else {
+                out.push('=');
+            }
+        }
+    }
+    out
+}
+
+fn escape(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}
+
+/// Inline markdown: `code` and **bold**, the rest escaped.
+fn inline(s: &str) -> String {
+    let mut out = String::new();
+    for (i, part) in s.split('`').enumerate() {
+        if i % 2 == 1 {
+            let _ = write!(out, "<code>{}</code>", escape(part));
+        } else {
+            for (j, bit) in escape(part).split("**").enumerate() {
+                if j % 2 == 1 {
+                    let _ = write!(out, "<b>{bit}</b>");
+                } else {
+                    out.push_str(bit);
+                }
+            }
+        }
+    }
+    out
+}
+
+fn cells(line: &str) -> Vec<&str> {
+    let t = line.trim().trim_start_matches('|').trim_end_matches('|');
+    t.split('|').map(str::trim).collect()
+}
+
+/// The markdown gaitlab writes (headings, paragraphs, pipe tables, lists)
+/// as HTML; headings one level below `level`.
+pub fn markdown(text: &str, level: usize) -> String {
+    let mut html = String::new();
+    let mut para: Vec<&str> = Vec::new();
+    let lines: Vec<&str> = text.lines().collect();
+    let flush = |para: &mut Vec<&str>, html: &mut String| {
+        if !para.is_empty() {
+            let _ = writeln!(html, "<p>{}</p>", inline(&para.join(" ")));
+            para.clear();
+        }
+    };
+    let mut i = 0;
+    while i < lines.len() {
+        let line = lines[i].trim_end();
+        if line.starts_with('|') {
+            flush(&mut para, &mut html);
+            html.push_str("<table>\n");
+            let mut first = true;
+            while i < lines.len() && lines[i].trim_start().starts_with('|') {
+                let row = cells(lines[i]);
+                let separator = row
+                    .iter()
+                    .all(|c| !c.is_empty() && c.chars().all(|ch| matches!(ch, '-' | ':')));
+                if !separator {
+                    let tag = if first { "th" } else { "td" };
+                    html.push_str("<tr>");
+                    for c in row {
+                        let _ = write!(html, "<{tag}>{}</{tag}>", inline(c));
+                    }
+                    html.push_str("</tr>\n");
+                    first = false;
+                }
+                i += 1;
+            }
+            html.push_str("</table>\n");
+            continue;
+        }
+        if let Some(h) = line.strip_prefix('#') {
+            flush(&mut para, &mut html);
+            let depth = 1 + h.chars().take_while(|&c| c == '#').count();
+            let n = (depth + level).min(6);
+            let _ = writeln!(
+                html,
+                "<h{n}>{}</h{n}>",
+                inline(h.trim_start_matches('#').trim())
+            );
+        } else if let Some(item) = line.strip_prefix("- ") {
+            flush(&mut para, &mut html);
+            let _ = writeln!(html, "<ul><li>{}</li></ul>", inline(item));
+        } else if line.trim().is_empty() {
+            flush(&mut para, &mut html);
+        } else {
+            para.push(line.trim());
+        }
+        i += 1;
+    }
+    flush(&mut para, &mut html);
+    html
+}
+
+fn image(path: &Path, alt: &str) -> Result<String, String> {
+    let bytes = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let mime = match path.extension().and_then(|e| e.to_str()) {
+        Some("gif") => "image/gif",
+        Some("svg") => "image/svg+xml",
+        _ => "image/png",
+    };
+    Ok(format!(
+        "<img alt=\"{}\" src=\"data:{mime};base64,{}\">",
+        escape(alt),
+        base64(&bytes)
+    ))
+}
+
+/// The seed of each arm shown walking: the most held-out starts reached,
+/// then the farthest.
+fn best_per_arm(jobs: &[JobResults]) -> Vec<&JobResults> {
+    let mut best: Vec<&JobResults> = Vec::new();
+    for job in jobs {
+        let score = |j: &JobResults| {
+            (
+                j.record.held_out.success_rate,
+                j.record.held_out.mean_distance,
+            )
+        };
+        match best.iter_mut().find(|b| b.algorithm == job.algorithm) {
+            Some(b) if score(job) > score(b) => *b = job,
+            Some(_) => {}
+            None => best.push(job),
+        }
+    }
+    best
+}
+
+/// Writes the page (default `DIR/index.html`), rendering the best seed of
+/// each arm first where `DIR/figures/fig5_ALG/` has no render yet.
+pub fn write(dir: &Path, out: Option<&Path>) -> Result<PathBuf, String> {
+    let text = crate::io::read_yaml(&dir.join("experiment.yaml"), "experiment file")?;
+    let cfg: ExperimentConfig = serde_yaml_ng::from_str(&text).map_err(|e| {
+        format!(
+            "experiment file {}: {e}",
+            dir.join("experiment.yaml").display()
+        )
+    })?;
+    let jobs = tables::load(dir)?;
+    let mut body = String::new();
+    let _ = writeln!(
+        body,
+        "<h1>{}</h1>\n<p>{} finished jobs: {}. Written by <code>gaitlab report {}</code>; the \
+         numbers are those of the files beside this page.</p>",
+        escape(&cfg.name),
+        jobs.len(),
+        escape(
+            &cfg.algorithms
+                .iter()
+                .map(|a| {
+                    let n = jobs.iter().filter(|j| j.algorithm == a.name()).count();
+                    format!("{} ({n} seeds)", a.name())
+                })
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+        escape(&dir.display().to_string())
+    );
+    // Each file's own heading (`# ...`) titles its section.
+    for file in TABLES {
+        let path = dir.join(file);
+        if let Ok(md) = std::fs::read_to_string(&path) {
+            let _ = writeln!(body, "<section>\n{}</section>", markdown(&md, 1));
+        }
+    }
+    body.push_str("<section><h2>Figures</h2>\n");
+    for (stem, title) in FIGURES {
+        let png = dir.join("figures").join(format!("{stem}.png"));
+        if png.is_file() {
+            let _ = writeln!(
+                body,
+                "<figure>{}<figcaption>{}</figcaption></figure>",
+                image(&png, title)?,
+                escape(title)
+            );
+        }
+    }
+    body.push_str("</section>\n<section><h2>The gait (Fig. 5)</h2>\n");
+    for job in best_per_arm(&jobs) {
+        let render = dir.join("figures").join(format!("fig5_{}", job.algorithm));
+        let snapshots = render.join("snapshots.png");
+        if !snapshots.is_file() {
+            let job_dir = dir.join(&job.algorithm).join(format!("seed{}", job.seed));
+            super::render::render(&job_dir, Some(&render))?;
+        }
+        let h = &job.record.held_out;
+        let caption = format!(
+            "{} seed {}: {:.0} % of {} held-out starts succeed, {:.2} m/s; side, rear and top at mid-episode",
+            job.algorithm,
+            job.seed,
+            100.0 * h.success_rate,
+            h.episodes,
+            h.mean_speed
+        );
+        let _ = writeln!(
+            body,
+            "<figure>{}<figcaption>{}</figcaption></figure>",
+            image(&snapshots, &caption)?,
+            escape(&caption)
+        );
+        let gif = render.join("walk.gif");
+        if gif.is_file() {
+            let caption = format!(
+                "{} seed {} walking (nominal start)",
+                job.algorithm, job.seed
+            );
+            let _ = writeln!(
+                body,
+                "<figure class=\"gif\">{}<figcaption>{}</figcaption></figure>",
+                image(&gif, &caption)?,
+                escape(&caption)
+            );
+        }
+    }
+    body.push_str("</section>\n");
+    let page = format!(
+        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n<title>{title} - gaitlab</title>\n\
+         <style>\nbody{{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;color:#222}}\n\
+         table{{border-collapse:collapse;margin:1em 0;font-size:13px}}\
+         th,td{{border:1px solid #ccc;padding:3px 6px;text-align:right}}th{{background:#f0f3f7}}\
+         td:first-child,th:first-child{{text-align:left}}\nfigure{{margin:1.5em 0}}img{{max-width:100%}}\
+         figure.gif img{{max-width:480px}}figcaption{{font-size:13px;color:#555}}\
+         section{{overflow-x:auto}}code{{background:#f4f4f4;padding:0 3px}}\n</style></head>\n\
+         <body data-images=\"pending\">\n{body}\n<script>\n\
+         window.addEventListener('load', function () {{\n\
+           var imgs = Array.prototype.slice.call(document.images);\n\
+           var ok = imgs.filter(function (i) {{ return i.complete && i.naturalWidth > 0; }}).length;\n\
+           document.body.setAttribute('data-images', ok + '/' + imgs.length);\n\
+         }});\n</script>\n</body></html>\n",
+        title = escape(&cfg.name)
+    );
+    let out = out
+        .map(Path::to_path_buf)
+        .unwrap_or_else(|| dir.join("index.html"));
+    crate::io::write_atomic(&out, page.as_bytes())
+        .map_err(|e| format!("{}: {e}", out.display()))?;
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn base64_matches_the_standard_alphabet_and_padding() {
+        assert_eq!(base64(b""), "");
+        assert_eq!(base64(b"f"), "Zg==");
+        assert_eq!(base64(b"fo"), "Zm8=");
+        assert_eq!(base64(b"foo"), "Zm9v");
+        assert_eq!(base64(b"foobar"), "Zm9vYmFy");
+        assert_eq!(base64(&[0xff, 0xfe, 0x00]), "//4A");
+    }
+
+    #[test]
+    fn markdown_tables_headings_and_code_become_html() {
+        let md = "# Title\n\nSome `code` & **bold**.\n\n| a | b |\n|---|---:|\n| 1 | <2> |\n";
+        let html = markdown(md, 1);
+        assert!(html.contains("<h2>Title</h2>"), "{html}");
+        assert!(
+            html.contains("<code>code</code> &amp; <b>bold</b>"),
+            "{html}"
+        );
+        assert!(html.contains("<tr><th>a</th><th>b</th></tr>"), "{html}");
+        assert!(
+            html.contains("<tr><td>1</td><td>&lt;2&gt;</td></tr>"),
+            "{html}"
+        );
+        assert!(!html.contains("---"), "{html}");
+    }
+}
