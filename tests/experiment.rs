@@ -911,7 +911,12 @@ fn the_report_is_one_self_contained_page_with_tables_figures_and_renders() {
     let d = temp("report");
     let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/results/sweep_paper");
     let exp = d.join("sweep_paper");
-    let status = Command::new("cp").arg("-r").arg(&src).arg(&exp).status().unwrap();
+    let status = Command::new("cp")
+        .arg("-r")
+        .arg(&src)
+        .arg(&exp)
+        .status()
+        .unwrap();
     assert!(status.success());
     for e in std::fs::read_dir(exp.join("figures")).unwrap() {
         let p = e.unwrap().path();
@@ -920,20 +925,35 @@ fn the_report_is_one_self_contained_page_with_tables_figures_and_renders() {
         }
     }
     let out = gaitlab().arg("report").arg(&exp).output().unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let html = std::fs::read_to_string(exp.join("index.html")).unwrap();
     let images = html.matches("<img ").count();
     let embedded = html.matches("src=\"data:image/").count();
     assert_eq!(images, embedded, "every image embedded");
-    assert!(!html.contains("src=\"http") && !html.contains("href=\"http"), "nothing fetched");
+    assert!(
+        !html.contains("src=\"http") && !html.contains("href=\"http"),
+        "nothing fetched"
+    );
     // Six figures, then a snapshot and a GIF per arm.
     let arms = ["eeppo", "ppo", "ppo_fixed_ftg"];
     assert_eq!(images, 6 + 2 * arms.len());
     for arm in arms {
-        assert!(exp.join(format!("figures/fig5_{arm}/snapshots.png")).is_file());
+        assert!(exp
+            .join(format!("figures/fig5_{arm}/snapshots.png"))
+            .is_file());
         assert!(html.contains(&format!("{arm} seed ")), "{arm} rendered");
     }
-    assert!(html.matches("<table>").count() >= 4, "held-out, tests, Table 1, comparison");
-    assert!(html.contains("data-images=\"pending\""), "the page counts its images itself");
+    assert!(
+        html.matches("<table>").count() >= 4,
+        "held-out, tests, Table 1, comparison"
+    );
+    assert!(
+        html.contains("data-images=\"pending\""),
+        "the page counts its images itself"
+    );
     let _ = std::fs::remove_dir_all(&d);
 }

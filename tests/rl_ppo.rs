@@ -315,4 +315,25 @@ fn a_diverged_update_is_an_error_naming_the_update() {
     );
     assert!(err.to_string().contains("ppo.learning_rate"), "{err}");
     assert_eq!(ppo.param_vector(), before, "no NaN reached the weights");
+
+    // A finite loss but a step that overflows the weights (a learning rate
+    // beyond f32): caught right after the step, naming the key.
+    let cfg = PpoConfig {
+        num_steps: 16,
+        minibatch_size: 64,
+        update_epochs: 1,
+        total_steps: 1000,
+        learning_rate: 1e39,
+        anneal_lr: false,
+        ..PpoConfig::default()
+    };
+    let mut ppo = Ppo::new(cfg, od, ad, 2, 1).unwrap();
+    ppo.begin(&mut env, 1).unwrap();
+    let err = ppo.iterate(&mut env).unwrap_err().to_string();
+    assert!(
+        err.contains("PPO diverged at update 1")
+            && err.contains("a parameter became non-finite")
+            && err.contains("ppo.learning_rate ("),
+        "{err}"
+    );
 }

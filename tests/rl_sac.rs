@@ -131,3 +131,28 @@ fn resume_continues_exactly() {
     assert_eq!(resumed.param_vector(), full);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_step_that_overflows_the_weights_is_a_divergence_naming_the_key() {
+    let cfg = SacConfig {
+        hidden: vec![16, 16],
+        learning_starts: 0,
+        batch_size: 16,
+        buffer_size: 100,
+        learning_rate: 1e39,
+        ..SacConfig::default()
+    };
+    let mut sac = Sac::new(cfg, 3, 1, 1, 0).unwrap();
+    for i in 0..32 {
+        let x = i as f32 / 32.0;
+        sac.buffer
+            .push(&[x, -x, 0.5], &[0.1], 0.2, &[x, x, 0.4], false);
+    }
+    let err = sac.update().unwrap_err().to_string();
+    assert!(
+        err.contains("SAC diverged at update 1")
+            && err.contains("critic parameters")
+            && err.contains("sac.learning_rate ("),
+        "{err}"
+    );
+}

@@ -38,11 +38,16 @@ impl Adam {
 
     /// One Adam step on `params` with gradients `grads` (same layout);
     /// gradients scaled so that their global norm is at most
-    /// `max_grad_norm` (if given). Returns the norm before clipping.
+    /// `max_grad_norm` (if given). Returns the norm before clipping; a
+    /// non-finite norm leaves parameters and moments as they were (the
+    /// caller reports the divergence).
     pub fn step(&mut self, params: &mut [f32], grads: &[f32], max_grad_norm: Option<f64>) -> f64 {
         assert_eq!(params.len(), self.m.len(), "optimiser size");
         assert_eq!(grads.len(), self.m.len(), "gradient size");
         let norm = kernels::sum_squares(grads).sqrt();
+        if !norm.is_finite() {
+            return norm;
+        }
         let scale = match max_grad_norm {
             Some(max) if norm > max => max / (norm + 1e-6),
             _ => 1.0,

@@ -768,11 +768,26 @@ impl Ppo {
                         likely: format!("ppo.learning_rate ({})", self.config.learning_rate),
                     });
                 }
-                self.opt.step(
+                let norm = self.opt.step(
                     &mut self.params.data,
                     &self.grads,
                     Some(self.config.max_grad_norm),
                 );
+                let squares = super::kernels::sum_squares(&self.params.data);
+                if !(norm.is_finite() && squares.is_finite()) {
+                    return Err(RlError::Diverged {
+                        learner: "PPO",
+                        // A non-finite norm skipped the step (the counter too).
+                        update: self.opt.step + u64::from(!norm.is_finite()),
+                        context: format!(" (iteration {})", self.iteration),
+                        detail: if norm.is_finite() {
+                            "a parameter became non-finite".into()
+                        } else {
+                            format!("the gradient norm is {norm}")
+                        },
+                        likely: format!("ppo.learning_rate ({})", self.config.learning_rate),
+                    });
+                }
                 // Diagnostics (CleanRL's approx_kl and clip fraction).
                 let m = losses.log_ratio.len() as f64;
                 kl += losses

@@ -92,6 +92,11 @@ pub fn squashed_log_prob(
     (gauss - log_one_minus_tanh_sq(u)?)?.sum(D::Minus1)
 }
 
+/// Sum of squares of a parameter buffer: non-finite iff a parameter is.
+fn sum_squares(x: &[f32]) -> f64 {
+    kernels::sum_squares(x)
+}
+
 /// The name of the replay buffer's raw file in a checkpoint (`replay.f32`).
 const REPLAY: &str = "replay";
 
@@ -437,24 +442,36 @@ impl Sac {
             critic_loss,
             &format!("sac.learning_rate ({})", self.config.learning_rate),
         )?;
-        self.q_opt
+        let norm = self
+            .q_opt
             .step(&mut self.q_params.data, &self.q_grads, None);
+        let lr_key = format!("sac.learning_rate ({})", self.config.learning_rate);
+        diverged("critic gradient norm", norm, &lr_key)?;
+        diverged(
+            "critic parameters' sum of squares",
+            sum_squares(&self.q_params.data),
+            &lr_key,
+        )?;
         let obs: Vec<f32> = rows
             .chunks_exact(self.buffer.row_width())
             .flat_map(|r| r[..od].iter().copied())
             .collect();
         let noise = rand_distr_normal(&mut self.rng, b * ad);
         let (actor_loss, logp) = self.actor_gradient(&obs, noise);
-        diverged(
-            "actor",
-            actor_loss,
-            &format!(
-                "sac.learning_rate ({}) or sac.alpha ({})",
-                self.config.learning_rate, self.config.alpha
-            ),
-        )?;
-        self.actor_opt
+        let actor_key = format!(
+            "sac.learning_rate ({}) or sac.alpha ({})",
+            self.config.learning_rate, self.config.alpha
+        );
+        diverged("actor", actor_loss, &actor_key)?;
+        let norm = self
+            .actor_opt
             .step(&mut self.actor_params.data, &self.actor_grads, None);
+        diverged("actor gradient norm", norm, &actor_key)?;
+        diverged(
+            "actor parameters' sum of squares",
+            sum_squares(&self.actor_params.data),
+            &actor_key,
+        )?;
         if self.config.auto_alpha {
             // alpha loss = -mean(log_alpha (logp + target)), target = -|A|.
             let target = -(self.action_dim as f64);
