@@ -83,7 +83,7 @@ fn a_short_es_run_improves_on_the_default_trajectory() {
                 &env,
                 &a1,
                 &zero_policy,
-                &gaitlab::env::Start::nominal(),
+                &[gaitlab::env::Start::nominal()],
             )
             .unwrap()
             .0;
@@ -140,4 +140,40 @@ fn etg_rl_generator_options_shift_the_cpg_and_fit_by_descent() {
         (ridge.bias[0] - ftg.bias[0] - 0.01).abs() < 1e-12,
         "ridge refits the bias"
     );
+}
+
+#[test]
+fn with_several_starts_a_candidate_scores_its_mean_return() {
+    use gaitlab::env::{Start, StartNoise};
+    use rand::SeedableRng;
+    let base = Ftg::fit(FtgConfig::default()).unwrap();
+    let env = EnvConfig::default();
+    let a1 = a1();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+    let starts = [
+        Start::draw(&StartNoise::default(), &mut rng),
+        Start::draw(&StartNoise::default(), &mut rng),
+    ];
+    let run = |starts: &[Start]| {
+        let cfg = EsConfig {
+            population: 3,
+            episode_steps: 60,
+            starts: starts.len(),
+            ..EsConfig::default()
+        };
+        let mut es = Es::new(cfg, base.config.key_points.len(), 9);
+        es.iterate(&base, &env, &a1, &zero_policy, starts)
+            .unwrap()
+            .1
+    };
+    let (a, b, both) = (run(&starts[..1]), run(&starts[1..]), run(&starts));
+    assert_ne!(a.current, b.current, "two different starts");
+    assert!(
+        (both.current - (a.current + b.current) / 2.0).abs() < 1e-9,
+        "{} vs {} and {}",
+        both.current,
+        a.current,
+        b.current
+    );
+    assert_eq!(both.env_steps, a.env_steps + b.env_steps);
 }

@@ -11,7 +11,7 @@ use super::config::{ExperimentConfig, Job};
 use super::trainer::{JobState, FINAL};
 
 /// The files of a finished job that the archive keeps.
-pub const FILES: [&str; 9] = [
+pub const FILES: [&str; 10] = [
     FINAL,
     super::guard::JOB_CONFIG,
     "eval.csv",
@@ -21,6 +21,7 @@ pub const FILES: [&str; 9] = [
     "final_episodes.csv",
     "final_trajectory.csv",
     "ftg.yaml",
+    "es.csv",
 ];
 /// The compact final policy's directory.
 pub const POLICY: &str = "final_policy";

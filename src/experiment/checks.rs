@@ -82,6 +82,10 @@ pub fn es(c: &EsConfig) -> Result<(), String> {
     at_least("es.population", c.population, 1)?;
     at_least("es.episode_steps", c.episode_steps, 1)?;
     at_least("es.threads", c.threads, 1)?;
+    at_least("es.starts", c.starts, 1)?;
+    if c.starts > 64 {
+        return Err(format!("es.starts must be <= 64, got {}", c.starts));
+    }
     within("es.sigma", c.sigma, 0.0, 10.0)?;
     within("es.sigma_decay", c.sigma_decay, 0.0, 1.0)?;
     within("es.sigma_min", c.sigma_min, 0.0, 10.0)?;

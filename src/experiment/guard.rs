@@ -103,11 +103,24 @@ fn flatten(prefix: &str, v: &serde_json::Value, out: &mut Vec<(String, String)>)
 
 /// The dotted keys whose values differ between two configs, each with its
 /// stored and its new value.
+/// Settings added to gaitlab after jobs were run with it, and the value
+/// that gives the behaviour those jobs had: a stored config without the key
+/// ran with that value.
+pub const ADDED_KEYS: [(&str, &str); 1] = [("es.starts", "1")];
+
 pub fn changed_keys(stored: &serde_json::Value, now: &serde_json::Value) -> Vec<String> {
     let (mut a, mut b) = (Vec::new(), Vec::new());
     flatten("", stored, &mut a);
     flatten("", now, &mut b);
-    let a: std::collections::BTreeMap<_, _> = a.into_iter().collect();
+    let mut a: std::collections::BTreeMap<_, _> = a.into_iter().collect();
+    for (key, value) in ADDED_KEYS {
+        let parent = key.rsplit_once('.').map_or("", |p| p.0);
+        let section_stored =
+            parent.is_empty() || a.keys().any(|k| k.starts_with(&format!("{parent}.")));
+        if section_stored && !a.contains_key(key) {
+            a.insert(key.to_string(), value.to_string());
+        }
+    }
     let b: std::collections::BTreeMap<_, _> = b.into_iter().collect();
     let keys: std::collections::BTreeSet<&String> = a.keys().chain(b.keys()).collect();
     keys.into_iter()
@@ -147,4 +160,26 @@ pub fn check_config(cfg: &ExperimentConfig, job: Job, dir: &Path) -> Result<(), 
     }
     let text = serde_json::to_string_pretty(&now).map_err(|e| e.to_string())?;
     crate::io::write_atomic(&path, text.as_bytes()).map_err(|e| format!("{}: {e}", path.display()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::changed_keys;
+
+    #[test]
+    fn a_setting_added_later_at_its_old_behaviour_is_no_change() {
+        let stored = serde_json::json!({"es": {"population": 20}, "seed": 1});
+        let same = serde_json::json!({"es": {"population": 20, "starts": 1}, "seed": 1});
+        assert!(changed_keys(&stored, &same).is_empty());
+        let other = serde_json::json!({"es": {"population": 20, "starts": 4}, "seed": 1});
+        assert_eq!(
+            changed_keys(&stored, &other),
+            vec!["es.starts: 1 -> 4".to_string()]
+        );
+        let seed = serde_json::json!({"es": {"population": 20, "starts": 1}, "seed": 2});
+        assert_eq!(
+            changed_keys(&stored, &seed),
+            vec!["seed: 1 -> 2".to_string()]
+        );
+    }
 }

@@ -71,6 +71,26 @@ pub struct JobState {
     pub es: Option<Es>,
     pub eval_rows: Vec<EvalRow>,
     pub train_rows: Vec<TrainRow>,
+    /// One row per ES iteration (es.csv; jobs before 2026-12-16 have none).
+    #[serde(default)]
+    pub es_rows: Vec<EsRow>,
+}
+
+/// One ES iteration as logged: what the candidates scored against the
+/// current generator, whether one was adopted, and how far the key points
+/// have moved from the prior.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct EsRow {
+    pub learner_steps: u64,
+    pub iteration: usize,
+    pub current: f64,
+    pub best_sample: f64,
+    pub mean_sample: f64,
+    pub adopted: bool,
+    pub sigma: f64,
+    pub env_steps: usize,
+    /// Largest |offset| of a key point from the prior, m.
+    pub max_offset: f64,
 }
 
 impl JobState {
@@ -80,6 +100,7 @@ impl JobState {
         JobState {
             eval_rows: Vec::new(),
             train_rows: Vec::new(),
+            es_rows: Vec::new(),
             ..self.clone()
         }
     }
@@ -266,6 +287,7 @@ pub fn run_job(
             es,
             eval_rows: Vec::new(),
             train_rows: Vec::new(),
+            es_rows: Vec::new(),
         };
         (learner, state)
     };
@@ -346,11 +368,33 @@ pub fn run_job(
                     // numbers for any count).
                     es.config.threads = threads;
                     for _ in 0..cfg.es_schedule.iterations {
-                        // Its own stream of starts: never the held-out ones.
-                        let start = es_start(&cfg.evaluation.start, job.seed, es.iteration as u64);
+                        // Its own stream of starts: never the held-out ones
+                        // (the first as with a single start, the others on
+                        // indices no iteration reaches).
+                        let starts: Vec<_> = (0..es.config.starts.max(1) as u64)
+                            .map(|j| {
+                                let index = es.iteration as u64 + (j << 40);
+                                es_start(&cfg.evaluation.start, job.seed, index)
+                            })
+                            .collect();
                         let (ftg, it, episode) =
-                            es.iterate(base, &cfg.env, &a1, &policy, &start)?;
+                            es.iterate(base, &cfg.env, &a1, &policy, &starts)?;
                         state.es_steps += it.env_steps as u64;
+                        state.es_rows.push(EsRow {
+                            learner_steps: steps,
+                            iteration: it.iteration,
+                            current: it.current,
+                            best_sample: it.best_sample,
+                            mean_sample: it.mean_sample,
+                            adopted: it.adopted,
+                            sigma: it.sigma,
+                            env_steps: it.env_steps,
+                            max_offset: es
+                                .theta
+                                .iter()
+                                .flat_map(|t| t.iter().map(|v| v.abs()))
+                                .fold(0.0, f64::max),
+                        });
                         state.ftg = Some(ftg);
                         winner = episode;
                     }
@@ -535,7 +579,28 @@ fn write_logs(dir: &Path, state: &JobState, min_speed: f64) -> Result<(), String
         }
         train.push('\n');
     }
-    write_atomic(&dir.join("train.csv"), train.as_bytes()).map_err(|e| e.to_string())
+    write_atomic(&dir.join("train.csv"), train.as_bytes()).map_err(|e| e.to_string())?;
+    if !state.es_rows.is_empty() {
+        let mut es = String::from(
+            "learner_steps,iteration,current,best_sample,mean_sample,adopted,sigma,env_steps,max_offset\n",
+        );
+        for r in &state.es_rows {
+            es.push_str(&format!(
+                "{},{},{:.6},{:.6},{:.6},{},{:.6},{},{:.6}\n",
+                r.learner_steps,
+                r.iteration,
+                r.current,
+                r.best_sample,
+                r.mean_sample,
+                r.adopted,
+                r.sigma,
+                r.env_steps,
+                r.max_offset
+            ));
+        }
+        write_atomic(&dir.join("es.csv"), es.as_bytes()).map_err(|e| e.to_string())?;
+    }
+    Ok(())
 }
 
 /// Where a job keeps its resumable state.

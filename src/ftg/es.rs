@@ -46,6 +46,15 @@ pub struct EsConfig {
     /// Worker threads for evaluations (inside an experiment, the job's
     /// threads instead; the numbers do not depend on it).
     pub threads: usize,
+    /// Starts each candidate (and the current generator) is scored on, its
+    /// score the mean return (paper and ETG-RL: 1, one episode). More than
+    /// one keeps a candidate that only suits one start from being adopted.
+    #[serde(default = "one")]
+    pub starts: usize,
+}
+
+fn one() -> usize {
+    1
 }
 
 impl Default for EsConfig {
@@ -59,6 +68,7 @@ impl Default for EsConfig {
             pibb_h: 10.0,
             episode_steps: 600,
             threads: 2,
+            starts: 1,
         }
     }
 }
@@ -217,59 +227,83 @@ impl Es {
         Ftg::fit_points(base.config.clone(), &points)
     }
 
-    /// Scores generators in parallel, all from `start`; results in input
-    /// order.
+    /// Scores generators in parallel, each on every one of `starts`: the
+    /// mean return (steps summed, a fall on any start is a fall), and the
+    /// episode of the first start; results in input order.
     fn score_all(
         &self,
         env: &EnvConfig,
         a1: &Arc<A1>,
         ftgs: &[Ftg],
         policy: Policy,
-        start: &Start,
+        starts: &[Start],
     ) -> Result<Vec<(Evaluation, EsEpisode)>, String> {
         let steps = self.config.episode_steps;
+        let runs = ftgs.len() * starts.len();
         type Scored = Option<Result<(Evaluation, EsEpisode), String>>;
-        let results: Mutex<Vec<Scored>> = Mutex::new(vec![None; ftgs.len()]);
+        let results: Mutex<Vec<Scored>> = Mutex::new(vec![None; runs]);
         let next = std::sync::atomic::AtomicUsize::new(0);
         std::thread::scope(|scope| {
-            for _ in 0..self.config.threads.max(1).min(ftgs.len().max(1)) {
+            for _ in 0..self.config.threads.max(1).min(runs.max(1)) {
                 scope.spawn(|| loop {
-                    let k = next.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
-                    if k >= ftgs.len() {
+                    let r = next.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+                    if r >= runs {
                         break;
                     }
-                    // Candidate k's own stream: the same whichever thread runs it.
+                    let (k, j) = (r / starts.len(), r % starts.len());
+                    // Candidate k's own stream on start j: the same whichever
+                    // thread runs it (start 0's as with a single start).
                     let mut rng = ChaCha8Rng::seed_from_u64(
                         self.rollout_seed ^ (self.iteration as u64).wrapping_mul(0x9E37_79B9),
                     );
-                    rng.set_stream(k as u64);
-                    let r = evaluate_from(env, a1, &ftgs[k], policy, steps, start, &mut rng);
-                    results.lock().unwrap_or_else(|p| p.into_inner())[k] = Some(r);
+                    rng.set_stream(k as u64 | (j as u64) << 32);
+                    let out = evaluate_from(env, a1, &ftgs[k], policy, steps, &starts[j], &mut rng);
+                    results.lock().unwrap_or_else(|p| p.into_inner())[r] = Some(out);
                 });
             }
         });
-        results
+        let mut flat = results
             .into_inner()
             .unwrap_or_else(|p| p.into_inner())
             .into_iter()
-            .map(|r| r.unwrap_or_else(|| Err("evaluation did not run".into())))
-            .collect()
+            .map(|r| r.unwrap_or_else(|| Err("evaluation did not run".into())));
+        let mut out = Vec::with_capacity(ftgs.len());
+        for _ in 0..ftgs.len() {
+            let (mut score, episode) = flat.next().ok_or("evaluation did not run")??;
+            for _ in 1..starts.len() {
+                let (e, _) = flat.next().ok_or("evaluation did not run")??;
+                score.episode_return += e.episode_return;
+                score.steps += e.steps;
+                score.fell |= e.fell;
+                score.distance += e.distance;
+            }
+            if starts.len() > 1 {
+                score.episode_return /= starts.len() as f64;
+                score.distance /= starts.len() as f64;
+            }
+            out.push((score, episode));
+        }
+        Ok(out)
     }
 
     /// One iteration: samples, scores, update. `base` carries the config and
     /// prior key points; every candidate and the current trajectory are
-    /// scored from the same `start` (the trainer draws it from the ES's own
-    /// seed stream, never the held-out evaluation's); returns the (possibly
-    /// new) current generator, and the episode that scored it (`None` for
-    /// PI^BB, whose new trajectory no candidate rolled).
+    /// scored from the same `starts` (`config.starts` of them; the trainer
+    /// draws them from the ES's own seed stream, never the held-out
+    /// evaluation's); returns the (possibly new) current generator, and the
+    /// episode (on the first start) that scored it (`None` for PI^BB, whose
+    /// new trajectory no candidate rolled).
     pub fn iterate(
         &mut self,
         base: &Ftg,
         env: &EnvConfig,
         a1: &Arc<A1>,
         policy: Policy,
-        start: &Start,
+        starts: &[Start],
     ) -> Result<(Ftg, EsIteration, Option<EsEpisode>), String> {
+        if starts.is_empty() {
+            return Err("the ES needs at least one start".into());
+        }
         let k = self.theta.len();
         let n = self.config.population.max(1);
         let eps: Vec<Vec<[f64; 2]>> = (0..n)
@@ -291,7 +325,7 @@ impl Es {
             candidates.push(Self::generator(base, &theta)?);
         }
         let (scores, mut episodes): (Vec<Evaluation>, Vec<EsEpisode>) = self
-            .score_all(env, a1, &candidates, policy, start)?
+            .score_all(env, a1, &candidates, policy, starts)?
             .into_iter()
             .unzip();
         let used: usize = scores.iter().map(|s| s.steps).sum();

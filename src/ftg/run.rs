@@ -68,7 +68,7 @@ pub fn run_ftg_es(
         String::from("iteration,current,best_sample,mean_sample,sigma,adopted,env_steps\n");
     let mut current = base.clone();
     for _ in 0..iterations {
-        let (ftg, it, _) = es.iterate(&base, env, &a1, &zero_policy, &Start::nominal())?;
+        let (ftg, it, _) = es.iterate(&base, env, &a1, &zero_policy, &[Start::nominal()])?;
         current = ftg;
         let _ = writeln!(
             csv,
