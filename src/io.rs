@@ -23,37 +23,54 @@ pub enum Target {
 /// Resolves `path`: symlinks are followed to the file they name (also when
 /// it does not exist yet), so that the link is kept and its target written.
 pub fn target(path: &Path) -> std::io::Result<Target> {
-    let mut path = path.to_path_buf();
-    for _ in 0..40 {
-        let meta = match std::fs::symlink_metadata(&path) {
-            Ok(m) => m,
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Target::Atomic(path)),
-            Err(e) => return Err(e),
-        };
-        let kind = meta.file_type();
-        if kind.is_symlink() {
-            let link = std::fs::read_link(&path)?;
-            path = match path.parent() {
-                Some(parent) if link.is_relative() => parent.join(link),
-                _ => link,
-            };
-            continue;
-        }
-        if kind.is_file() {
-            return Ok(Target::Atomic(path));
-        }
+    let kind_of = |m: &std::fs::Metadata, p: &Path| -> std::io::Result<Option<Target>> {
+        let kind = m.file_type();
         if kind.is_dir() {
             return Err(std::io::Error::other(format!(
                 "{} is a directory, not a file to write",
-                path.display()
+                p.display()
             )));
         }
-        return Ok(Target::Through(path));
+        Ok((!kind.is_file()).then(|| Target::Through(p.to_path_buf())))
+    };
+    let meta = match std::fs::symlink_metadata(path) {
+        Ok(m) => m,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+            return Ok(Target::Atomic(path.to_path_buf()))
+        }
+        Err(e) => return Err(e),
+    };
+    if !meta.file_type().is_symlink() {
+        return Ok(kind_of(&meta, path)?.unwrap_or_else(|| Target::Atomic(path.to_path_buf())));
     }
-    Err(std::io::Error::other(format!(
-        "{}: too many levels of symbolic links",
-        path.display()
-    )))
+    match std::fs::metadata(path) {
+        // A device or pipe behind the link (/dev/stdout): written through
+        // the link, which the kernel resolves.
+        Ok(m) => match kind_of(&m, path)? {
+            Some(through) => Ok(through),
+            None => Ok(Target::Atomic(std::fs::canonicalize(path)?)),
+        },
+        // A dangling link: the file it names is created.
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+            let mut p = path.to_path_buf();
+            for _ in 0..40 {
+                match std::fs::read_link(&p) {
+                    Ok(link) => {
+                        p = match p.parent() {
+                            Some(parent) if link.is_relative() => parent.join(link),
+                            _ => link,
+                        }
+                    }
+                    Err(_) => return Ok(Target::Atomic(p)),
+                }
+            }
+            Err(std::io::Error::other(format!(
+                "{}: too many levels of symbolic links",
+                path.display()
+            )))
+        }
+        Err(e) => Err(e),
+    }
 }
 
 /// The temporary name a writer of `path` uses: hidden, in the same

@@ -562,6 +562,61 @@ fn runs_from_any_directory() {
         .unwrap();
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("assets/b2/b2.urdf"));
+    // --out to a device is written through (not replaced by a file), and to
+    // a symlink writes the file it points to, keeping the link.
+    let out = gaitlab()
+        .current_dir(&d)
+        .args([
+            "sim",
+            "--scenario",
+            "stand",
+            "--steps",
+            "3",
+            "--out",
+            "/dev/stdout",
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8_lossy(&out.stdout);
+    let csv = std::fs::read_to_string(d.join("s.csv")).unwrap();
+    let header = csv.lines().next().unwrap();
+    assert!(text.contains(header), "the CSV went to stdout: {text}");
+    std::fs::write(d.join("real.csv"), "old").unwrap();
+    std::os::unix::fs::symlink("real.csv", d.join("link.csv")).unwrap();
+    let out = gaitlab()
+        .current_dir(&d)
+        .args([
+            "sim",
+            "--scenario",
+            "stand",
+            "--steps",
+            "3",
+            "--out",
+            "link.csv",
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(std::fs::symlink_metadata(d.join("link.csv"))
+        .unwrap()
+        .file_type()
+        .is_symlink());
+    assert_eq!(
+        std::fs::read_to_string(d.join("real.csv"))
+            .unwrap()
+            .lines()
+            .count(),
+        4
+    );
     let _ = std::fs::remove_dir_all(&d);
 }
 
