@@ -6,10 +6,10 @@
 # from the prior over 30 ES iterations and no seed learns a gait while the
 # fixed FTG's do; if single-start selection is the cause, this arm should
 # close the gap (REPRODUCTION.md, "Why EEPPO falls behind the fixed FTG").
-name: es_starts
+name: sweep_es_starts
 # Each finished job's compact results go here, to be committed; a machine
 # without results/ takes the finished jobs from here.
-archive: docs/results/es_starts
+archive: docs/results/sweep_es_starts
 algorithms: [eeppo]
 seeds: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10]
 total_steps: 1000000
