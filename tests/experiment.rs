@@ -443,6 +443,17 @@ fn bad_experiment_files_name_the_key_and_file() {
         .output()
         .unwrap();
     assert!(String::from_utf8_lossy(&out.stderr).contains("/nonexistent/x.yaml"));
+    for command in ["render", "evaluate", "report"] {
+        let out = gaitlab()
+            .args([command, "/nonexistent/job"])
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            !out.status.success() && err.contains("/nonexistent/job") && !err.contains("../.."),
+            "{command}: {err}"
+        );
+    }
     let _ = std::fs::remove_dir_all(&d);
 }
 

@@ -76,6 +76,12 @@ pub fn load_policy(
 /// The experiment file and final checkpoint of a job directory (or of the
 /// checkpoint itself).
 fn job_files(path: &Path) -> Result<(PathBuf, ExperimentConfig), String> {
+    if !path.is_dir() {
+        return Err(format!(
+            "{}: not a job directory (RUN_DIR/ALG/seedK) or checkpoint",
+            path.display()
+        ));
+    }
     let ckpt = if path.join("final_policy").is_dir() {
         path.join("final_policy")
     } else if path.is_dir() && path.join("final.json").exists() {
