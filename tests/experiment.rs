@@ -1021,5 +1021,18 @@ fn the_report_is_one_self_contained_page_with_tables_figures_and_renders() {
         html.contains("data-images=\"pending\""),
         "the page counts its images itself"
     );
+    // Results stored before final policies were kept: said, not an error.
+    std::fs::remove_dir_all(exp.join("figures/fig5_ppo")).unwrap();
+    for e in std::fs::read_dir(exp.join("ppo")).unwrap() {
+        let _ = std::fs::remove_dir_all(e.unwrap().path().join("final_policy"));
+    }
+    let out = gaitlab().arg("report").arg(&exp).output().unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let html = std::fs::read_to_string(exp.join("index.html")).unwrap();
+    assert!(html.contains("no final policy stored"));
     let _ = std::fs::remove_dir_all(&d);
 }

@@ -241,6 +241,16 @@ pub fn write(dir: &Path, out: Option<&Path>) -> Result<PathBuf, String> {
         let snapshots = render.join("snapshots.png");
         if !snapshots.is_file() {
             let job_dir = dir.join(&job.algorithm).join(format!("seed{}", job.seed));
+            if !job_dir.join(super::archive::POLICY).is_dir() {
+                // Results stored before final policies were kept.
+                let _ = writeln!(
+                    body,
+                    "<p>{} seed {}: no final policy stored, nothing to render.</p>",
+                    escape(&job.algorithm),
+                    job.seed
+                );
+                continue;
+            }
             super::render::render(&job_dir, Some(&render))?;
         }
         let h = &job.record.held_out;
