@@ -533,101 +533,37 @@ fn runs_from_any_directory() {
     // The bundled A1 is found outside the project directory; a URDF that is
     // neither on disk nor bundled is still an error naming it.
     let d = temp("elsewhere");
-    let out = gaitlab()
-        .current_dir(&d)
-        .args([
-            "sim",
-            "--scenario",
-            "stand",
-            "--steps",
-            "5",
-            "--out",
-            "s.csv",
-        ])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    assert_eq!(
-        std::fs::read_to_string(d.join("s.csv"))
-            .unwrap()
-            .lines()
-            .count(),
-        6
-    );
-    let out = gaitlab()
-        .current_dir(&d)
-        .args([
-            "sim",
-            "--scenario",
-            "stand",
-            "--steps",
-            "5",
-            "--urdf",
-            "assets/b2/b2.urdf",
-        ])
-        .output()
-        .unwrap();
-    assert!(!out.status.success());
+    let stand = |extra: &[&str]| {
+        let out = gaitlab()
+            .current_dir(&d)
+            .args(["sim", "--scenario", "stand"])
+            .args(extra)
+            .output()
+            .unwrap();
+        (out.status.success(), out)
+    };
+    let (ok, out) = stand(&["--steps", "5", "--out", "s.csv"]);
+    assert!(ok, "{}", String::from_utf8_lossy(&out.stderr));
+    let csv = std::fs::read_to_string(d.join("s.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 6);
+    let (ok, out) = stand(&["--steps", "5", "--urdf", "assets/b2/b2.urdf"]);
+    assert!(!ok);
     assert!(String::from_utf8_lossy(&out.stderr).contains("assets/b2/b2.urdf"));
     // --out to a device is written through (not replaced by a file), and to
     // a symlink writes the file it points to, keeping the link.
-    let out = gaitlab()
-        .current_dir(&d)
-        .args([
-            "sim",
-            "--scenario",
-            "stand",
-            "--steps",
-            "3",
-            "--out",
-            "/dev/stdout",
-        ])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let text = String::from_utf8_lossy(&out.stdout);
-    let csv = std::fs::read_to_string(d.join("s.csv")).unwrap();
+    let (ok, out) = stand(&["--steps", "3", "--out", "/dev/stdout"]);
+    assert!(ok, "{}", String::from_utf8_lossy(&out.stderr));
     let header = csv.lines().next().unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
     assert!(text.contains(header), "the CSV went to stdout: {text}");
     std::fs::write(d.join("real.csv"), "old").unwrap();
     std::os::unix::fs::symlink("real.csv", d.join("link.csv")).unwrap();
-    let out = gaitlab()
-        .current_dir(&d)
-        .args([
-            "sim",
-            "--scenario",
-            "stand",
-            "--steps",
-            "3",
-            "--out",
-            "link.csv",
-        ])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    assert!(std::fs::symlink_metadata(d.join("link.csv"))
-        .unwrap()
-        .file_type()
-        .is_symlink());
-    assert_eq!(
-        std::fs::read_to_string(d.join("real.csv"))
-            .unwrap()
-            .lines()
-            .count(),
-        4
-    );
+    let (ok, out) = stand(&["--steps", "3", "--out", "link.csv"]);
+    assert!(ok, "{}", String::from_utf8_lossy(&out.stderr));
+    let link = std::fs::symlink_metadata(d.join("link.csv")).unwrap();
+    assert!(link.file_type().is_symlink(), "the link is kept");
+    let written = std::fs::read_to_string(d.join("real.csv")).unwrap();
+    assert_eq!(written.lines().count(), 4, "its file is written");
     let _ = std::fs::remove_dir_all(&d);
 }
 
