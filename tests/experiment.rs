@@ -926,13 +926,16 @@ fn the_report_is_one_self_contained_page_with_tables_figures_and_renders() {
             std::fs::remove_dir_all(p).unwrap();
         }
     }
-    let out = gaitlab().arg("report").arg(&exp).output().unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let html = std::fs::read_to_string(exp.join("index.html")).unwrap();
+    let report = || {
+        let out = gaitlab().arg("report").arg(&exp).output().unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        std::fs::read_to_string(exp.join("index.html")).unwrap()
+    };
+    let html = report();
     let images = html.matches("<img ").count();
     let embedded = html.matches("src=\"data:image/").count();
     assert_eq!(images, embedded, "every image embedded");
@@ -962,13 +965,6 @@ fn the_report_is_one_self_contained_page_with_tables_figures_and_renders() {
     for e in std::fs::read_dir(exp.join("ppo")).unwrap() {
         let _ = std::fs::remove_dir_all(e.unwrap().path().join("final_policy"));
     }
-    let out = gaitlab().arg("report").arg(&exp).output().unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let html = std::fs::read_to_string(exp.join("index.html")).unwrap();
-    assert!(html.contains("no final policy stored"));
+    assert!(report().contains("no final policy stored"));
     let _ = std::fs::remove_dir_all(&d);
 }
