@@ -106,7 +106,8 @@ pub fn temporary_keeping_extension(path: &Path) -> std::io::Result<PathBuf> {
     )))
 }
 
-fn parent_of(path: &Path) -> &Path {
+/// The directory `path` is in (`.` for a bare file name).
+pub fn parent_of(path: &Path) -> &Path {
     match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),

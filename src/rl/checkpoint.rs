@@ -151,8 +151,11 @@ fn sync_dir(dir: &Path) {
     }
 }
 
-fn temporary_dirs(dir: &Path) -> R<Vec<PathBuf>> {
-    let parent = parent_of(dir);
+/// The leftovers of [`save_with`] beside `dir`: its unfinished or complete
+/// temporaries (`.NAME.tmpPID`, `is_old` false) and previous checkpoints
+/// moved aside (`.NAME.oldPID`, `is_old` true), sorted.
+fn temporary_dirs(dir: &Path) -> R<Vec<(PathBuf, bool)>> {
+    let parent = crate::io::parent_of(dir);
     let name = dir
         .file_name()
         .ok_or_else(|| RlError::checkpoint(dir, "not a directory name"))?
@@ -169,18 +172,12 @@ fn temporary_dirs(dir: &Path) -> R<Vec<PathBuf>> {
         if let Some(rest) = file.strip_prefix(&format!(".{name}.")) {
             let tag = rest.trim_end_matches(|c: char| c.is_ascii_digit());
             if (tag == "tmp" || tag == "old") && tag.len() < rest.len() {
-                found.push(entry.path());
+                found.push((entry.path(), tag == "old"));
             }
         }
     }
     found.sort();
     Ok(found)
-}
-
-fn parent_of(dir: &Path) -> &Path {
-    dir.parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."))
 }
 
 pub fn save(dir: &Path, tensors: &HashMap<String, Tensor>, state: &serde_json::Value) -> R<()> {
@@ -197,16 +194,12 @@ pub fn save_with(
     state: &serde_json::Value,
     raw: &[RawArray],
 ) -> R<()> {
-    let parent = parent_of(dir);
+    let parent = crate::io::parent_of(dir);
     std::fs::create_dir_all(parent).map_err(|e| RlError::checkpoint(parent, e))?;
     let name = dir
         .file_name()
         .ok_or_else(|| RlError::checkpoint(dir, "not a directory name"))?;
-    let tmp = parent.join(format!(
-        ".{}.tmp{}",
-        name.to_string_lossy(),
-        std::process::id()
-    ));
+    let tmp = crate::io::temporary_for(dir).map_err(|e| RlError::checkpoint(dir, e))?;
     let _ = std::fs::remove_dir_all(&tmp);
     std::fs::create_dir_all(&tmp).map_err(|e| RlError::checkpoint(&tmp, e))?;
     let mut files = serde_json::Map::new();
@@ -296,21 +289,19 @@ pub fn recover(dir: &Path) -> R<Option<PathBuf>> {
     let leftovers = temporary_dirs(dir)?;
     let mut restored = None;
     if !dir.exists() {
-        let complete = |p: &PathBuf| p.join(STATE).exists() && p.join(WEIGHTS).exists();
+        // Temporaries first: a complete one is newer than what was moved aside.
         let newest_first = leftovers
             .iter()
-            .filter(|p| p.to_string_lossy().contains(".tmp"))
-            .chain(
-                leftovers
-                    .iter()
-                    .filter(|p| p.to_string_lossy().contains(".old")),
-            );
-        for candidate in newest_first {
+            .filter(|(_, old)| !old)
+            .chain(leftovers.iter().filter(|(_, old)| *old));
+        for (candidate, is_old) in newest_first {
             let good = match verify(candidate) {
                 Ok(true) => true,
                 // A temporary without a manifest is unfinished; an old
                 // checkpoint may predate manifests.
-                Ok(false) => candidate.to_string_lossy().contains(".old") && complete(candidate),
+                Ok(false) => {
+                    *is_old && candidate.join(STATE).exists() && candidate.join(WEIGHTS).exists()
+                }
                 Err(_) => false,
             };
             if good {
@@ -320,7 +311,7 @@ pub fn recover(dir: &Path) -> R<Option<PathBuf>> {
             }
         }
     }
-    for p in leftovers {
+    for (p, _) in leftovers {
         if Some(&p) != restored.as_ref() {
             std::fs::remove_dir_all(&p).map_err(|e| RlError::checkpoint(&p, e))?;
         }
