@@ -351,32 +351,20 @@ pub fn load_raw(dir: &Path, name: &str) -> R<Option<Vec<f32>>> {
             format!("{len} bytes is not a whole number of f32"),
         ));
     }
+    // Whole chunks of the known length: no value straddles two reads.
     let mut out = Vec::with_capacity((len / 4) as usize);
     let mut buf = vec![0u8; 1 << 16];
-    loop {
-        let n = f
-            .read(&mut buf)
+    let mut left = len as usize;
+    while left > 0 {
+        let chunk = &mut buf[..left.min(1 << 16)];
+        f.read_exact(chunk)
             .map_err(|e| RlError::checkpoint(&path, e))?;
-        if n == 0 {
-            break;
-        }
-        if n % 4 != 0 {
-            // Keep f32 boundaries: finish the partial value.
-            let extra = 4 - n % 4;
-            f.read_exact(&mut buf[n..n + extra])
-                .map_err(|e| RlError::checkpoint(&path, e))?;
-            out.extend(
-                buf[..n + extra]
-                    .chunks_exact(4)
-                    .map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])),
-            );
-        } else {
-            out.extend(
-                buf[..n]
-                    .chunks_exact(4)
-                    .map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])),
-            );
-        }
+        out.extend(
+            chunk
+                .chunks_exact(4)
+                .map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])),
+        );
+        left -= chunk.len();
     }
     Ok(Some(out))
 }

@@ -92,11 +92,6 @@ pub fn squashed_log_prob(
     (gauss - log_one_minus_tanh_sq(u)?)?.sum(D::Minus1)
 }
 
-/// Sum of squares of a parameter buffer: non-finite iff a parameter is.
-fn sum_squares(x: &[f32]) -> f64 {
-    kernels::sum_squares(x)
-}
-
 /// The name of the replay buffer's raw file in a checkpoint (`replay.f32`).
 const REPLAY: &str = "replay";
 
@@ -449,7 +444,7 @@ impl Sac {
         diverged("critic gradient norm", norm, &lr_key)?;
         diverged(
             "critic parameters' sum of squares",
-            sum_squares(&self.q_params.data),
+            kernels::sum_squares(&self.q_params.data),
             &lr_key,
         )?;
         let obs: Vec<f32> = rows
@@ -469,7 +464,7 @@ impl Sac {
         diverged("actor gradient norm", norm, &actor_key)?;
         diverged(
             "actor parameters' sum of squares",
-            sum_squares(&self.actor_params.data),
+            kernels::sum_squares(&self.actor_params.data),
             &actor_key,
         )?;
         if self.config.auto_alpha {
