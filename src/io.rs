@@ -73,22 +73,34 @@ pub fn target(path: &Path) -> std::io::Result<Target> {
     }
 }
 
+/// What names one writer's temporaries: the process id and a number unique
+/// within the process (`PID_N`), so that two threads writing the same file
+/// (two jobs storing the archive's `experiment.yaml`) never share one.
+pub fn writer_tag() -> String {
+    static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+    let n = NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    format!("{}_{n}", std::process::id())
+}
+
+/// Whether `tag` is a [`writer_tag`] (or a bare process id, as written
+/// before the per-process number).
+pub fn is_writer_tag(tag: &str) -> bool {
+    tag.starts_with(|c: char| c.is_ascii_digit())
+        && tag.bytes().all(|b| b.is_ascii_digit() || b == b'_')
+}
+
 /// The temporary name a writer of `path` uses: hidden, in the same
 /// directory (so the rename stays on one file system), with the writer's
-/// process id.
+/// [`writer_tag`].
 pub fn temporary_for(path: &Path) -> std::io::Result<PathBuf> {
     let dir = parent_of(path);
     let name = path
         .file_name()
         .ok_or_else(|| std::io::Error::other(format!("{} has no file name", path.display())))?;
-    Ok(dir.join(format!(
-        ".{}.tmp{}",
-        name.to_string_lossy(),
-        std::process::id()
-    )))
+    Ok(dir.join(format!(".{}.tmp{}", name.to_string_lossy(), writer_tag())))
 }
 
-/// A temporary for `path` that keeps its extension (`.fig.tmpPID.png`), for
+/// A temporary for `path` that keeps its extension (`.fig.tmpPID_N.png`), for
 /// writers that pick the format by it (plotters' bitmap encoder).
 pub fn temporary_keeping_extension(path: &Path) -> std::io::Result<PathBuf> {
     let dir = parent_of(path);
@@ -102,7 +114,7 @@ pub fn temporary_keeping_extension(path: &Path) -> std::io::Result<PathBuf> {
     Ok(dir.join(format!(
         ".{}.tmp{}{ext}",
         stem.to_string_lossy(),
-        std::process::id()
+        writer_tag()
     )))
 }
 
@@ -151,7 +163,7 @@ pub fn commit_temporary(tmp: &Path, path: &Path) -> std::io::Result<()> {
 }
 
 /// Whether `name` is a temporary of [`temporary_for`] or of a checkpoint's
-/// two-step replace (`.NAME.tmpPID`, `.NAME.oldPID`).
+/// two-step replace (`.NAME.tmpPID_N`, `.NAME.oldPID_N`).
 pub fn is_temporary_name(name: &str) -> bool {
     is_bare_temporary_name(name)
         || name
@@ -164,10 +176,8 @@ fn is_bare_temporary_name(name: &str) -> bool {
         return false;
     };
     ["tmp", "old"].iter().any(|tag| {
-        rest.rfind(&format!(".{tag}")).is_some_and(|i| {
-            let pid = &rest[i + 1 + tag.len()..];
-            i > 0 && !pid.is_empty() && pid.bytes().all(|b| b.is_ascii_digit())
-        })
+        rest.rfind(&format!(".{tag}"))
+            .is_some_and(|i| i > 0 && is_writer_tag(&rest[i + 1 + tag.len()..]))
     })
 }
 
@@ -371,12 +381,33 @@ mod tests {
     }
 
     #[test]
+    fn threads_writing_one_file_at_once_all_succeed() {
+        let dir = scratch("threads");
+        let path = dir.join("experiment.yaml");
+        std::thread::scope(|s| {
+            for t in 0..4u8 {
+                let path = &path;
+                s.spawn(move || {
+                    for i in 0..200u8 {
+                        write_atomic(path, &[t, i]).unwrap();
+                    }
+                });
+            }
+        });
+        assert_eq!(std::fs::read(&path).unwrap().len(), 2);
+        let left: Vec<_> = std::fs::read_dir(&dir).unwrap().collect();
+        assert_eq!(left.len(), 1, "no temporary left behind");
+    }
+
+    #[test]
     fn stale_temporaries_are_recognised_by_name_only() {
         for name in [
             ".eval.csv.tmp123",
             ".checkpoint.old9",
             ".checkpoint.tmp42",
+            ".checkpoint.tmp42_7",
             ".fig3.tmp5.png",
+            ".fig3.tmp5_0.png",
         ] {
             assert!(is_temporary_name(name), "{name}");
         }
@@ -385,6 +416,7 @@ mod tests {
             ".tmp123",
             ".x.tmp",
             ".x.tmpabc",
+            ".x.tmp_1",
             "x.tmp1",
             ".hidden",
         ] {

@@ -31,16 +31,15 @@ fn tiny(results: &Path, total_steps: u64, checkpoint_every: u64) -> String {
 }
 
 fn run(file: &Path) {
-    let out = gaitlab()
-        .arg("experiment")
-        .arg(file)
-        .stderr(Stdio::null())
-        .output()
-        .unwrap();
+    let out = gaitlab().arg("experiment").arg(file).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    // The error is the last lines (the progress bars come before it).
+    let tail: Vec<&str> = err.lines().rev().take(20).collect();
     assert!(
         out.status.success(),
-        "gaitlab experiment failed: {}",
-        String::from_utf8_lossy(&out.stdout)
+        "gaitlab experiment failed: {}\n{}",
+        String::from_utf8_lossy(&out.stdout),
+        tail.into_iter().rev().collect::<Vec<_>>().join("\n")
     );
 }
 

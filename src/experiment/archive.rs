@@ -51,9 +51,7 @@ fn copy_job(from: &Path, to: &Path, num_envs: usize) -> Result<(), String> {
 /// Copies `from` to `to` whole or not at all: into a temporary sibling,
 /// then renamed over `to`.
 fn copy_job_atomic(from: &Path, to: &Path, num_envs: usize) -> Result<(), String> {
-    let parent = to.parent().unwrap_or(Path::new("."));
-    let name = to.file_name().unwrap_or_default().to_string_lossy();
-    let tmp = parent.join(format!(".{name}.tmp{}", std::process::id()));
+    let tmp = crate::io::temporary_for(to).map_err(|e| format!("{}: {e}", to.display()))?;
     let _ = std::fs::remove_dir_all(&tmp);
     copy_job(from, &tmp, num_envs)?;
     if to.exists() {

@@ -152,8 +152,8 @@ fn sync_dir(dir: &Path) {
 }
 
 /// The leftovers of [`save_with`] beside `dir`: its unfinished or complete
-/// temporaries (`.NAME.tmpPID`, `is_old` false) and previous checkpoints
-/// moved aside (`.NAME.oldPID`, `is_old` true), sorted.
+/// temporaries (`.NAME.tmpPID_N`, `is_old` false) and previous checkpoints
+/// moved aside (`.NAME.oldPID_N`, `is_old` true), sorted.
 fn temporary_dirs(dir: &Path) -> R<Vec<(PathBuf, bool)>> {
     let parent = crate::io::parent_of(dir);
     let name = dir
@@ -170,9 +170,10 @@ fn temporary_dirs(dir: &Path) -> R<Vec<(PathBuf, bool)>> {
     for entry in entries.flatten() {
         let file = entry.file_name().to_string_lossy().to_string();
         if let Some(rest) = file.strip_prefix(&format!(".{name}.")) {
-            let tag = rest.trim_end_matches(|c: char| c.is_ascii_digit());
-            if (tag == "tmp" || tag == "old") && tag.len() < rest.len() {
-                found.push((entry.path(), tag == "old"));
+            for tag in ["tmp", "old"] {
+                if rest.strip_prefix(tag).is_some_and(crate::io::is_writer_tag) {
+                    found.push((entry.path(), tag == "old"));
+                }
             }
         }
     }
@@ -186,7 +187,7 @@ pub fn save(dir: &Path, tensors: &HashMap<String, Tensor>, state: &serde_json::V
 
 /// Writes a checkpoint: tensors, `state`, raw arrays and the manifest into
 /// a temporary directory, then replaces `dir` in two renames (`dir` to
-/// `.NAME.oldPID`, the temporary to `dir`). A crash between the two leaves
+/// `.NAME.oldPID_N`, the temporary to `dir`). A crash between the two leaves
 /// no `dir` but a complete temporary, which [`recover`] puts in place.
 pub fn save_with(
     dir: &Path,
@@ -236,7 +237,7 @@ pub fn save_with(
     let old: PathBuf = parent.join(format!(
         ".{}.old{}",
         name.to_string_lossy(),
-        std::process::id()
+        crate::io::writer_tag()
     ));
     if dir.exists() {
         std::fs::rename(dir, &old).map_err(|e| RlError::checkpoint(dir, e))?;
