@@ -7,19 +7,19 @@ use std::time::Instant;
 
 use crate::env::{EnvConfig, VecEnv};
 use crate::robot::scenario;
-use crate::robot::{A1Setup, A1Sim, DEFAULT_POSE};
+use crate::robot::{QuadrupedSim, SimSetup};
 use crate::sim::SimError;
 
 /// Control steps/s of `rows` on a fresh world, best of `repeats` runs (the
 /// best run is the one least disturbed by the rest of the machine).
 fn control_steps_per_s(
-    setup: &A1Setup,
+    setup: &SimSetup,
     rows: &[[f64; 12]],
     repeats: usize,
 ) -> Result<f64, SimError> {
     let mut best: f64 = 0.0;
     for _ in 0..repeats.max(1) {
-        let mut sim = A1Sim::from_setup(setup)?;
+        let mut sim = QuadrupedSim::from_setup(setup)?;
         let start = Instant::now();
         for row in rows {
             sim.control_step(row)?;
@@ -33,7 +33,7 @@ fn control_steps_per_s(
 /// The fast build: no broadphase pairs between a body's own links and no
 /// disabled-motor rows (differs from pybullet by round-off; see the
 /// cross-check report).
-pub fn fast_setup(setup: &A1Setup) -> A1Setup {
+pub fn fast_setup(setup: &SimSetup) -> SimSetup {
     let mut fast = setup.clone();
     fast.import.broadphase_self_pairs = false;
     fast.import.disabled_motor_rows = false;
@@ -45,7 +45,7 @@ pub fn fast_setup(setup: &A1Setup) -> A1Setup {
 /// `pybullet`, also runs the same standing scenario in pybullet in the same
 /// run and prints the ratios.
 pub fn bench_sim(
-    setup: &A1Setup,
+    setup: &SimSetup,
     control_steps: usize,
     repeats: usize,
     pybullet: Option<&Path>,
@@ -54,8 +54,8 @@ pub fn bench_sim(
         "A1 under the PD: dt {} s, {} solver iterations, {} substeps a control step, one thread, best of {repeats}",
         setup.engine.time_step, setup.engine.solver_iterations, setup.substeps
     );
-    let trot = scenario::trot(control_steps, setup.control_dt(), 0.5);
-    let stand = vec![DEFAULT_POSE; control_steps];
+    let trot = scenario::trot(&setup.initial_pose, control_steps, setup.control_dt(), 0.5);
+    let stand = scenario::stand(&setup.initial_pose, control_steps);
     let fast = fast_setup(setup);
     let mut standing = [0.0; 2];
     for (b, (build, s)) in [("pybullet-identical", setup), ("fast", &fast)]
@@ -108,7 +108,7 @@ pub fn bench_sim(
 /// written from `setup`; returns its one-line JSON.
 fn python_bench(
     script: &Path,
-    setup: &A1Setup,
+    setup: &SimSetup,
     args: &[&str],
 ) -> Result<serde_json::Value, String> {
     let settings = std::env::temp_dir().join(format!("gaitlab-bench-{}.yaml", std::process::id()));

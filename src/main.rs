@@ -7,7 +7,7 @@ use clap::{Parser, Subcommand, ValueEnum};
 
 use gaitlab::robot::run::{run_drive, summarize, write_trajectory_csv};
 use gaitlab::robot::scenario::{self, Drive};
-use gaitlab::robot::{A1Setup, A1Sim};
+use gaitlab::robot::{QuadrupedSim, SimSetup};
 
 #[derive(Parser)]
 #[command(
@@ -45,7 +45,7 @@ enum Command {
         /// motor order) instead of a scenario.
         #[arg(long)]
         targets: Option<PathBuf>,
-        /// Engine, motor and start settings (YAML, `A1Setup`); the paper's by default.
+        /// Engine, motor and start settings (YAML, `SimSetup`); the paper's by default.
         #[arg(long)]
         settings: Option<PathBuf>,
         /// Another URDF with the same joint names.
@@ -71,7 +71,7 @@ enum Command {
     /// Cross-check against pybullet: the same URDF, settings and targets on
     /// both sides; writes a Markdown report, a JSON summary and a plot.
     Crosscheck {
-        /// Base settings (YAML, `A1Setup`); the paper's by default.
+        /// Base settings (YAML, `SimSetup`); the paper's by default.
         #[arg(long)]
         settings: Option<PathBuf>,
         /// Output directory.
@@ -278,7 +278,7 @@ enum BenchWhat {
     Sim {
         #[arg(long, default_value_t = 2000)]
         steps: usize,
-        /// Settings (YAML, `A1Setup`); the paper's by default.
+        /// Settings (YAML, `SimSetup`); the paper's by default.
         #[arg(long)]
         settings: Option<PathBuf>,
         /// Runs per measurement; the best is reported.
@@ -558,7 +558,7 @@ fn cmd_crosscheck(
         ..Default::default()
     };
     let data_a1 = pybullet.data_a1_urdf()?;
-    let profile = |name: &str| A1Setup::profile(name).map_err(|e| e.to_string());
+    let profile = |name: &str| SimSetup::profile(name).map_err(|e| e.to_string());
     let mut comparisons = crosscheck::standard_comparisons(&setup, &data_a1);
     comparisons.push(crosscheck::default_profile_comparison(&profile(
         "pybullet",
@@ -619,10 +619,10 @@ struct SimArgs {
     write_targets: Option<PathBuf>,
 }
 
-fn load_setup(path: Option<&std::path::Path>) -> Result<A1Setup, String> {
+fn load_setup(path: Option<&std::path::Path>) -> Result<SimSetup, String> {
     match path {
-        Some(path) => A1Setup::from_yaml_file(path).map_err(|e| e.to_string()),
-        None => Ok(A1Setup::default()),
+        Some(path) => SimSetup::from_yaml_file(path).map_err(|e| e.to_string()),
+        None => Ok(SimSetup::default()),
     }
 }
 
@@ -638,25 +638,28 @@ fn cmd_sim(args: SimArgs) -> Result<(), String> {
         setup.engine.time_step = dt;
     }
     let control_dt = setup.control_dt();
+    let pose = setup.initial_pose;
     let drive = match (&args.targets, args.scenario) {
         (Some(path), _) => {
             Drive::Targets(scenario::read_targets_csv(path).map_err(|e| e.to_string())?)
         }
-        (None, Scenario::Stand) => Drive::Targets(scenario::stand(args.steps)),
-        (None, Scenario::Trot) => Drive::Targets(scenario::trot(args.steps, control_dt, 0.5)),
+        (None, Scenario::Stand) => Drive::Targets(scenario::stand(&pose, args.steps)),
+        (None, Scenario::Trot) => {
+            Drive::Targets(scenario::trot(&pose, args.steps, control_dt, 0.5))
+        }
         (None, Scenario::Drop) => {
             setup.base_height = 0.4;
-            Drive::Targets(scenario::stand(args.steps))
+            Drive::Targets(scenario::stand(&pose, args.steps))
         }
         (None, Scenario::Collapse) => Drive::Limp(args.steps),
-        (None, Scenario::Random) => {
-            Drive::Targets(scenario::smooth_random(args.steps, control_dt, args.seed))
-        }
+        (None, Scenario::Random) => Drive::Targets(scenario::smooth_random(
+            &pose, args.steps, control_dt, args.seed,
+        )),
     };
     if let (Some(path), Drive::Targets(rows)) = (&args.write_targets, &drive) {
         scenario::write_targets_csv(path, rows).map_err(|e| format!("{}: {e}", path.display()))?;
     }
-    let mut sim = A1Sim::from_setup(&setup).map_err(|e| e.to_string())?;
+    let mut sim = QuadrupedSim::from_setup(&setup).map_err(|e| e.to_string())?;
     let states = run_drive(&mut sim, &drive).map_err(|e| e.to_string())?;
     write_trajectory_csv(&args.out, &states).map_err(|e| format!("{}: {e}", args.out.display()))?;
     let summary = summarize(&states, 0.0);

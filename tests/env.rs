@@ -8,7 +8,12 @@ use gaitlab::env::{
     fall_reason, EndReason, EnvConfig, EnvError, GaitEnv, Normalization, RewardConfig, RewardKind,
     TerminationConfig, VecEnv,
 };
-use gaitlab::robot::{A1State, DEFAULT_POSE};
+use gaitlab::robot::{RobotSpec, RobotState};
+
+/// The A1's standing pose.
+const DEFAULT_POSE: [f64; 12] = [
+    0.0, 0.9, -1.8, 0.0, 0.9, -1.8, 0.0, 0.9, -1.8, 0.0, 0.9, -1.8,
+];
 use gaitlab::sim::SimError;
 use rand::{Rng, SeedableRng};
 
@@ -18,8 +23,8 @@ fn quat_rpy(roll: f64, pitch: f64, yaw: f64) -> [f64; 4] {
 }
 
 /// A standing robot: base at 0.27 m, feet 0.27 m below in the base frame.
-fn standing_state() -> A1State {
-    let mut s = A1State::default();
+fn standing_state() -> RobotState {
+    let mut s = RobotState::default();
     s.base.position = [0.0, 0.0, 0.27];
     s.base.orientation = [0.0, 0.0, 0.0, 1.0];
     s.q = DEFAULT_POSE;
@@ -46,7 +51,8 @@ fn observation_slices_match_a_hand_built_state() {
     s.q[1] += 0.05;
     let ftg: [f64; 12] = std::array::from_fn(|i| 0.01 * i as f64);
     let mut raw = [0.0; OBS_DIM];
-    observe(&s, &ftg, Normalization::Raw, &mut raw);
+    let pose = RobotSpec::a1().default_pose;
+    observe(&s, &ftg, Normalization::Raw, &pose, &mut raw);
     let close = |a: f64, b: f64| (a - b).abs() < 1e-12;
     assert!(
         close(raw[0], 0.5) && close(raw[1], 0.0) && close(raw[2], 0.01),
@@ -66,7 +72,7 @@ fn observation_slices_match_a_hand_built_state() {
     assert_eq!(&raw[observation::FTG_SIGNAL], &ftg);
 
     let mut etg = [0.0; OBS_DIM];
-    observe(&s, &ftg, Normalization::Etg, &mut etg);
+    observe(&s, &ftg, Normalization::Etg, &pose, &mut etg);
     assert!(close(etg[0], 5.0), "velocity / 0.1");
     assert!(close(etg[7], 0.5) && close(etg[9], yaw / 0.1), "rpy / 0.1");
     assert!(close(etg[12], body[2] / 0.5), "rates / 0.5");
@@ -79,7 +85,7 @@ fn observation_slices_match_a_hand_built_state() {
     assert_eq!(&etg[observation::CONTACTS], &[1.0, 0.0, 0.0, 1.0]);
 }
 
-fn input(s: &A1State) -> RewardInput<'_> {
+fn input(s: &RobotState) -> RewardInput<'_> {
     RewardInput {
         state: s,
         previous_base: s.base.position,
@@ -259,8 +265,8 @@ fn links_on_the_ground_are_collisions() {
         last = Some(e.step(&[0.0; 12]).unwrap());
     }
     let s = last.unwrap();
-    let n_links = e.sim().a1.model.links.len();
-    let feet = e.sim().a1.foot_links;
+    let n_links = e.sim().quadruped.model.links.len();
+    let feet = e.sim().quadruped.foot_links;
     let touching = (0..n_links)
         .filter(|k| !feet.contains(k) && e.state().link_contacts[*k] > 0)
         .count();

@@ -5,10 +5,10 @@ use std::sync::Arc;
 use gaitlab::env::EnvConfig;
 use gaitlab::ftg::es::{evaluate, zero_policy, Es, EsConfig};
 use gaitlab::ftg::{Ftg, FtgConfig};
-use gaitlab::robot::A1;
+use gaitlab::robot::{Quadruped, SimSetup};
 
-fn a1() -> Arc<A1> {
-    Arc::new(A1::from_urdf(std::path::Path::new("assets/a1/a1.urdf")).unwrap())
+fn a1() -> Arc<Quadruped> {
+    Arc::new(Quadruped::load(&SimSetup::default()).unwrap())
 }
 
 #[test]
@@ -34,7 +34,7 @@ fn the_default_ftg_walks_forward_open_loop() {
     // all 600 steps; in MetaGym's world (the default) it walks forward and
     // falls, as ETG-RL's open-loop trajectory does in MetaGym's real env.
     let ftg = Ftg::fit(FtgConfig::default()).unwrap();
-    let run = |sim: gaitlab::robot::A1Setup| {
+    let run = |sim: gaitlab::robot::SimSetup| {
         let mut env = EnvConfig {
             sim,
             ..EnvConfig::default()
@@ -44,14 +44,14 @@ fn the_default_ftg_walks_forward_open_loop() {
         let speed = e.distance / (e.steps as f64 * env.sim.control_dt());
         (e, speed)
     };
-    let (v1, v1_speed) = run(gaitlab::robot::A1Setup::profile("gaitlab_v1").unwrap());
+    let (v1, v1_speed) = run(gaitlab::robot::SimSetup::profile("gaitlab_v1").unwrap());
     eprintln!("default FTG open loop, gaitlab_v1 world: {v1:?}, {v1_speed:.3} m/s");
     assert!(
         !v1.fell && v1.steps == 600,
         "walks 600 steps without a fall: {v1:?}"
     );
     assert!(v1_speed >= 0.05, "forward speed {v1_speed} m/s");
-    let (mg, mg_speed) = run(gaitlab::robot::A1Setup::default());
+    let (mg, mg_speed) = run(gaitlab::robot::SimSetup::default());
     eprintln!("default FTG open loop, MetaGym world: {mg:?}, {mg_speed:.3} m/s");
     assert!(mg.distance >= 0.2, "walks forward before it falls: {mg:?}");
     assert!(

@@ -108,7 +108,7 @@ fn damaged_yaml_files_never_panic() {
     }
     let original = std::fs::read(Path::new(ROOT).join("experiments/sim/metagym.yaml")).unwrap();
     no_panic(&d.join("settings.yaml"), &original, 150, 3, &|p| {
-        gaitlab::robot::A1Setup::from_yaml_file(p)
+        gaitlab::robot::SimSetup::from_yaml_file(p)
             .map(|_| ())
             .map_err(|e| e.to_string())
     });
@@ -124,7 +124,7 @@ fn damaged_urdf_files_never_panic() {
     let d = temp("urdf");
     let original = std::fs::read(Path::new(ROOT).join("assets/a1/a1.urdf")).unwrap();
     no_panic(&d.join("robot.urdf"), &original, 200, 5, &|p| {
-        gaitlab::robot::a1::A1::from_urdf(p)
+        gaitlab::robot::Quadruped::new(gaitlab::robot::RobotSpec::a1(), p)
             .map(|_| ())
             .map_err(|e| e.to_string())
     });

@@ -3,14 +3,26 @@
 
 use std::path::Path;
 
-use gaitlab::robot::kinematics::A1_LEGS;
+use gaitlab::robot::kinematics::LegGeometry;
 use gaitlab::robot::run::run_drive;
 use gaitlab::robot::scenario::{self, Drive};
-use gaitlab::robot::{A1Setup, A1Sim, DEFAULT_POSE, MOTOR_NAMES};
+use gaitlab::robot::{Quadruped, QuadrupedSim, RobotSpec, SimSetup};
 use gaitlab::sim::{RobotModel, SimError};
 
-fn sim() -> A1Sim {
-    A1Sim::from_setup(&A1Setup::default()).expect("A1 world")
+fn sim() -> QuadrupedSim {
+    QuadrupedSim::from_setup(&SimSetup::default()).expect("A1 world")
+}
+
+/// The A1's standing pose.
+const DEFAULT_POSE: [f64; 12] = [
+    0.0, 0.9, -1.8, 0.0, 0.9, -1.8, 0.0, 0.9, -1.8, 0.0, 0.9, -1.8,
+];
+
+/// The paper's world with the Aliengo.
+fn aliengo_setup() -> SimSetup {
+    let value =
+        serde_yaml_ng::from_str("{profile: metagym, robot: assets/aliengo/robot.yaml}").unwrap();
+    SimSetup::from_value(value, "test").unwrap()
 }
 
 #[test]
@@ -19,11 +31,11 @@ fn free_fall_matches_gravity() {
     // integrates semi-implicitly (v += g dt, then z += v dt), so after n
     // steps z = z0 - g t^2/2 - g dt t/2: g t^2/2 plus the integrator's
     // first-order term, which vanishes as dt -> 0.
-    let mut setup = A1Setup::default();
+    let mut setup = SimSetup::default();
     setup.base_height = 5.0;
     setup.import.linear_damping = 0.0;
     setup.import.angular_damping = 0.0;
-    let mut sim = A1Sim::from_setup(&setup).unwrap();
+    let mut sim = QuadrupedSim::from_setup(&setup).unwrap();
     let z0 = sim.state().unwrap().base.position[2];
     let g = -setup.engine.gravity[2];
     assert_eq!(g, 10.0, "MetaGym's gravity");
@@ -74,18 +86,19 @@ fn stands_still_on_four_feet() {
 /// (0 abduction, 1 hip, 2 knee) of every leg is driven by a saturating
 /// torque toward a limit, in the air for 1.2 s.
 fn limit_violation(class: usize, split_impulse: bool) -> (f64, f64) {
-    let mut setup = A1Setup::default();
+    let mut setup = SimSetup::default();
     setup.base_height = 10.0;
     setup.engine.split_impulse = split_impulse;
-    let mut sim = A1Sim::from_setup(&setup).unwrap();
-    let model = &sim.a1.model;
-    let limits: Vec<(f64, f64)> = MOTOR_NAMES
+    let mut sim = QuadrupedSim::from_setup(&setup).unwrap();
+    let model = &sim.quadruped.model;
+    let limits: Vec<(f64, f64)> = RobotSpec::a1()
+        .motors
         .iter()
         .map(|n| {
             let l = model
                 .links
                 .iter()
-                .find(|l| l.joint_name.as_deref() == Some(*n))
+                .find(|l| l.joint_name.as_deref() == Some(n.as_str()))
                 .unwrap();
             (l.desc.lower, l.desc.upper)
         })
@@ -147,22 +160,82 @@ fn joint_limits_hold_under_saturating_torque() {
 fn identical_runs_are_bit_identical() {
     let run = || {
         let mut sim = sim();
-        let rows = scenario::smooth_random(150, sim.setup.control_dt(), 7);
+        let rows = scenario::smooth_random(&DEFAULT_POSE, 150, sim.setup.control_dt(), 7);
         run_drive(&mut sim, &Drive::Targets(rows)).unwrap()
     };
     assert_eq!(run(), run());
 }
 
 #[test]
+fn leg_geometry_is_read_from_the_urdf() {
+    // The A1's published values (Unitree a1_description), exactly.
+    let a1 = Quadruped::load(&SimSetup::default()).unwrap();
+    let (x, y, offset) = (0.183, 0.047, 0.08505);
+    let expected = [
+        (x, -y, -offset),
+        (x, y, offset),
+        (-x, -y, -offset),
+        (-x, y, offset),
+    ];
+    for (leg, (hx, hy, d)) in expected.into_iter().enumerate() {
+        let want = LegGeometry {
+            hip: [hx, hy, 0.0],
+            thigh_offset: d,
+            thigh_length: 0.2,
+            calf_length: 0.2,
+        };
+        assert_eq!(a1.legs[leg], want, "A1 leg {leg}");
+    }
+    assert_eq!(a1.com_offset, [0.012731, 0.002186, 0.000515]);
+    let aliengo = Quadruped::load(&aliengo_setup()).unwrap();
+    assert_eq!(aliengo.legs[1].hip, [0.2399, 0.051, 0.0]);
+    assert_eq!(aliengo.legs[1].thigh_offset, 0.083);
+    assert_eq!(aliengo.legs[1].thigh_length, 0.25);
+    assert_eq!(aliengo.legs[1].calf_length, 0.25);
+    assert_eq!(aliengo.com_offset, [0.008465, 0.004045, -0.000763]);
+}
+
+#[test]
+fn a_leg_that_is_not_an_abduction_hip_knee_chain_is_refused() {
+    let text = std::fs::read_to_string("assets/a1/a1.urdf").unwrap();
+    // The knee moved forward of the hip: no longer straight below it.
+    let bent = text.replacen(
+        r#"<origin rpy="0 0 0" xyz="0 0 -0.2"/>"#,
+        r#"<origin rpy="0 0 0" xyz="0.05 0 -0.2"/>"#,
+        1,
+    );
+    assert_ne!(bent, text);
+    let dir = std::env::temp_dir().join(format!("gaitlab-sim-bent-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let urdf = dir.join("bent.urdf");
+    std::fs::write(&urdf, bent).unwrap();
+    let err = Quadruped::new(RobotSpec::a1(), &urdf)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("bent.urdf") && err.contains("FR_hip_joint"),
+        "{err}"
+    );
+    assert!(err.contains("straight below the hip"), "{err}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
 fn leg_kinematics_match_the_simulated_toes() {
-    let mut sim = sim();
-    let rows = scenario::smooth_random(40, sim.setup.control_dt(), 3);
+    for setup in [SimSetup::default(), aliengo_setup()] {
+        kinematics_match_toes(setup);
+    }
+}
+
+fn kinematics_match_toes(setup: SimSetup) {
+    let mut sim = QuadrupedSim::from_setup(&setup).unwrap();
+    let rows = scenario::smooth_random(&setup.initial_pose, 40, sim.setup.control_dt(), 3);
     for row in rows {
         sim.control_step(&row).unwrap();
         let s = sim.state().unwrap();
         // Toe positions into the URDF base frame (COM offset undone).
         let links = sim.world().link_states(sim.robot()).unwrap();
-        let base_link = &links[sim.a1.model.link_index("imu_link").unwrap() - 1];
+        let base_link = &links[sim.quadruped.model.link_index("imu_link").unwrap() - 1];
         let [x, y, z, w] = base_link.orientation;
         let r = nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(w, x, y, z));
         for leg in 0..4 {
@@ -170,7 +243,7 @@ fn leg_kinematics_match_the_simulated_toes() {
                 - nalgebra::Vector3::from(base_link.position);
             let local = r.inverse() * world;
             let q = [s.q[3 * leg], s.q[3 * leg + 1], s.q[3 * leg + 2]];
-            let fk = A1_LEGS[leg].foot_position(q);
+            let fk = sim.quadruped.legs[leg].foot_position(q);
             for a in 0..3 {
                 assert!(
                     (fk[a] - local[a]).abs() < 1e-9,
@@ -199,7 +272,7 @@ fn links_in_pybullet_order() {
         ]
     );
     assert_eq!(model.links.len(), 22);
-    assert_eq!(model.dof_names(), MOTOR_NAMES.to_vec());
+    assert_eq!(model.dof_names(), RobotSpec::a1().motors.to_vec());
 }
 
 fn write(dir: &Path, name: &str, text: &str) -> std::path::PathBuf {
@@ -241,17 +314,17 @@ fn bad_urdf_inputs_name_the_file_and_element() {
         .unwrap()
         .replace("RL_lower_joint", "RL_knee_joint");
     let renamed = write(&dir, "renamed.urdf", &text);
-    let mut setup = A1Setup::default();
+    let mut setup = SimSetup::default();
     setup.urdf = renamed;
-    let e = A1Sim::from_setup(&setup).err().unwrap().to_string();
+    let e = QuadrupedSim::from_setup(&setup).err().unwrap().to_string();
     assert!(
         e.contains("renamed.urdf") && e.contains("'RL_lower_joint'") && e.contains("RL_knee_joint"),
         "{e}"
     );
 
-    let e = A1Sim::from_setup(&A1Setup {
+    let e = QuadrupedSim::from_setup(&SimSetup {
         urdf: dir.join("absent.urdf"),
-        ..A1Setup::default()
+        ..SimSetup::default()
     })
     .err()
     .unwrap()
@@ -263,27 +336,27 @@ fn bad_urdf_inputs_name_the_file_and_element() {
 fn bad_settings_file_names_the_key() {
     let dir = temp_dir("settings");
     let p = write(&dir, "s.yaml", "engine:\n  time_stpe: 0.002\n");
-    let e = A1Setup::from_yaml_file(&p).unwrap_err().to_string();
+    let e = SimSetup::from_yaml_file(&p).unwrap_err().to_string();
     assert!(e.contains("s.yaml") && e.contains("time_stpe"), "{e}");
     let p = write(&dir, "t.yaml", "substeps: 0\n");
-    let e = A1Setup::from_yaml_file(&p).unwrap_err().to_string();
+    let e = SimSetup::from_yaml_file(&p).unwrap_err().to_string();
     assert!(e.contains("t.yaml") && e.contains("substeps"), "{e}");
-    let metagym = A1Setup::from_yaml_file(Path::new("experiments/sim/metagym.yaml")).unwrap();
+    let metagym = SimSetup::from_yaml_file(Path::new("experiments/sim/metagym.yaml")).unwrap();
     assert_eq!(
         metagym,
-        A1Setup::default(),
+        SimSetup::default(),
         "experiments/sim/metagym.yaml spells out the defaults"
     );
-    assert_eq!(A1Setup::profile("metagym").unwrap(), metagym);
+    assert_eq!(SimSetup::profile("metagym").unwrap(), metagym);
     for name in ["etgrl_train", "pybullet", "gaitlab_v1"] {
         let file = format!("experiments/sim/{name}.yaml");
         assert_eq!(
-            A1Setup::profile(name).unwrap(),
-            A1Setup::from_yaml_file(Path::new(&file)).unwrap(),
+            SimSetup::profile(name).unwrap(),
+            SimSetup::from_yaml_file(Path::new(&file)).unwrap(),
             "the embedded profile is the file"
         );
     }
-    let e = A1Setup::profile("mujoco").unwrap_err().to_string();
+    let e = SimSetup::profile("mujoco").unwrap_err().to_string();
     assert!(e.contains("mujoco") && e.contains("etgrl_train"), "{e}");
 }
 
@@ -299,7 +372,7 @@ fn pybullet_defaults_are_its_single_precision_values() {
     let i = gaitlab::sim::ImportOptions::default();
     assert_eq!(i.linear_damping, 0.03999999910593033);
     assert_eq!(i.angular_damping, 0.03999999910593033);
-    let plain = A1Setup::profile("pybullet").unwrap();
+    let plain = SimSetup::profile("pybullet").unwrap();
     assert_eq!(
         plain.engine.split_impulse_penetration_threshold,
         e.split_impulse_penetration_threshold
@@ -310,14 +383,14 @@ fn pybullet_defaults_are_its_single_precision_values() {
 #[test]
 fn link_dynamics_scale_mass_and_name_a_missing_link() {
     // Heavier legs sink the standing robot lower than the URDF's masses.
-    let height = |setup: &A1Setup| {
-        let mut sim = A1Sim::from_setup(setup).unwrap();
+    let height = |setup: &SimSetup| {
+        let mut sim = QuadrupedSim::from_setup(setup).unwrap();
         for _ in 0..40 {
             sim.control_step(&DEFAULT_POSE).unwrap();
         }
         sim.state().unwrap().base.position[2]
     };
-    let base = A1Setup::default();
+    let base = SimSetup::default();
     let mut heavy = base.clone();
     heavy.link_dynamics = vec![gaitlab::robot::LinkDynamics {
         link: "trunk".into(),
@@ -326,7 +399,7 @@ fn link_dynamics_scale_mass_and_name_a_missing_link() {
     }];
     assert!(height(&heavy) < height(&base) - 1e-3);
     heavy.link_dynamics[0].link = "FR_tail".into();
-    let e = A1Sim::from_setup(&heavy).err().unwrap().to_string();
+    let e = QuadrupedSim::from_setup(&heavy).err().unwrap().to_string();
     assert!(e.contains("FR_tail"), "{e}");
 }
 
@@ -353,11 +426,11 @@ fn nan_inputs_are_errors() {
 #[test]
 fn a_blown_up_simulation_is_reported() {
     // An absurdly stiff, unclipped PD at a coarse time step diverges.
-    let mut setup = A1Setup::default();
+    let mut setup = SimSetup::default();
     setup.engine.time_step = 0.02;
     setup.motor.kp = [1e7; 12];
     setup.motor.torque_limit = 1e12;
-    let mut sim = A1Sim::from_setup(&setup).unwrap();
+    let mut sim = QuadrupedSim::from_setup(&setup).unwrap();
     let mut target = DEFAULT_POSE;
     target[1] = 2.0;
     let mut result = Ok(0.0);
@@ -382,7 +455,7 @@ fn targets_csv_errors_name_the_line() {
         e.contains("short.csv") && e.contains("line 2") && e.contains("3 columns"),
         "{e}"
     );
-    let rows = scenario::trot(10, 0.026, 0.5);
+    let rows = scenario::trot(&DEFAULT_POSE, 10, 0.026, 0.5);
     let ok = dir.join("ok.csv");
     scenario::write_targets_csv(&ok, &rows).unwrap();
     assert_eq!(scenario::read_targets_csv(&ok).unwrap(), rows);
@@ -392,9 +465,10 @@ fn targets_csv_errors_name_the_line() {
 fn leg_inverse_kinematics_round_trips() {
     use rand::{Rng, SeedableRng};
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+    let legs = Quadruped::load(&SimSetup::default()).unwrap().legs;
     let mut checked = 0;
     for _ in 0..20_000 {
-        let leg = &A1_LEGS[rng.gen_range(0..4)];
+        let leg = &legs[rng.gen_range(0..4)];
         let q: [f64; 3] = [
             rng.gen_range(-0.8..0.8),
             rng.gen_range(-1.0..2.5),
@@ -430,7 +504,7 @@ fn leg_inverse_kinematics_round_trips() {
         [0.183, -0.047, 0.0],
         [5.0, 5.0, 5.0],
     ] {
-        let ik = A1_LEGS[0].inverse(target);
+        let ik = legs[0].inverse(target);
         assert!(ik.clamped, "{target:?} is out of reach");
         assert!(ik.q.iter().all(|v| v.is_finite()), "{target:?}: {:?}", ik.q);
     }

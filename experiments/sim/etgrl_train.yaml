@@ -8,7 +8,10 @@
 # inertia, leg masses and inertias, and a control latency on the policy's
 # observation. Which of the two MetaGym worlds the paper trained in is not
 # known. Checked against MetaGym's real env by `gaitlab crosscheck --metagym`.
-urdf: assets/a1/a1.urdf
+# The A1's randomized world: the motor gains and link_dynamics below are
+# the A1's; the rest of the robot (urdf, base_height, initial_pose) is the
+# robot spec's.
+robot: assets/a1/robot.yaml
 engine:
   time_step: 0.002            # pybullet 1/240
   gravity: [0.41352219542327723, 0.09947531580999074, -10.59632405010634]  # dynamic_param gravity
@@ -65,8 +68,6 @@ link_dynamics:  # SetBaseMasses/Inertias, SetLegMasses/Inertias. MetaGym's leg l
   - {link: RR_upper, mass_scale: 2.0, inertia_scale: [2.0, 2.0, 2.0]}
   - {link: RL_upper, mass_scale: 2.0, inertia_scale: [2.0, 2.0, 2.0]}
 substeps: 13
-base_height: 0.28
-start_frame: com             # COM at (0, 0, 0.28): resetBasePositionAndOrientation
-initial_pose: [0.0, 0.9, -1.8, 0.0, 0.9, -1.8, 0.0, 0.9, -1.8, 0.0, 0.9, -1.8]
+start_frame: com             # COM at (0, 0, base_height): resetBasePositionAndOrientation
 blow_up_speed: 100.0
 control_latency: 0.03658753314619131  # 0.001 * dynamic_param control_latency, etgrl env layer only

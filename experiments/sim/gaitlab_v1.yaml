@@ -6,7 +6,10 @@
 # MetaGym's world: see experiments/sim/metagym.yaml for that. pybullet
 # cannot reproduce it without setting values the paper's code never sets,
 # so tests/pybullet/replay.py refuses it.
-urdf: assets/a1/a1.urdf
+# The robot (urdf, motor, base_height, initial_pose) is the robot spec's
+# (`robot`, the A1's assets/a1/robot.yaml by default), so this world takes
+# any robot.
+robot: assets/a1/robot.yaml
 engine:
   time_step: 0.002            # pybullet 1/240
   gravity: [0.0, 0.0, -9.81]  # ETG-RL -10
@@ -40,15 +43,9 @@ ground:
   shape: box
   lateral_friction: 5.0       # plane.urdf 1; MetaGym 5
   size: [200.0, 200.0, 10.0]
-motor:
-  kp: [80, 80, 80, 80, 80, 80, 80, 80, 80, 80, 80, 80]
-  kd: [1, 2, 2, 1, 2, 2, 1, 2, 2, 1, 2, 2]
-  torque_limit: 33.5
 foot_lateral_friction: 1.0
 link_dynamics: []
 substeps: 13
-base_height: 0.28
 start_frame: urdf
-initial_pose: [0.0, 0.9, -1.8, 0.0, 0.9, -1.8, 0.0, 0.9, -1.8, 0.0, 0.9, -1.8]
 blow_up_speed: 100.0
 control_latency: 0.002  # not used by the gaitlab env layer

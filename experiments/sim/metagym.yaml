@@ -2,11 +2,14 @@
 # (metagym 0.1.1, metagym/quadrupedal: LocomotionGymEnv.reset and
 # motion_imitation's A1). The world the paper's numbers come from; the
 # default of the experiment files. Every field and pybullet's default is
-# documented in src/sim/engine.rs and src/robot/a1.rs; values that differ
+# documented in src/sim/engine.rs and src/robot/quadruped.rs; values that differ
 # from pybullet's default say where MetaGym sets them. Read by
 # `gaitlab sim --settings`, the experiment files and tests/pybullet/replay.py;
 # checked against MetaGym's real env by `gaitlab crosscheck --metagym`.
-urdf: assets/a1/a1.urdf
+# The robot (urdf, motor, base_height, initial_pose) is the robot spec's
+# (`robot`, the A1's assets/a1/robot.yaml by default), so this world takes
+# any robot.
+robot: assets/a1/robot.yaml
 engine:
   time_step: 0.002            # pybullet 1/240
   gravity: [0.0, 0.0, -10.0]  # LocomotionGymEnv.reset: setGravity(0, 0, -10)
@@ -40,15 +43,9 @@ ground:
   shape: plane                # plane_implicit.urdf (a static plane)
   lateral_friction: 5.0       # plane_implicit.urdf 0.9; MetaGym sets 5
   size: [200.0, 200.0, 10.0]
-motor:
-  kp: [80, 80, 80, 80, 80, 80, 80, 80, 80, 80, 80, 80]
-  kd: [1, 2, 2, 1, 2, 2, 1, 2, 2, 1, 2, 2]
-  torque_limit: 33.5
 foot_lateral_friction: 1.0   # SetFootFriction(1) at every reset
 link_dynamics: []           # reset restores the URDF's masses and inertias
 substeps: 13
-base_height: 0.28
-start_frame: com             # COM at (0, 0, 0.28): resetBasePositionAndOrientation
-initial_pose: [0.0, 0.9, -1.8, 0.0, 0.9, -1.8, 0.0, 0.9, -1.8, 0.0, 0.9, -1.8]
+start_frame: com             # COM at (0, 0, base_height): resetBasePositionAndOrientation
 blow_up_speed: 100.0
 control_latency: 0.002  # A1's sensor latency (a1.py control_latency), etgrl env layer only

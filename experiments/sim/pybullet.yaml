@@ -5,7 +5,10 @@
 # plane.urdf with the URDF frame at the start height. gaitlab's defaults
 # are these values; `gaitlab crosscheck` runs this profile against pybullet,
 # whose side sets only those few values (tests/pybullet/replay.py).
-urdf: assets/a1/a1.urdf
+# The robot (urdf, motor, base_height, initial_pose) is the robot spec's
+# (`robot`, the A1's assets/a1/robot.yaml by default), so this world takes
+# any robot.
+robot: assets/a1/robot.yaml
 engine:
   time_step: 0.002            # set: pybullet's is 1/240
   gravity: [0.0, 0.0, -10.0]  # set: pybullet's is 0 until setGravity
@@ -39,15 +42,9 @@ ground:
   shape: box                  # plane.urdf
   lateral_friction: 5.0       # set (plane.urdf: 1)
   size: [200.0, 200.0, 10.0]
-motor:
-  kp: [80, 80, 80, 80, 80, 80, 80, 80, 80, 80, 80, 80]
-  kd: [1, 2, 2, 1, 2, 2, 1, 2, 2, 1, 2, 2]
-  torque_limit: 33.5
 foot_lateral_friction: 1.0   # set (URDF default 0.5)
 link_dynamics: []
 substeps: 13
-base_height: 0.28
 start_frame: urdf            # loadURDF's position
-initial_pose: [0.0, 0.9, -1.8, 0.0, 0.9, -1.8, 0.0, 0.9, -1.8, 0.0, 0.9, -1.8]
 blow_up_speed: 100.0
 control_latency: 0.002  # not a pybullet setting: the etgrl env layer's sensor latency

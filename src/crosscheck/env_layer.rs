@@ -14,7 +14,7 @@ use serde::Serialize;
 use super::{Pybullet, Trajectory};
 use crate::env::{EnvConfig, EnvLayer, GaitEnv, Normalization, RewardKind, TrajectoryGenerator};
 use crate::ftg::{CentreSpacing, FitMethod, Ftg, FtgConfig};
-use crate::robot::A1Setup;
+use crate::robot::SimSetup;
 
 /// Agreement asked of observation, reward and done while the simulated
 /// states agree.
@@ -75,7 +75,7 @@ pub fn etgrl_ftg() -> Result<Ftg, String> {
 /// The env as A1GymEnv's defaults and train.py's sensors set it: the etgrl
 /// layer, ETG scaling, the ETG reward at Param_Dict's weights (the paper's)
 /// with A1GymEnv's vel_d 0.6 and reward_p 1, its stuck rule and heading limit.
-pub fn etgrl_env_config(setup: &A1Setup, episode_steps: usize) -> EnvConfig {
+pub fn etgrl_env_config(setup: &SimSetup, episode_steps: usize) -> EnvConfig {
     let mut cfg = EnvConfig {
         sim: setup.clone(),
         layer: EnvLayer::Etgrl,
@@ -111,7 +111,7 @@ fn header() -> Vec<String> {
 
 /// gaitlab's side: the rows metagym_env.py writes.
 fn run_gaitlab(
-    setup: &A1Setup,
+    setup: &SimSetup,
     ftg: &Ftg,
     scenario: &EnvScenario,
     out: &Path,
@@ -365,7 +365,7 @@ impl Pybullet {
 /// Runs both worlds (MetaGym's `default` with `metagym`, its `etgrl_train`
 /// with `etgrl_train`) on every scenario; files under `dir`.
 pub fn run(
-    worlds: &[(&str, A1Setup)],
+    worlds: &[(&str, SimSetup)],
     scenarios: &[EnvScenario],
     dir: &Path,
     pybullet: &Pybullet,

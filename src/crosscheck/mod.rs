@@ -12,7 +12,7 @@ use serde::Serialize;
 
 use crate::robot::run::{run_drive, write_trajectory_csv};
 use crate::robot::scenario::{self, Drive};
-use crate::robot::{A1Setup, A1Sim};
+use crate::robot::{QuadrupedSim, SimSetup};
 
 pub use report::write_report;
 
@@ -25,24 +25,25 @@ pub struct Scenario {
 }
 
 /// The cross-check's scenarios at the setup's control step.
-pub fn scenarios(setup: &A1Setup, seed: u64) -> Vec<Scenario> {
+pub fn scenarios(setup: &SimSetup, seed: u64) -> Vec<Scenario> {
     let dt = setup.control_dt();
     let steps = |seconds: f64| (seconds / dt).round() as usize;
+    let pose = &setup.initial_pose;
     vec![
         Scenario {
             name: "drop",
             base_height: 0.4,
-            drive: Drive::Targets(scenario::stand(steps(2.0))),
+            drive: Drive::Targets(scenario::stand(pose, steps(2.0))),
         },
         Scenario {
             name: "stand",
             base_height: setup.base_height,
-            drive: Drive::Targets(scenario::stand(steps(2.0))),
+            drive: Drive::Targets(scenario::stand(pose, steps(2.0))),
         },
         Scenario {
             name: "trot",
             base_height: setup.base_height,
-            drive: Drive::Targets(scenario::trot(steps(5.0), dt, 0.5)),
+            drive: Drive::Targets(scenario::trot(pose, steps(5.0), dt, 0.5)),
         },
         Scenario {
             name: "collapse",
@@ -52,7 +53,7 @@ pub fn scenarios(setup: &A1Setup, seed: u64) -> Vec<Scenario> {
         Scenario {
             name: "random",
             base_height: setup.base_height,
-            drive: Drive::Targets(scenario::smooth_random(steps(5.0), dt, seed)),
+            drive: Drive::Targets(scenario::smooth_random(pose, steps(5.0), dt, seed)),
         },
     ]
 }
@@ -73,7 +74,7 @@ pub enum Engine {
 pub struct Side {
     pub label: String,
     pub engine: Engine,
-    pub setup: A1Setup,
+    pub setup: SimSetup,
 }
 
 /// A comparison of two sides.
@@ -406,7 +407,7 @@ fn run_side(
             }
         },
         Engine::Gaitlab => {
-            let mut sim = A1Sim::from_setup(&setup).map_err(|e| e.to_string())?;
+            let mut sim = QuadrupedSim::from_setup(&setup).map_err(|e| e.to_string())?;
             let states = run_drive(&mut sim, &scenario.drive).map_err(|e| e.to_string())?;
             write_trajectory_csv(&out, &states).map_err(|e| format!("{}: {e}", out.display()))?;
         }
@@ -418,16 +419,16 @@ fn run_side(
 /// asset and on pybullet's own A1 description; the asset against the
 /// description; and gaitlab's fast build (no broadphase self pairs, no
 /// disabled motor rows) against pybullet, reported but not asserted.
-pub fn standard_comparisons(base: &A1Setup, pybullet_a1: &Path) -> Vec<Comparison> {
+pub fn standard_comparisons(base: &SimSetup, pybullet_a1: &Path) -> Vec<Comparison> {
     let asset = base.clone();
-    let description = A1Setup {
+    let description = SimSetup {
         urdf: pybullet_a1.to_path_buf(),
         ..base.clone()
     };
     let mut fast = base.clone();
     fast.import.broadphase_self_pairs = false;
     fast.import.disabled_motor_rows = false;
-    let side = |label: &str, pybullet: bool, setup: &A1Setup| Side {
+    let side = |label: &str, pybullet: bool, setup: &SimSetup| Side {
         label: label.into(),
         engine: if pybullet {
             Engine::Pybullet
@@ -468,7 +469,7 @@ pub fn standard_comparisons(base: &A1Setup, pybullet_a1: &Path) -> Vec<Compariso
 /// defaults, which are pybullet's) against plain pybullet, which sets only
 /// what the paper's code sets: time step, solver iterations, gravity and the
 /// two frictions. A default is tested here, not copied.
-pub fn default_profile_comparison(profile: &A1Setup) -> Comparison {
+pub fn default_profile_comparison(profile: &SimSetup) -> Comparison {
     Comparison {
         label: "gaitlab vs plain pybullet, default profile (experiments/sim/pybullet.yaml)".into(),
         a: Side {
@@ -487,7 +488,7 @@ pub fn default_profile_comparison(profile: &A1Setup) -> Comparison {
 
 /// The sim-layer scenarios MetaGym can run: joint targets through
 /// `LocomotionGymEnv.step` after its reset (COM at the start height).
-pub fn metagym_scenarios(setup: &A1Setup, seed: u64) -> Vec<Scenario> {
+pub fn metagym_scenarios(setup: &SimSetup, seed: u64) -> Vec<Scenario> {
     scenarios(setup, seed)
         .into_iter()
         .filter(|s| matches!(s.name, "stand" | "trot" | "random"))
@@ -496,8 +497,8 @@ pub fn metagym_scenarios(setup: &A1Setup, seed: u64) -> Vec<Scenario> {
 
 /// gaitlab in each MetaGym world (settings files `metagym` and
 /// `etgrl_train`) against MetaGym's real env in the same world.
-pub fn metagym_comparisons(metagym: &A1Setup, etgrl_train: &A1Setup) -> Vec<Comparison> {
-    let pair = |world: &str, file: &str, setup: &A1Setup| Comparison {
+pub fn metagym_comparisons(metagym: &SimSetup, etgrl_train: &SimSetup) -> Vec<Comparison> {
+    let pair = |world: &str, file: &str, setup: &SimSetup| Comparison {
         label: format!("gaitlab ({file}) vs MetaGym's A1GymEnv, world {world}"),
         a: Side {
             label: format!("gaitlab-{world}"),

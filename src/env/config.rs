@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::robot::A1Setup;
+use crate::robot::SimSetup;
 
 /// How observations are scaled.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -203,9 +203,11 @@ impl Start {
 pub struct EnvConfig {
     /// The simulation: a profile name (`metagym`, the default and the
     /// paper's world; `etgrl_train`, `pybullet`, `gaitlab_v1`: the files
-    /// under experiments/sim/) or a complete inline settings mapping.
+    /// under experiments/sim/), or a settings mapping, which may start from
+    /// a profile and name another robot
+    /// (`{profile: metagym, robot: assets/aliengo/robot.yaml}`).
     #[serde(deserialize_with = "sim_or_profile")]
-    pub sim: A1Setup,
+    pub sim: SimSetup,
     /// `gaitlab` (default) or `etgrl` (MetaGym's sensors and reset).
     pub layer: EnvLayer,
     /// Control steps an episode (paper: 600 x 0.026 s = 15.6 s).
@@ -219,19 +221,15 @@ pub struct EnvConfig {
     pub initial_joint_noise: f64,
 }
 
-fn sim_or_profile<'de, D: serde::Deserializer<'de>>(d: D) -> Result<A1Setup, D::Error> {
-    match serde_yaml_ng::Value::deserialize(d)? {
-        serde_yaml_ng::Value::String(name) => {
-            A1Setup::profile(&name).map_err(serde::de::Error::custom)
-        }
-        mapping => serde_yaml_ng::from_value(mapping).map_err(serde::de::Error::custom),
-    }
+fn sim_or_profile<'de, D: serde::Deserializer<'de>>(d: D) -> Result<SimSetup, D::Error> {
+    let value = serde_yaml_ng::Value::deserialize(d)?;
+    SimSetup::from_value(value, "env.sim").map_err(serde::de::Error::custom)
 }
 
 impl Default for EnvConfig {
     fn default() -> Self {
         Self {
-            sim: A1Setup::default(),
+            sim: SimSetup::default(),
             layer: EnvLayer::Gaitlab,
             episode_steps: 600,
             residual_bound: 0.3,

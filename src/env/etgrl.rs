@@ -29,15 +29,11 @@ use nalgebra::{UnitQuaternion, Vector3};
 
 use super::config::Normalization;
 use super::observation::{self as obs, OBS_DIM};
-use crate::robot::kinematics::A1_LEGS;
 use crate::robot::latency::SubstepObservation;
-use crate::robot::{rpy_from_quaternion, A1State, DEFAULT_POSE};
+use crate::robot::{rpy_from_quaternion, Quadruped, RobotState};
 
 /// MetaGym's literal time step in BaseDisplacementSensor and RewardShaping.
 pub const SENSOR_DT: f64 = 0.026;
-/// motion_imitation's A1 COM_OFFSET: its hip offsets are taken from the
-/// base's centre of mass, -COM_OFFSET in the URDF base frame.
-const COM_IN_BASE: [f64; 3] = [0.012731, 0.002186, 0.000515];
 
 /// minitaur.py's MapToMinusPiToPi.
 fn map_to_minus_pi_pi(a: f64) -> f64 {
@@ -76,13 +72,17 @@ pub struct EtgrlView {
 
 impl EtgrlView {
     /// The view of `state` (current) and `delayed` (the latency-old record);
-    /// `foot_links` are model link indices, `control_dt` the control step.
+    /// `robot` gives the feet and legs, `control_dt` is the control step.
     pub fn new(
-        state: &A1State,
+        state: &RobotState,
         delayed: &SubstepObservation,
-        foot_links: &[usize; 4],
+        robot: &Quadruped,
         control_dt: f64,
     ) -> Self {
+        let foot_links = &robot.foot_links;
+        // motion_imitation's COM_OFFSET: its hip offsets are taken from the
+        // base's centre of mass, -COM_OFFSET in the URDF base frame.
+        let com = robot.com_offset;
         let q = delayed.q.map(map_to_minus_pi_pi);
         let rpy = rpy_from_quaternion(delayed.orientation);
         // GetBaseOrientation: the quaternion of the delayed Euler angles.
@@ -92,12 +92,8 @@ impl EtgrlView {
         let mut foot_base = [[0.0; 3]; 4];
         let mut foot_world = [[0.0; 3]; 4];
         for leg in 0..4 {
-            let f = A1_LEGS[leg].foot_position([q[3 * leg], q[3 * leg + 1], q[3 * leg + 2]]);
-            let local = Vector3::new(
-                f[0] - COM_IN_BASE[0],
-                f[1] - COM_IN_BASE[1],
-                f[2] - COM_IN_BASE[2],
-            );
+            let f = robot.legs[leg].foot_position([q[3 * leg], q[3 * leg + 1], q[3 * leg + 2]]);
+            let local = Vector3::new(f[0] - com[0], f[1] - com[1], f[2] - com[2]);
             foot_base[leg] = [local[0], local[1], local[2]];
             let w = r * local + base;
             foot_world[leg] = [w[0], w[1], w[2]];
@@ -150,7 +146,7 @@ impl EtgrlMemory {
     /// LocomotionGymEnv.reset's sensor resets and the reset reading, and
     /// RewardShaping.reset's bookkeeping (before its zero-action step).
     /// `window`: the stuck rule's window (ETG: 10; 0: off).
-    pub fn reset(state: &A1State, view: &EtgrlView, window: usize) -> Self {
+    pub fn reset(state: &RobotState, view: &EtgrlView, window: usize) -> Self {
         let base = state.base.position;
         Self {
             last_base: base,
@@ -168,11 +164,12 @@ impl EtgrlMemory {
     /// MotorAngleAcc; then the ETG signal), advancing the sensors' memory.
     pub fn observe(
         &mut self,
-        state: &A1State,
+        state: &RobotState,
         view: &EtgrlView,
         ftg: &[f64; 12],
         control_dt: f64,
         mode: Normalization,
+        pose: &[f64; 12],
     ) -> [f64; OBS_DIM] {
         let mut out = [0.0; OBS_DIM];
         let base = state.base.position;
@@ -192,7 +189,7 @@ impl EtgrlMemory {
         }
         out[obs::FTG_SIGNAL].copy_from_slice(ftg);
         if mode == Normalization::Etg {
-            obs::normalize_etg(&mut out, &DEFAULT_POSE);
+            obs::normalize_etg(&mut out, pose);
         }
         self.last_base = base;
         self.last_yaw = view.rpy[2];
@@ -201,7 +198,7 @@ impl EtgrlMemory {
     }
 
     /// After the reward and the fall rules of a policy step.
-    pub fn advance(&mut self, state: &A1State, view: &EtgrlView) {
+    pub fn advance(&mut self, state: &RobotState, view: &EtgrlView) {
         self.last_basepose = state.base.position;
         if !self.base_window.is_empty() {
             self.base_window.rotate_right(1);

@@ -9,12 +9,13 @@ use super::config::{EnvConfig, EnvLayer, Start, TerminationConfig};
 use super::etgrl::{EtgrlMemory, EtgrlView, SENSOR_DT};
 use super::observation::{base_rotation, observe, OBS_DIM};
 use super::reward::{reward, RewardInput, RewardTerms};
-use crate::robot::{A1Sim, A1State, A1, DEFAULT_POSE};
+use crate::robot::{Quadruped, QuadrupedSim, RobotState};
 use crate::sim::SimError;
 
 /// A source of the 12-D joint-offset signal at time t since reset (the FTG).
 pub trait TrajectoryGenerator: Send + Sync {
-    fn joint_offsets(&self, t: f64) -> [f64; 12];
+    /// Joint offsets from the robot's standing pose at time t.
+    fn joint_offsets(&self, t: f64, robot: &Quadruped) -> [f64; 12];
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -78,7 +79,7 @@ pub fn posture_fall(
 /// positions of the episode so far (for the stuck rule).
 pub fn fall_reason(
     t: &TerminationConfig,
-    s: &A1State,
+    s: &RobotState,
     base_history: &[[f64; 3]],
 ) -> Option<EndReason> {
     let r = base_rotation(s);
@@ -125,11 +126,11 @@ pub struct GaitEnv {
     pub config: EnvConfig,
     /// Index in its VecEnv (for error messages).
     pub index: usize,
-    sim: A1Sim,
+    sim: QuadrupedSim,
     generator: Option<Arc<dyn TrajectoryGenerator>>,
     rng: ChaCha8Rng,
     step_count: usize,
-    state: A1State,
+    state: RobotState,
     ftg: [f64; 12],
     base_history: Vec<[f64; 3]>,
     collisions: usize,
@@ -140,14 +141,19 @@ pub struct GaitEnv {
 
 impl GaitEnv {
     /// Builds the world; call `reset` before stepping.
-    pub fn new(config: EnvConfig, a1: Arc<A1>, seed: u64, index: usize) -> Result<Self, EnvError> {
+    pub fn new(
+        config: EnvConfig,
+        a1: Arc<Quadruped>,
+        seed: u64,
+        index: usize,
+    ) -> Result<Self, EnvError> {
         config.validate().map_err(EnvError::Config)?;
         let sim_error = |source| EnvError::Sim {
             env: index,
             step: 0,
             source,
         };
-        let mut sim = A1Sim::new(&config.sim, a1).map_err(sim_error)?;
+        let mut sim = QuadrupedSim::new(&config.sim, a1).map_err(sim_error)?;
         if config.layer == EnvLayer::Etgrl {
             sim.record_history().map_err(sim_error)?;
         }
@@ -158,7 +164,7 @@ impl GaitEnv {
             generator: None,
             rng: ChaCha8Rng::seed_from_u64(seed),
             step_count: 0,
-            state: A1State::default(),
+            state: RobotState::default(),
             ftg: [0.0; 12],
             base_history: Vec::new(),
             collisions: 0,
@@ -167,9 +173,9 @@ impl GaitEnv {
         })
     }
 
-    /// Loads the A1 from the config's URDF.
+    /// Loads the robot the config's simulation names.
     pub fn from_config(config: EnvConfig, seed: u64) -> Result<Self, EnvError> {
-        let a1 = A1::from_urdf(&config.sim.urdf).map_err(|source| EnvError::Sim {
+        let a1 = Quadruped::load(&config.sim).map_err(|source| EnvError::Sim {
             env: 0,
             step: 0,
             source,
@@ -189,11 +195,11 @@ impl GaitEnv {
         self.step_count
     }
 
-    pub fn state(&self) -> &A1State {
+    pub fn state(&self) -> &RobotState {
         &self.state
     }
 
-    pub fn sim(&self) -> &A1Sim {
+    pub fn sim(&self) -> &QuadrupedSim {
         &self.sim
     }
 
@@ -216,11 +222,11 @@ impl GaitEnv {
         self.ftg = self
             .generator
             .as_ref()
-            .map(|g| g.joint_offsets(t))
+            .map(|g| g.joint_offsets(t, &self.sim.quadruped))
             .unwrap_or([0.0; 12]);
         let feet: std::collections::HashSet<usize> =
-            self.sim.a1.foot_links.iter().copied().collect();
-        let n = self.sim.a1.model.links.len();
+            self.sim.quadruped.foot_links.iter().copied().collect();
+        let n = self.sim.quadruped.model.links.len();
         self.collisions = (0..n)
             .filter(|k| !feet.contains(k) && self.state.link_contacts[*k] > 0)
             .count();
@@ -232,7 +238,14 @@ impl GaitEnv {
             return self.etgrl_obs;
         }
         let mut obs = [0.0; OBS_DIM];
-        observe(&self.state, &self.ftg, self.config.observation, &mut obs);
+        let pose = self.sim.quadruped.default_pose();
+        observe(
+            &self.state,
+            &self.ftg,
+            self.config.observation,
+            pose,
+            &mut obs,
+        );
         obs
     }
 
@@ -251,7 +264,8 @@ impl GaitEnv {
 
     /// Back to the origin from a given start (held-out evaluations, the ES).
     pub fn reset_from(&mut self, start: &Start) -> Result<[f64; OBS_DIM], EnvError> {
-        let q: [f64; 12] = std::array::from_fn(|i| DEFAULT_POSE[i] + start.joint_offsets[i]);
+        let pose = self.sim.quadruped.default_pose();
+        let q: [f64; 12] = std::array::from_fn(|i| pose[i] + start.joint_offsets[i]);
         self.step_count = 0;
         let etgrl = self.config.layer == EnvLayer::Etgrl;
         // MetaGym's soft reset keeps Bullet's contact manifolds.
@@ -278,6 +292,7 @@ impl GaitEnv {
                 &self.ftg,
                 self.control_dt(),
                 self.config.observation,
+                self.sim.quadruped.default_pose(),
             );
             self.etgrl = Some(memory);
         }
@@ -293,7 +308,7 @@ impl GaitEnv {
         Ok(EtgrlView::new(
             &self.state,
             &delayed,
-            &self.sim.a1.foot_links,
+            &self.sim.quadruped,
             self.control_dt(),
         ))
     }
@@ -304,11 +319,12 @@ impl GaitEnv {
     /// additions.)
     pub fn targets(&self, action: &[f64; 12]) -> [f64; 12] {
         let bound = self.config.residual_bound;
+        let pose = self.sim.quadruped.default_pose();
         std::array::from_fn(|i| {
             let residual = action[i].clamp(-1.0, 1.0) * bound;
             match self.config.layer {
-                EnvLayer::Gaitlab => DEFAULT_POSE[i] + self.ftg[i] + residual,
-                EnvLayer::Etgrl => DEFAULT_POSE[i] + (residual + self.ftg[i]),
+                EnvLayer::Gaitlab => pose[i] + self.ftg[i] + residual,
+                EnvLayer::Etgrl => pose[i] + (residual + self.ftg[i]),
             }
         })
     }
@@ -378,7 +394,8 @@ impl GaitEnv {
             .etgrl
             .as_mut()
             .ok_or_else(|| EnvError::Config("step before reset".into()))?;
-        let obs = memory.observe(&self.state, &view, &self.ftg, dt, mode);
+        let pose = self.sim.quadruped.default_pose();
+        let obs = memory.observe(&self.state, &view, &self.ftg, dt, mode, pose);
         let foot_z = view.foot_base.map(|f| f[2]);
         let fall = posture_fall(t, view.up_z, foot_z, view.rpy[2]).or_else(|| {
             memory

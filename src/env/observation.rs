@@ -16,7 +16,7 @@
 use nalgebra::{Quaternion, UnitQuaternion, Vector3};
 
 use super::config::Normalization;
-use crate::robot::{A1State, DEFAULT_POSE};
+use crate::robot::RobotState;
 
 pub const OBS_DIM: usize = 49;
 pub const VELOCITY: std::ops::Range<usize> = 0..3;
@@ -57,13 +57,20 @@ const ETG_FTG_STD: [f64; 12] = [
 ];
 
 /// Base orientation as a nalgebra rotation.
-pub fn base_rotation(state: &A1State) -> UnitQuaternion<f64> {
+pub fn base_rotation(state: &RobotState) -> UnitQuaternion<f64> {
     let [x, y, z, w] = state.base.orientation;
     UnitQuaternion::from_quaternion(Quaternion::new(w, x, y, z))
 }
 
-/// Writes the observation of `state` with FTG signal `ftg` into `out`.
-pub fn observe(state: &A1State, ftg: &[f64; 12], mode: Normalization, out: &mut [f64; OBS_DIM]) {
+/// Writes the observation of `state` with FTG signal `ftg` into `out`;
+/// `pose` is the robot's standing pose (the ETG scaling's joint-angle mean).
+pub fn observe(
+    state: &RobotState,
+    ftg: &[f64; 12],
+    mode: Normalization,
+    pose: &[f64; 12],
+    out: &mut [f64; OBS_DIM],
+) {
     let yaw = state.rpy[2];
     let v = Vector3::from(state.base.linear_velocity);
     let (s, c) = yaw.sin_cos();
@@ -79,7 +86,7 @@ pub fn observe(state: &A1State, ftg: &[f64; 12], mode: Normalization, out: &mut 
     out[JOINT_VELOCITIES].copy_from_slice(&state.qd);
     out[FTG_SIGNAL].copy_from_slice(ftg);
     if mode == Normalization::Etg {
-        normalize_etg(out, &DEFAULT_POSE);
+        normalize_etg(out, pose);
     }
 }
 

@@ -10,7 +10,7 @@
 //! gated by speed; -1 on termination.
 
 use super::config::{RewardConfig, RewardKind};
-use crate::robot::A1State;
+use crate::robot::RobotState;
 
 /// Each term of one step's reward, already weighted (before `scale`). For
 /// `etg`, the fields hold ETG's terms: velocity = 'torso', feet = 'feet',
@@ -67,7 +67,7 @@ impl RewardTerms {
 
 /// What the reward sees of one control step.
 pub struct RewardInput<'a> {
-    pub state: &'a A1State,
+    pub state: &'a RobotState,
     /// Base position and foot positions at the start of the step (ETG's
     /// finite differences).
     pub previous_base: [f64; 3],

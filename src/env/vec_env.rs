@@ -8,7 +8,7 @@ use super::config::EnvConfig;
 use super::gait_env::{EndReason, EnvError, GaitEnv, Step, TrajectoryGenerator};
 use super::observation::OBS_DIM;
 use super::reward::RewardTerms;
-use crate::robot::A1;
+use crate::robot::Quadruped;
 
 /// Statistics of one finished episode.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
@@ -92,7 +92,7 @@ impl VecEnv {
     /// world creation).
     pub fn new(config: &EnvConfig, n: usize, seed: u64, threads: usize) -> Result<Self, EnvError> {
         let a1 = Arc::new(
-            A1::from_urdf(&config.sim.urdf).map_err(|source| EnvError::Sim {
+            Quadruped::load(&config.sim).map_err(|source| EnvError::Sim {
                 env: 0,
                 step: 0,
                 source,

@@ -154,11 +154,34 @@ fn default_jobs() -> usize {
 impl ExperimentConfig {
     pub fn from_file(path: &Path) -> Result<Self, String> {
         let text = crate::io::read_yaml(path, "experiment file")?;
-        let cfg: Self = serde_yaml_ng::from_str(&text)
+        let mut cfg: Self = serde_yaml_ng::from_str(&text)
+            .map_err(|e| format!("experiment file {}: {e}", path.display()))?;
+        cfg.fill_from_robot(&text)
             .map_err(|e| format!("experiment file {}: {e}", path.display()))?;
         cfg.validate()
             .map_err(|e| format!("experiment file {}: {e}", path.display()))?;
         Ok(cfg)
+    }
+
+    /// What the file leaves out of the FTG's robot geometry comes from the
+    /// robot it simulates: `ftg.nominal_feet` from the spec, `ftg.com_offset`
+    /// from the URDF (the base link's inertial origin).
+    fn fill_from_robot(&mut self, text: &str) -> Result<(), String> {
+        let value: serde_yaml_ng::Value =
+            serde_yaml_ng::from_str(text).map_err(|e| e.to_string())?;
+        let given = |key: &str| value.get("ftg").and_then(|f| f.get(key)).is_some();
+        let (feet, com) = (given("nominal_feet"), given("com_offset"));
+        if feet && com {
+            return Ok(());
+        }
+        let robot = crate::robot::Quadruped::load(&self.env.sim).map_err(|e| e.to_string())?;
+        if !feet {
+            self.ftg.nominal_feet = robot.spec.nominal_feet;
+        }
+        if !com {
+            self.ftg.com_offset = robot.com_offset;
+        }
+        Ok(())
     }
 
     pub fn validate(&self) -> Result<(), String> {

@@ -20,7 +20,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::env::observation::base_rotation;
 use crate::env::{EndReason, EnvConfig, GaitEnv, Start, StartNoise, TrajectoryGenerator, OBS_DIM};
-use crate::robot::A1;
+use crate::robot::Quadruped;
 
 /// The evaluation protocol of an experiment (`evaluation:` in its file).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -209,7 +209,7 @@ pub type EvalPolicy<'a> = &'a (dyn Fn(&[f64; OBS_DIM]) -> Result<[f64; 12], Stri
 /// Runs the evaluation episode from the nominal start.
 pub fn evaluate_policy(
     env_config: &EnvConfig,
-    a1: &Arc<A1>,
+    a1: &Arc<Quadruped>,
     generator: Option<Arc<dyn TrajectoryGenerator>>,
     policy: EvalPolicy,
 ) -> Result<(EvalSummary, Vec<EvalStep>), String> {
@@ -229,7 +229,7 @@ pub struct Evaluation {
 pub fn evaluate_protocol(
     cfg: &EvaluationConfig,
     env_config: &EnvConfig,
-    a1: &Arc<A1>,
+    a1: &Arc<Quadruped>,
     generator: Option<Arc<dyn TrajectoryGenerator>>,
     policy: EvalPolicy,
     threads: usize,
@@ -287,7 +287,7 @@ pub fn per_start<T: Send>(
 /// One deterministic episode from `start` in a fresh world.
 pub fn evaluate_from(
     env_config: &EnvConfig,
-    a1: &Arc<A1>,
+    a1: &Arc<Quadruped>,
     generator: Option<Arc<dyn TrajectoryGenerator>>,
     policy: EvalPolicy,
     start: &Start,

@@ -106,7 +106,10 @@ fn flatten(prefix: &str, v: &serde_json::Value, out: &mut Vec<(String, String)>)
 /// Settings added to gaitlab after jobs were run with it, and the value
 /// that gives the behaviour those jobs had: a stored config without the key
 /// ran with that value.
-pub const ADDED_KEYS: [(&str, &str); 1] = [("es.starts", "1")];
+pub const ADDED_KEYS: [(&str, &str); 2] = [
+    ("es.starts", "1"),
+    ("env.sim.robot", "\"assets/a1/robot.yaml\""),
+];
 
 pub fn changed_keys(stored: &serde_json::Value, now: &serde_json::Value) -> Vec<String> {
     let (mut a, mut b) = (Vec::new(), Vec::new());

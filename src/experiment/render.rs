@@ -12,7 +12,7 @@ use super::config::ExperimentConfig;
 use super::scene::{self, link_poses, Poses, RobotMesh, View};
 use super::trainer::JobState;
 use crate::env::{GaitEnv, TrajectoryGenerator, OBS_DIM};
-use crate::robot::A1;
+use crate::robot::Quadruped;
 
 pub(crate) type BoxedPolicy =
     Box<dyn Fn(&[f64; OBS_DIM]) -> Result<[f64; 12], String> + Send + Sync>;
@@ -21,7 +21,7 @@ pub(crate) type BoxedPolicy =
 /// environment's first start, as `final_trajectory.csv`).
 fn record(
     env_cfg: &crate::env::EnvConfig,
-    a1: &Arc<A1>,
+    a1: &Arc<Quadruped>,
     ftg: Option<Arc<dyn TrajectoryGenerator>>,
     policy: super::evaluation::EvalPolicy,
 ) -> Result<Vec<Poses>, String> {
@@ -107,7 +107,7 @@ fn job_files(path: &Path) -> Result<(PathBuf, ExperimentConfig), String> {
 pub(crate) struct StoredJob {
     pub ckpt: PathBuf,
     pub cfg: ExperimentConfig,
-    pub a1: Arc<A1>,
+    pub a1: Arc<Quadruped>,
     pub policy: BoxedPolicy,
     pub ftg: Option<Arc<dyn TrajectoryGenerator>>,
 }
@@ -115,7 +115,7 @@ pub(crate) struct StoredJob {
 impl StoredJob {
     pub fn load(path: &Path) -> Result<Self, String> {
         let (ckpt, cfg) = job_files(path)?;
-        let a1 = Arc::new(A1::from_urdf(&cfg.env.sim.urdf).map_err(|e| e.to_string())?);
+        let a1 = Arc::new(Quadruped::load(&cfg.env.sim).map_err(|e| e.to_string())?);
         let (policy, extra) = load_policy(&ckpt, cfg.num_envs)?;
         let state: JobState = serde_json::from_value(extra)
             .map_err(|e| format!("checkpoint {}: job state: {e}", ckpt.display()))?;

@@ -26,7 +26,7 @@ use crate::ftg::Ftg;
 use crate::io::write_atomic;
 use crate::rl::ppo::ExternalEpisode;
 use crate::rl::{Learner, Ppo, Sac};
-use crate::robot::A1;
+use crate::robot::Quadruped;
 
 /// One periodic evaluation: the held-out summary and the nominal episode.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
@@ -241,7 +241,7 @@ pub fn run_job(
     }
     std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     let ckpt = checkpoint_dir(&dir);
-    let a1 = Arc::new(A1::from_urdf(&cfg.env.sim.urdf).map_err(|e| e.to_string())?);
+    let a1 = Arc::new(Quadruped::load(&cfg.env.sim).map_err(|e| e.to_string())?);
     let mut env = GaitVecEnv::new(cfg.env.clone(), cfg.num_envs, threads)?;
     let algorithm = job.algorithm;
     let total_steps = cfg.total_steps_for(algorithm);

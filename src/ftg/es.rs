@@ -16,7 +16,7 @@ use serde::{Deserialize, Serialize};
 use super::Ftg;
 use crate::env::{EnvConfig, GaitEnv, Start, OBS_DIM};
 use crate::rl::nn::rand_distr_normal;
-use crate::robot::A1;
+use crate::robot::Quadruped;
 
 /// How a generation's samples update the trajectory.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -108,7 +108,7 @@ pub struct Evaluation {
 /// and the residual policy, in a fresh world, from the nominal start.
 pub fn evaluate(
     env_config: &EnvConfig,
-    a1: &Arc<A1>,
+    a1: &Arc<Quadruped>,
     ftg: &Ftg,
     policy: Policy,
     steps: usize,
@@ -130,7 +130,7 @@ pub fn evaluate(
 /// returns the episode step by step.
 pub fn evaluate_from(
     env_config: &EnvConfig,
-    a1: &Arc<A1>,
+    a1: &Arc<Quadruped>,
     ftg: &Ftg,
     policy: Policy,
     steps: usize,
@@ -233,7 +233,7 @@ impl Es {
     fn score_all(
         &self,
         env: &EnvConfig,
-        a1: &Arc<A1>,
+        a1: &Arc<Quadruped>,
         ftgs: &[Ftg],
         policy: Policy,
         starts: &[Start],
@@ -297,7 +297,7 @@ impl Es {
         &mut self,
         base: &Ftg,
         env: &EnvConfig,
-        a1: &Arc<A1>,
+        a1: &Arc<Quadruped>,
         policy: Policy,
         starts: &[Start],
     ) -> Result<(Ftg, EsIteration, Option<EsEpisode>), String> {

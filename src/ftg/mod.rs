@@ -10,8 +10,7 @@ use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
 use crate::env::TrajectoryGenerator;
-use crate::robot::kinematics::A1_LEGS;
-use crate::robot::DEFAULT_POSE;
+use crate::robot::Quadruped;
 
 /// The oscillator of eq. 9.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -78,9 +77,11 @@ pub struct FtgConfig {
     /// Nominal foot positions (FR, FL, RR, RL) relative to the base's centre
     /// of mass, m, as ETG-RL gives them (motion_imitation's foot "local"
     /// positions are taken from the COM: its HIP_OFFSETS include COM_OFFSET).
+    /// An experiment file that leaves it out gets its robot spec's.
     pub nominal_feet: [[f64; 3]; 4],
-    /// The base COM in the URDF base frame, m (the A1 trunk's inertial
-    /// origin), which turns `nominal_feet` into URDF-frame targets.
+    /// The base COM in the URDF base frame, m (the base link's inertial
+    /// origin), which turns `nominal_feet` into URDF-frame targets. An
+    /// experiment file that leaves it out gets its robot URDF's.
     pub com_offset: [f64; 3],
     /// Control step at which the SO(2) oscillator advances, s.
     pub control_dt: f64,
@@ -114,6 +115,8 @@ impl Default for FtgConfig {
             key_times: vec![0.5 * period + 0.1, 0.0, 0.05, 0.1, 0.15, 0.2],
             fit: FitMethod::Ridge,
             ridge: 1e-10,
+            // The A1's (`assets/a1/robot.yaml` and the URDF's trunk inertial
+            // origin; a test keeps them equal).
             nominal_feet: [
                 [0.18, -0.15, -0.23],
                 [0.18, 0.148, -0.23],
@@ -342,9 +345,10 @@ impl Ftg {
         })
     }
 
-    /// Foot targets and joint offsets at time t since reset: FR and RL at
-    /// phase t, FL and RR at t + T/2 (a diagonal trot).
-    pub fn output(&self, t: f64) -> FtgOutput {
+    /// Foot targets and joint offsets from `robot`'s standing pose at time
+    /// t since reset: FR and RL at phase t, FL and RR at t + T/2 (a diagonal
+    /// trot).
+    pub fn output(&self, t: f64, robot: &Quadruped) -> FtgOutput {
         let half = 0.5 * self.config.period;
         let phase = [t, t + half, t + half, t];
         let mut out = FtgOutput {
@@ -352,16 +356,16 @@ impl Ftg {
             foot_targets: [[0.0; 3]; 4],
             clamped: false,
         };
-        for leg in 0..4 {
-            let [dx, dz] = self.offset(phase[leg]);
+        for (leg, &phase) in phase.iter().enumerate() {
+            let [dx, dz] = self.offset(phase);
             let n = self.config.nominal_feet[leg];
             let c = self.config.com_offset;
             let target = [n[0] + c[0] + dx, n[1] + c[1], n[2] + c[2] + dz];
-            let ik = A1_LEGS[leg].inverse(target);
+            let ik = robot.legs[leg].inverse(target);
             out.clamped |= ik.clamped;
             out.foot_targets[leg] = target;
             for j in 0..3 {
-                out.joint_offsets[3 * leg + j] = ik.q[j] - DEFAULT_POSE[3 * leg + j];
+                out.joint_offsets[3 * leg + j] = ik.q[j] - robot.default_pose()[3 * leg + j];
             }
         }
         out
@@ -389,7 +393,7 @@ impl Ftg {
 }
 
 impl TrajectoryGenerator for Ftg {
-    fn joint_offsets(&self, t: f64) -> [f64; 12] {
-        self.output(t).joint_offsets
+    fn joint_offsets(&self, t: f64, robot: &Quadruped) -> [f64; 12] {
+        self.output(t, robot).joint_offsets
     }
 }

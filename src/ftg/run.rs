@@ -10,10 +10,10 @@ use super::{Ftg, FtgConfig};
 use crate::env::EnvConfig;
 use crate::env::Start;
 use crate::plot::{save_panels, Line, Panel};
-use crate::robot::A1;
+use crate::robot::Quadruped;
 
 /// The four feet over one period in the body xOz plane (URDF base frame).
-pub fn foot_trajectory_panels(ftgs: &[(&str, &Ftg)]) -> Vec<Panel> {
+pub fn foot_trajectory_panels(ftgs: &[(&str, &Ftg)], robot: &Quadruped) -> Vec<Panel> {
     ["FR", "FL", "RR", "RL"]
         .iter()
         .enumerate()
@@ -28,7 +28,7 @@ pub fn foot_trajectory_panels(ftgs: &[(&str, &Ftg)]) -> Vec<Panel> {
                     points: (0..=100)
                         .map(|k| {
                             let t = ftg.config.period * k as f64 / 100.0;
-                            let p = ftg.output(t).foot_targets[leg];
+                            let p = ftg.output(t, robot).foot_targets[leg];
                             (p[0], p[2])
                         })
                         .collect(),
@@ -54,7 +54,7 @@ pub fn run_ftg_es(
     seed: u64,
     out: &Path,
 ) -> Result<String, String> {
-    let a1 = Arc::new(A1::from_urdf(&env.sim.urdf).map_err(|e| e.to_string())?);
+    let a1 = Arc::new(Quadruped::load(&env.sim).map_err(|e| e.to_string())?);
     let base = Ftg::fit(ftg_cfg)?;
     let mut es = Es::new(es_cfg.clone(), base.config.key_points.len(), seed);
     let bar = indicatif::ProgressBar::new(iterations as u64);
@@ -94,7 +94,7 @@ pub fn run_ftg_es(
     crate::io::write_atomic(&out.join("es.csv"), csv.as_bytes()).map_err(|e| e.to_string())?;
     save_panels(
         &out.join("foot_trajectories"),
-        &foot_trajectory_panels(&[("default", &base), ("after ES", &current)]),
+        &foot_trajectory_panels(&[("default", &base), ("after ES", &current)], &a1),
         2,
     )?;
     let dt = env.sim.control_dt();

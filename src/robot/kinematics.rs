@@ -1,9 +1,11 @@
-//! Leg forward kinematics of the A1, from the URDF chain: hip abduction about
-//! x at the hip, a lateral offset to the thigh, hip and knee pitch about y,
-//! thigh and calf lengths along -z.
+//! Leg kinematics of a quadruped (the A1's and the Aliengo's shape), from
+//! the URDF chain: hip abduction about x at the hip, a lateral offset to the
+//! thigh, hip and knee pitch about y, thigh and calf lengths along -z.
+
+use crate::sim::RobotModel;
 
 /// Geometry of one leg in the base frame.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct LegGeometry {
     /// Hip abduction joint position in the base frame, m.
     pub hip: [f64; 3],
@@ -13,33 +15,96 @@ pub struct LegGeometry {
     pub calf_length: f64,
 }
 
-/// The A1's four legs (FR, FL, RR, RL), from `assets/a1/a1.urdf`.
-pub const A1_LEGS: [LegGeometry; 4] = [
-    LegGeometry {
-        hip: [0.183, -0.047, 0.0],
-        thigh_offset: -0.08505,
-        thigh_length: 0.2,
-        calf_length: 0.2,
-    },
-    LegGeometry {
-        hip: [0.183, 0.047, 0.0],
-        thigh_offset: 0.08505,
-        thigh_length: 0.2,
-        calf_length: 0.2,
-    },
-    LegGeometry {
-        hip: [-0.183, -0.047, 0.0],
-        thigh_offset: -0.08505,
-        thigh_length: 0.2,
-        calf_length: 0.2,
-    },
-    LegGeometry {
-        hip: [-0.183, 0.047, 0.0],
-        thigh_offset: 0.08505,
-        thigh_length: 0.2,
-        calf_length: 0.2,
-    },
-];
+impl LegGeometry {
+    /// A leg read from the URDF: the abduction, hip and knee joints and the
+    /// foot link. Each offset is the sum of the joint origins between two
+    /// frames (0 + x = x: for parent and child the URDF's decimals come
+    /// through exactly). The chain must have this shape: no
+    /// rotated joint origins, the hip pitch joint beside the abduction joint
+    /// (an offset along y only), the knee below the hip and the foot below
+    /// the knee (offsets along z only).
+    pub fn from_model(model: &RobotModel, joints: [&str; 3], foot: &str) -> Result<Self, String> {
+        let link_of_joint = |joint: &str| -> Result<usize, String> {
+            model
+                .links
+                .iter()
+                .position(|l| l.joint_name.as_deref() == Some(joint))
+                .ok_or_else(|| format!("no joint '{joint}'"))
+        };
+        let foot_link = model.link_index(foot).map_err(|e| e.to_string())?;
+        let [abduction, hip, knee] = [
+            link_of_joint(joints[0])?,
+            link_of_joint(joints[1])?,
+            link_of_joint(joints[2])?,
+        ];
+        // The origins of the joints from `from` (exclusive) down to `to`.
+        let offset = |from: usize, to: usize| -> Result<[f64; 3], String> {
+            let mut chain = Vec::new();
+            let mut k = to;
+            while k != from {
+                if k == 0 {
+                    return Err(format!(
+                        "link '{}' is not below link '{}'",
+                        model.links[to].name, model.links[from].name
+                    ));
+                }
+                chain.push(k);
+                k = (model.links[k].desc.parent + 1) as usize;
+            }
+            let mut sum = [0.0; 3];
+            for &k in chain.iter().rev() {
+                let desc = &model.links[k].desc;
+                if desc.joint_rpy != [0.0; 3] {
+                    return Err(format!(
+                        "joint '{}' has a rotated origin (rpy {:?}); the leg geometry is \
+                         read from unrotated joint origins only",
+                        model.links[k].joint_name.as_deref().unwrap_or("?"),
+                        desc.joint_rpy
+                    ));
+                }
+                for (s, x) in sum.iter_mut().zip(desc.joint_xyz) {
+                    *s += x;
+                }
+            }
+            Ok(sum)
+        };
+        let shape_error = |what: &str, v: [f64; 3]| {
+            format!(
+                "leg of '{}': {what}, got the offset {v:?}; this robot's legs are not the \
+                 abduction-hip-knee chain gaitlab's kinematics assume",
+                joints[0]
+            )
+        };
+        let hip_position = offset(0, abduction)?;
+        let to_hip = offset(abduction, hip)?;
+        if to_hip[0] != 0.0 || to_hip[2] != 0.0 {
+            return Err(shape_error(
+                "the hip pitch joint must be offset from the abduction joint along y only",
+                to_hip,
+            ));
+        }
+        let thigh = offset(hip, knee)?;
+        if thigh[0] != 0.0 || thigh[1] != 0.0 || thigh[2] >= 0.0 {
+            return Err(shape_error(
+                "the knee must be straight below the hip pitch joint",
+                thigh,
+            ));
+        }
+        let calf = offset(knee, foot_link)?;
+        if calf[0] != 0.0 || calf[1] != 0.0 || calf[2] >= 0.0 {
+            return Err(shape_error(
+                "the foot must be straight below the knee",
+                calf,
+            ));
+        }
+        Ok(Self {
+            hip: hip_position,
+            thigh_offset: to_hip[1],
+            thigh_length: -thigh[2],
+            calf_length: -calf[2],
+        })
+    }
+}
 
 impl LegGeometry {
     /// Foot (toe frame) position in the base frame for joint angles

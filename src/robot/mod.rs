@@ -1,14 +1,16 @@
-//! The Unitree A1: joints, the PD motor, leg kinematics.
+//! Quadrupeds: the robot spec, joints, the PD motor, leg kinematics, and
+//! the world that steps one.
 
-pub mod a1;
 pub mod kinematics;
 pub mod latency;
 pub mod pd;
+pub mod quadruped;
 pub mod run;
 pub mod scenario;
+pub mod spec;
 
-pub use a1::{
-    rpy_from_quaternion, A1Setup, A1Sim, A1State, LinkDynamics, StartFrame, A1, DEFAULT_POSE,
-    FOOT_LINKS, MOTOR_NAMES,
-};
 pub use pd::PdConfig;
+pub use quadruped::{
+    rpy_from_quaternion, LinkDynamics, Quadruped, QuadrupedSim, RobotState, SimSetup, StartFrame,
+};
+pub use spec::{RobotSpec, LEGS, MOTORS};

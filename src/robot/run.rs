@@ -5,12 +5,12 @@ use std::path::Path;
 
 use serde::Serialize;
 
-use super::a1::{A1Sim, A1State};
+use super::quadruped::{QuadrupedSim, RobotState};
 use super::scenario::Drive;
 use crate::sim::SimError;
 
 /// Runs the drive; returns the state after each control step.
-pub fn run_drive(sim: &mut A1Sim, drive: &Drive) -> Result<Vec<A1State>, SimError> {
+pub fn run_drive(sim: &mut QuadrupedSim, drive: &Drive) -> Result<Vec<RobotState>, SimError> {
     let mut states = Vec::with_capacity(drive.steps());
     match drive {
         Drive::Targets(rows) => {
@@ -53,7 +53,7 @@ pub fn trajectory_header() -> Vec<String> {
 }
 
 /// One CSV row per state, full precision.
-pub fn trajectory_csv(states: &[A1State]) -> String {
+pub fn trajectory_csv(states: &[RobotState]) -> String {
     let mut out = trajectory_header().join(",");
     out.push('\n');
     for s in states {
@@ -81,7 +81,7 @@ pub fn trajectory_csv(states: &[A1State]) -> String {
     out
 }
 
-pub fn write_trajectory_csv(path: &Path, states: &[A1State]) -> std::io::Result<()> {
+pub fn write_trajectory_csv(path: &Path, states: &[RobotState]) -> std::io::Result<()> {
     crate::io::write_atomic(path, trajectory_csv(states).as_bytes())
 }
 
@@ -97,7 +97,7 @@ pub struct RunSummary {
 }
 
 /// Summary of a run that started with the base at `start_x`.
-pub fn summarize(states: &[A1State], start_x: f64) -> RunSummary {
+pub fn summarize(states: &[RobotState], start_x: f64) -> RunSummary {
     let n = states.len().max(1) as f64;
     let fell = states.iter().any(|s| {
         let [x, y, _, _] = s.base.orientation;

@@ -7,7 +7,6 @@ use std::path::Path;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use super::a1::DEFAULT_POSE;
 use crate::sim::SimError;
 
 /// What drives the joints during a run.
@@ -28,22 +27,22 @@ impl Drive {
     }
 }
 
-/// Hold the default pose.
-pub fn stand(steps: usize) -> Vec<[f64; 12]> {
-    vec![DEFAULT_POSE; steps]
+/// Hold `pose` (the robot's standing pose).
+pub fn stand(pose: &[f64; 12], steps: usize) -> Vec<[f64; 12]> {
+    vec![*pose; steps]
 }
 
 /// An open-loop diagonal trot (FR+RL, then FL+RR): the hip pitch swings by
-/// `hip_amplitude` about the default pose and the knee folds by up to
+/// `hip_amplitude` about the standing `pose` and the knee folds by up to
 /// `knee_lift` during the swing half (thigh moving forward).
-pub fn trot(steps: usize, control_dt: f64, period: f64) -> Vec<[f64; 12]> {
+pub fn trot(pose: &[f64; 12], steps: usize, control_dt: f64, period: f64) -> Vec<[f64; 12]> {
     let hip_amplitude = 0.25;
     let knee_lift = 0.5;
     let leg_phase = [0.0, std::f64::consts::PI, std::f64::consts::PI, 0.0];
     (0..steps)
         .map(|k| {
             let t = k as f64 * control_dt;
-            let mut row = DEFAULT_POSE;
+            let mut row = *pose;
             for (leg, phase) in leg_phase.iter().enumerate() {
                 let theta = 2.0 * std::f64::consts::PI * t / period + phase;
                 row[3 * leg + 1] += hip_amplitude * theta.sin();
@@ -55,8 +54,9 @@ pub fn trot(steps: usize, control_dt: f64, period: f64) -> Vec<[f64; 12]> {
 }
 
 /// A smooth random target sequence: per joint, a sum of three sinusoids with
-/// seeded amplitudes, frequencies (0.3-2 Hz) and phases around the default pose.
-pub fn smooth_random(steps: usize, control_dt: f64, seed: u64) -> Vec<[f64; 12]> {
+/// seeded amplitudes, frequencies (0.3-2 Hz) and phases around the standing
+/// `pose`.
+pub fn smooth_random(pose: &[f64; 12], steps: usize, control_dt: f64, seed: u64) -> Vec<[f64; 12]> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let amplitude = [0.15, 0.25, 0.3];
     let waves: Vec<[(f64, f64, f64); 3]> = (0..12)
@@ -74,7 +74,7 @@ pub fn smooth_random(steps: usize, control_dt: f64, seed: u64) -> Vec<[f64; 12]>
         .map(|k| {
             let t = k as f64 * control_dt;
             std::array::from_fn(|j| {
-                DEFAULT_POSE[j]
+                pose[j]
                     + waves[j]
                         .iter()
                         .map(|(a, f, p)| a * (std::f64::consts::TAU * f * t + p).sin())
@@ -123,10 +123,16 @@ pub fn read_targets_csv(path: &Path) -> Result<Vec<[f64; 12]>, SimError> {
     Ok(rows)
 }
 
-/// Writes targets in the format `read_targets_csv` reads.
+/// Writes targets in the format `read_targets_csv` reads; the header names
+/// the columns by leg and role (motor order), for any quadruped.
 pub fn write_targets_csv(path: &Path, rows: &[[f64; 12]]) -> std::io::Result<()> {
-    let mut out = String::new();
-    out.push_str(&super::a1::MOTOR_NAMES.join(","));
+    let mut header = Vec::new();
+    for leg in ["FR", "FL", "RR", "RL"] {
+        for joint in ["abduction", "hip", "knee"] {
+            header.push(format!("{leg}_{joint}"));
+        }
+    }
+    let mut out = header.join(",");
     out.push('\n');
     for row in rows {
         let cells: Vec<String> = row.iter().map(|v| format!("{v:.17e}")).collect();

@@ -3,7 +3,8 @@
 
 Loads pybullet_data's plane.urdf or plane_implicit.urdf and a URDF in pybullet
 (DIRECT mode), sets what the paper's code sets from a gaitlab settings file
-(the same YAML `gaitlab sim --settings` reads, `A1Setup` in src/robot/a1.rs)
+(the same YAML `gaitlab sim --settings` reads, `SimSetup` in
+src/robot/quadruped.rs)
 and leaves everything else at pybullet's defaults (a file that departs from
 one is refused), disables
 pybullet's default motors, applies the PD torque in Python every substep as the
@@ -14,8 +15,8 @@ CSV columns of `gaitlab sim`.
     python3 tests/pybullet/replay.py --settings S.yaml --limp 300 --out O.csv
     python3 tests/pybullet/replay.py --settings S.yaml --bench 2000   # speed
 
-Only the A1's motor and foot names are assumed (FR/FL/RR/RL _hip_joint,
-_upper_joint, _lower_joint, _toe).
+The motor joints and feet are the robot spec's (`robot`, a YAML file such as
+assets/a1/robot.yaml: `motors`, `feet`).
 """
 import argparse
 import json
@@ -29,15 +30,12 @@ import pybullet as pb
 import pybullet_data
 import yaml
 
-MOTORS = [f"{leg}_{j}_joint" for leg in ("FR", "FL", "RR", "RL") for j in ("hip", "upper", "lower")]
-FEET = ["FR_toe", "FL_toe", "RR_toe", "RL_toe"]
-
-# The sections and keys of a settings file (`A1Setup` in src/robot/a1.rs).
+# The sections and keys of a settings file (`SimSetup` in src/robot/quadruped.rs).
 # gaitlab's defaults live on the Rust side only (this script knows pybullet's,
 # below): it takes complete files, as `gaitlab crosscheck` writes them and
 # experiments/sim/*.yaml spell out.
 KEYS = {
-    "urdf": None, "engine": None, "import": None, "ground": None, "motor": None,
+    "robot": None, "urdf": None, "engine": None, "import": None, "ground": None, "motor": None,
     "foot_lateral_friction": None, "link_dynamics": None, "substeps": None,
     "base_height": None, "start_frame": None, "initial_pose": None, "blow_up_speed": None,
     "control_latency": None,
@@ -141,11 +139,17 @@ class Robot:
             info = pb.getJointInfo(self.id, j, physicsClientId=c)
             joints[info[1].decode()] = j
             links[info[12].decode()] = j
-        missing = [m for m in MOTORS if m not in joints] + [f for f in FEET if f not in links]
+        spec_path = settings["robot"]
+        if not os.path.exists(spec_path):
+            sys.exit(f"error: robot spec {spec_path}: not found")
+        with open(spec_path) as f:
+            spec = yaml.load(f, Loader=Yaml12Loader)
+        motors, feet = spec["motors"], spec["feet"]
+        missing = [m for m in motors if m not in joints] + [f for f in feet if f not in links]
         if missing:
             sys.exit(f"error: URDF file {urdf}: missing {', '.join(missing)}")
-        self.motors = [joints[m] for m in MOTORS]
-        self.feet = [links[f] for f in FEET]
+        self.motors = [joints[m] for m in motors]
+        self.feet = [links[f] for f in feet]
         if (imp["linear_damping"], imp["angular_damping"]) != (DAMPING_DEFAULT, DAMPING_DEFAULT):
             # Damping is one value per multibody (link -1 sets it).
             pb.changeDynamics(self.id, -1, linearDamping=imp["linear_damping"],

@@ -1,51 +1,38 @@
-//! The Unitree A1: motor order, default pose, foot links, and a world that
-//! steps it under the PD motor at a control rate.
+//! A quadruped as a static description (its spec and URDF, the index maps
+//! into the model, the leg geometry), the simulation setup, and a world
+//! that steps the robot under the PD motor at a control rate.
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use serde::{Deserialize, Serialize};
 
+use super::kinematics::LegGeometry;
 use super::latency::{
     pybullet_base_orientation, pybullet_body_rates, ObservationHistory, SubstepObservation,
 };
 use super::pd::PdConfig;
+use super::spec::{RobotSpec, A1_SPEC, LEGS, MOTORS};
 use crate::sim::{
     BaseState, BodyId, EngineSettings, GroundSettings, GroundShape, ImportOptions, RobotModel,
     SimError, World,
 };
 
-/// Motor order: FR, FL, RR, RL, each abduction (hip), hip (upper), knee (lower).
-pub const MOTOR_NAMES: [&str; 12] = [
-    "FR_hip_joint",
-    "FR_upper_joint",
-    "FR_lower_joint",
-    "FL_hip_joint",
-    "FL_upper_joint",
-    "FL_lower_joint",
-    "RR_hip_joint",
-    "RR_upper_joint",
-    "RR_lower_joint",
-    "RL_hip_joint",
-    "RL_upper_joint",
-    "RL_lower_joint",
-];
-
-/// Foot links, leg order FR, FL, RR, RL.
-pub const FOOT_LINKS: [&str; 4] = ["FR_toe", "FL_toe", "RR_toe", "RL_toe"];
-
-/// Default standing pose [abduction, hip, knee] for every leg (ETG-RL).
-pub const DEFAULT_POSE: [f64; 12] = [
-    0.0, 0.9, -1.8, 0.0, 0.9, -1.8, 0.0, 0.9, -1.8, 0.0, 0.9, -1.8,
-];
-
-/// Everything that sets up an A1 simulation. One YAML file of this shape is
-/// read by gaitlab and by the pybullet replay (`tests/pybullet/replay.py`),
-/// so the two sides cannot drift apart.
+/// Everything that sets up a simulation: the world (engine, ground, the
+/// robot's import and dynamics) and the robot in it. One YAML file of this
+/// shape is read by gaitlab and by the pybullet replay
+/// (`tests/pybullet/replay.py`), so the two sides cannot drift apart.
+///
+/// `robot` names the robot spec; `urdf`, `motor`, `base_height` and
+/// `initial_pose`, when a settings mapping leaves them out, are the spec's
+/// (`SimSetup::from_value`), so that a profile is a world for any robot.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
-pub struct A1Setup {
-    /// URDF path, relative to the working directory.
+pub struct SimSetup {
+    /// The robot spec (`assets/<robot>/robot.yaml`), relative to the
+    /// working directory.
+    pub robot: PathBuf,
+    /// URDF path, relative to the working directory; the spec's by default.
     pub urdf: PathBuf,
     pub engine: EngineSettings,
     pub import: ImportOptions,
@@ -70,7 +57,7 @@ pub struct A1Setup {
     /// (MetaGym: the robot is loaded, then reset with
     /// resetBasePositionAndOrientation to COM (0, 0, 0.28)).
     pub start_frame: StartFrame,
-    /// Initial joint angles, motor order.
+    /// Initial joint angles, motor order; the spec's default pose by default.
     pub initial_pose: [f64; 12],
     /// Base speed (m/s) above which the state is declared blown up (not a
     /// fall: the physics itself failed); a non-finite state or |z| > 1 km is
@@ -83,7 +70,7 @@ pub struct A1Setup {
     pub control_latency: f64,
 }
 
-impl Default for A1Setup {
+impl Default for SimSetup {
     /// The paper's world: MetaGym's A1GymEnv as ETG-RL builds it, default
     /// dynamics (`experiments/sim/metagym.yaml` spells it out): dt 0.002,
     /// 23 solver iterations, 13 substeps, gravity -10, pyramid friction,
@@ -91,8 +78,10 @@ impl Default for A1Setup {
     /// friction 1, the base COM at 0.28, the PD of `PdConfig::default()`.
     /// Every other value is pybullet's default.
     fn default() -> Self {
+        let a1 = RobotSpec::a1();
         Self {
-            urdf: PathBuf::from("assets/a1/a1.urdf"),
+            robot: PathBuf::from(A1_SPEC),
+            urdf: a1.urdf,
             engine: EngineSettings {
                 time_step: 0.002,
                 gravity: [0.0, 0.0, -10.0],
@@ -110,13 +99,13 @@ impl Default for A1Setup {
                 lateral_friction: 5.0,
                 ..GroundSettings::default()
             },
-            motor: PdConfig::default(),
+            motor: a1.motor,
             foot_lateral_friction: Some(1.0),
             link_dynamics: Vec::new(),
             substeps: 13,
-            base_height: 0.28,
+            base_height: a1.start_height,
             start_frame: StartFrame::Com,
-            initial_pose: DEFAULT_POSE,
+            initial_pose: a1.default_pose,
             blow_up_speed: 100.0,
             control_latency: 0.002,
         }
@@ -166,38 +155,106 @@ pub struct LinkDynamics {
     pub inertia_scale: [f64; 3],
 }
 
-impl A1Setup {
+impl SimSetup {
     /// A named profile (`PROFILES`): metagym, etgrl_train, pybullet,
-    /// gaitlab_v1.
+    /// gaitlab_v1; for the A1 unless the profile names another robot.
     pub fn profile(name: &str) -> Result<Self, SimError> {
-        let invalid = |message: String| SimError::Invalid {
-            what: format!("simulation profile '{name}'"),
-            message,
-        };
-        let (_, text) = PROFILES.iter().find(|(n, _)| *n == name).ok_or_else(|| {
-            let names: Vec<&str> = PROFILES.iter().map(|(n, _)| *n).collect();
-            invalid(format!("no such profile; there are {}", names.join(", ")))
-        })?;
-        let setup: Self = serde_yaml_ng::from_str(text).map_err(|e| invalid(e.to_string()))?;
-        setup.validate().map_err(invalid)?;
-        Ok(setup)
+        Self::from_value(serde_yaml_ng::Value::String(name.into()), "simulation")
     }
 
     /// Reads a setup YAML; unknown keys are errors naming the file.
     pub fn from_yaml_file(path: &Path) -> Result<Self, SimError> {
+        let what = format!("settings file {}", path.display());
         let text =
             crate::io::read_yaml(path, "settings file").map_err(|message| SimError::Invalid {
-                what: format!("settings file {}", path.display()),
+                what: what.clone(),
                 message,
             })?;
-        let setup: Self = serde_yaml_ng::from_str(&text).map_err(|e| SimError::Invalid {
-            what: format!("settings file {}", path.display()),
+        let value = serde_yaml_ng::from_str(&text).map_err(|e| SimError::Invalid {
+            what: what.clone(),
             message: e.to_string(),
         })?;
-        setup.validate().map_err(|message| SimError::Invalid {
-            what: format!("settings file {}", path.display()),
+        Self::from_value(value, &what)
+    }
+
+    /// A setup from YAML: a profile name, or a mapping of settings. A
+    /// mapping may start from a profile (`profile: metagym`, its other keys
+    /// replacing the profile's); what it leaves out of `urdf`, `motor`,
+    /// `base_height` and `initial_pose` comes from the robot spec it names
+    /// (`robot`, the A1 by default), every other setting from
+    /// `SimSetup::default()`. `what` names the source in errors.
+    pub fn from_value(value: serde_yaml_ng::Value, what: &str) -> Result<Self, SimError> {
+        use serde_yaml_ng::{Mapping, Value};
+        let invalid = |what: &str, message: String| SimError::Invalid {
+            what: what.to_string(),
             message,
-        })?;
+        };
+        let profile_mapping = |name: &str| -> Result<Mapping, SimError> {
+            let what = format!("simulation profile '{name}'");
+            let (_, text) = PROFILES.iter().find(|(n, _)| *n == name).ok_or_else(|| {
+                let names: Vec<&str> = PROFILES.iter().map(|(n, _)| *n).collect();
+                invalid(
+                    &what,
+                    format!("no such profile; there are {}", names.join(", ")),
+                )
+            })?;
+            match serde_yaml_ng::from_str(text) {
+                Ok(Value::Mapping(m)) => Ok(m),
+                Ok(_) => Err(invalid(&what, "not a mapping".into())),
+                Err(e) => Err(invalid(&what, e.to_string())),
+            }
+        };
+        let (mut mapping, what) = match value {
+            Value::String(name) => (
+                profile_mapping(&name)?,
+                format!("simulation profile '{name}'"),
+            ),
+            Value::Mapping(mut given) => match given.remove("profile") {
+                Some(Value::String(name)) => {
+                    let mut base = profile_mapping(&name)?;
+                    for (k, v) in given {
+                        base.insert(k, v);
+                    }
+                    (base, format!("{what} (profile '{name}')"))
+                }
+                Some(other) => {
+                    return Err(invalid(
+                        what,
+                        format!("profile must be a profile name, got {other:?}"),
+                    ))
+                }
+                None => (given, what.to_string()),
+            },
+            Value::Null => (Mapping::new(), what.to_string()),
+            other => {
+                return Err(invalid(
+                    what,
+                    format!("expected a profile name or a mapping of settings, got {other:?}"),
+                ))
+            }
+        };
+        let robot = match mapping.get("robot") {
+            None => PathBuf::from(A1_SPEC),
+            Some(v) => serde_yaml_ng::from_value(v.clone())
+                .map_err(|e| invalid(&what, format!("robot: {e}")))?,
+        };
+        let spec =
+            RobotSpec::from_file(&robot).map_err(|e| invalid(&what, format!("robot: {e}")))?;
+        let from_spec = [
+            ("urdf", serde_yaml_ng::to_value(&spec.urdf)),
+            ("motor", serde_yaml_ng::to_value(&spec.motor)),
+            ("base_height", serde_yaml_ng::to_value(spec.start_height)),
+            ("initial_pose", serde_yaml_ng::to_value(spec.default_pose)),
+        ];
+        for (key, v) in from_spec {
+            if !mapping.contains_key(key) {
+                let v = v.map_err(|e| invalid(&what, e.to_string()))?;
+                mapping.insert(key.into(), v);
+            }
+        }
+        let setup: Self = serde_yaml_ng::from_value(Value::Mapping(mapping))
+            .map_err(|e| invalid(&what, e.to_string()))?;
+        setup.validate().map_err(|m| invalid(&what, m))?;
         Ok(setup)
     }
 
@@ -239,47 +296,82 @@ impl A1Setup {
     }
 }
 
-/// The A1 as a static description: the model and the index maps into it.
+/// A quadruped as a static description, built once from its spec and URDF:
+/// the model, the index maps into it, the leg geometry.
 #[derive(Debug, Clone)]
-pub struct A1 {
+pub struct Quadruped {
+    pub spec: RobotSpec,
     pub model: RobotModel,
     /// Bullet dof index of each motor, motor order.
-    pub motor_dofs: [usize; 12],
+    pub motor_dofs: [usize; MOTORS],
     /// Model link index (0 = base) of each foot.
-    pub foot_links: [usize; 4],
+    pub foot_links: [usize; LEGS],
+    /// Each leg's geometry (FR, FL, RR, RL), read from the URDF.
+    pub legs: [LegGeometry; LEGS],
+    /// The base's centre of mass in the URDF base frame, m (the base link's
+    /// inertial origin), which turns COM-relative foot targets into
+    /// URDF-frame ones.
+    pub com_offset: [f64; 3],
 }
 
-impl A1 {
-    pub fn from_urdf(path: &Path) -> Result<Self, SimError> {
-        let model = RobotModel::from_urdf(path)?;
-        let mut motor_dofs = [0; 12];
-        for (i, name) in MOTOR_NAMES.iter().enumerate() {
+impl Quadruped {
+    /// The robot a setup names: its spec (`setup.robot`) and URDF
+    /// (`setup.urdf`).
+    pub fn load(setup: &SimSetup) -> Result<Self, SimError> {
+        Self::new(RobotSpec::from_file(&setup.robot)?, &setup.urdf)
+    }
+
+    /// The robot of `spec` on the URDF at `urdf`.
+    pub fn new(spec: RobotSpec, urdf: &Path) -> Result<Self, SimError> {
+        let model = RobotModel::from_urdf(urdf)?;
+        let mut motor_dofs = [0; MOTORS];
+        for (i, name) in spec.motors.iter().enumerate() {
             motor_dofs[i] = model.dof_index(name)?;
         }
-        if model.dof_names().len() != 12 {
+        if model.dof_names().len() != MOTORS {
             return Err(SimError::Invalid {
-                what: format!("URDF file {}", path.display()),
+                what: format!("URDF file {}", urdf.display()),
                 message: format!(
-                    "the A1 has 12 motors, this URDF has {} movable joints",
+                    "a quadruped has {MOTORS} motors, this URDF has {} movable joints",
                     model.dof_names().len()
                 ),
             });
         }
-        let mut foot_links = [0; 4];
-        for (i, name) in FOOT_LINKS.iter().enumerate() {
+        let mut foot_links = [0; LEGS];
+        for (i, name) in spec.feet.iter().enumerate() {
             foot_links[i] = model.link_index(name)?;
         }
+        let mut legs = [LegGeometry::default(); LEGS];
+        for (leg, geometry) in legs.iter_mut().enumerate() {
+            let joints: [&str; 3] = std::array::from_fn(|j| spec.motors[3 * leg + j].as_str());
+            *geometry =
+                LegGeometry::from_model(&model, joints, &spec.feet[leg]).map_err(|message| {
+                    SimError::Invalid {
+                        what: format!("URDF file {} (robot spec '{}')", urdf.display(), spec.name),
+                        message,
+                    }
+                })?;
+        }
+        let com_offset = model.links[0].desc.inertial_xyz;
         Ok(Self {
+            spec,
             model,
             motor_dofs,
             foot_links,
+            legs,
+            com_offset,
         })
+    }
+
+    /// The standing pose, motor order: the base of every action.
+    pub fn default_pose(&self) -> &[f64; MOTORS] {
+        &self.spec.default_pose
     }
 }
 
 /// Robot state read after a control step, motor order throughout.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct A1State {
+pub struct RobotState {
     pub time: f64,
     pub base: BaseState,
     /// Roll, pitch, yaw of the base (extrinsic x-y-z, as pybullet's
@@ -319,10 +411,10 @@ pub fn rpy_from_quaternion(q: [f64; 4]) -> [f64; 3] {
     }
 }
 
-/// A world with the ground and one A1, stepped at the control rate.
-pub struct A1Sim {
-    pub setup: A1Setup,
-    pub a1: Arc<A1>,
+/// A world with the ground and one quadruped, stepped at the control rate.
+pub struct QuadrupedSim {
+    pub setup: SimSetup,
+    pub quadruped: Arc<Quadruped>,
     world: World,
     ground: BodyId,
     robot: BodyId,
@@ -334,18 +426,18 @@ pub struct A1Sim {
     history: Option<ObservationHistory>,
 }
 
-impl A1Sim {
+impl QuadrupedSim {
     /// Loads the URDF named by the setup and builds the world.
-    pub fn from_setup(setup: &A1Setup) -> Result<Self, SimError> {
-        let a1 = Arc::new(A1::from_urdf(&setup.urdf)?);
+    pub fn from_setup(setup: &SimSetup) -> Result<Self, SimError> {
+        let a1 = Arc::new(Quadruped::load(setup)?);
         Self::new(setup, a1)
     }
 
     /// Builds the world as the paper's code does: ground first, then the
     /// robot at (0, 0, base_height), then the initial joint angles.
-    pub fn new(setup: &A1Setup, a1: Arc<A1>) -> Result<Self, SimError> {
+    pub fn new(setup: &SimSetup, a1: Arc<Quadruped>) -> Result<Self, SimError> {
         setup.validate().map_err(|message| SimError::Invalid {
-            what: "A1 setup".into(),
+            what: "simulation setup".into(),
             message,
         })?;
         if a1.model.links.len() > 32 {
@@ -380,7 +472,7 @@ impl A1Sim {
         )?;
         let mut sim = Self {
             setup: setup.clone(),
-            a1,
+            quadruped: a1,
             world,
             ground,
             robot,
@@ -415,7 +507,7 @@ impl A1Sim {
     pub fn set_joints(&mut self, q: &[f64; 12], qd: &[f64; 12]) -> Result<(), SimError> {
         let mut q_dof = [0.0; 12];
         let mut qd_dof = [0.0; 12];
-        for (m, &d) in self.a1.motor_dofs.iter().enumerate() {
+        for (m, &d) in self.quadruped.motor_dofs.iter().enumerate() {
             q_dof[d] = q[m];
             qd_dof[d] = qd[m];
         }
@@ -502,15 +594,15 @@ impl A1Sim {
     pub fn joints(&mut self) -> Result<([f64; 12], [f64; 12]), SimError> {
         self.world
             .joint_state(self.robot, &mut self.q_dof, &mut self.qd_dof)?;
-        let q = std::array::from_fn(|m| self.q_dof[self.a1.motor_dofs[m]]);
-        let qd = std::array::from_fn(|m| self.qd_dof[self.a1.motor_dofs[m]]);
+        let q = std::array::from_fn(|m| self.q_dof[self.quadruped.motor_dofs[m]]);
+        let qd = std::array::from_fn(|m| self.qd_dof[self.quadruped.motor_dofs[m]]);
         Ok((q, qd))
     }
 
     /// Applies torques (motor order) and takes one simulation substep.
     pub fn substep_torques(&mut self, tau: &[f64; 12]) -> Result<(), SimError> {
         let mut tau_dof = [0.0; 12];
-        for (m, &d) in self.a1.motor_dofs.iter().enumerate() {
+        for (m, &d) in self.quadruped.motor_dofs.iter().enumerate() {
             tau_dof[d] = tau[m];
         }
         self.world.set_joint_torques(self.robot, &tau_dof)?;
@@ -594,16 +686,16 @@ impl A1Sim {
     }
 
     /// Reads the full robot state.
-    pub fn state(&mut self) -> Result<A1State, SimError> {
+    pub fn state(&mut self) -> Result<RobotState, SimError> {
         let base = self.world.base_state(self.robot)?;
         let (q, qd) = self.joints()?;
         let links = self.world.link_states(self.robot)?;
-        let n = self.a1.model.links.len();
+        let n = self.quadruped.model.links.len();
         let mut counts = [0i32; 32];
         let mut forces = [0f64; 32];
         self.world
             .contacts(self.robot, self.ground, &mut counts[..n], &mut forces[..n])?;
-        let mut s = A1State {
+        let mut s = RobotState {
             time: self.world.time(),
             base,
             rpy: rpy_from_quaternion(base.orientation),
@@ -613,7 +705,7 @@ impl A1Sim {
             link_contacts: counts,
             ..Default::default()
         };
-        for (f, &k) in self.a1.foot_links.iter().enumerate() {
+        for (f, &k) in self.quadruped.foot_links.iter().enumerate() {
             s.foot_contact[f] = counts[k] > 0;
             s.foot_position[f] = links[k - 1].position;
             s.foot_velocity[f] = links[k - 1].linear_velocity;
