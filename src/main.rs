@@ -544,6 +544,9 @@ fn cmd_experiment(
     Ok(())
 }
 
+/// The second robot the cross-check runs.
+const ALIENGO_SPEC: &str = "assets/aliengo/robot.yaml";
+
 fn cmd_crosscheck(
     settings: Option<&std::path::Path>,
     out: &std::path::Path,
@@ -557,15 +560,37 @@ fn cmd_crosscheck(
         python,
         ..Default::default()
     };
-    let data_a1 = pybullet.data_a1_urdf()?;
     let profile = |name: &str| SimSetup::profile(name).map_err(|e| e.to_string());
-    let mut comparisons = crosscheck::standard_comparisons(&setup, &data_a1);
+    let robot_name = |s: &SimSetup| -> Result<String, String> {
+        Ok(gaitlab::robot::RobotSpec::from_file(&s.robot)
+            .map_err(|e| e.to_string())?
+            .name)
+    };
+    let mut comparisons = crosscheck::standard_comparisons(
+        &setup,
+        &pybullet.data_urdf(&robot_name(&setup)?)?,
+        true,
+    );
     comparisons.push(crosscheck::default_profile_comparison(&profile(
         "pybullet",
     )?));
     let scenarios = crosscheck::scenarios(&setup, seed);
     let runs = out.join("runs");
     let mut results = crosscheck::run(&comparisons, &scenarios, &runs, &pybullet)?;
+    // The second robot in the same world, on its own scenarios (its pose
+    // and start height).
+    let aliengo = setup
+        .with_robot(std::path::Path::new(ALIENGO_SPEC))
+        .map_err(|e| e.to_string())?;
+    if aliengo.robot != setup.robot {
+        let pairs = crosscheck::standard_comparisons(
+            &aliengo,
+            &pybullet.data_urdf(&robot_name(&aliengo)?)?,
+            false,
+        );
+        let scenarios = crosscheck::scenarios(&aliengo, seed);
+        results.extend(crosscheck::run(&pairs, &scenarios, &runs, &pybullet)?);
+    }
     if metagym {
         let pairs = crosscheck::metagym_comparisons(&profile("metagym")?, &profile("etgrl_train")?);
         let scenarios = crosscheck::metagym_scenarios(&setup, seed);

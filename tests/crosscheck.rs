@@ -35,10 +35,15 @@ fn gaitlab_agrees_with_pybullet_and_metagym_bitwise() {
         .collect();
     assert_eq!(
         asserted.len(),
-        6,
-        "both URDFs, the asset against pybullet's description, the default profile against \
-         plain pybullet, and both MetaGym worlds"
+        9,
+        "both URDFs, the asset against pybullet's description (for the A1 and the Aliengo), \
+         the default profile against plain pybullet, and both MetaGym worlds"
     );
+    let aliengo = asserted
+        .iter()
+        .filter(|c| c["a"].as_str().unwrap().ends_with("-aliengo"))
+        .count();
+    assert_eq!(aliengo, 3, "the Aliengo: both URDFs and the one against the other");
     let metagym: Vec<&&Value> = asserted
         .iter()
         .filter(|c| c["b"].as_str().unwrap().starts_with("metagym-"))

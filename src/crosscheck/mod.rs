@@ -312,10 +312,14 @@ impl Default for Pybullet {
 }
 
 impl Pybullet {
-    /// pybullet's own A1 description, from the installed wheel.
-    pub fn data_a1_urdf(&self) -> Result<PathBuf, String> {
+    /// pybullet's own description of a robot (`pybullet_data/NAME/NAME.urdf`,
+    /// the A1's and the Aliengo's), from the installed wheel.
+    pub fn data_urdf(&self, name: &str) -> Result<PathBuf, String> {
+        let code = format!(
+            "import pybullet_data, os; print(os.path.join(pybullet_data.getDataPath(), '{name}', '{name}.urdf'))"
+        );
         let out = Command::new(&self.python)
-            .args(["-c", "import pybullet_data, os; print(os.path.join(pybullet_data.getDataPath(), 'a1', 'a1.urdf'))"])
+            .args(["-c", &code])
             .output()
             .map_err(|e| format!("cannot run {}: {e}", self.python))?;
         if !out.status.success() {
@@ -415,21 +419,41 @@ fn run_side(
     Ok(out)
 }
 
-/// The standard comparisons: gaitlab against pybullet on the project's A1
-/// asset and on pybullet's own A1 description; the asset against the
-/// description; and gaitlab's fast build (no broadphase self pairs, no
-/// disabled motor rows) against pybullet, reported but not asserted.
-pub fn standard_comparisons(base: &SimSetup, pybullet_a1: &Path) -> Vec<Comparison> {
+/// The standard comparisons of the robot `base` simulates: gaitlab against
+/// pybullet on the project's asset and on pybullet's own description of the
+/// robot (`pybullet_urdf`); the asset against the description; and, with
+/// `fast_build`, gaitlab's fast build (no broadphase self pairs, no disabled
+/// motor rows) against pybullet, reported but not asserted.
+pub fn standard_comparisons(
+    base: &SimSetup,
+    pybullet_urdf: &Path,
+    fast_build: bool,
+) -> Vec<Comparison> {
     let asset = base.clone();
     let description = SimSetup {
-        urdf: pybullet_a1.to_path_buf(),
+        urdf: pybullet_urdf.to_path_buf(),
         ..base.clone()
     };
+    let ours = base.urdf.display().to_string();
+    let theirs = pybullet_urdf
+        .iter()
+        .rev()
+        .take(3)
+        .collect::<Vec<_>>()
+        .into_iter()
+        .rev()
+        .collect::<PathBuf>()
+        .display()
+        .to_string();
+    let name = base
+        .urdf
+        .file_stem()
+        .map_or("robot".into(), |s| s.to_string_lossy().to_string());
     let mut fast = base.clone();
     fast.import.broadphase_self_pairs = false;
     fast.import.disabled_motor_rows = false;
     let side = |label: &str, pybullet: bool, setup: &SimSetup| Side {
-        label: label.into(),
+        label: format!("{label}-{name}"),
         engine: if pybullet {
             Engine::Pybullet
         } else {
@@ -437,32 +461,35 @@ pub fn standard_comparisons(base: &SimSetup, pybullet_a1: &Path) -> Vec<Comparis
         },
         setup: setup.clone(),
     };
-    vec![
+    let mut comparisons = vec![
         Comparison {
-            label: "gaitlab vs pybullet, assets/a1/a1.urdf".into(),
+            label: format!("gaitlab vs pybullet, {ours}"),
             a: side("gaitlab-asset", false, &asset),
             b: side("pybullet-asset", true, &asset),
             asserted: true,
         },
         Comparison {
-            label: "gaitlab vs pybullet, pybullet_data/a1/a1.urdf".into(),
+            label: format!("gaitlab vs pybullet, {theirs}"),
             a: side("gaitlab-pbdata", false, &description),
             b: side("pybullet-pbdata", true, &description),
             asserted: true,
         },
         Comparison {
-            label: "assets/a1/a1.urdf vs pybullet_data/a1/a1.urdf, both in pybullet".into(),
+            label: format!("{ours} vs {theirs}, both in pybullet"),
             a: side("pybullet-asset", true, &asset),
             b: side("pybullet-pbdata", true, &description),
             asserted: true,
         },
-        Comparison {
-            label: "gaitlab fast build vs pybullet, assets/a1/a1.urdf".into(),
+    ];
+    if fast_build {
+        comparisons.push(Comparison {
+            label: format!("gaitlab fast build vs pybullet, {ours}"),
             a: side("gaitlab-fast", false, &fast),
             b: side("pybullet-asset", true, &asset),
             asserted: false,
-        },
-    ]
+        });
+    }
+    comparisons
 }
 
 /// gaitlab's default profile (engine, import and ground at their

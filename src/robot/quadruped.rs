@@ -258,6 +258,20 @@ impl SimSetup {
         Ok(setup)
     }
 
+    /// This world with another robot: `urdf`, `motor`, `base_height` and
+    /// `initial_pose` from the spec at `robot`, every world setting kept.
+    pub fn with_robot(&self, robot: &Path) -> Result<Self, SimError> {
+        let spec = RobotSpec::from_file(robot)?;
+        Ok(Self {
+            robot: robot.to_path_buf(),
+            urdf: spec.urdf,
+            motor: spec.motor,
+            base_height: spec.start_height,
+            initial_pose: spec.default_pose,
+            ..self.clone()
+        })
+    }
+
     pub fn validate(&self) -> Result<(), String> {
         self.engine.validate()?;
         if self.substeps == 0 || self.substeps > 10_000 {
