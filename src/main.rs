@@ -107,6 +107,10 @@ enum Command {
         threads: usize,
         #[arg(long, default_value_t = 0)]
         seed: u64,
+        /// The world and robot (YAML, `SimSetup`, e.g. `profile: metagym`
+        /// and `robot: assets/aliengo/robot.yaml`); the paper's by default.
+        #[arg(long)]
+        settings: Option<PathBuf>,
         #[arg(long, default_value = "results/ftg")]
         out: PathBuf,
     },
@@ -330,6 +334,7 @@ fn main() -> ExitCode {
             episode_steps,
             threads,
             seed,
+            settings,
             out,
         } => {
             let es = gaitlab::ftg::es::EsConfig {
@@ -338,16 +343,7 @@ fn main() -> ExitCode {
                 threads,
                 ..Default::default()
             };
-            let env = gaitlab::env::EnvConfig::default();
-            gaitlab::ftg::run::run_ftg_es(
-                &env,
-                gaitlab::ftg::FtgConfig::default(),
-                es,
-                iterations,
-                seed,
-                &out,
-            )
-            .map(|s| {
+            ftg_es(settings.as_deref(), es, iterations, seed, &out).map(|s| {
                 println!("{s}");
                 println!(
                     "wrote {}/ftg.yaml, es.csv, foot_trajectories.svg/png",
@@ -544,6 +540,28 @@ fn cmd_experiment(
     Ok(())
 }
 
+/// `gaitlab ftg`: the ES alone, in the world and on the robot of
+/// `settings`, the FTG's feet where the robot's spec and URDF put them.
+fn ftg_es(
+    settings: Option<&std::path::Path>,
+    es: gaitlab::ftg::es::EsConfig,
+    iterations: usize,
+    seed: u64,
+    out: &std::path::Path,
+) -> Result<String, String> {
+    let env = gaitlab::env::EnvConfig {
+        sim: load_setup(settings)?,
+        ..Default::default()
+    };
+    let robot = gaitlab::robot::Quadruped::load(&env.sim).map_err(|e| e.to_string())?;
+    let ftg = gaitlab::ftg::FtgConfig {
+        nominal_feet: robot.spec.nominal_feet,
+        com_offset: robot.com_offset,
+        ..Default::default()
+    };
+    gaitlab::ftg::run::run_ftg_es(&env, ftg, es, iterations, seed, out)
+}
+
 /// The second robot the cross-check runs.
 const ALIENGO_SPEC: &str = "assets/aliengo/robot.yaml";
 
@@ -566,11 +584,8 @@ fn cmd_crosscheck(
             .map_err(|e| e.to_string())?
             .name)
     };
-    let mut comparisons = crosscheck::standard_comparisons(
-        &setup,
-        &pybullet.data_urdf(&robot_name(&setup)?)?,
-        true,
-    );
+    let mut comparisons =
+        crosscheck::standard_comparisons(&setup, &pybullet.data_urdf(&robot_name(&setup)?)?, true);
     comparisons.push(crosscheck::default_profile_comparison(&profile(
         "pybullet",
     )?));

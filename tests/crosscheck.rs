@@ -43,7 +43,10 @@ fn gaitlab_agrees_with_pybullet_and_metagym_bitwise() {
         .iter()
         .filter(|c| c["a"].as_str().unwrap().ends_with("-aliengo"))
         .count();
-    assert_eq!(aliengo, 3, "the Aliengo: both URDFs and the one against the other");
+    assert_eq!(
+        aliengo, 3,
+        "the Aliengo: both URDFs and the one against the other"
+    );
     let metagym: Vec<&&Value> = asserted
         .iter()
         .filter(|c| c["b"].as_str().unwrap().starts_with("metagym-"))

@@ -4,6 +4,7 @@
 
 use gaitlab::env::observation::{self, observe, OBS_DIM};
 use gaitlab::env::reward::{reward, RewardInput};
+use gaitlab::env::Term;
 use gaitlab::env::{
     fall_reason, EndReason, EnvConfig, EnvError, GaitEnv, Normalization, RewardConfig, RewardKind,
     TerminationConfig, VecEnv,
@@ -105,34 +106,39 @@ fn paper_reward_terms_by_hand() {
     s.base.linear_velocity = [0.5, 0.0, 0.0];
     s.foot_velocity = [[0.1, 0.0, 0.0]; 4];
     let t = reward(&cfg, &input(&s));
-    assert!((t.velocity - 0.5).abs() < 1e-12);
-    assert!((t.feet - 0.2 * 0.4).abs() < 1e-12);
+    assert!((t[Term::Velocity] - 0.5).abs() < 1e-12);
+    assert!((t[Term::Feet] - 0.2 * 0.4).abs() < 1e-12);
     assert_eq!(
-        (t.posture, t.collision, t.lost_contact, t.energy),
+        (
+            t[Term::Posture],
+            t[Term::Collision],
+            t[Term::LostContact],
+            t[Term::Energy]
+        ),
         (0.0, 0.0, 0.0, 0.0)
     );
     // Tilted by 0.1 rad roll and 0.1 pitch: -0.3 sqrt(0.02).
     let mut s = standing_state();
     s.rpy = [0.1, 0.1, 0.0];
     let t = reward(&cfg, &input(&s));
-    assert!((t.posture + 0.3 * 0.02f64.sqrt()).abs() < 1e-12);
+    assert!((t[Term::Posture] + 0.3 * 0.02f64.sqrt()).abs() < 1e-12);
     // A thigh on the ground: one non-foot link in contact.
     let s = standing_state();
     let mut i = input(&s);
     i.collisions = 1;
-    assert!((reward(&cfg, &i).collision + 0.1).abs() < 1e-12);
+    assert!((reward(&cfg, &i)[Term::Collision] + 0.1).abs() < 1e-12);
     // Three feet in the air: -0.1 max(3 - 2, 0); two in the air: nothing.
     let mut s = standing_state();
     s.foot_contact = [true, false, false, false];
-    assert!((reward(&cfg, &input(&s)).lost_contact + 0.1).abs() < 1e-12);
+    assert!((reward(&cfg, &input(&s))[Term::LostContact] + 0.1).abs() < 1e-12);
     s.foot_contact = [true, true, false, false];
-    assert_eq!(reward(&cfg, &input(&s)).lost_contact, 0.0);
+    assert_eq!(reward(&cfg, &input(&s))[Term::LostContact], 0.0);
     // Energy 2 J in the step: -0.2.
     let s = standing_state();
     let mut i = input(&s);
     i.energy = 2.0;
     let t = reward(&cfg, &i);
-    assert!((t.energy + 0.2).abs() < 1e-12);
+    assert!((t[Term::Energy] + 0.2).abs() < 1e-12);
     assert!((t.sum() + 0.2).abs() < 1e-12);
 }
 
@@ -149,15 +155,15 @@ fn etg_reward_caps_speed_and_penalises_termination() {
     i.terminated = true;
     let t = reward(&cfg, &i);
     assert!(
-        (t.velocity - 0.6).abs() < 1e-12,
+        (t[Term::Velocity] - 0.6).abs() < 1e-12,
         "capped at the desired 0.6 m/s: {}",
-        t.velocity
+        t[Term::Velocity]
     );
-    assert_eq!(t.termination, -1.0);
+    assert_eq!(t[Term::Termination], -1.0);
     assert!(
-        t.posture > 0.29,
+        t[Term::Posture] > 0.29,
         "upright bonus near 0.3 at full speed: {}",
-        t.posture
+        t[Term::Posture]
     );
 }
 
@@ -272,9 +278,9 @@ fn links_on_the_ground_are_collisions() {
         .count();
     assert!(touching > 0, "non-foot links on the ground");
     assert!(
-        (s.terms.collision + 0.1 * touching as f64).abs() < 1e-12,
+        (s.terms[Term::Collision] + 0.1 * touching as f64).abs() < 1e-12,
         "{} for {touching} links",
-        s.terms.collision
+        s.terms[Term::Collision]
     );
 }
 

@@ -108,6 +108,22 @@ fn a_tiny_experiment_writes_every_output() {
             .join(format!("figures/fig5_{alg}/snapshots.png"))
             .is_file());
     }
+    // The per-term log: each held-out episode's terms add up to its return
+    // (reward.scale 1).
+    let terms = std::fs::read_to_string(exp.join("eeppo/seed3/final_terms.csv")).unwrap();
+    let episodes = std::fs::read_to_string(exp.join("eeppo/seed3/final_episodes.csv")).unwrap();
+    assert!(terms
+        .starts_with("start,velocity,feet,posture,collision,lost_contact,energy,termination\n"));
+    assert_eq!(terms.lines().count(), episodes.lines().count());
+    for (t, e) in terms.lines().zip(episodes.lines()).skip(1) {
+        let sum: f64 = t
+            .split(',')
+            .skip(1)
+            .map(|v| v.parse::<f64>().unwrap())
+            .sum();
+        let ret: f64 = e.split(',').nth(1).unwrap().parse().unwrap();
+        assert!((sum - ret).abs() < 1e-5, "terms {t} against episode {e}");
+    }
     let eval = std::fs::read_to_string(exp.join("eeppo/seed3/eval.csv")).unwrap();
     assert_eq!(eval.lines().count(), 3, "evaluations at 512 and 1024 steps");
     assert!(eval.starts_with(

@@ -29,92 +29,9 @@ pub enum EnvLayer {
     Etgrl,
 }
 
-/// Which reward.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum RewardKind {
-    /// The paper's eq. 5-8.
-    Paper,
-    /// ETG-RL's shaped reward (MetaGym MonitorEnv.RewardShaping).
-    Etg,
-}
-
-/// Reward weights. Defaults: the paper's eq. 5-8 (= ETG-RL's Param_Dict).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct RewardConfig {
-    pub kind: RewardKind,
-    /// Weight of the base forward velocity (paper: 1.0).
-    pub base_velocity: f64,
-    /// Weight of the sum of the four toes' forward velocities (paper: 0.2).
-    pub feet_velocity: f64,
-    /// Weight of sqrt(roll^2 + pitch^2) (paper: 0.3).
-    pub posture: f64,
-    /// Weight of the number of non-foot links touching the ground (paper: 0.1).
-    pub collision: f64,
-    /// Weight of max(feet off the ground - 2, 0) (paper: 0.1).
-    pub lost_contact: f64,
-    /// Weight of the energy |tau . qdot| dt (paper: 0.1).
-    pub energy: f64,
-    /// ETG only: penalty on termination (Param_Dict 'done': 1).
-    pub termination: f64,
-    /// ETG only: desired speed that caps the velocity terms, m/s (train.py: 0.6).
-    pub desired_speed: f64,
-    /// Multiplies the total (1; ETG-RL's train.py: 5, the paper's ~3300 scale).
-    pub scale: f64,
-}
-
-impl Default for RewardConfig {
-    fn default() -> Self {
-        Self {
-            kind: RewardKind::Paper,
-            base_velocity: 1.0,
-            feet_velocity: 0.2,
-            posture: 0.3,
-            collision: 0.1,
-            lost_contact: 0.1,
-            energy: 0.1,
-            termination: 1.0,
-            desired_speed: 0.6,
-            scale: 1.0,
-        }
-    }
-}
-
-/// Fall rules (ETG-RL's MonitorEnv.terminate), each a value.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct TerminationConfig {
-    /// Body z-axis tilt beyond which the robot has fallen, degrees (60:
-    /// R[2][2] < 0.5).
-    pub max_tilt_deg: f64,
-    /// The base is too low when the mean foot height in the base frame is
-    /// above -this, m (0.1).
-    pub min_foot_depth: f64,
-    /// A foot above the base counts as a fall (ETG: yes).
-    pub foot_above_base: bool,
-    /// |yaw| beyond which the episode ends, rad. `null` (the default): no
-    /// heading limit, the paper's rule (a fall is the only termination);
-    /// ETG-RL's MonitorEnv: 0.6.
-    pub max_abs_yaw: Option<f64>,
-    /// ETG's "stuck" rule: the summed std of the last N base positions at or
-    /// below `stuck_std` ends the episode. 0 disables it (ETG: 10, 2e-4).
-    pub stuck_window: usize,
-    pub stuck_std: f64,
-}
-
-impl Default for TerminationConfig {
-    fn default() -> Self {
-        Self {
-            max_tilt_deg: 60.0,
-            min_foot_depth: 0.1,
-            foot_above_base: true,
-            max_abs_yaw: None,
-            stuck_window: 0,
-            stuck_std: 2e-4,
-        }
-    }
-}
+// The reward's and the terminations' settings live with their rules.
+pub use super::reward::{RewardConfig, RewardKind};
+pub use super::termination::TerminationConfig;
 
 /// How far a start departs from the nominal one (the default pose at rest
 /// at the origin, heading +x): each value uniform in +- the bound.

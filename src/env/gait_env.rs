@@ -5,10 +5,11 @@ use std::sync::Arc;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use super::config::{EnvConfig, EnvLayer, Start, TerminationConfig};
+use super::config::{EnvConfig, EnvLayer, Start};
 use super::etgrl::{EtgrlMemory, EtgrlView, SENSOR_DT};
-use super::observation::{base_rotation, observe, OBS_DIM};
+use super::observation::{observe, OBS_DIM};
 use super::reward::{reward, RewardInput, RewardTerms};
+pub use super::termination::{fall_reason, posture_fall, EndReason};
 use crate::robot::{Quadruped, QuadrupedSim, RobotState};
 use crate::sim::SimError;
 
@@ -37,74 +38,6 @@ pub enum EnvError {
     },
     #[error("invalid environment config: {0}")]
     Config(String),
-}
-
-/// Why an episode ended.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
-pub enum EndReason {
-    Tilt,
-    BaseTooLow,
-    FootAboveBase,
-    Yaw,
-    Stuck,
-    /// The 600-step limit: a truncation, not a termination.
-    TimeLimit,
-}
-
-/// The fall rules that look at one instant (ETG-RL's MonitorEnv.terminate
-/// without the stuck rule): `up_z` is the world z of the body z axis,
-/// `foot_z` the feet's heights in the base frame.
-pub fn posture_fall(
-    t: &TerminationConfig,
-    up_z: f64,
-    foot_z: [f64; 4],
-    yaw: f64,
-) -> Option<EndReason> {
-    if up_z < t.max_tilt_deg.to_radians().cos() {
-        return Some(EndReason::Tilt);
-    }
-    if foot_z.iter().sum::<f64>() / 4.0 > -t.min_foot_depth {
-        return Some(EndReason::BaseTooLow);
-    }
-    if t.foot_above_base && foot_z.iter().any(|z| *z > 0.0) {
-        return Some(EndReason::FootAboveBase);
-    }
-    if t.max_abs_yaw.is_some_and(|limit| yaw.abs() > limit) {
-        return Some(EndReason::Yaw);
-    }
-    None
-}
-
-/// The fall rules (ETG-RL's MonitorEnv.terminate) on a state, with the base
-/// positions of the episode so far (for the stuck rule).
-pub fn fall_reason(
-    t: &TerminationConfig,
-    s: &RobotState,
-    base_history: &[[f64; 3]],
-) -> Option<EndReason> {
-    let r = base_rotation(s);
-    let up_z = (r * nalgebra::Vector3::z())[2];
-    let base = nalgebra::Vector3::from(s.base.position);
-    let foot_z: [f64; 4] = std::array::from_fn(|f| {
-        (r.inverse() * (nalgebra::Vector3::from(s.foot_position[f]) - base))[2]
-    });
-    if let Some(reason) = posture_fall(t, up_z, foot_z, s.rpy[2]) {
-        return Some(reason);
-    }
-    if t.stuck_window > 0 && base_history.len() >= t.stuck_window {
-        let h = &base_history[base_history.len() - t.stuck_window..];
-        let n = h.len() as f64;
-        let std_sum: f64 = (0..3)
-            .map(|a| {
-                let m = h.iter().map(|p| p[a]).sum::<f64>() / n;
-                (h.iter().map(|p| (p[a] - m).powi(2)).sum::<f64>() / n).sqrt()
-            })
-            .sum();
-        if std_sum <= t.stuck_std {
-            return Some(EndReason::Stuck);
-        }
-    }
-    None
 }
 
 /// The outcome of one control step.

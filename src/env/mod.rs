@@ -7,6 +7,7 @@ pub mod gait_env;
 pub mod observation;
 pub mod reward;
 pub mod rl_adapter;
+pub mod termination;
 pub mod vec_env;
 
 pub use config::{
@@ -15,5 +16,5 @@ pub use config::{
 };
 pub use gait_env::{fall_reason, EndReason, EnvError, GaitEnv, Step, TrajectoryGenerator};
 pub use observation::OBS_DIM;
-pub use reward::RewardTerms;
+pub use reward::{RewardTerms, Term};
 pub use vec_env::{EpisodeStats, VecEnv, VecStep};

@@ -11,7 +11,7 @@ use super::config::{ExperimentConfig, Job};
 use super::trainer::{JobState, FINAL};
 
 /// The files of a finished job that the archive keeps.
-pub const FILES: [&str; 10] = [
+pub const FILES: [&str; 11] = [
     FINAL,
     super::guard::JOB_CONFIG,
     "eval.csv",
@@ -19,6 +19,7 @@ pub const FILES: [&str; 10] = [
     "train.csv",
     "timing.csv",
     "final_episodes.csv",
+    super::trainer::FINAL_TERMS,
     "final_trajectory.csv",
     "ftg.yaml",
     "es.csv",

@@ -19,7 +19,9 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use crate::env::observation::base_rotation;
-use crate::env::{EndReason, EnvConfig, GaitEnv, Start, StartNoise, TrajectoryGenerator, OBS_DIM};
+use crate::env::{
+    EndReason, EnvConfig, GaitEnv, RewardTerms, Start, StartNoise, TrajectoryGenerator, OBS_DIM,
+};
 use crate::robot::Quadruped;
 
 /// The evaluation protocol of an experiment (`evaluation:` in its file).
@@ -179,6 +181,10 @@ pub struct EvalSummary {
     pub pitch_mean: f64,
     pub pitch_max: f64,
     pub pitch_min: f64,
+    /// Each reward term summed over the episode, before `reward.scale`
+    /// (written to `final_terms.csv`; not kept in checkpoints).
+    #[serde(skip)]
+    pub terms: RewardTerms,
 }
 
 /// One recorded step: time, base x y z, roll pitch yaw, body-frame roll and
@@ -298,11 +304,13 @@ pub fn evaluate_from(
     let start_x = env.state().base.position[0];
     let mut steps = Vec::new();
     let (mut ret, mut fell) = (0.0, false);
+    let mut terms = RewardTerms::default();
     let mut end = None;
     for _ in 0..env_config.episode_steps {
         let s = env.step(&policy(&obs)?).map_err(|e| e.to_string())?;
         end = s.end;
         ret += s.reward;
+        terms.add(&s.terms);
         obs = s.obs;
         let st = env.state();
         let r = base_rotation(st);
@@ -349,6 +357,7 @@ pub fn evaluate_from(
         pitch_mean,
         pitch_max,
         pitch_min,
+        terms,
     };
     Ok((summary, steps))
 }
@@ -377,6 +386,17 @@ pub fn episodes_csv(episodes: &[EvalSummary], min_speed: f64) -> String {
             e.pitch_max,
             e.pitch_min
         );
+    }
+    out
+}
+
+/// Each held-out episode's reward terms (start index first), one column per
+/// term of `env::reward::Term`.
+pub fn terms_csv(episodes: &[EvalSummary]) -> String {
+    let mut out = format!("{}\n", RewardTerms::csv_header());
+    for (i, e) in episodes.iter().enumerate() {
+        let cells: Vec<String> = e.terms.0.iter().map(|v| format!("{v:.6}")).collect();
+        let _ = writeln!(out, "{i},{}", cells.join(","));
     }
     out
 }

@@ -16,7 +16,7 @@ use serde::{Deserialize, Serialize};
 
 use super::config::{Algorithm, ExperimentConfig, Job};
 use super::evaluation::{
-    end_name, episodes_csv, es_start, evaluate_protocol, trajectory_csv, EvalSummary,
+    end_name, episodes_csv, es_start, evaluate_protocol, terms_csv, trajectory_csv, EvalSummary,
     HeldOutSummary, END_REASONS, EPISODES_HEADER,
 };
 use crate::env::rl_adapter::GaitVecEnv;
@@ -124,6 +124,8 @@ pub struct FinalRecord {
 }
 
 pub const FINAL: &str = "final.json";
+/// Each held-out episode's reward terms (`evaluation::terms_csv`).
+pub const FINAL_TERMS: &str = "final_terms.csv";
 
 /// Seed of the environments after checkpoint `boundary`.
 fn boundary_seed(seed: u64, boundary: u64) -> u64 {
@@ -446,6 +448,8 @@ pub fn run_job(
         episodes_csv(&e.episodes, cfg.evaluation.min_speed).as_bytes(),
     )
     .map_err(|err| err.to_string())?;
+    write_atomic(&dir.join(FINAL_TERMS), terms_csv(&e.episodes).as_bytes())
+        .map_err(|err| err.to_string())?;
     let (summary, trajectory) = e.nominal.unwrap_or_default();
     write_atomic(
         &dir.join("final_trajectory.csv"),
