@@ -126,6 +126,8 @@ pub struct FinalRecord {
 pub const FINAL: &str = "final.json";
 /// Each held-out episode's reward terms (`evaluation::terms_csv`).
 pub const FINAL_TERMS: &str = "final_terms.csv";
+/// Wall time per session's stretch of training.
+const TIMING: &str = "timing.csv";
 
 /// Seed of the environments after checkpoint `boundary`.
 fn boundary_seed(seed: u64, boundary: u64) -> u64 {
@@ -214,7 +216,9 @@ fn generator(ftg: &Option<Ftg>) -> Option<Arc<dyn TrajectoryGenerator>> {
 
 /// Runs (or resumes, or skips if finished) one job, its environments on
 /// `threads` workers (the numbers are the same for any count); returns its
-/// final record.
+/// final record. The phases, in their fixed order: open the job directory,
+/// start or resume, then per learner iteration collect (and log), ES,
+/// evaluate, checkpoint; finally finish.
 pub fn run_job(
     cfg: &ExperimentConfig,
     job: Job,
@@ -225,105 +229,141 @@ pub fn run_job(
     let dir = job.dir(&cfg.experiment_dir());
     // One process per job; the lock goes when this function returns.
     let _lock = super::guard::lock(&dir)?;
-    if restart {
-        clear_job_dir(&dir)?;
+    if let Some(done) = open(cfg, job, restart, &dir)? {
+        return Ok(done);
     }
-    recover_job_dir(&dir)?;
+    let mut run = JobRun::start_or_resume(cfg, job, threads, dir)?;
+    while run.learner.steps() < run.total_steps {
+        run.collect(progress)?;
+        run.es_phase()?;
+        run.evaluate_phase()?;
+        run.checkpoint_phase()?;
+    }
+    let record = run.finish()?;
+    super::archive::store(cfg, job, restart)?;
+    Ok(record)
+}
+
+/// Opens the (locked) job directory: clears it for `--restart`, repairs an
+/// interrupted checkpoint write, restores the job from the archive, checks
+/// the settings it ran with. Returns the final record of a finished job.
+fn open(
+    cfg: &ExperimentConfig,
+    job: Job,
+    restart: bool,
+    dir: &Path,
+) -> Result<Option<FinalRecord>, String> {
+    if restart {
+        clear_job_dir(dir)?;
+    }
+    recover_job_dir(dir)?;
     let final_path = dir.join(FINAL);
     if !restart && !final_path.exists() {
         super::archive::restore(cfg, job)?;
     }
     // Resumed, restored or finished: only under the settings it ran with.
-    super::guard::check_config(cfg, job, &dir)?;
-    if final_path.exists() {
-        super::archive::store(cfg, job, false)?;
-        let text = std::fs::read_to_string(&final_path)
-            .map_err(|e| format!("{}: {e}", final_path.display()))?;
-        return serde_json::from_str(&text).map_err(|e| format!("{}: {e}", final_path.display()));
+    super::guard::check_config(cfg, job, dir)?;
+    if !final_path.exists() {
+        return Ok(None);
     }
-    std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-    let ckpt = checkpoint_dir(&dir);
-    let a1 = Arc::new(Quadruped::load(&cfg.env.sim).map_err(|e| e.to_string())?);
-    let mut env = GaitVecEnv::new(cfg.env.clone(), cfg.num_envs, threads)?;
-    let algorithm = job.algorithm;
-    let total_steps = cfg.total_steps_for(algorithm);
-    let (mut learner, mut state) = if ckpt.exists() {
-        let (learner, extra) = crate::rl::learner::load(&ckpt, cfg.num_envs)?;
-        let wanted = if algorithm.is_sac() { "sac" } else { "ppo" };
-        if learner.kind() != wanted || crate::rl::checkpoint::saved_policy_only(&ckpt)? {
-            return Err(format!(
-                "checkpoint {}: a {} checkpoint{}, but {} resumes from a full {wanted} one",
-                ckpt.display(),
-                learner.kind(),
-                if learner.kind() == wanted {
-                    " without its training state"
-                } else {
-                    ""
-                },
-                job.id()
-            ));
-        }
-        let state: JobState = serde_json::from_value(extra)
-            .map_err(|e| format!("checkpoint {}: job state: {e}", ckpt.display()))?;
-        (learner, state)
-    } else {
-        let learner = new_learner(cfg, algorithm, total_steps, job.seed)?;
-        let ftg = if algorithm.uses_ftg() {
+    super::archive::store(cfg, job, false)?;
+    let text = std::fs::read_to_string(&final_path)
+        .map_err(|e| format!("{}: {e}", final_path.display()))?;
+    serde_json::from_str(&text)
+        .map(Some)
+        .map_err(|e| format!("{}: {e}", final_path.display()))
+}
+
+/// A job in progress: what it trains, on what, and where it writes.
+struct JobRun<'a> {
+    cfg: &'a ExperimentConfig,
+    job: Job,
+    threads: usize,
+    dir: PathBuf,
+    total_steps: u64,
+    robot: Arc<Quadruped>,
+    env: GaitVecEnv,
+    learner: Box<dyn Learner>,
+    state: JobState,
+    /// The FTG the ES perturbs (the config's, refitted each phase).
+    base_ftg: Option<Ftg>,
+    started: Instant,
+    timing: String,
+    log_every: u64,
+    next_log: u64,
+}
+
+impl<'a> JobRun<'a> {
+    /// A fresh learner and state, or the checkpoint's.
+    fn start_or_resume(
+        cfg: &'a ExperimentConfig,
+        job: Job,
+        threads: usize,
+        dir: PathBuf,
+    ) -> Result<Self, String> {
+        std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+        let ckpt = checkpoint_dir(&dir);
+        let robot = Arc::new(Quadruped::load(&cfg.env.sim).map_err(|e| e.to_string())?);
+        let mut env = GaitVecEnv::new(cfg.env.clone(), cfg.num_envs, threads)?;
+        let algorithm = job.algorithm;
+        let total_steps = cfg.total_steps_for(algorithm);
+        let (mut learner, state) = if ckpt.exists() {
+            resume(&ckpt, cfg, job)?
+        } else {
+            start(cfg, job, total_steps)?
+        };
+        env.set_generator(generator(&state.ftg));
+        learner.begin(&mut env, boundary_seed(job.seed, state.boundary))?;
+        let base_ftg = if algorithm.uses_ftg() {
             Some(Ftg::fit(cfg.ftg.clone())?)
         } else {
             None
         };
-        let es = if algorithm.uses_es() {
-            Some(Es::new(cfg.es.clone(), cfg.ftg.key_points.len(), job.seed))
-        } else {
-            None
-        };
-        let state = JobState {
-            boundary: 0,
-            es_steps: 0,
-            es_steps_reused: 0,
-            next_eval: cfg.eval_every,
-            next_es: cfg.es_schedule.start_steps.max(cfg.es_schedule.every_steps),
-            next_checkpoint: cfg.checkpoint_every,
-            ftg,
-            es,
-            eval_rows: Vec::new(),
-            train_rows: Vec::new(),
-            es_rows: Vec::new(),
-        };
-        (learner, state)
-    };
-    env.set_generator(generator(&state.ftg));
-    learner.begin(&mut env, boundary_seed(job.seed, state.boundary))?;
-    let base_ftg = if algorithm.uses_ftg() {
-        Some(Ftg::fit(cfg.ftg.clone())?)
-    } else {
-        None
-    };
-    let evaluate_now = |learner: &dyn Learner, state: &JobState| {
-        evaluate_protocol(
-            &cfg.evaluation,
-            &cfg.env,
-            &a1,
-            generator(&state.ftg),
-            &|o| act(learner, o),
+        let timing = std::fs::read_to_string(dir.join(TIMING))
+            .unwrap_or_else(|_| "learner_steps,es_steps,wall_seconds_this_session\n".into());
+        let log_every = (cfg.eval_every / 4).max(1);
+        let next_log = learner.steps() + log_every;
+        Ok(Self {
+            cfg,
+            job,
             threads,
+            dir,
+            total_steps,
+            robot,
+            env,
+            learner,
+            state,
+            base_ftg,
+            started: Instant::now(),
+            timing,
+            log_every,
+            next_log,
+        })
+    }
+
+    fn evaluate_now(&self) -> Result<super::evaluation::Evaluation, String> {
+        let learner = self.learner.as_ref();
+        evaluate_protocol(
+            &self.cfg.evaluation,
+            &self.cfg.env,
+            &self.robot,
+            generator(&self.state.ftg),
+            &|o| act(learner, o),
+            self.threads,
         )
-    };
-    let started = Instant::now();
-    let timing_path = dir.join("timing.csv");
-    let mut timing = std::fs::read_to_string(&timing_path)
-        .unwrap_or_else(|_| "learner_steps,es_steps,wall_seconds_this_session\n".into());
-    let log_every = (cfg.eval_every / 4).max(1);
-    let mut next_log = learner.steps() + log_every;
-    while learner.steps() < total_steps {
-        learner.advance(&mut env)?;
-        let steps = learner.steps();
-        // A log row at every checkpoint too, so that no finished episode is
-        // pending across a boundary (a resumed run would not see it).
-        if steps >= next_log || steps >= total_steps || steps >= state.next_checkpoint {
-            next_log = steps + log_every;
-            let eps: Vec<_> = env.finished.drain(..).collect();
+    }
+
+    /// Collect: one learner iteration (rollout and update); a log row of
+    /// the training episodes at each log point and at every checkpoint, so
+    /// that no finished episode is pending across a boundary (a resumed run
+    /// would not see it).
+    fn collect(&mut self, progress: &dyn Progress) -> Result<(), String> {
+        self.learner.advance(&mut self.env)?;
+        let steps = self.learner.steps();
+        let state = &mut self.state;
+        if steps >= self.next_log || steps >= self.total_steps || steps >= state.next_checkpoint {
+            self.next_log = steps + self.log_every;
+            let eps: Vec<_> = self.env.finished.drain(..).collect();
             let n = eps.len().max(1) as f64;
             let row = TrainRow {
                 learner_steps: steps,
@@ -349,142 +389,235 @@ pub fn run_job(
             );
             state.train_rows.push(row);
         }
-        // ES phase: the current policy scores each sampled trajectory.
-        if let (Some(es), Some(base)) = (state.es.as_mut(), base_ftg.as_ref()) {
-            if steps >= state.next_es {
-                state.next_es += cfg.es_schedule.every_steps;
-                let reuse = algorithm.reuses_es_experience();
-                let mut winner = None;
-                {
-                    let l: &dyn Learner = learner.as_ref();
-                    // EEPPO scores with the deterministic policy; eeppo_reuse
-                    // with the stochastic one, whose episodes PPO can learn from.
-                    let policy = move |obs: &[f64; OBS_DIM], rng: &mut rand_chacha::ChaCha8Rng| {
-                        if reuse {
-                            sample(l, obs, rng)
-                        } else {
-                            act(l, obs)
-                        }
-                    };
-                    // The job's threads score the candidates (the same
-                    // numbers for any count).
-                    es.config.threads = threads;
-                    for _ in 0..cfg.es_schedule.iterations {
-                        // Its own stream of starts: never the held-out ones
-                        // (the first as with a single start, the others on
-                        // indices no iteration reaches).
-                        let starts: Vec<_> = (0..es.config.starts.max(1) as u64)
-                            .map(|j| {
-                                let index = es.iteration as u64 + (j << 40);
-                                es_start(&cfg.evaluation.start, job.seed, index)
-                            })
-                            .collect();
-                        let (ftg, it, episode) =
-                            es.iterate(base, &cfg.env, &a1, &policy, &starts)?;
-                        state.es_steps += it.env_steps as u64;
-                        state.es_rows.push(EsRow {
-                            learner_steps: steps,
-                            iteration: it.iteration,
-                            current: it.current,
-                            best_sample: it.best_sample,
-                            mean_sample: it.mean_sample,
-                            adopted: it.adopted,
-                            sigma: it.sigma,
-                            env_steps: it.env_steps,
-                            max_offset: es
-                                .theta
-                                .iter()
-                                .flat_map(|t| t.iter().map(|v| v.abs()))
-                                .fold(0.0, f64::max),
-                        });
-                        state.ftg = Some(ftg);
-                        winner = episode;
-                    }
-                }
-                // The last iteration's winner rolled the FTG PPO continues with.
+        Ok(())
+    }
+
+    /// ES: when due, the current policy scores each sampled trajectory.
+    fn es_phase(&mut self) -> Result<(), String> {
+        let steps = self.learner.steps();
+        let (cfg, job, algorithm) = (self.cfg, self.job, self.job.algorithm);
+        let state = &mut self.state;
+        let (Some(es), Some(base)) = (state.es.as_mut(), self.base_ftg.as_ref()) else {
+            return Ok(());
+        };
+        if steps < state.next_es {
+            return Ok(());
+        }
+        state.next_es += cfg.es_schedule.every_steps;
+        let reuse = algorithm.reuses_es_experience();
+        let mut winner = None;
+        {
+            let l: &dyn Learner = self.learner.as_ref();
+            // EEPPO scores with the deterministic policy; eeppo_reuse
+            // with the stochastic one, whose episodes PPO can learn from.
+            let policy = move |obs: &[f64; OBS_DIM], rng: &mut rand_chacha::ChaCha8Rng| {
                 if reuse {
-                    if let Some(ep) = &winner {
-                        learner.add_external_episode(&external_episode(ep))?;
-                        state.es_steps_reused += ep.rewards.len() as u64;
-                    }
+                    sample(l, obs, rng)
+                } else {
+                    act(l, obs)
                 }
-                env.set_generator(generator(&state.ftg));
+            };
+            // The job's threads score the candidates (the same numbers for
+            // any count).
+            es.config.threads = self.threads;
+            for _ in 0..cfg.es_schedule.iterations {
+                // Its own stream of starts: never the held-out ones (the
+                // first as with a single start, the others on indices no
+                // iteration reaches).
+                let starts: Vec<_> = (0..es.config.starts.max(1) as u64)
+                    .map(|j| {
+                        let index = es.iteration as u64 + (j << 40);
+                        es_start(&cfg.evaluation.start, job.seed, index)
+                    })
+                    .collect();
+                let (ftg, it, episode) =
+                    es.iterate(base, &cfg.env, &self.robot, &policy, &starts)?;
+                state.es_steps += it.env_steps as u64;
+                state.es_rows.push(EsRow {
+                    learner_steps: steps,
+                    iteration: it.iteration,
+                    current: it.current,
+                    best_sample: it.best_sample,
+                    mean_sample: it.mean_sample,
+                    adopted: it.adopted,
+                    sigma: it.sigma,
+                    env_steps: it.env_steps,
+                    max_offset: es
+                        .theta
+                        .iter()
+                        .flat_map(|t| t.iter().map(|v| v.abs()))
+                        .fold(0.0, f64::max),
+                });
+                state.ftg = Some(ftg);
+                winner = episode;
             }
         }
-        if steps >= state.next_eval {
-            state.next_eval += cfg.eval_every;
-            let e = evaluate_now(learner.as_ref(), &state)?;
-            state.eval_rows.push(EvalRow {
-                learner_steps: steps,
-                es_steps: state.es_steps,
-                held_out: e.summary,
-                episodes: e.episodes,
-                summary: e.nominal.map(|n| n.0).unwrap_or_default(),
-            });
+        // The last iteration's winner rolled the FTG PPO continues with.
+        if reuse {
+            if let Some(ep) = &winner {
+                self.learner.add_external_episode(&external_episode(ep))?;
+                state.es_steps_reused += ep.rewards.len() as u64;
+            }
         }
-        if steps >= state.next_checkpoint && steps < total_steps {
-            state.next_checkpoint += cfg.checkpoint_every;
-            state.boundary += 1;
-            learner.save(
-                &ckpt,
-                serde_json::to_value(&state).map_err(|e| e.to_string())?,
-            )?;
-            write_logs(&dir, &state, cfg.evaluation.min_speed)?;
-            timing.push_str(&format!(
-                "{steps},{},{:.1}\n",
-                state.es_steps,
-                started.elapsed().as_secs_f64()
-            ));
-            write_atomic(&timing_path, timing.as_bytes()).map_err(|e| e.to_string())?;
-            learner.begin(&mut env, boundary_seed(job.seed, state.boundary))?;
-        }
+        self.env.set_generator(generator(&state.ftg));
+        Ok(())
     }
-    // The final evaluation, its per-episode and step-by-step records, and
-    // the done marker last.
-    let e = evaluate_now(learner.as_ref(), &state)?;
-    write_logs(&dir, &state, cfg.evaluation.min_speed)?;
-    write_atomic(
-        &dir.join("final_episodes.csv"),
-        episodes_csv(&e.episodes, cfg.evaluation.min_speed).as_bytes(),
-    )
-    .map_err(|err| err.to_string())?;
-    write_atomic(&dir.join(FINAL_TERMS), terms_csv(&e.episodes).as_bytes())
+
+    /// Evaluate: when due, the held-out protocol.
+    fn evaluate_phase(&mut self) -> Result<(), String> {
+        let steps = self.learner.steps();
+        if steps < self.state.next_eval {
+            return Ok(());
+        }
+        self.state.next_eval += self.cfg.eval_every;
+        let e = self.evaluate_now()?;
+        self.state.eval_rows.push(EvalRow {
+            learner_steps: steps,
+            es_steps: self.state.es_steps,
+            held_out: e.summary,
+            episodes: e.episodes,
+            summary: e.nominal.map(|n| n.0).unwrap_or_default(),
+        });
+        Ok(())
+    }
+
+    /// Checkpoint: when due (and not at the end), the learner and the job
+    /// state, the logs, the timing; then the environments restart from the
+    /// boundary's seed.
+    fn checkpoint_phase(&mut self) -> Result<(), String> {
+        let steps = self.learner.steps();
+        if steps < self.state.next_checkpoint || steps >= self.total_steps {
+            return Ok(());
+        }
+        self.state.next_checkpoint += self.cfg.checkpoint_every;
+        self.state.boundary += 1;
+        self.learner.save(
+            &checkpoint_dir(&self.dir),
+            serde_json::to_value(&self.state).map_err(|e| e.to_string())?,
+        )?;
+        write_logs(&self.dir, &self.state, self.cfg.evaluation.min_speed)?;
+        self.record_time()?;
+        self.learner.begin(
+            &mut self.env,
+            boundary_seed(self.job.seed, self.state.boundary),
+        )?;
+        Ok(())
+    }
+
+    fn record_time(&mut self) -> Result<(), String> {
+        self.timing.push_str(&format!(
+            "{},{},{:.1}\n",
+            self.learner.steps(),
+            self.state.es_steps,
+            self.started.elapsed().as_secs_f64()
+        ));
+        write_atomic(&self.dir.join(TIMING), self.timing.as_bytes()).map_err(|e| e.to_string())
+    }
+
+    /// Finish: the final evaluation, its per-episode, per-term and
+    /// step-by-step records, the FTG, the compact policy, and the done
+    /// marker last; the checkpoint goes.
+    fn finish(mut self) -> Result<FinalRecord, String> {
+        let (cfg, dir) = (self.cfg, self.dir.clone());
+        let e = self.evaluate_now()?;
+        write_logs(&dir, &self.state, cfg.evaluation.min_speed)?;
+        write_atomic(
+            &dir.join("final_episodes.csv"),
+            episodes_csv(&e.episodes, cfg.evaluation.min_speed).as_bytes(),
+        )
         .map_err(|err| err.to_string())?;
-    let (summary, trajectory) = e.nominal.unwrap_or_default();
-    write_atomic(
-        &dir.join("final_trajectory.csv"),
-        trajectory_csv(&trajectory).as_bytes(),
-    )
-    .map_err(|e| e.to_string())?;
-    if let Some(ftg) = &state.ftg {
-        write_atomic(&dir.join("ftg.yaml"), ftg.to_yaml()?.as_bytes())
-            .map_err(|e| e.to_string())?;
+        write_atomic(&dir.join(FINAL_TERMS), terms_csv(&e.episodes).as_bytes())
+            .map_err(|err| err.to_string())?;
+        let (summary, trajectory) = e.nominal.unwrap_or_default();
+        write_atomic(
+            &dir.join("final_trajectory.csv"),
+            trajectory_csv(&trajectory).as_bytes(),
+        )
+        .map_err(|e| e.to_string())?;
+        if let Some(ftg) = &self.state.ftg {
+            write_atomic(&dir.join("ftg.yaml"), ftg.to_yaml()?.as_bytes())
+                .map_err(|e| e.to_string())?;
+        }
+        self.learner.save_policy(
+            &dir.join(super::archive::POLICY),
+            serde_json::to_value(self.state.compact()).map_err(|e| e.to_string())?,
+        )?;
+        self.record_time()?;
+        let record = FinalRecord {
+            algorithm: self.job.algorithm.name().into(),
+            seed: self.job.seed,
+            learner_steps: self.learner.steps(),
+            es_steps: self.state.es_steps,
+            es_steps_reused: self.state.es_steps_reused,
+            held_out: e.summary,
+            evaluation: summary,
+        };
+        let json = serde_json::to_string_pretty(&record).map_err(|e| e.to_string())?;
+        write_atomic(&dir.join(FINAL), json.as_bytes()).map_err(|e| e.to_string())?;
+        let _ = std::fs::remove_dir_all(checkpoint_dir(&dir));
+        Ok(record)
     }
-    learner.save_policy(
-        &dir.join(super::archive::POLICY),
-        serde_json::to_value(state.compact()).map_err(|e| e.to_string())?,
-    )?;
-    timing.push_str(&format!(
-        "{},{},{:.1}\n",
-        learner.steps(),
-        state.es_steps,
-        started.elapsed().as_secs_f64()
-    ));
-    write_atomic(&timing_path, timing.as_bytes()).map_err(|e| e.to_string())?;
-    let record = FinalRecord {
-        algorithm: algorithm.name().into(),
-        seed: job.seed,
-        learner_steps: learner.steps(),
-        es_steps: state.es_steps,
-        es_steps_reused: state.es_steps_reused,
-        held_out: e.summary,
-        evaluation: summary,
+}
+
+/// A fresh learner and job state.
+fn start(
+    cfg: &ExperimentConfig,
+    job: Job,
+    total_steps: u64,
+) -> Result<(Box<dyn Learner>, JobState), String> {
+    let algorithm = job.algorithm;
+    let learner = new_learner(cfg, algorithm, total_steps, job.seed)?;
+    let ftg = if algorithm.uses_ftg() {
+        Some(Ftg::fit(cfg.ftg.clone())?)
+    } else {
+        None
     };
-    let json = serde_json::to_string_pretty(&record).map_err(|e| e.to_string())?;
-    write_atomic(&final_path, json.as_bytes()).map_err(|e| e.to_string())?;
-    let _ = std::fs::remove_dir_all(&ckpt);
-    super::archive::store(cfg, job, restart)?;
-    Ok(record)
+    let es = if algorithm.uses_es() {
+        Some(Es::new(cfg.es.clone(), cfg.ftg.key_points.len(), job.seed))
+    } else {
+        None
+    };
+    let state = JobState {
+        boundary: 0,
+        es_steps: 0,
+        es_steps_reused: 0,
+        next_eval: cfg.eval_every,
+        next_es: cfg.es_schedule.start_steps.max(cfg.es_schedule.every_steps),
+        next_checkpoint: cfg.checkpoint_every,
+        ftg,
+        es,
+        eval_rows: Vec::new(),
+        train_rows: Vec::new(),
+        es_rows: Vec::new(),
+    };
+    Ok((learner, state))
+}
+
+/// The learner and job state of a checkpoint, which must be a full one of
+/// the job's kind.
+fn resume(
+    ckpt: &Path,
+    cfg: &ExperimentConfig,
+    job: Job,
+) -> Result<(Box<dyn Learner>, JobState), String> {
+    let (learner, extra) = crate::rl::learner::load(ckpt, cfg.num_envs)?;
+    let wanted = if job.algorithm.is_sac() { "sac" } else { "ppo" };
+    if learner.kind() != wanted || crate::rl::checkpoint::saved_policy_only(ckpt)? {
+        return Err(format!(
+            "checkpoint {}: a {} checkpoint{}, but {} resumes from a full {wanted} one",
+            ckpt.display(),
+            learner.kind(),
+            if learner.kind() == wanted {
+                " without its training state"
+            } else {
+                ""
+            },
+            job.id()
+        ));
+    }
+    let state: JobState = serde_json::from_value(extra)
+        .map_err(|e| format!("checkpoint {}: job state: {e}", ckpt.display()))?;
+    Ok((learner, state))
 }
 
 /// Empties a job directory but for its lock (`--restart`).
