@@ -564,6 +564,32 @@ fn runs_from_any_directory() {
     let (ok, out) = stand(&["--steps", "5", "--urdf", "assets/b2/b2.urdf"]);
     assert!(!ok);
     assert!(String::from_utf8_lossy(&out.stderr).contains("assets/b2/b2.urdf"));
+    // The bundled Aliengo too, by its spec; a spec that is neither on disk
+    // nor bundled is an error naming the settings file and the spec.
+    std::fs::write(
+        d.join("aliengo.yaml"),
+        "profile: metagym\nrobot: assets/aliengo/robot.yaml\n",
+    )
+    .unwrap();
+    let (ok, out) = stand(&[
+        "--steps",
+        "5",
+        "--settings",
+        "aliengo.yaml",
+        "--out",
+        "a.csv",
+    ]);
+    assert!(ok, "{}", String::from_utf8_lossy(&out.stderr));
+    let aliengo = std::fs::read_to_string(d.join("a.csv")).unwrap();
+    assert_ne!(aliengo, csv, "another robot, another standing height");
+    std::fs::write(d.join("b2.yaml"), "robot: assets/b2/robot.yaml\n").unwrap();
+    let (ok, out) = stand(&["--steps", "5", "--settings", "b2.yaml"]);
+    assert!(!ok);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("b2.yaml") && err.contains("assets/b2/robot.yaml"),
+        "{err}"
+    );
     // --out to a device is written through (not replaced by a file), and to
     // a symlink writes the file it points to, keeping the link.
     let (ok, out) = stand(&["--steps", "3", "--out", "/dev/stdout"]);

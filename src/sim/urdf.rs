@@ -101,8 +101,13 @@ fn shape_of(path: &Path, link: &str, c: &urdf_rs::Collision) -> Result<ShapeDesc
 /// and does not exist from the working directory (gaitlab run from
 /// elsewhere, or installed) reads the embedded copy. A file that exists is
 /// always read from disk, so an edited asset takes effect.
-pub const BUNDLED_URDFS: [(&str, &str); 1] =
-    [("assets/a1/a1.urdf", include_str!("../../assets/a1/a1.urdf"))];
+pub const BUNDLED_URDFS: [(&str, &str); 2] = [
+    ("assets/a1/a1.urdf", include_str!("../../assets/a1/a1.urdf")),
+    (
+        "assets/aliengo/aliengo.urdf",
+        include_str!("../../assets/aliengo/aliengo.urdf"),
+    ),
+];
 
 impl RobotModel {
     /// Parses a URDF file (or the bundled copy of a missing `assets/` path,
