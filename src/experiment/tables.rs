@@ -368,15 +368,30 @@ pub fn write_all(dir: &Path) -> Result<Vec<PathBuf>, String> {
         ));
     }
     let tdir = dir.join("tables");
-    let fdir = dir.join("figures");
     let mut written = Vec::new();
     let mut put = |path: PathBuf, text: String| -> Result<(), String> {
         write_atomic(&path, text.as_bytes()).map_err(|e| format!("{}: {e}", path.display()))?;
         written.push(path);
         Ok(())
     };
+    let mut by_alg: BTreeMap<usize, Vec<&JobResults>> = BTreeMap::new();
+    for j in &jobs {
+        by_alg.entry(order(&j.algorithm)).or_default().push(j);
+    }
+    for (name, (md, csv)) in [
+        ("table1", table1(&jobs)),
+        ("comparison", comparison(&by_alg)),
+        ("heldout", held_out_tables(&by_alg)),
+    ] {
+        put(tdir.join(format!("{name}.md")), md)?;
+        put(tdir.join(format!("{name}.csv")), csv)?;
+    }
+    written.extend(figures(&by_alg, &dir.join("figures"))?);
+    Ok(written)
+}
 
-    // (a) Table 1: roll and pitch of the final EEPPO policy.
+/// (a) Table 1: roll and pitch of the final EEPPO policy (markdown, CSV).
+fn table1(jobs: &[JobResults]) -> (String, String) {
     let eeppo: Vec<&JobResults> = jobs.iter().filter(|j| j.algorithm == "eeppo").collect();
     let mut md = String::from(
         "# Table 1: roll and pitch over a 600-step evaluation of the final EEPPO policy (rad)\n\n",
@@ -446,14 +461,12 @@ pub fn write_all(dir: &Path) -> Result<Vec<PathBuf>, String> {
     if eeppo.is_empty() {
         md.push_str("\nNo finished EEPPO job yet.\n");
     }
-    put(tdir.join("table1.md"), md)?;
-    put(tdir.join("table1.csv"), csv)?;
+    (md, csv)
+}
 
-    // (b) Algorithms compared, with the paper's numbers where it gives them.
-    let mut by_alg: BTreeMap<usize, Vec<&JobResults>> = BTreeMap::new();
-    for j in &jobs {
-        by_alg.entry(order(&j.algorithm)).or_default().push(j);
-    }
+/// (b) Algorithms compared from the nominal start, with the paper's numbers
+/// where it gives them (markdown, CSV).
+fn comparison(by_alg: &BTreeMap<usize, Vec<&JobResults>>) -> (String, String) {
     let mut md = String::from(
         "# Algorithms compared: the final policy from the nominal start (a secondary metric; the held-out \
          evaluation is in heldout.md), mean +- sample SD over seeds\n\n\
@@ -563,14 +576,17 @@ pub fn write_all(dir: &Path) -> Result<Vec<PathBuf>, String> {
     md.push_str(
         "\nThe paper's return (~3300) is on ETG-RL's x5 reward scale; compare it with `env.reward.scale: 5` runs, or divide by 5.\n",
     );
-    put(tdir.join("comparison.md"), md)?;
-    put(tdir.join("comparison.csv"), csv)?;
-    let (md, csv) = held_out_tables(&by_alg);
-    put(tdir.join("heldout.md"), md)?;
-    put(tdir.join("heldout.csv"), csv)?;
+    (md, csv)
+}
 
-    // Figures.
-    std::fs::create_dir_all(&fdir).map_err(|e| format!("{}: {e}", fdir.display()))?;
+/// The figures (fig. 3-8 and the held-out success curves) into `fdir`;
+/// returns the SVGs written (each has its PNG beside it).
+fn figures(
+    by_alg: &BTreeMap<usize, Vec<&JobResults>>,
+    fdir: &Path,
+) -> Result<Vec<PathBuf>, String> {
+    let mut written = Vec::new();
+    std::fs::create_dir_all(fdir).map_err(|e| format!("{}: {e}", fdir.display()))?;
     let panel = |title: &str, x_label: &str, y_label: &str, key: &str, x_key: &str| {
         let (lines, bands): (Vec<Line>, Vec<Option<Band>>) = by_alg
             .values()
