@@ -120,8 +120,22 @@ fn merge(base: &mut serde_yaml_ng::Value, overlay: &serde_yaml_ng::Value) {
 /// variant.
 pub fn variant_env(base: &EnvConfig, variant: &Variant) -> Result<EnvConfig, String> {
     let mut value = serde_yaml_ng::to_value(base).map_err(|e| e.to_string())?;
-    // A profile name for `sim` replaces the whole mapping.
-    merge(&mut value, &variant.env);
+    // A profile name for `sim` replaces the whole mapping: the profile's
+    // world with the job's own robot.
+    let mut overlay = variant.env.clone();
+    if let Some(serde_yaml_ng::Value::String(name)) = overlay.get("sim").cloned() {
+        let robot = serde_yaml_ng::to_value(&base.sim.robot).map_err(|e| e.to_string())?;
+        let mut sim = serde_yaml_ng::Mapping::new();
+        sim.insert("profile".into(), name.into());
+        sim.insert("robot".into(), robot);
+        if let Some(v) = value.get_mut("sim") {
+            *v = serde_yaml_ng::Value::Mapping(sim);
+        }
+        if let Some(o) = overlay.as_mapping_mut() {
+            o.remove("sim");
+        }
+    }
+    merge(&mut value, &overlay);
     let env: EnvConfig = serde_yaml_ng::from_value(value)
         .map_err(|e| format!("variant '{}': env: {e}", variant.name))?;
     env.validate()
@@ -496,4 +510,27 @@ pub fn write_tables(cfg: &SensitivityConfig, out: &Path) -> Result<Vec<PathBuf>,
         written.push(path);
     }
     Ok(written)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_world_profile_keeps_the_jobs_robot() {
+        let aliengo =
+            serde_yaml_ng::from_str("sim: {profile: metagym, robot: assets/aliengo/robot.yaml}\n")
+                .unwrap();
+        let base: EnvConfig = serde_yaml_ng::from_value(aliengo).unwrap();
+        let variant = Variant {
+            name: "world_gaitlab_v1".into(),
+            about: String::new(),
+            env: serde_yaml_ng::from_str("{sim: gaitlab_v1}").unwrap(),
+        };
+        let env = variant_env(&base, &variant).unwrap();
+        assert_eq!(env.sim.robot, base.sim.robot);
+        assert_eq!(env.sim.urdf, base.sim.urdf);
+        assert_eq!(env.sim.base_height, 0.35, "the Aliengo's start height");
+        assert!(env.sim.engine.cone_friction, "gaitlab_v1's world");
+    }
 }
