@@ -195,6 +195,7 @@ pub fn render(path: &Path, out: Option<&Path>) -> Result<Vec<PathBuf>, String> {
         .unwrap_or_else(|| job_dir.join("render"));
     std::fs::create_dir_all(&out_dir).map_err(|e| format!("{}: {e}", out_dir.display()))?;
     let mesh = RobotMesh::new(&job.a1.model);
+    let scale = camera_scale(&job.a1);
     let dt = job.cfg.env.sim.control_dt();
     let gif = out_dir.join("walk.gif");
     let io_err = |p: &Path, e: std::io::Error| format!("{}: {e}", p.display());
@@ -208,7 +209,8 @@ pub fn render(path: &Path, out: Option<&Path>) -> Result<Vec<PathBuf>, String> {
             .map_err(|e| e.to_string())?
             .into_drawing_area();
         for (k, poses) in frames.iter().enumerate().step_by(stride) {
-            let camera = View::ThreeQuarter.camera(follow(poses), heading(&frames, k, 20), h);
+            let camera =
+                View::ThreeQuarter.camera(follow(poses), heading(&frames, k, 20), h, scale);
             let title = format!(
                 "t = {:.2} s, x = {:.2} m",
                 (k + 1) as f64 * dt,
@@ -228,7 +230,7 @@ pub fn render(path: &Path, out: Option<&Path>) -> Result<Vec<PathBuf>, String> {
         let k = frames.len() / 2;
         let poses = &frames[k];
         for (area, view) in areas.iter().zip([View::Side, View::Rear, View::Top]) {
-            let camera = view.camera(follow(poses), heading(&frames, k, 0), h);
+            let camera = view.camera(follow(poses), heading(&frames, k, 0), h, scale);
             let title = format!("{}, t = {:.2} s", view.label(), (k + 1) as f64 * dt);
             scene::draw(area, &mesh, poses, &camera, &title)?;
         }
@@ -236,4 +238,13 @@ pub fn render(path: &Path, out: Option<&Path>) -> Result<Vec<PathBuf>, String> {
     }
     crate::io::commit_temporary(&snap_tmp, &snap).map_err(|e| io_err(&snap, e))?;
     Ok(vec![gif, snap])
+}
+
+/// How far the cameras stand back: the robot's hip span plus leg length
+/// over the A1's (exactly 1 for the A1, whose framing the views were made
+/// for).
+fn camera_scale(robot: &Quadruped) -> f64 {
+    let size = |hip_x: f64, thigh: f64, calf: f64| 2.0 * hip_x + (thigh + calf);
+    let leg = &robot.legs[0];
+    size(leg.hip[0].abs(), leg.thigh_length, leg.calf_length) / size(0.183, 0.2, 0.2)
 }

@@ -234,8 +234,9 @@ pub enum View {
 impl View {
     /// The camera for this view of a robot at `target` heading `yaw` (rad,
     /// about z): "side" is the robot's right side, "rear" behind it, "top"
-    /// from above with its front up.
-    pub fn camera(self, target: Point3<f64>, yaw: f64, height_px: u32) -> Camera {
+    /// from above with its front up; `scale` moves it back for a larger
+    /// robot (1: the A1's framing).
+    pub fn camera(self, target: Point3<f64>, yaw: f64, height_px: u32, scale: f64) -> Camera {
         let (offset, up, fov) = match self {
             View::Side => (Vector3::new(0.0, -1.5, 0.2), Vector3::z(), 0.55),
             View::Rear => (Vector3::new(-1.5, 0.0, 0.25), Vector3::z(), 0.55),
@@ -244,7 +245,7 @@ impl View {
         };
         let turn = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw);
         Camera {
-            eye: target + turn * offset,
+            eye: target + turn * (offset * scale),
             target,
             up: turn * up,
             focal: height_px as f64 / 2.0 / (fov / 2.0f64).tan(),
@@ -461,7 +462,7 @@ mod tests {
     fn the_camera_projects_its_target_to_the_centre_and_hides_what_is_behind() {
         let target = Point3::new(1.0, 2.0, 0.3);
         for view in [View::Side, View::Rear, View::Top, View::ThreeQuarter] {
-            let cam = view.camera(target, 0.7, 300);
+            let cam = view.camera(target, 0.7, 300, 1.0);
             let p = Projector::new(&cam, (400, 300));
             assert_eq!(
                 p.project(&target).map(|(x, y, _)| (x, y)),
@@ -472,7 +473,7 @@ mod tests {
             assert!(p.project(&behind).is_none());
         }
         // Up is up in the side view: a point above the target is drawn higher.
-        let cam = View::Side.camera(target, 0.0, 300);
+        let cam = View::Side.camera(target, 0.0, 300, 1.0);
         let p = Projector::new(&cam, (400, 300));
         let above = p.project(&(target + Vector3::new(0.0, 0.0, 0.1))).unwrap();
         assert!(above.1 < 150);
@@ -480,7 +481,7 @@ mod tests {
         let ahead = p.project(&(target + Vector3::new(0.1, 0.0, 0.0))).unwrap();
         assert!(ahead.0 > 200);
         // Turned with the robot: heading +y, "ahead" is +y, still to the right.
-        let cam = View::Side.camera(target, std::f64::consts::FRAC_PI_2, 300);
+        let cam = View::Side.camera(target, std::f64::consts::FRAC_PI_2, 300, 1.0);
         let p = Projector::new(&cam, (400, 300));
         let ahead = p.project(&(target + Vector3::new(0.0, 0.1, 0.0))).unwrap();
         assert!(ahead.0 > 200 && (ahead.1 - 150).abs() <= 1, "{ahead:?}");
