@@ -109,47 +109,20 @@ pub const BUNDLED_URDFS: [(&str, &str); 2] = [
     ),
 ];
 
-impl RobotModel {
-    /// Parses a URDF file (or the bundled copy of a missing `assets/` path,
-    /// `BUNDLED_URDFS`). Errors name the file and the element.
-    pub fn from_urdf(path: impl AsRef<Path>) -> Result<Self, SimError> {
-        let path = path.as_ref();
-        let text = match std::fs::read_to_string(path) {
-            Ok(text) => text,
-            Err(source) => {
-                let bundled = BUNDLED_URDFS
-                    .iter()
-                    .find(|(name, _)| path.is_relative() && Path::new(name) == path);
-                match (source.kind(), bundled) {
-                    (std::io::ErrorKind::NotFound, Some((_, text))) => text.to_string(),
-                    _ => {
-                        return Err(SimError::UrdfRead {
-                            path: path.to_path_buf(),
-                            source,
-                        })
-                    }
-                }
-            }
-        };
-        Self::from_urdf_str(&text, path)
-    }
+/// The URDF's link tree: each link's children in joint (file) order, as
+/// bullet3's UrdfParser::initTreeAndRoot, its parent joint, the root.
+struct LinkTree {
+    children: Vec<Vec<usize>>,
+    parent_joint: Vec<Option<usize>>,
+    root: usize,
+}
 
-    /// Parses URDF text; `path` is used in messages only.
-    pub fn from_urdf_str(text: &str, path: &Path) -> Result<Self, SimError> {
+impl LinkTree {
+    fn of(robot: &urdf_rs::Robot, path: &Path) -> Result<Self, SimError> {
         let malformed = |message: String| SimError::UrdfMalformed {
             path: path.to_path_buf(),
             message,
         };
-        let doc = roxmltree::Document::parse(text).map_err(|e| malformed(e.to_string()))?;
-        let robot = urdf_rs::read_from_string(text).map_err(|e| malformed(e.to_string()))?;
-
-        let xml_links: HashMap<&str, roxmltree::Node> = doc
-            .root_element()
-            .children()
-            .filter(|n| n.has_tag_name("link"))
-            .filter_map(|n| n.attribute("name").map(|name| (name, n)))
-            .collect();
-
         let index_of: HashMap<&str, usize> = robot
             .links
             .iter()
@@ -159,7 +132,6 @@ impl RobotModel {
         if index_of.len() != robot.links.len() {
             return Err(malformed("two links share a name".into()));
         }
-        // Children in joint (file) order, as UrdfParser::initTreeAndRoot.
         let mut children: Vec<Vec<usize>> = vec![Vec::new(); robot.links.len()];
         let mut parent_joint: Vec<Option<usize>> = vec![None; robot.links.len()];
         for (j, joint) in robot.joints.iter().enumerate() {
@@ -198,56 +170,157 @@ impl RobotModel {
                 )));
             }
         };
+        Ok(Self {
+            children,
+            parent_joint,
+            root,
+        })
+    }
 
-        // Depth-first order from the root (URDF2Bullet's ComputeParentIndices).
-        let mut order: Vec<(usize, i32)> = Vec::new(); // (urdf link, bullet parent)
-        let mut stack = vec![(root, -2i32)];
+    /// Depth-first order from the root (URDF2Bullet's
+    /// ComputeParentIndices): (URDF link index, Bullet parent index).
+    fn bullet_order(&self) -> Vec<(usize, i32)> {
+        let mut order: Vec<(usize, i32)> = Vec::new();
+        let mut stack = vec![(self.root, -2i32)];
         while let Some((link, parent)) = stack.pop() {
             let bullet_index = order.len() as i32 - 1;
             order.push((link, parent));
-            for &c in children[link].iter().rev() {
+            for &c in self.children[link].iter().rev() {
                 stack.push((c, bullet_index));
             }
         }
+        order
+    }
+}
 
-        let mut links = Vec::with_capacity(order.len());
+/// A link's mass, inertial origin (xyz, rpy) and inertia tensor (ixx ixy
+/// ixz iyy iyz izz).
+type Inertial = (f64, [f64; 3], [f64; 3], [f64; 6]);
+
+/// A link's inertial; pybullet gives a link without `<inertial>` mass 1 and
+/// unit inertia.
+fn inertial_of(
+    link: &urdf_rs::Link,
+    xml: Option<&roxmltree::Node>,
+    path: &Path,
+) -> Result<Inertial, SimError> {
+    let has_inertial = xml
+        .map(|n| n.children().any(|c| c.has_tag_name("inertial")))
+        .unwrap_or(false);
+    let (mass, xyz, rpy, inertia) = if has_inertial {
+        let i = &link.inertial;
+        let t = &i.inertia;
+        (
+            i.mass.value,
+            i.origin.xyz.0,
+            i.origin.rpy.0,
+            [t.ixx, t.ixy, t.ixz, t.iyy, t.iyz, t.izz],
+        )
+    } else {
+        (1.0, [0.0; 3], [0.0; 3], [1.0, 0.0, 0.0, 1.0, 0.0, 1.0])
+    };
+    if !(mass.is_finite() && mass >= 0.0) {
+        return Err(element_err(
+            path,
+            format!("link '{}' <inertial><mass>", link.name),
+            format!("mass must be finite and >= 0, got {mass}"),
+        ));
+    }
+    Ok((mass, xyz, rpy, inertia))
+}
+
+/// The parent joint's kind, origin, axis, limits and dynamics into `desc`.
+fn set_joint(desc: &mut LinkDesc, joint: &urdf_rs::Joint, path: &Path) -> Result<(), SimError> {
+    desc.joint = match joint.joint_type {
+        urdf_rs::JointType::Fixed => JointKind::Fixed,
+        urdf_rs::JointType::Revolute => JointKind::Revolute,
+        urdf_rs::JointType::Continuous => JointKind::Continuous,
+        ref other => {
+            return Err(element_err(
+                path,
+                format!("joint '{}'", joint.name),
+                format!("type {other:?} is not supported (revolute, continuous, fixed)"),
+            ))
+        }
+    };
+    desc.joint_xyz = joint.origin.xyz.0;
+    desc.joint_rpy = joint.origin.rpy.0;
+    desc.axis = joint.axis.xyz.0;
+    if desc.joint != JointKind::Fixed && desc.axis.iter().all(|a| *a == 0.0) {
+        return Err(element_err(
+            path,
+            format!("joint '{}' <axis>", joint.name),
+            "axis is zero",
+        ));
+    }
+    desc.lower = joint.limit.lower;
+    desc.upper = joint.limit.upper;
+    desc.max_force = joint.limit.effort;
+    desc.max_velocity = joint.limit.velocity;
+    if let Some(d) = &joint.dynamics {
+        desc.damping = d.damping;
+        desc.friction = d.friction;
+    }
+    Ok(())
+}
+
+impl RobotModel {
+    /// Parses a URDF file (or the bundled copy of a missing `assets/` path,
+    /// `BUNDLED_URDFS`). Errors name the file and the element.
+    pub fn from_urdf(path: impl AsRef<Path>) -> Result<Self, SimError> {
+        let path = path.as_ref();
+        let text = match std::fs::read_to_string(path) {
+            Ok(text) => text,
+            Err(source) => {
+                let bundled = BUNDLED_URDFS
+                    .iter()
+                    .find(|(name, _)| path.is_relative() && Path::new(name) == path);
+                match (source.kind(), bundled) {
+                    (std::io::ErrorKind::NotFound, Some((_, text))) => text.to_string(),
+                    _ => {
+                        return Err(SimError::UrdfRead {
+                            path: path.to_path_buf(),
+                            source,
+                        })
+                    }
+                }
+            }
+        };
+        Self::from_urdf_str(&text, path)
+    }
+
+    /// Parses URDF text; `path` is used in messages only. Links come in
+    /// Bullet's order (`bullet_order`), each with its inertial
+    /// (`inertial_of`), collision shapes and parent joint (`set_joint`).
+    pub fn from_urdf_str(text: &str, path: &Path) -> Result<Self, SimError> {
+        let malformed = |message: String| SimError::UrdfMalformed {
+            path: path.to_path_buf(),
+            message,
+        };
+        let doc = roxmltree::Document::parse(text).map_err(|e| malformed(e.to_string()))?;
+        let robot = urdf_rs::read_from_string(text).map_err(|e| malformed(e.to_string()))?;
+        let xml_links: HashMap<&str, roxmltree::Node> = doc
+            .root_element()
+            .children()
+            .filter(|n| n.has_tag_name("link"))
+            .filter_map(|n| n.attribute("name").map(|name| (name, n)))
+            .collect();
+        let tree = LinkTree::of(&robot, path)?;
+        let mut links = Vec::with_capacity(robot.links.len());
         let mut shapes = Vec::new();
-        for &(li, parent) in &order {
+        for (li, parent) in tree.bullet_order() {
             let link = &robot.links[li];
             let xml = xml_links.get(link.name.as_str());
             let contact = match xml {
                 Some(node) => parse_contact(path, *node)?,
                 None => ContactDesc::default(),
             };
-            let has_inertial = xml
-                .map(|n| n.children().any(|c| c.has_tag_name("inertial")))
-                .unwrap_or(false);
-            // pybullet: a link without <inertial> gets mass 1, unit inertia.
-            let (mass, inertial_xyz, inertial_rpy, inertia) = if has_inertial {
-                let i = &link.inertial;
-                let t = &i.inertia;
-                (
-                    i.mass.value,
-                    i.origin.xyz.0,
-                    i.origin.rpy.0,
-                    [t.ixx, t.ixy, t.ixz, t.iyy, t.iyz, t.izz],
-                )
-            } else {
-                (1.0, [0.0; 3], [0.0; 3], [1.0, 0.0, 0.0, 1.0, 0.0, 1.0])
-            };
-            if !(mass.is_finite() && mass >= 0.0) {
-                return Err(element_err(
-                    path,
-                    format!("link '{}' <inertial><mass>", link.name),
-                    format!("mass must be finite and >= 0, got {mass}"),
-                ));
-            }
+            let (mass, inertial_xyz, inertial_rpy, inertia) = inertial_of(link, xml, path)?;
             let first_shape = shapes.len() as u32;
             for c in &link.collision {
                 shapes.push(shape_of(path, &link.name, c)?);
             }
             let num_shapes = shapes.len() as u32 - first_shape;
-
             let mut desc = LinkDesc {
                 parent: parent.max(-1),
                 joint: JointKind::Fixed,
@@ -271,41 +344,10 @@ impl RobotModel {
                 contact,
             };
             let mut joint_name = None;
-            if let Some(j) = parent_joint[li] {
+            if let Some(j) = tree.parent_joint[li] {
                 let joint = &robot.joints[j];
                 joint_name = Some(joint.name.clone());
-                desc.joint = match joint.joint_type {
-                    urdf_rs::JointType::Fixed => JointKind::Fixed,
-                    urdf_rs::JointType::Revolute => JointKind::Revolute,
-                    urdf_rs::JointType::Continuous => JointKind::Continuous,
-                    ref other => {
-                        return Err(element_err(
-                            path,
-                            format!("joint '{}'", joint.name),
-                            format!(
-                                "type {other:?} is not supported (revolute, continuous, fixed)"
-                            ),
-                        ))
-                    }
-                };
-                desc.joint_xyz = joint.origin.xyz.0;
-                desc.joint_rpy = joint.origin.rpy.0;
-                desc.axis = joint.axis.xyz.0;
-                if desc.joint != JointKind::Fixed && desc.axis.iter().all(|a| *a == 0.0) {
-                    return Err(element_err(
-                        path,
-                        format!("joint '{}' <axis>", joint.name),
-                        "axis is zero",
-                    ));
-                }
-                desc.lower = joint.limit.lower;
-                desc.upper = joint.limit.upper;
-                desc.max_force = joint.limit.effort;
-                desc.max_velocity = joint.limit.velocity;
-                if let Some(d) = &joint.dynamics {
-                    desc.damping = d.damping;
-                    desc.friction = d.friction;
-                }
+                set_joint(&mut desc, joint, path)?;
             }
             links.push(ModelLink {
                 name: link.name.clone(),
