@@ -118,6 +118,24 @@ pub fn temporary_keeping_extension(path: &Path) -> std::io::Result<PathBuf> {
     )))
 }
 
+/// Reads `path`; a relative path that does not exist and names one of
+/// `bundled` (path, text) reads that embedded copy instead (the assets
+/// compiled into the binary, for gaitlab run from another directory).
+pub fn read_or_bundled(path: &Path, bundled: &[(&str, &str)]) -> std::io::Result<String> {
+    match std::fs::read_to_string(path) {
+        Ok(text) => Ok(text),
+        Err(e) => {
+            let copy = bundled
+                .iter()
+                .find(|(name, _)| path.is_relative() && Path::new(name) == path);
+            match (e.kind(), copy) {
+                (std::io::ErrorKind::NotFound, Some((_, text))) => Ok(text.to_string()),
+                _ => Err(e),
+            }
+        }
+    }
+}
+
 /// The directory `path` is in (`.` for a bare file name).
 pub fn parent_of(path: &Path) -> &Path {
     match path.parent() {

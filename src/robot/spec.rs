@@ -56,23 +56,11 @@ impl RobotSpec {
     /// from the working directory is read from the binary.
     pub fn from_file(path: &Path) -> Result<Self, SimError> {
         let what = format!("robot spec {}", path.display());
-        let text = match std::fs::read_to_string(path) {
-            Ok(text) => text,
-            Err(e) => {
-                let bundled = BUNDLED_SPECS
-                    .iter()
-                    .find(|(name, _)| path.is_relative() && Path::new(name) == path);
-                match (e.kind(), bundled) {
-                    (std::io::ErrorKind::NotFound, Some((_, text))) => text.to_string(),
-                    _ => {
-                        return Err(SimError::Invalid {
-                            what,
-                            message: e.to_string(),
-                        })
-                    }
-                }
-            }
-        };
+        let text =
+            crate::io::read_or_bundled(path, &BUNDLED_SPECS).map_err(|e| SimError::Invalid {
+                what: what.clone(),
+                message: e.to_string(),
+            })?;
         Self::from_yaml(&text, &what)
     }
 

@@ -269,23 +269,12 @@ impl RobotModel {
     /// `BUNDLED_URDFS`). Errors name the file and the element.
     pub fn from_urdf(path: impl AsRef<Path>) -> Result<Self, SimError> {
         let path = path.as_ref();
-        let text = match std::fs::read_to_string(path) {
-            Ok(text) => text,
-            Err(source) => {
-                let bundled = BUNDLED_URDFS
-                    .iter()
-                    .find(|(name, _)| path.is_relative() && Path::new(name) == path);
-                match (source.kind(), bundled) {
-                    (std::io::ErrorKind::NotFound, Some((_, text))) => text.to_string(),
-                    _ => {
-                        return Err(SimError::UrdfRead {
-                            path: path.to_path_buf(),
-                            source,
-                        })
-                    }
-                }
+        let text = crate::io::read_or_bundled(path, &BUNDLED_URDFS).map_err(|source| {
+            SimError::UrdfRead {
+                path: path.to_path_buf(),
+                source,
             }
-        };
+        })?;
         Self::from_urdf_str(&text, path)
     }
 
