@@ -18,6 +18,10 @@ use crate::sim::{
     SimError, World,
 };
 
+/// The settings that are the robot's: a settings mapping that leaves one
+/// out gets the robot spec's value (`SimSetup::from_value`).
+const ROBOT_KEYS: [&str; 4] = ["urdf", "motor", "base_height", "initial_pose"];
+
 /// Everything that sets up a simulation: the world (engine, ground, the
 /// robot's import and dynamics) and the robot in it. One YAML file of this
 /// shape is read by gaitlab and by the pybullet replay
@@ -240,16 +244,15 @@ impl SimSetup {
         };
         let spec =
             RobotSpec::from_file(&robot).map_err(|e| invalid(&what, format!("robot: {e}")))?;
-        let from_spec = [
-            ("urdf", serde_yaml_ng::to_value(&spec.urdf)),
-            ("motor", serde_yaml_ng::to_value(&spec.motor)),
-            ("base_height", serde_yaml_ng::to_value(spec.start_height)),
-            ("initial_pose", serde_yaml_ng::to_value(spec.default_pose)),
-        ];
-        for (key, v) in from_spec {
+        for key in ROBOT_KEYS {
             if !mapping.contains_key(key) {
-                let v = v.map_err(|e| invalid(&what, e.to_string()))?;
-                mapping.insert(key.into(), v);
+                let v = match key {
+                    "urdf" => serde_yaml_ng::to_value(&spec.urdf),
+                    "motor" => serde_yaml_ng::to_value(&spec.motor),
+                    "base_height" => serde_yaml_ng::to_value(spec.start_height),
+                    _ => serde_yaml_ng::to_value(spec.default_pose),
+                };
+                mapping.insert(key.into(), v.map_err(|e| invalid(&what, e.to_string()))?);
             }
         }
         let setup: Self = serde_yaml_ng::from_value(Value::Mapping(mapping))
@@ -261,15 +264,20 @@ impl SimSetup {
     /// This world with another robot: `urdf`, `motor`, `base_height` and
     /// `initial_pose` from the spec at `robot`, every world setting kept.
     pub fn with_robot(&self, robot: &Path) -> Result<Self, SimError> {
-        let spec = RobotSpec::from_file(robot)?;
-        Ok(Self {
-            robot: robot.to_path_buf(),
-            urdf: spec.urdf,
-            motor: spec.motor,
-            base_height: spec.start_height,
-            initial_pose: spec.default_pose,
-            ..self.clone()
-        })
+        let invalid = |message: String| SimError::Invalid {
+            what: "simulation setup".into(),
+            message,
+        };
+        let mut value = serde_yaml_ng::to_value(self).map_err(|e| invalid(e.to_string()))?;
+        let mapping = value
+            .as_mapping_mut()
+            .ok_or_else(|| invalid("not a mapping".into()))?;
+        for key in ROBOT_KEYS {
+            mapping.remove(key);
+        }
+        let robot = serde_yaml_ng::to_value(robot).map_err(|e| invalid(e.to_string()))?;
+        mapping.insert("robot".into(), robot);
+        Self::from_value(value, "simulation setup")
     }
 
     pub fn validate(&self) -> Result<(), String> {
