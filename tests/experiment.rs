@@ -544,6 +544,48 @@ fn list_job_and_slurm() {
 }
 
 #[test]
+fn another_robot_trains_from_its_spec_alone() {
+    // The Aliengo named in env.sim; the FTG's nominal feet and the base COM
+    // left out of the file come from its spec and URDF.
+    let d = temp("aliengo");
+    let file = d.join("tiny.yaml");
+    let text = tiny(&d.join("results"), 512, 512)
+        .replace("[eeppo, sac, eeppo_reuse]", "[ppo_fixed_ftg]")
+        .replace(
+            "env:\n  episode_steps: 100\n",
+            "env:\n  episode_steps: 100\n  sim: {profile: metagym, robot: assets/aliengo/robot.yaml}\n",
+        );
+    std::fs::write(&file, &text).unwrap();
+    run(&file);
+    let resolved: serde_yaml_ng::Value = serde_yaml_ng::from_str(
+        &std::fs::read_to_string(d.join("results/tiny/experiment.yaml")).unwrap(),
+    )
+    .unwrap();
+    let sim = &resolved["env"]["sim"];
+    assert_eq!(sim["urdf"].as_str(), Some("assets/aliengo/aliengo.urdf"));
+    assert_eq!(sim["base_height"].as_f64(), Some(0.35));
+    assert_eq!(sim["motor"]["torque_limit"].as_f64(), Some(44.4));
+    let spec: serde_yaml_ng::Value =
+        serde_yaml_ng::from_str(&std::fs::read_to_string("assets/aliengo/robot.yaml").unwrap())
+            .unwrap();
+    assert_eq!(resolved["ftg"]["nominal_feet"], spec["nominal_feet"]);
+    let com: Vec<f64> = resolved["ftg"]["com_offset"]
+        .as_sequence()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    assert_eq!(
+        com,
+        [0.008465, 0.004045, -0.000763],
+        "the Aliengo trunk's COM"
+    );
+    let job = d.join("results/tiny/ppo_fixed_ftg/seed3");
+    assert!(job.join("final.json").is_file() && job.join("final_terms.csv").is_file());
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
 fn runs_from_any_directory() {
     // The bundled A1 is found outside the project directory; a URDF that is
     // neither on disk nor bundled is still an error naming it.
