@@ -112,6 +112,17 @@ fn damaged_yaml_files_never_panic() {
             .map(|_| ())
             .map_err(|e| e.to_string())
     });
+    // A robot spec: read, then matched against its URDF (motor joints,
+    // feet, leg geometry).
+    let original = std::fs::read(Path::new(ROOT).join("assets/aliengo/robot.yaml")).unwrap();
+    no_panic(&d.join("robot.yaml"), &original, 150, 6, &|p| {
+        let setup = gaitlab::robot::SimSetup::default()
+            .with_robot(p)
+            .map_err(|e| e.to_string())?;
+        gaitlab::robot::Quadruped::load(&setup)
+            .map(|_| ())
+            .map_err(|e| e.to_string())
+    });
     let original = std::fs::read(Path::new(ROOT).join("experiments/sensitivity.yaml")).unwrap();
     no_panic(&d.join("sensitivity.yaml"), &original, 150, 4, &|p| {
         SensitivityConfig::from_file(p).map(|_| ())

@@ -339,8 +339,12 @@ pub struct Quadruped {
 impl Quadruped {
     /// The robot a setup names: its spec (`setup.robot`) and URDF
     /// (`setup.urdf`).
+    /// Errors name the spec as well as the URDF, joint or link at fault.
     pub fn load(setup: &SimSetup) -> Result<Self, SimError> {
-        Self::new(RobotSpec::from_file(&setup.robot)?, &setup.urdf)
+        Self::new(RobotSpec::from_file(&setup.robot)?, &setup.urdf).map_err(|e| SimError::Invalid {
+            what: format!("robot spec {}", setup.robot.display()),
+            message: e.to_string(),
+        })
     }
 
     /// The robot of `spec` on the URDF at `urdf`.
