@@ -79,8 +79,9 @@ impl Default for SimSetup {
     /// dynamics (`experiments/sim/metagym.yaml` spells it out): dt 0.002,
     /// 23 solver iterations, 13 substeps, gravity -10, pyramid friction,
     /// robot damping 0, the static-plane ground with friction 5, foot
-    /// friction 1, the base COM at 0.28, the PD of `PdConfig::default()`.
-    /// Every other value is pybullet's default.
+    /// friction 1; the robot is the A1 (`assets/a1/robot.yaml`: its PD, start
+    /// height 0.28 of the base COM, standing pose). Every other value is
+    /// pybullet's default.
     fn default() -> Self {
         let a1 = RobotSpec::a1();
         Self {

@@ -81,13 +81,13 @@ impl RobotSpec {
     }
 
     pub fn validate(&self) -> Result<(), String> {
-        let numbers = self
+        let mut numbers = self
             .default_pose
             .iter()
             .chain(self.nominal_feet.iter().flatten())
             .chain(&self.motor.kp)
             .chain(&self.motor.kd);
-        if let Some(v) = numbers.clone().find(|v| !v.is_finite()) {
+        if let Some(v) = numbers.find(|v| !v.is_finite()) {
             return Err(format!(
                 "default_pose, nominal_feet and motor gains must be finite, got {v}"
             ));
