@@ -271,7 +271,41 @@ pub fn measure_learners(repeats: usize) -> Result<(), String> {
         "{}",
         serde_json::json!({"learner": "sac", "threads": threads, "batch": 256, "updates_per_s": best})
     );
+    // The hidden layer's product alone, on the kernel the learners use.
+    let (a, b) = (rows(512 * 256), rows(256 * 256));
+    let mut c = vec![0.0f32; 512 * 256];
+    let mut best: f64 = 0.0;
+    for _ in 0..repeats.max(1) {
+        let start = Instant::now();
+        for _ in 0..200 {
+            crate::rl::mlp::gemm(512, 256, 256, &a, false, &b, false, 0.0, &mut c);
+        }
+        best = best.max(200.0 * 2.0 * 512.0 * 256.0 * 256.0 / start.elapsed().as_secs_f64() / 1e9);
+    }
+    println!(
+        "{}",
+        serde_json::json!({"learner": "product", "threads": threads, "shape": "512x256x256", "gflops": best})
+    );
     Ok(())
+}
+
+/// Merges one round of measurements into the best so far: a line replaces
+/// its match (same learner and setting) when its figure is higher.
+fn keep_best(best: &mut Vec<serde_json::Value>, round: Vec<serde_json::Value>) {
+    const FIGURES: [&str; 3] = ["samples_per_s", "updates_per_s", "gflops"];
+    let figure = |v: &serde_json::Value| FIGURES.iter().find_map(|f| v[f].as_f64());
+    let same = |a: &serde_json::Value, b: &serde_json::Value| {
+        ["learner", "minibatch", "batch", "shape"]
+            .iter()
+            .all(|k| a[k] == b[k])
+    };
+    for line in round {
+        match best.iter_mut().find(|b| same(b, &line)) {
+            Some(b) if figure(&line) > figure(b) => *b = line,
+            Some(_) => {}
+            None => best.push(line),
+        }
+    }
 }
 
 /// Runs a measuring process and parses its JSON lines.
@@ -317,38 +351,33 @@ pub fn bench_learners(
     let mut report = format!(
         "# gaitlab bench learners{}\n\n{cpu}, {cpus} logical CPUs. Paper-sized networks (PPO 49 -> 256 -> \
          256 -> 12, tanh, 10 epochs of a 2048 batch; SAC 256 x 256 ReLU, batch 256, twin critics), f32 on \
-         the CPU, best of {repeats}; each thread count in its own process (RAYON_NUM_THREADS for gaitlab, \
-         torch.set_num_threads for torch).\n\n\
+         the CPU; best of {repeats} rounds, each round one measurement of gaitlab then one of torch, every \
+         measurement in its own process (RAYON_NUM_THREADS for gaitlab, torch.set_num_threads for torch).\n\n\
          | learner | threads | setting | gaitlab | torch | gaitlab / torch |\n|---|---:|---|---:|---:|---:|\n",
         torch.map(|t| format!(" --torch {}", t.display())).unwrap_or_default()
     );
     let mut torch_version = None;
+    let (mut ppo_512, mut product) = (None, None);
     for threads in [1, 2] {
-        let mut ours = std::process::Command::new(&exe);
-        ours.args([
-            "bench",
-            "learners",
-            "--this-process",
-            "--repeats",
-            &repeats.to_string(),
-        ])
-        .env("RAYON_NUM_THREADS", threads.to_string());
-        let ours = json_lines(ours, "gaitlab's measurement")?;
-        let theirs = match torch {
-            Some(script) => {
+        // Rounds alternate gaitlab and torch, one measurement each, and each
+        // keeps its best: a slow spell of a shared machine hits both.
+        let (mut ours, mut theirs) = (Vec::new(), Vec::new());
+        for _ in 0..repeats.max(1) {
+            let mut cmd = std::process::Command::new(&exe);
+            cmd.args(["bench", "learners", "--this-process", "--repeats", "1"])
+                .env("RAYON_NUM_THREADS", threads.to_string());
+            keep_best(&mut ours, json_lines(cmd, "gaitlab's measurement")?);
+            if let Some(script) = torch {
                 let mut cmd = std::process::Command::new(python);
                 cmd.arg(script)
-                    .args([
-                        "--threads",
-                        &threads.to_string(),
-                        "--repeats",
-                        &repeats.to_string(),
-                    ])
+                    .args(["--threads", &threads.to_string(), "--repeats", "1"])
                     .env("OMP_NUM_THREADS", threads.to_string());
-                json_lines(cmd, "the torch reference (pip install torch)")?
+                keep_best(
+                    &mut theirs,
+                    json_lines(cmd, "the torch reference (pip install torch)")?,
+                );
             }
-            None => Vec::new(),
-        };
+        }
         torch_version = torch_version.or_else(|| {
             theirs
                 .first()
@@ -356,14 +385,14 @@ pub fn bench_learners(
         });
         for o in &ours {
             let learner = o["learner"].as_str().unwrap_or("?");
-            let (key, setting, unit) = if learner == "ppo" {
-                (
+            let (key, setting, unit) = match learner {
+                "ppo" => (
                     "minibatch",
                     format!("minibatch {}", o["minibatch"]),
                     "samples_per_s",
-                )
-            } else {
-                ("batch", format!("batch {}", o["batch"]), "updates_per_s")
+                ),
+                "product" => ("shape", "512 x 256 x 256".to_string(), "gflops"),
+                _ => ("batch", format!("batch {}", o["batch"]), "updates_per_s"),
             };
             let ref_value = theirs
                 .iter()
@@ -374,11 +403,44 @@ pub fn bench_learners(
                 Some(v) => (format!("{v:.0}"), format!("{:.2}", ours_value / v)),
                 None => ("-".into(), "-".into()),
             };
+            let unit_name = match learner {
+                "product" => "matrix product (GFLOP/s)".to_string(),
+                _ => format!(
+                    "{learner} ({})",
+                    unit.replace('_', " ").replace(" per s", "/s")
+                ),
+            };
             report.push_str(&format!(
-                "| {learner} ({}) | {threads} | {setting} | {ours_value:.0} | {t} | {ratio} |\n",
-                unit.replace('_', " ").replace(" per s", "/s")
+                "| {unit_name} | {threads} | {setting} | {ours_value:.0} | {t} | {ratio} |\n"
             ));
+            if learner == "ppo" && o["minibatch"] == 512 && threads == 1 {
+                ppo_512 = Some((ours_value, ref_value));
+            }
+            if learner == "product" && threads == 1 {
+                product = Some((ours_value, ref_value));
+            }
         }
+    }
+    // What the products allow: an update can go no faster than its matrix
+    // products at the rate the kernel reaches on the hidden layer's shape.
+    if let (Some((ours, Some(theirs))), Some((kernel, Some(torch_kernel)))) = (ppo_512, product) {
+        let flops = crate::rl::mlp::flops_per_row(&[49, 256, 256, 12])
+            + crate::rl::mlp::flops_per_row(&[49, 256, 256, 1]);
+        report.push_str(&format!(
+            "\nThe ceiling (1 thread, minibatch 512): a PPO sample-epoch is {:.2} MFLOP (actor and critic, \
+             forward and backward). gaitlab's update runs at {:.0} GFLOP/s against its matrix kernel's {kernel:.0} \
+             on the hidden layer's shape, torch's at {:.0} against its kernel's {torch_kernel:.0}. With every \
+             operation a matrix product at the kernel's rate, gaitlab would reach {:.0} samples/s, {:.2}x \
+             torch's update; 2x torch needs {:.0} GFLOP/s, {:.2}x gaitlab's kernel and {:.2}x torch's.\n",
+            flops / 1e6,
+            ours * flops / 1e9,
+            theirs * flops / 1e9,
+            kernel * 1e9 / flops,
+            kernel * 1e9 / flops / theirs,
+            2.0 * theirs * flops / 1e9,
+            2.0 * theirs * flops / 1e9 / kernel,
+            2.0 * theirs * flops / 1e9 / torch_kernel,
+        ));
     }
     if let Some(v) = torch_version {
         report.push_str(&format!("\ntorch {v}.\n"));
@@ -821,4 +883,40 @@ pub fn bench_memory(rows: usize, out: Option<&Path>) -> Result<(), String> {
             .map_err(|e| format!("{}: {e}", out.display()))?;
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::keep_best;
+    use serde_json::json;
+
+    #[test]
+    fn rounds_keep_each_settings_best_figure() {
+        let mut best = Vec::new();
+        keep_best(
+            &mut best,
+            vec![
+                json!({"learner": "ppo", "minibatch": 64, "samples_per_s": 10.0}),
+                json!({"learner": "ppo", "minibatch": 512, "samples_per_s": 30.0}),
+            ],
+        );
+        keep_best(
+            &mut best,
+            vec![
+                json!({"learner": "ppo", "minibatch": 64, "samples_per_s": 12.0}),
+                json!({"learner": "ppo", "minibatch": 512, "samples_per_s": 20.0}),
+                json!({"learner": "sac", "batch": 256, "updates_per_s": 5.0}),
+            ],
+        );
+        let figures: Vec<f64> = best
+            .iter()
+            .map(|b| {
+                b["samples_per_s"]
+                    .as_f64()
+                    .or(b["updates_per_s"].as_f64())
+                    .unwrap()
+            })
+            .collect();
+        assert_eq!(figures, vec![12.0, 30.0, 5.0]);
+    }
 }

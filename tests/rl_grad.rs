@@ -370,3 +370,10 @@ fn sac_critic_and_actor_gradients_match_candle_autograd() {
     let g = actor_obj.backward().unwrap();
     assert_grads_match(actor_set, actor_grads, &actor_p, &g, "SAC actor");
 }
+
+#[test]
+fn flops_per_row_counts_forward_weight_and_input_gradients() {
+    // 2 -> 3 -> 4: forward 6 + 12 multiply-adds, dW the same, dX only for
+    // the second layer (12): 48 multiply-adds, 96 operations.
+    assert_eq!(gaitlab::rl::mlp::flops_per_row(&[2, 3, 4]), 96.0);
+}

@@ -208,7 +208,7 @@ impl Tape {
 /// C = alpha * A B + beta * C for row-major A (m x k, or its transpose
 /// when `a_t`), B (k x n, or transposed when `b_t`), C (m x n).
 #[allow(clippy::too_many_arguments)]
-fn gemm(
+pub fn gemm(
     m: usize,
     k: usize,
     n: usize,
@@ -250,6 +250,15 @@ fn gemm(
             1,
         );
     }
+}
+
+/// Floating-point operations of one forward and backward pass of one row
+/// through `sizes` (2 per multiply-add: the forward product, dW, and dX of
+/// every layer but the first, whose input gradient is not needed).
+pub fn flops_per_row(sizes: &[usize]) -> f64 {
+    let macs: Vec<f64> = sizes.windows(2).map(|w| (w[0] * w[1]) as f64).collect();
+    let total: f64 = macs.iter().sum();
+    2.0 * (3.0 * total - macs.first().copied().unwrap_or(0.0))
 }
 
 impl Mlp {

@@ -125,6 +125,19 @@ def sac_updates(n_updates, batch, gen):
     return n_updates / (time.perf_counter() - start)
 
 
+def product_gflops(repeats):
+    """The hidden layer's product alone (512 x 256 times 256 x 256), for the
+    bench's ceiling line: GFLOP/s, best of `repeats` runs of 200 products."""
+    a, b = torch.randn(512, 256), torch.randn(256, 256)
+    best = 0.0
+    for _ in range(repeats):
+        start = time.perf_counter()
+        for _ in range(200):
+            a @ b
+        best = max(best, 200 * 2 * 512 * 256 * 256 / (time.perf_counter() - start) / 1e9)
+    return best
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--threads", type=int, default=1)
@@ -142,6 +155,8 @@ def main():
     best = max(sac_updates(args.sac_updates, 256, gen) for _ in range(args.repeats))
     print(json.dumps({"learner": "sac", "threads": args.threads, "batch": 256,
                       "updates_per_s": best, "torch": torch.__version__}), flush=True)
+    print(json.dumps({"learner": "product", "threads": args.threads, "shape": "512x256x256",
+                      "gflops": product_gflops(args.repeats), "torch": torch.__version__}), flush=True)
 
 
 if __name__ == "__main__":
