@@ -519,7 +519,6 @@ pub fn measure_train(ppo_steps: u64, sac_steps: u64, sac_warmup: u64) -> Result<
         batch_size: 256,
         learning_starts: sac_warmup,
         updates_per_step: 1.0,
-        total_steps: sac_steps,
         ..SacConfig::default()
     };
     let mut sac = Sac::new(sac_config, OBS_DIM, 12, 1, 0)?;

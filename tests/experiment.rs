@@ -416,6 +416,23 @@ fn bad_experiment_files_name_the_key_and_file() {
             tiny(&d, 1024, 512).replace("  updates_per_step: 0.5", "  updates_per_step: 1e30"),
             "sac.updates_per_step",
         ),
+        // A learner's own budget, once silently overridden by total_steps.
+        (
+            "ppo_budget.yaml",
+            tiny(&d, 1024, 512).replace(
+                "  update_epochs: 2",
+                "  update_epochs: 2\n  total_steps: 5000",
+            ),
+            "ppo.total_steps: a job's budget is the file's total_steps",
+        ),
+        (
+            "sac_budget.yaml",
+            tiny(&d, 1024, 512).replace(
+                "  buffer_size: 5000",
+                "  buffer_size: 5000\n  total_steps: 5000",
+            ),
+            "sac.total_steps",
+        ),
         (
             "twice.yaml",
             tiny(&d, 1024, 512).replace("seeds: [3]", "seeds: [3, 3]"),

@@ -160,3 +160,31 @@ fn sac_checkpoints_and_compact_policies() {
         .collect();
     check_round_trip(&sac, &mut env, &obs, "sac");
 }
+
+#[test]
+fn ppos_budget_is_kept_by_its_checkpoint_and_by_no_config_file() {
+    let cfg = PpoConfig {
+        hidden: vec![8],
+        num_steps: 16,
+        minibatch_size: 16,
+        update_epochs: 1,
+        total_steps: 4321,
+        ..PpoConfig::default()
+    };
+    // Not in the config's written form: a file has one budget.
+    let written = serde_json::to_value(&cfg).unwrap();
+    assert!(written.get("total_steps").is_none(), "{written}");
+    // Files written before carry it and are read as they were.
+    let mut old = written.clone();
+    old["total_steps"] = 777.into();
+    let read: PpoConfig = serde_json::from_value(old).unwrap();
+    assert_eq!(read.total_steps, 777);
+    // The checkpoint keeps it, so a resumed run decays on the same horizon.
+    let ppo = Ppo::new(cfg, 3, 2, 1, 0).unwrap();
+    let dir = std::env::temp_dir().join(format!("gaitlab_budget_{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    ppo.save(&dir, serde_json::Value::Null).unwrap();
+    let (loaded, _) = Ppo::load(&dir, 1).unwrap();
+    assert_eq!(loaded.config.total_steps, 4321);
+    let _ = std::fs::remove_dir_all(&dir);
+}

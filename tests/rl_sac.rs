@@ -49,7 +49,7 @@ fn small_config() -> SacConfig {
         hidden: vec![64, 64],
         learning_starts: 1_000,
         batch_size: 128,
-        total_steps: 12_000,
+
         ..SacConfig::default()
     }
 }

@@ -151,9 +151,35 @@ fn default_jobs() -> usize {
     2
 }
 
+/// A job's budget has one source, the file's `total_steps` (or its
+/// `budgets` entry); `ppo.total_steps` and `sac.total_steps` were once
+/// accepted and then overridden by it, so an experiment file that sets them
+/// is refused rather than silently not obeyed. (Configs that runs wrote
+/// before then still carry them; they are read as stored results, not
+/// through here.)
+fn refuse_learner_budgets(text: &str) -> Result<(), String> {
+    let value: serde_yaml_ng::Value = serde_yaml_ng::from_str(text).map_err(|e| e.to_string())?;
+    for learner in ["ppo", "sac"] {
+        if value
+            .get(learner)
+            .and_then(|l| l.get("total_steps"))
+            .is_some()
+        {
+            return Err(format!(
+                "{learner}.total_steps: a job's budget is the file's total_steps, or \
+                 budgets: {{ALGORITHM: STEPS}} for one algorithm (PPO's learning-rate decay follows it); \
+                 remove {learner}.total_steps"
+            ));
+        }
+    }
+    Ok(())
+}
+
 impl ExperimentConfig {
     pub fn from_file(path: &Path) -> Result<Self, String> {
         let text = crate::io::read_yaml(path, "experiment file")?;
+        refuse_learner_budgets(&text)
+            .map_err(|e| format!("experiment file {}: {e}", path.display()))?;
         let mut cfg: Self = serde_yaml_ng::from_str(&text)
             .map_err(|e| format!("experiment file {}: {e}", path.display()))?;
         cfg.fill_from_robot(&text)

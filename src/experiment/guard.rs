@@ -111,11 +111,19 @@ pub const ADDED_KEYS: [(&str, &str); 2] = [
     ("env.sim.robot", "\"assets/a1/robot.yaml\""),
 ];
 
+/// Settings gaitlab no longer writes, whose stored values had no effect:
+/// the learners' own budgets, which the job's `total_steps` (stored at the
+/// top level) always overrode.
+pub const RETIRED_KEYS: [&str; 2] = ["ppo.total_steps", "sac.total_steps"];
+
 pub fn changed_keys(stored: &serde_json::Value, now: &serde_json::Value) -> Vec<String> {
     let (mut a, mut b) = (Vec::new(), Vec::new());
     flatten("", stored, &mut a);
     flatten("", now, &mut b);
-    let mut a: std::collections::BTreeMap<_, _> = a.into_iter().collect();
+    let mut a: std::collections::BTreeMap<_, _> = a
+        .into_iter()
+        .filter(|(k, _)| !RETIRED_KEYS.contains(&k.as_str()))
+        .collect();
     for (key, value) in ADDED_KEYS {
         let parent = key.rsplit_once('.').map_or("", |p| p.0);
         let section_stored =
@@ -168,6 +176,20 @@ pub fn check_config(cfg: &ExperimentConfig, job: Job, dir: &Path) -> Result<(), 
 #[cfg(test)]
 mod tests {
     use super::changed_keys;
+
+    #[test]
+    fn the_learners_retired_budgets_are_no_change() {
+        // Job configs stored before the budget had one source carry
+        // ppo.total_steps; the job's budget is the top-level total_steps.
+        let stored = serde_json::json!({"ppo": {"total_steps": 1000000, "gamma": 0.99}, "total_steps": 300000});
+        let now = serde_json::json!({"ppo": {"gamma": 0.99}, "total_steps": 300000});
+        assert!(changed_keys(&stored, &now).is_empty());
+        let longer = serde_json::json!({"ppo": {"gamma": 0.99}, "total_steps": 400000});
+        assert_eq!(
+            changed_keys(&stored, &longer),
+            vec!["total_steps: 300000 -> 400000".to_string()]
+        );
+    }
 
     #[test]
     fn a_setting_added_later_at_its_old_behaviour_is_no_change() {

@@ -188,6 +188,9 @@ fn external_episode(ep: &crate::ftg::es::EsEpisode) -> ExternalEpisode {
 }
 
 /// A new learner for `algorithm`: SAC for the SAC arms, PPO otherwise.
+/// `total_steps` is the job's budget (`ExperimentConfig::total_steps_for`,
+/// the one place a budget comes from): the runner's loop stops there, and
+/// PPO's learning-rate decay ends there.
 fn new_learner(
     cfg: &ExperimentConfig,
     algorithm: Algorithm,
@@ -195,13 +198,7 @@ fn new_learner(
     seed: u64,
 ) -> Result<Box<dyn Learner>, String> {
     Ok(if algorithm.is_sac() {
-        Box::new(Sac::new(
-            sac_config(cfg, total_steps),
-            OBS_DIM,
-            12,
-            cfg.num_envs,
-            seed,
-        )?)
+        Box::new(Sac::new(cfg.sac.clone(), OBS_DIM, 12, cfg.num_envs, seed)?)
     } else {
         let mut ppo = cfg.ppo.clone();
         ppo.total_steps = total_steps;
@@ -635,12 +632,6 @@ fn clear_job_dir(dir: &Path) -> Result<(), String> {
         removed.map_err(|e| format!("{}: {e}", path.display()))?;
     }
     Ok(())
-}
-
-fn sac_config(cfg: &ExperimentConfig, total_steps: u64) -> crate::rl::SacConfig {
-    let mut sac = cfg.sac.clone();
-    sac.total_steps = total_steps;
-    sac
 }
 
 /// eval.csv and train.csv from the in-memory rows (rewritten whole, so a

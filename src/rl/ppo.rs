@@ -73,7 +73,13 @@ pub struct PpoConfig {
     pub init_log_std: f64,
     /// Adam epsilon (CleanRL: 1e-5).
     pub adam_eps: f64,
-    /// Environment steps in all (over all environments).
+    /// Environment steps in all (over all environments): the horizon of the
+    /// learning-rate decay. Set by whoever runs the learner (an experiment
+    /// sets it from its own `total_steps` or `budgets`, the one place a
+    /// budget is written); never written to a config file, and kept in the
+    /// checkpoint's state instead. Files written before it moved out still
+    /// carry it and are read as they were.
+    #[serde(skip_serializing)]
     pub total_steps: u64,
 }
 
@@ -190,6 +196,10 @@ struct PpoState {
     /// waiting for the next update.
     #[serde(default)]
     pending: Option<Rollout>,
+    /// The config's `total_steps` (not part of the config's serialised
+    /// form); absent in checkpoints that kept it inside the config.
+    #[serde(default)]
+    total_steps: Option<u64>,
 }
 
 /// One episode collected outside PPO's own environments with PPO's
@@ -900,6 +910,7 @@ impl Ppo {
             return_stats: self.return_stats.clone(),
             discounted_returns: self.discounted_returns.clone(),
             pending: self.pending.clone(),
+            total_steps: Some(self.config.total_steps),
         }
     }
 
@@ -936,13 +947,9 @@ impl Ppo {
         let (tensors, state_json) = checkpoint::load(dir)?;
         let state: PpoState = checkpoint::parse_state(dir, &state_json)?;
         checkpoint::check_num_envs(dir, state.num_envs, num_envs)?;
-        let mut ppo = Ppo::new(
-            state.config.clone(),
-            state.obs_dim,
-            state.action_dim,
-            num_envs,
-            0,
-        )?;
+        let mut config = state.config.clone();
+        config.total_steps = state.total_steps.unwrap_or(config.total_steps);
+        let mut ppo = Ppo::new(config, state.obs_dim, state.action_dim, num_envs, 0)?;
         ppo.policy_only = checkpoint::is_policy_only(&state_json);
         let keep: &dyn Fn(&str) -> bool = if ppo.policy_only {
             &is_actor

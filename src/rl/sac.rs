@@ -50,7 +50,11 @@ pub struct SacConfig {
     /// log-std clip of the actor, ETG-RL: [-20, 2].
     pub log_std_min: f64,
     pub log_std_max: f64,
-    pub total_steps: u64,
+    /// Retired: SAC's budget is its experiment's (`total_steps` or
+    /// `budgets`) and SAC never read this. Files written before it was
+    /// retired carry it; it is read from them and ignored, never written.
+    #[serde(rename = "total_steps", skip_serializing)]
+    pub retired_total_steps: Option<u64>,
 }
 
 impl Default for SacConfig {
@@ -69,7 +73,7 @@ impl Default for SacConfig {
             updates_per_step: 1.0,
             log_std_min: -20.0,
             log_std_max: 2.0,
-            total_steps: 1_000_000,
+            retired_total_steps: None,
         }
     }
 }
