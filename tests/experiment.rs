@@ -693,6 +693,26 @@ fn tables_name_a_missing_column_instead_of_panicking() {
         err.contains("eval.csv") && err.contains("'return'"),
         "{err}"
     );
+    // Then the trajectory's first missing column, then a short row.
+    let tables = |d: &Path| {
+        let out = gaitlab().arg("tables").arg(d).output().unwrap();
+        assert_eq!(out.status.code(), Some(1), "an error, not a panic");
+        String::from_utf8_lossy(&out.stderr).to_string()
+    };
+    std::fs::write(job.join("eval.csv"), "learner_steps,return\n10,1.5\n").unwrap();
+    let err = tables(&d.join("broken"));
+    assert!(
+        err.contains("final_trajectory.csv") && err.contains("'roll'"),
+        "{err}"
+    );
+    std::fs::write(job.join("eval.csv"), "learner_steps,return\n10\n").unwrap();
+    let err = tables(&d.join("broken"));
+    assert!(
+        err.contains("eval.csv")
+            && err.contains("line 2")
+            && err.contains("1 values under 2 columns"),
+        "{err}"
+    );
     let _ = std::fs::remove_dir_all(&d);
 }
 

@@ -30,35 +30,140 @@ pub struct JobResults {
     pub algorithm: String,
     pub seed: u64,
     pub record: FinalRecord,
-    /// eval.csv rows by column name.
-    pub eval: Vec<BTreeMap<String, f64>>,
-    /// final_trajectory.csv rows by column name.
-    pub trajectory: Vec<BTreeMap<String, f64>>,
+    pub eval: Vec<EvalRow>,
+    pub trajectory: Vec<TrajectoryRow>,
     pub episode_steps: usize,
 }
 
-fn read_csv(path: &Path) -> Result<Vec<BTreeMap<String, f64>>, String> {
-    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines.next().unwrap_or("").split(',').collect();
-    lines
-        .enumerate()
-        .map(|(i, l)| {
-            l.split(',')
-                .zip(&header)
-                .map(|(v, h)| {
-                    let x = match v {
-                        "true" => 1.0,
-                        "false" => 0.0,
+/// One evaluation of eval.csv, as the tables and figures read it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EvalRow {
+    pub learner_steps: f64,
+    /// The nominal start's episode return.
+    pub ret: f64,
+    /// Environment steps with the ES's included (absent in older runs).
+    pub total_env_steps: Option<f64>,
+    /// Share of the held-out starts that succeed (absent in older runs).
+    pub held_out_success_rate: Option<f64>,
+}
+
+/// One control step of final_trajectory.csv.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TrajectoryRow {
+    pub t: f64,
+    pub x: f64,
+    pub roll: f64,
+    pub pitch: f64,
+    pub roll_rate: f64,
+    pub pitch_rate: f64,
+    /// Each foot's (x, z) in the body frame, in [`FEET`] order.
+    pub feet: [(f64, f64); 4],
+}
+
+/// The feet as final_trajectory.csv names them.
+pub const FEET: [&str; 4] = ["FR", "FL", "RR", "RL"];
+
+/// A CSV file's rows of numbers (true/false read as 1/0) under its header.
+struct Csv {
+    path: PathBuf,
+    header: Vec<String>,
+    rows: Vec<Vec<f64>>,
+}
+
+impl Csv {
+    fn read(path: &Path) -> Result<Self, String> {
+        let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+        let mut lines = text.lines();
+        let header = lines
+            .next()
+            .unwrap_or("")
+            .split(',')
+            .map(String::from)
+            .collect();
+        let rows = lines
+            .enumerate()
+            .map(|(i, l)| {
+                l.split(',')
+                    .map(|v| match v {
+                        "true" => Ok(1.0),
+                        "false" => Ok(0.0),
                         v => v
                             .parse::<f64>()
-                            .map_err(|e| format!("{}: line {}: {e}", path.display(), i + 2))?,
-                    };
-                    Ok((h.to_string(), x))
-                })
-                .collect()
+                            .map_err(|e| format!("{}: line {}: {e}", path.display(), i + 2)),
+                    })
+                    .collect()
+            })
+            .collect::<Result<_, String>>()?;
+        Ok(Self {
+            path: path.to_path_buf(),
+            header,
+            rows,
         })
-        .collect()
+    }
+
+    /// Where `name` is in each row, if the file has it.
+    fn optional(&self, name: &str) -> Option<usize> {
+        self.header.iter().position(|h| h == name)
+    }
+
+    /// Where `name` is in each row; an error naming file and column if absent.
+    fn required(&self, name: &str) -> Result<usize, String> {
+        self.optional(name)
+            .ok_or_else(|| format!("{}: no column '{name}'", self.path.display()))
+    }
+
+    /// Each row as `T`, built by `make` from a reader of the row's columns.
+    fn typed<T>(&self, make: impl Fn(&dyn Fn(usize) -> f64) -> T) -> Result<Vec<T>, String> {
+        self.rows
+            .iter()
+            .enumerate()
+            .map(|(i, row)| {
+                if row.len() != self.header.len() {
+                    return Err(format!(
+                        "{}: line {}: {} values under {} columns",
+                        self.path.display(),
+                        i + 2,
+                        row.len(),
+                        self.header.len()
+                    ));
+                }
+                Ok(make(&|c| row[c]))
+            })
+            .collect()
+    }
+}
+
+fn eval_rows(path: &Path) -> Result<Vec<EvalRow>, String> {
+    let csv = Csv::read(path)?;
+    let (steps, ret) = (csv.required("learner_steps")?, csv.required("return")?);
+    let total = csv.optional("total_env_steps");
+    let success = csv.optional("held_out_success_rate");
+    csv.typed(|at| EvalRow {
+        learner_steps: at(steps),
+        ret: at(ret),
+        total_env_steps: total.map(at),
+        held_out_success_rate: success.map(at),
+    })
+}
+
+fn trajectory_rows(path: &Path) -> Result<Vec<TrajectoryRow>, String> {
+    let csv = Csv::read(path)?;
+    let col = |name: &str| csv.required(name);
+    let (t, x, roll, pitch) = (col("t")?, col("x")?, col("roll")?, col("pitch")?);
+    let (roll_rate, pitch_rate) = (col("roll_rate")?, col("pitch_rate")?);
+    let mut feet = [(0, 0); 4];
+    for (f, leg) in feet.iter_mut().zip(FEET) {
+        *f = (col(&format!("{leg}_x"))?, col(&format!("{leg}_z"))?);
+    }
+    csv.typed(|at| TrajectoryRow {
+        t: at(t),
+        x: at(x),
+        roll: at(roll),
+        pitch: at(pitch),
+        roll_rate: at(roll_rate),
+        pitch_rate: at(pitch_rate),
+        feet: feet.map(|(fx, fz)| (at(fx), at(fz))),
+    })
 }
 
 /// The directories of the finished jobs (`ALG/seedK/final.json`) under an
@@ -100,38 +205,8 @@ pub fn load(dir: &Path) -> Result<Vec<JobResults>, String> {
             .map_err(|e| format!("{}: {e}", final_path.display()))?;
         let record: FinalRecord =
             serde_json::from_str(&text).map_err(|e| format!("{}: {e}", final_path.display()))?;
-        let eval = read_csv(&sd.join("eval.csv"))?;
-        let trajectory = read_csv(&sd.join("final_trajectory.csv"))?;
-        // The columns the tables and figures read, named if missing.
-        let need = |rows: &[BTreeMap<String, f64>], file: &str, cols: &[&str]| {
-            for c in cols {
-                if rows.iter().any(|r| !r.contains_key(*c)) {
-                    return Err(format!("{}: no column '{c}'", sd.join(file).display()));
-                }
-            }
-            Ok(())
-        };
-        need(&eval, "eval.csv", &["learner_steps", "return"])?;
-        need(
-            &trajectory,
-            "final_trajectory.csv",
-            &[
-                "t",
-                "x",
-                "roll",
-                "pitch",
-                "roll_rate",
-                "pitch_rate",
-                "FR_x",
-                "FR_z",
-                "FL_x",
-                "FL_z",
-                "RR_x",
-                "RR_z",
-                "RL_x",
-                "RL_z",
-            ],
-        )?;
+        let eval = eval_rows(&sd.join("eval.csv"))?;
+        let trajectory = trajectory_rows(&sd.join("final_trajectory.csv"))?;
         out.push(JobResults {
             algorithm: record.algorithm.clone(),
             seed: record.seed,
@@ -196,15 +271,15 @@ pub fn steps_to_convergence(j: &JobResults) -> Option<f64> {
     let best = j
         .eval
         .iter()
-        .map(|r| r["return"])
+        .map(|r| r.ret)
         .fold(f64::NEG_INFINITY, f64::max);
     if best <= 0.0 {
         return None;
     }
     j.eval
         .iter()
-        .find(|r| r["return"] >= 0.9 * best)
-        .map(|r| r["learner_steps"])
+        .find(|r| r.ret >= 0.9 * best)
+        .map(|r| r.learner_steps)
 }
 
 fn f(v: f64) -> String {
@@ -331,18 +406,27 @@ fn held_out_tables(by_alg: &BTreeMap<usize, Vec<&JobResults>>) -> (String, Strin
     (md, csv)
 }
 
+/// An eval.csv column, when the row has it.
+type EvalColumn = fn(&EvalRow) -> Option<f64>;
+
 /// Mean over seeds with a bootstrap 95 % band, at the evaluations all seeds
-/// of the group have, of `key` in eval.csv against `x_key`.
-fn curve(group: &[&JobResults], key: &str, x_key: &str) -> Option<(Line, Band)> {
+/// of the group have, of `value` against `x`; None unless every one of
+/// those rows has both.
+fn curve(group: &[&JobResults], value: EvalColumn, x: EvalColumn) -> Option<(Line, Band)> {
     let n = group.iter().map(|j| j.eval.len()).min().unwrap_or(0);
-    let has = |j: &&JobResults| j.eval[0].contains_key(key) && j.eval[0].contains_key(x_key);
+    let has = |j: &&JobResults| {
+        j.eval[..n]
+            .iter()
+            .all(|r| value(r).is_some() && x(r).is_some())
+    };
     if n == 0 || !group.iter().all(has) {
         return None;
     }
+    let at = |j: &&JobResults, k: usize, column: EvalColumn| column(&j.eval[k]).unwrap_or(f64::NAN);
     let pts: Vec<(f64, f64, f64, f64)> = (0..n)
         .map(|k| {
-            let v: Vec<f64> = group.iter().map(|j| j.eval[k][key]).collect();
-            let x = stats::mean(&group.iter().map(|j| j.eval[k][x_key]).collect::<Vec<_>>());
+            let v: Vec<f64> = group.iter().map(|j| at(j, k, value)).collect();
+            let x = stats::mean(&group.iter().map(|j| at(j, k, x)).collect::<Vec<_>>());
             let (lo, hi) = interval(&v, stats::mean);
             (x, stats::mean(&v), lo, hi)
         })
@@ -587,10 +671,10 @@ fn figures(
 ) -> Result<Vec<PathBuf>, String> {
     let mut written = Vec::new();
     std::fs::create_dir_all(fdir).map_err(|e| format!("{}: {e}", fdir.display()))?;
-    let panel = |title: &str, x_label: &str, y_label: &str, key: &str, x_key: &str| {
+    let panel = |title: &str, x_label: &str, y_label: &str, value: EvalColumn, x: EvalColumn| {
         let (lines, bands): (Vec<Line>, Vec<Option<Band>>) = by_alg
             .values()
-            .filter_map(|g| curve(g, key, x_key))
+            .filter_map(|g| curve(g, value, x))
             .map(|(l, b)| (l, Some(b)))
             .unzip();
         let mut p = Panel::lines(title, x_label, y_label, lines);
@@ -601,22 +685,19 @@ fn figures(
         "Fig. 3: nominal-start return (mean, 95 % bootstrap band)",
         "learner steps",
         "episode return",
-        "return",
-        "learner_steps",
+        |r| Some(r.ret),
+        |r| Some(r.learner_steps),
     );
     let fig3_total = panel(
         "Fig. 3 against all environment steps",
         "environment steps, ES included",
         "episode return",
-        "return",
-        "total_env_steps",
+        |r| Some(r.ret),
+        |r| r.total_env_steps,
     );
     let panels: Vec<Panel> = if by_alg.values().all(|g| {
-        g.iter().all(|j| {
-            j.eval
-                .first()
-                .is_some_and(|r| r.contains_key("total_env_steps"))
-        })
+        g.iter()
+            .all(|j| j.eval.first().is_some_and(|r| r.total_env_steps.is_some()))
     }) {
         vec![fig3, fig3_total]
     } else {
@@ -630,15 +711,15 @@ fn figures(
             "held-out success (mean, 95 % bootstrap band)",
             "learner steps",
             "success probability",
-            "held_out_success_rate",
-            "learner_steps",
+            |r| r.held_out_success_rate,
+            |r| Some(r.learner_steps),
         ),
         panel(
             "held-out success against all environment steps",
             "environment steps, ES included",
             "success probability",
-            "held_out_success_rate",
-            "total_env_steps",
+            |r| r.held_out_success_rate,
+            |r| r.total_env_steps,
         ),
     ];
     if success_panels.iter().all(|p| !p.lines.is_empty()) {
@@ -647,12 +728,12 @@ fn figures(
     }
     // Final-policy trajectories: the first seed of each algorithm.
     let firsts: Vec<&JobResults> = by_alg.values().map(|g| g[0]).collect();
-    let series = |key: &str| -> Vec<Line> {
+    let series = |value: fn(&TrajectoryRow) -> f64| -> Vec<Line> {
         firsts
             .iter()
             .map(|j| Line {
                 label: format!("{} seed {}", j.algorithm, j.seed),
-                points: j.trajectory.iter().map(|r| (r["t"], r[key])).collect(),
+                points: j.trajectory.iter().map(|r| (r.t, value(r))).collect(),
             })
             .collect()
     };
@@ -662,7 +743,7 @@ fn figures(
             "Fig. 4: base x displacement, final policy",
             "time (s)",
             "x (m)",
-            series("x"),
+            series(|r| r.x),
         )],
         1,
     )?;
@@ -673,13 +754,13 @@ fn figures(
                 "Fig. 6: roll, final policy",
                 "time (s)",
                 "roll (rad)",
-                series("roll"),
+                series(|r| r.roll),
             ),
             Panel::lines(
                 "Fig. 6: pitch, final policy",
                 "time (s)",
                 "pitch (rad)",
-                series("pitch"),
+                series(|r| r.pitch),
             ),
         ],
         2,
@@ -691,20 +772,21 @@ fn figures(
                 "Fig. 7: roll rate",
                 "time (s)",
                 "rad/s",
-                series("roll_rate"),
+                series(|r| r.roll_rate),
             ),
             Panel::lines(
                 "Fig. 7: pitch rate",
                 "time (s)",
                 "rad/s",
-                series("pitch_rate"),
+                series(|r| r.pitch_rate),
             ),
         ],
         2,
     )?;
-    let feet: Vec<Panel> = ["FR", "FL", "RR", "RL"]
+    let feet: Vec<Panel> = FEET
         .iter()
-        .map(|leg| {
+        .enumerate()
+        .map(|(foot, leg)| {
             Panel::lines(
                 &format!("Fig. 8: {leg} foot in the body xOz plane"),
                 "x (m)",
@@ -713,11 +795,7 @@ fn figures(
                     .iter()
                     .map(|j| Line {
                         label: format!("{} seed {}", j.algorithm, j.seed),
-                        points: j
-                            .trajectory
-                            .iter()
-                            .map(|r| (r[&format!("{leg}_x")], r[&format!("{leg}_z")]))
-                            .collect(),
+                        points: j.trajectory.iter().map(|r| r.feet[foot]).collect(),
                     })
                     .collect(),
             )
