@@ -2,6 +2,7 @@
 //! on the Bullet physics engine.
 
 pub mod bench;
+pub mod check;
 pub mod crosscheck;
 pub mod env;
 pub mod experiment;

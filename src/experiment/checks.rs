@@ -1,82 +1,12 @@
-//! Checks of the learner and ES settings of an experiment file, run before
-//! any work starts; each error names the key and the accepted range.
+//! Checks of the ES settings and of the memory an experiment needs, run
+//! before any work starts; each error names the key and the accepted range
+//! (each learner checks its own section: `rl::learner::Hyperparameters`).
 
+use crate::check::{at_least, within};
 use crate::ftg::es::EsConfig;
-use crate::rl::{PpoConfig, SacConfig};
 
 /// At most this many environments per job: each world holds about 14 MB.
 pub const MAX_ENVS: usize = 256;
-/// At most this many gradient updates per environment step.
-pub const MAX_UPDATES_PER_STEP: f64 = 64.0;
-
-fn at_least(key: &str, v: usize, min: usize) -> Result<(), String> {
-    if v < min {
-        return Err(format!("{key} must be >= {min}, got {v}"));
-    }
-    Ok(())
-}
-
-/// A finite value in [lo, hi] (inclusive).
-fn within(key: &str, v: f64, lo: f64, hi: f64) -> Result<(), String> {
-    if !(v.is_finite() && v >= lo && v <= hi) {
-        return Err(format!(
-            "{key} must be a finite number in [{lo}, {hi}], got {v}"
-        ));
-    }
-    Ok(())
-}
-
-/// A positive value; infinity allowed where it means "no limit".
-fn positive_or_inf(key: &str, v: f64) -> Result<(), String> {
-    if v.is_nan() || v <= 0.0 {
-        return Err(format!("{key} must be > 0 (.inf for no limit), got {v}"));
-    }
-    Ok(())
-}
-
-fn hidden(key: &str, sizes: &[usize]) -> Result<(), String> {
-    if sizes.is_empty() || sizes.iter().any(|&n| n == 0 || n > 4096) {
-        return Err(format!(
-            "{key} must list 1 or more layer sizes in 1..=4096, got {sizes:?}"
-        ));
-    }
-    Ok(())
-}
-
-pub fn ppo(c: &PpoConfig) -> Result<(), String> {
-    hidden("ppo.hidden", &c.hidden)?;
-    at_least("ppo.num_steps", c.num_steps, 1)?;
-    at_least("ppo.minibatch_size", c.minibatch_size, 1)?;
-    at_least("ppo.update_epochs", c.update_epochs, 1)?;
-    within("ppo.learning_rate", c.learning_rate, f64::MIN_POSITIVE, 1.0)?;
-    within("ppo.gamma", c.gamma, 0.0, 1.0)?;
-    within("ppo.gae_lambda", c.gae_lambda, 0.0, 1.0)?;
-    within("ppo.clip_coef", c.clip_coef, f64::MIN_POSITIVE, 10.0)?;
-    within("ppo.ent_coef", c.ent_coef, -1e3, 1e3)?;
-    within("ppo.vf_coef", c.vf_coef, 0.0, 1e3)?;
-    positive_or_inf("ppo.max_grad_norm", c.max_grad_norm)?;
-    positive_or_inf("ppo.obs_clip", c.obs_clip)?;
-    within("ppo.init_log_std", c.init_log_std, -20.0, 5.0)?;
-    within("ppo.adam_eps", c.adam_eps, f64::MIN_POSITIVE, 1.0)
-}
-
-pub fn sac(c: &SacConfig) -> Result<(), String> {
-    hidden("sac.hidden", &c.hidden)?;
-    within("sac.learning_rate", c.learning_rate, f64::MIN_POSITIVE, 1.0)?;
-    within("sac.gamma", c.gamma, 0.0, 1.0)?;
-    within("sac.tau", c.tau, f64::MIN_POSITIVE, 1.0)?;
-    within("sac.alpha", c.alpha, 0.0, 1e3)?;
-    at_least("sac.batch_size", c.batch_size, 1)?;
-    at_least("sac.buffer_size", c.buffer_size, c.batch_size.max(1))?;
-    within(
-        "sac.updates_per_step",
-        c.updates_per_step,
-        0.0,
-        MAX_UPDATES_PER_STEP,
-    )?;
-    within("sac.log_std_min", c.log_std_min, -100.0, 100.0)?;
-    within("sac.log_std_max", c.log_std_max, c.log_std_min, 100.0)
-}
 
 pub fn es(c: &EsConfig) -> Result<(), String> {
     at_least("es.population", c.population, 1)?;
@@ -95,31 +25,20 @@ pub fn es(c: &EsConfig) -> Result<(), String> {
 /// What one environment (a Bullet world with the A1) holds, measured.
 pub const ENV_BYTES: u64 = 14 << 20;
 
-/// Memory one job needs at its peak, roughly: its worlds, a full replay
-/// buffer for the SAC arms (saved and loaded in place, docs/bench/memory.md)
-/// and its networks with their Adam moments.
+/// Memory one job needs at its peak, roughly: its worlds, and what its
+/// learner holds (`Registration::memory_bytes`: networks with their Adam
+/// moments, a rollout or a full replay buffer).
 pub fn job_bytes(cfg: &super::ExperimentConfig, algorithm: super::Algorithm) -> u64 {
-    let (od, ad) = (crate::env::OBS_DIM as u64, 12u64);
-    let envs = cfg.num_envs as u64 * ENV_BYTES;
-    let mlp = |hidden: &[usize], inputs: u64, outputs: u64| {
-        let mut sizes = vec![inputs];
-        sizes.extend(hidden.iter().map(|&h| h as u64));
-        sizes.push(outputs);
-        sizes.windows(2).map(|w| (w[0] + 1) * w[1]).sum::<u64>()
+    let learner = algorithm.learner();
+    let shape = crate::rl::learner::Shape {
+        obs_dim: crate::env::OBS_DIM,
+        action_dim: 12,
+        num_envs: cfg.num_envs,
+        seed: 0,
+        total_steps: cfg.total_steps_for(algorithm),
     };
-    // Weights, gradients and two Adam moments, f32.
-    let params = |n: u64| 16 * n;
-    if algorithm.is_sac() {
-        let row = 2 * od + ad + 2;
-        let buffer = 4 * row * cfg.sac.buffer_size as u64;
-        let actor = mlp(&cfg.sac.hidden, od, 2 * ad);
-        let critics = 2 * mlp(&cfg.sac.hidden, od + ad, 1);
-        envs + buffer + params(actor + 2 * critics)
-    } else {
-        let nets = mlp(&cfg.ppo.hidden, od, ad) + mlp(&cfg.ppo.hidden, od, 1);
-        let rollout = 4 * (od + ad + 4) * (cfg.ppo.num_steps * cfg.num_envs) as u64;
-        envs + rollout + params(nets)
-    }
+    cfg.num_envs as u64 * ENV_BYTES
+        + (learner.memory_bytes)(cfg.learner_section(learner.kind), shape)
 }
 
 /// Refuses settings whose jobs, `workers` at a time, need more memory than
@@ -135,19 +54,42 @@ pub fn fits_memory(
     let needed: u64 = per_job.iter().take(workers.max(1)).sum();
     if needed > available {
         let gib = |b: u64| b as f64 / (1u64 << 30) as f64;
+        // The learners' own keys that set their memory (sac.buffer_size).
+        let mut keys: Vec<&str> = jobs
+            .iter()
+            .map(|j| j.algorithm.learner().memory_key)
+            .filter(|k| !k.is_empty())
+            .collect();
+        keys.sort_unstable();
+        keys.dedup();
+        let mut lower = vec!["parallel_jobs", "num_envs"];
+        lower.extend(&keys);
         return Err(format!(
-            "{} job(s) at once need about {:.1} GiB ({} environments per job at ~14 MB, \
-             sac.buffer_size {} rows at {} bytes for the SAC arms), but {:.1} GiB is available; \
-             lower parallel_jobs, num_envs or sac.buffer_size",
+            "{} job(s) at once need about {:.1} GiB ({} environments per job at ~14 MB, and each \
+             learner's networks and buffers{}), but {:.1} GiB is available; lower {}",
             workers.max(1).min(jobs.len()),
             gib(needed),
             cfg.num_envs,
-            cfg.sac.buffer_size,
-            4 * (2 * crate::env::OBS_DIM + 12 + 2),
-            gib(available)
+            keys.iter()
+                .map(|k| format!(", {k} {}", setting(cfg, k)))
+                .collect::<String>(),
+            gib(available),
+            lower.join(", ")
         ));
     }
     Ok(())
+}
+
+/// A learner section's value at a dotted key (`sac.buffer_size`), as written.
+fn setting(cfg: &super::ExperimentConfig, key: &str) -> String {
+    let Some((kind, field)) = key.split_once('.') else {
+        return String::new();
+    };
+    cfg.learner_section(kind)
+        .get(field)
+        .and_then(|v| serde_yaml_ng::to_string(v).ok())
+        .map(|t| t.trim().to_string())
+        .unwrap_or_default()
 }
 
 /// This machine's available memory (/proc/meminfo MemAvailable), if known.
@@ -169,7 +111,7 @@ mod tests {
         )
         .unwrap();
         let jobs = cfg.jobs();
-        let sac = job_bytes(&cfg, super::super::Algorithm::Sac);
+        let sac = job_bytes(&cfg, super::super::Algorithm::named("sac").unwrap());
         // 2 worlds and a 1e6-row buffer of 112 floats: 28 MB + 448 MB + nets.
         assert!(sac > 476_000_000 && sac < 490_000_000, "{sac}");
         assert!(fits_memory(&cfg, &jobs, 2, 4 << 30).is_ok());
@@ -184,6 +126,10 @@ mod tests {
 
     #[test]
     fn the_defaults_pass_and_bad_values_name_their_key() {
+        use crate::rl::learner::Hyperparameters;
+        use crate::rl::{PpoConfig, SacConfig};
+        let ppo = |c: &PpoConfig| c.check();
+        let sac = |c: &SacConfig| c.check();
         assert!(ppo(&PpoConfig::default()).is_ok());
         assert!(sac(&SacConfig::default()).is_ok());
         assert!(es(&EsConfig::default()).is_ok());

@@ -10,57 +10,127 @@ use super::evaluation::EvaluationConfig;
 use crate::env::EnvConfig;
 use crate::ftg::es::EsConfig;
 use crate::ftg::FtgConfig;
-use crate::rl::{PpoConfig, SacConfig};
+use crate::rl::learner::Section;
 
-/// The algorithms, as named in experiment files.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Algorithm {
-    /// The paper's EEPPO: FTG + ES phases + residual PPO.
-    Eeppo,
-    /// EEPPO whose ES "experience" reaches PPO: the ES rolls its candidates
-    /// with the current stochastic policy, and the winner's episode (in the
-    /// FTG PPO continues with) joins the next PPO update as on-policy data.
-    EeppoReuse,
-    /// The paper's baseline: SAC without the FTG.
-    Sac,
-    /// Ablation: PPO without the FTG.
-    Ppo,
-    /// Ablation: PPO with the default FTG, no ES.
-    PpoFixedFtg,
-    /// ETG-RL: SAC with the FTG and ES.
-    SacEtg,
+/// How an arm uses the foot-trajectory generator.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum FtgUse {
+    /// The learner alone.
+    None,
+    /// The default FTG, never optimised.
+    Fixed,
+    /// The FTG optimised by ES phases (EEPPO; ETG-RL's SAC-ETG).
+    Es,
+    /// ES phases whose candidates run on the current stochastic policy and
+    /// whose winning episode joins the learner's next update (on-policy
+    /// learners only).
+    EsReuse,
 }
 
-impl Algorithm {
-    pub fn name(&self) -> &'static str {
-        match self {
-            Algorithm::Eeppo => "eeppo",
-            Algorithm::EeppoReuse => "eeppo_reuse",
-            Algorithm::Sac => "sac",
-            Algorithm::Ppo => "ppo",
-            Algorithm::PpoFixedFtg => "ppo_fixed_ftg",
-            Algorithm::SacEtg => "sac_etg",
+/// An arm of an experiment, as named in experiment files: a registered
+/// learner (`rl::learner::LEARNERS`) and how it uses the FTG. Every learner
+/// of kind K has the arms `K`, `K_fixed_ftg`, `K_etg` and, when on-policy,
+/// `K_etg_reuse`; PPO's carry the paper's names: `ppo`, `ppo_fixed_ftg`,
+/// `eeppo` (the paper's EEPPO: FTG + ES phases + residual PPO) and
+/// `eeppo_reuse`. The paper's baseline is `sac`; ETG-RL's method `sac_etg`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct Algorithm {
+    /// Position in [`Algorithm::all`] (the order of a sorted list).
+    index: usize,
+    name: &'static str,
+    learner: &'static str,
+    ftg: FtgUse,
+}
+
+static ALGORITHMS: std::sync::LazyLock<Vec<Algorithm>> = std::sync::LazyLock::new(|| {
+    let mut arms = Vec::new();
+    for r in crate::rl::learner::LEARNERS {
+        let k = r.kind;
+        let named: Vec<(String, FtgUse)> = if k == "ppo" {
+            vec![
+                ("eeppo".into(), FtgUse::Es),
+                ("eeppo_reuse".into(), FtgUse::EsReuse),
+                ("ppo".into(), FtgUse::None),
+                ("ppo_fixed_ftg".into(), FtgUse::Fixed),
+            ]
+        } else {
+            let mut v = vec![
+                (k.to_string(), FtgUse::None),
+                (format!("{k}_fixed_ftg"), FtgUse::Fixed),
+                (format!("{k}_etg"), FtgUse::Es),
+            ];
+            if r.on_policy {
+                v.push((format!("{k}_etg_reuse"), FtgUse::EsReuse));
+            }
+            v
+        };
+        for (name, ftg) in named {
+            arms.push(Algorithm {
+                index: arms.len(),
+                // Built once per process, for the registry's lifetime.
+                name: Box::leak(name.into_boxed_str()),
+                learner: k,
+                ftg,
+            });
         }
     }
+    arms
+});
+
+impl Algorithm {
+    /// Every arm of every registered learner.
+    pub fn all() -> &'static [Algorithm] {
+        &ALGORITHMS
+    }
+
+    /// The arm of that name, if gaitlab has it.
+    pub fn named(name: &str) -> Option<Algorithm> {
+        Self::all().iter().copied().find(|a| a.name == name)
+    }
+
+    pub fn name(&self) -> &'static str {
+        self.name
+    }
+
+    /// The learner this arm trains.
+    pub fn learner(&self) -> &'static crate::rl::learner::Registration {
+        crate::rl::learner::registration(self.learner).expect("arms are built from the registry")
+    }
+
+    pub fn ftg(&self) -> FtgUse {
+        self.ftg
+    }
+
     pub fn uses_ftg(&self) -> bool {
-        matches!(
-            self,
-            Algorithm::Eeppo | Algorithm::EeppoReuse | Algorithm::PpoFixedFtg | Algorithm::SacEtg
-        )
+        self.ftg != FtgUse::None
     }
+
     pub fn uses_es(&self) -> bool {
-        matches!(
-            self,
-            Algorithm::Eeppo | Algorithm::EeppoReuse | Algorithm::SacEtg
-        )
+        matches!(self.ftg, FtgUse::Es | FtgUse::EsReuse)
     }
+
     /// The ES's episodes feed the learner (eeppo_reuse).
     pub fn reuses_es_experience(&self) -> bool {
-        matches!(self, Algorithm::EeppoReuse)
+        self.ftg == FtgUse::EsReuse
     }
-    pub fn is_sac(&self) -> bool {
-        matches!(self, Algorithm::Sac | Algorithm::SacEtg)
+}
+
+impl Serialize for Algorithm {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(self.name)
+    }
+}
+
+impl<'de> Deserialize<'de> for Algorithm {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let name = String::deserialize(d)?;
+        Algorithm::named(&name).ok_or_else(|| {
+            let names: Vec<&str> = Algorithm::all().iter().map(|a| a.name).collect();
+            serde::de::Error::custom(format!(
+                "unknown algorithm '{name}' (gaitlab has: {})",
+                names.join(", ")
+            ))
+        })
     }
 }
 
@@ -86,9 +156,130 @@ impl Default for EsSchedule {
     }
 }
 
+/// An experiment file: its settings, and a section of hyperparameters for
+/// each registered learner (`ppo:`, `sac:`; complete, defaults filled in,
+/// written back where the learner sections always stood, after `env`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ExperimentConfig {
+    pub settings: ExperimentSettings,
+    /// Each registered learner's section, by its kind.
+    pub learners: std::collections::BTreeMap<&'static str, Section>,
+}
+
+impl std::ops::Deref for ExperimentConfig {
+    type Target = ExperimentSettings;
+    fn deref(&self) -> &ExperimentSettings {
+        &self.settings
+    }
+}
+
+impl std::ops::DerefMut for ExperimentConfig {
+    fn deref_mut(&mut self) -> &mut ExperimentSettings {
+        &mut self.settings
+    }
+}
+
+impl<'de> Deserialize<'de> for ExperimentConfig {
+    /// The settings are read straight from the document, so their errors
+    /// keep their key and line; the learner sections are set aside on the
+    /// way and read by their learners.
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        use serde::de::Error;
+        struct Visitor;
+        impl<'de> serde::de::Visitor<'de> for Visitor {
+            type Value = ExperimentConfig;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("an experiment file (a mapping of settings)")
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(
+                self,
+                map: A,
+            ) -> Result<Self::Value, A::Error> {
+                let mut sections = std::collections::BTreeMap::new();
+                let settings = ExperimentSettings::deserialize(
+                    serde::de::value::MapAccessDeserializer::new(SetAside {
+                        map,
+                        sections: &mut sections,
+                    }),
+                )?;
+                let mut learners = std::collections::BTreeMap::new();
+                for r in crate::rl::learner::LEARNERS {
+                    let section = sections.remove(r.kind).unwrap_or(Section::Null);
+                    learners.insert(r.kind, (r.read)(section).map_err(A::Error::custom)?);
+                }
+                Ok(ExperimentConfig { settings, learners })
+            }
+        }
+        d.deserialize_map(Visitor)
+    }
+}
+
+/// A settings mapping with the learner sections taken out as they pass.
+struct SetAside<'s, A> {
+    map: A,
+    sections: &'s mut std::collections::BTreeMap<&'static str, Section>,
+}
+
+impl<'de, A: serde::de::MapAccess<'de>> serde::de::MapAccess<'de> for SetAside<'_, A> {
+    type Error = A::Error;
+
+    fn next_key_seed<K: serde::de::DeserializeSeed<'de>>(
+        &mut self,
+        seed: K,
+    ) -> Result<Option<K::Value>, A::Error> {
+        use serde::de::IntoDeserializer;
+        while let Some(key) = self.map.next_key::<String>()? {
+            match crate::rl::learner::registration(&key) {
+                Some(r) => {
+                    let section: Section = self.map.next_value()?;
+                    self.sections.insert(r.kind, section);
+                }
+                None => return seed.deserialize(key.into_deserializer()).map(Some),
+            }
+        }
+        Ok(None)
+    }
+
+    fn next_value_seed<V: serde::de::DeserializeSeed<'de>>(
+        &mut self,
+        seed: V,
+    ) -> Result<V::Value, A::Error> {
+        self.map.next_value_seed(seed)
+    }
+}
+
+impl Serialize for ExperimentConfig {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::Error;
+        let settings = serde_yaml_ng::to_value(&self.settings).map_err(S::Error::custom)?;
+        let Section::Mapping(settings) = settings else {
+            return Err(S::Error::custom("experiment settings are not a mapping"));
+        };
+        let mut out = serde_yaml_ng::Mapping::new();
+        for (key, value) in settings {
+            let after_env = key.as_str() == Some("env");
+            out.insert(key, value);
+            if after_env {
+                for (kind, section) in &self.learners {
+                    out.insert(Section::from(*kind), section.clone());
+                }
+            }
+        }
+        out.serialize(s)
+    }
+}
+
+impl ExperimentConfig {
+    /// The learner section of `kind` (complete).
+    pub fn learner_section(&self, kind: &str) -> &Section {
+        self.learners.get(kind).unwrap_or(&Section::Null)
+    }
+}
+
+/// An experiment file's own settings (every key but the learner sections).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct ExperimentConfig {
+pub struct ExperimentSettings {
     /// Results go to `<results>/<name>/<algorithm>/seed<k>/`.
     pub name: String,
     #[serde(default = "default_results")]
@@ -126,10 +317,6 @@ pub struct ExperimentConfig {
     pub checkpoint_every: u64,
     #[serde(default)]
     pub env: EnvConfig,
-    #[serde(default)]
-    pub ppo: PpoConfig,
-    #[serde(default)]
-    pub sac: SacConfig,
     #[serde(default)]
     pub ftg: FtgConfig,
     #[serde(default)]
@@ -273,8 +460,6 @@ impl ExperimentConfig {
         if let Some(a) = self.algorithms.iter().find(|a| !seen.insert(**a)) {
             return Err(format!("algorithms: {} is listed twice", a.name()));
         }
-        super::checks::ppo(&self.ppo)?;
-        super::checks::sac(&self.sac)?;
         super::checks::es(&self.es)?;
         if self.es_schedule.every_steps == 0 {
             return Err("es_schedule.every_steps must be >= 1".into());
@@ -322,5 +507,72 @@ impl Job {
         experiment_dir
             .join(self.algorithm.name())
             .join(format!("seed{}", self.seed))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_registered_learner_has_its_arms() {
+        for r in crate::rl::learner::LEARNERS {
+            let arms: Vec<&Algorithm> = Algorithm::all()
+                .iter()
+                .filter(|a| a.learner().kind == r.kind)
+                .collect();
+            let uses: Vec<FtgUse> = arms.iter().map(|a| a.ftg()).collect();
+            for needed in [FtgUse::None, FtgUse::Fixed, FtgUse::Es] {
+                assert!(uses.contains(&needed), "{}: no {needed:?} arm", r.kind);
+            }
+            // Only an on-policy learner can learn from the ES's episodes.
+            assert_eq!(uses.contains(&FtgUse::EsReuse), r.on_policy, "{}", r.kind);
+        }
+        let names: Vec<&str> = Algorithm::all().iter().map(|a| a.name()).collect();
+        for paper in [
+            "ppo",
+            "ppo_fixed_ftg",
+            "eeppo",
+            "eeppo_reuse",
+            "sac",
+            "sac_etg",
+        ] {
+            assert!(names.contains(&paper), "{paper}");
+        }
+        let eeppo = Algorithm::named("eeppo").unwrap();
+        assert_eq!((eeppo.learner().kind, eeppo.ftg()), ("ppo", FtgUse::Es));
+        let sac_fixed = Algorithm::named("sac_fixed_ftg").unwrap();
+        assert_eq!(
+            (sac_fixed.learner().kind, sac_fixed.ftg()),
+            ("sac", FtgUse::Fixed)
+        );
+    }
+
+    #[test]
+    fn learner_sections_are_read_complete_and_written_where_they_stood() {
+        let cfg: ExperimentConfig = serde_yaml_ng::from_str(
+            "name: t\nalgorithms: [eeppo, sac]\nseeds: [1]\ntotal_steps: 10\neval_every: 5\ncheckpoint_every: 5\nppo: {num_steps: 7}\n",
+        )
+        .unwrap();
+        // The file's value, every other key at its default.
+        let ppo: crate::rl::PpoConfig =
+            serde_yaml_ng::from_value(cfg.learner_section("ppo").clone()).unwrap();
+        assert_eq!(ppo.num_steps, 7);
+        assert_eq!(ppo.gamma, crate::rl::PpoConfig::default().gamma);
+        assert!(cfg.learner_section("sac").get("buffer_size").is_some());
+        // Written back after env, and read again to the same config.
+        let text = serde_yaml_ng::to_string(&cfg).unwrap();
+        let keys: Vec<&str> = text
+            .lines()
+            .filter(|l| !l.starts_with(' ') && l.contains(':'))
+            .map(|l| l.split(':').next().unwrap())
+            .collect();
+        let at = |k: &str| keys.iter().position(|x| *x == k).unwrap();
+        assert!(
+            at("env") < at("ppo") && at("ppo") < at("sac") && at("sac") < at("ftg"),
+            "{keys:?}"
+        );
+        let again: ExperimentConfig = serde_yaml_ng::from_str(&text).unwrap();
+        assert_eq!(again, cfg);
     }
 }

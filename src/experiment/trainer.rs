@@ -25,7 +25,7 @@ use crate::ftg::es::Es;
 use crate::ftg::Ftg;
 use crate::io::write_atomic;
 use crate::rl::ppo::ExternalEpisode;
-use crate::rl::{Learner, Ppo, Sac};
+use crate::rl::Learner;
 use crate::robot::Quadruped;
 
 /// One periodic evaluation: the held-out summary and the nominal episode.
@@ -187,23 +187,26 @@ fn external_episode(ep: &crate::ftg::es::EsEpisode) -> ExternalEpisode {
     }
 }
 
-/// A new learner for `algorithm`: SAC for the SAC arms, PPO otherwise.
-/// `total_steps` is the job's budget (`ExperimentConfig::total_steps_for`,
-/// the one place a budget comes from): the runner's loop stops there, and
-/// PPO's learning-rate decay ends there.
+/// A new learner for `algorithm`: its registered learner, built from the
+/// experiment's section for it. `total_steps` is the job's budget
+/// (`ExperimentConfig::total_steps_for`, the one place a budget comes
+/// from): the runner's loop stops there, and PPO's learning-rate decay
+/// ends there.
 fn new_learner(
     cfg: &ExperimentConfig,
     algorithm: Algorithm,
     total_steps: u64,
     seed: u64,
 ) -> Result<Box<dyn Learner>, String> {
-    Ok(if algorithm.is_sac() {
-        Box::new(Sac::new(cfg.sac.clone(), OBS_DIM, 12, cfg.num_envs, seed)?)
-    } else {
-        let mut ppo = cfg.ppo.clone();
-        ppo.total_steps = total_steps;
-        Box::new(Ppo::new(ppo, OBS_DIM, 12, cfg.num_envs, seed)?)
-    })
+    let learner = algorithm.learner();
+    let shape = crate::rl::learner::Shape {
+        obs_dim: OBS_DIM,
+        action_dim: 12,
+        num_envs: cfg.num_envs,
+        seed,
+        total_steps,
+    };
+    Ok((learner.build)(cfg.learner_section(learner.kind), shape)?)
 }
 
 fn generator(ftg: &Option<Ftg>) -> Option<Arc<dyn TrajectoryGenerator>> {
@@ -598,7 +601,7 @@ fn resume(
     job: Job,
 ) -> Result<(Box<dyn Learner>, JobState), String> {
     let (learner, extra) = crate::rl::learner::load(ckpt, cfg.num_envs)?;
-    let wanted = if job.algorithm.is_sac() { "sac" } else { "ppo" };
+    let wanted = job.algorithm.learner().kind;
     if learner.kind() != wanted || crate::rl::checkpoint::saved_policy_only(ckpt)? {
         return Err(format!(
             "checkpoint {}: a {} checkpoint{}, but {} resumes from a full {wanted} one",

@@ -1,16 +1,18 @@
 //! One interface over the learners: the runner, the evaluation and render
 //! drive a `dyn Learner` and never name PPO or SAC. A learner is one file
-//! implementing the trait plus one line in `LEARNERS`; its checkpoints carry
-//! its name (`state.json` "learner"), and `load` picks the learner by it.
+//! (the trait, its `Hyperparameters`, its `REGISTRATION`) plus its name in
+//! `learners!` (src/rl/mod.rs); its checkpoints carry its name (`state.json` "learner"), and
+//! `load` picks the learner by it.
 
 use std::path::Path;
 
 use rand_chacha::ChaCha8Rng;
+use serde::{de::DeserializeOwned, Serialize};
 
 use super::checkpoint;
 use super::ppo::ExternalEpisode;
 use super::vec_env::VecEnvironment;
-use super::{Ppo, RlError, Sac, R};
+use super::{RlError, R};
 
 /// What the runner needs of a learner.
 pub trait Learner: Send + Sync {
@@ -50,24 +52,114 @@ pub trait Learner: Send + Sync {
 /// A loaded learner and the caller's `extra` state saved with it.
 pub type Loaded = (Box<dyn Learner>, serde_json::Value);
 
-/// A learner as the registry knows it: its name and how to read its
-/// checkpoints (`num_envs` is the environment count a resumed run uses).
+/// A learner's hyperparameters: the section of an experiment file named by
+/// its kind (`ppo:`, `sac:`), every key with a default.
+pub trait Hyperparameters: Serialize + DeserializeOwned + Default {
+    /// Refuses values the learner cannot run with, naming the key as
+    /// `KIND.key` and the accepted range.
+    fn check(&self) -> Result<(), String>;
+}
+
+/// What a new learner is built for.
+#[derive(Debug, Clone, Copy)]
+pub struct Shape {
+    pub obs_dim: usize,
+    pub action_dim: usize,
+    pub num_envs: usize,
+    pub seed: u64,
+    /// The job's budget (environment steps over all environments).
+    pub total_steps: u64,
+}
+
+/// A learner as the registry knows it. A new learner is one file with its
+/// `Learner` implementation, its `Hyperparameters` and a `REGISTRATION`,
+/// plus its name in `learners!` (src/rl/mod.rs); experiments then accept
+/// its section and its arms (`experiment::Algorithm`) with no other change.
 pub struct Registration {
+    /// The name in checkpoints and of its experiment-file section.
     pub kind: &'static str,
+    /// Learns from outside episodes (`Learner::add_external_episode`), so
+    /// it can run an arm that reuses the ES's experience.
+    pub on_policy: bool,
+    /// Reads its section as written (absent: null), refusing unknown keys
+    /// and bad values; returns it complete, every default filled in.
+    pub read: fn(Section) -> Result<Section, String>,
+    /// A new learner from a complete section.
+    pub build: fn(&Section, Shape) -> R<Box<dyn Learner>>,
+    /// Bytes a job of it holds at its peak beyond its environments
+    /// (networks, optimiser moments, buffers), for the memory check.
+    pub memory_bytes: fn(&Section, Shape) -> u64,
+    /// The section's key that sets most of that memory, named when a job
+    /// does not fit (empty when none does).
+    pub memory_key: &'static str,
+    /// Reads its checkpoints (`num_envs` is the environment count a
+    /// resumed run uses).
     pub load: fn(&Path, usize) -> R<Loaded>,
 }
 
-/// Every learner gaitlab has.
-pub const LEARNERS: &[Registration] = &[
-    Registration {
-        kind: "ppo",
-        load: |dir, n| Ppo::load(dir, n).map(|(l, e)| (Box::new(l) as Box<dyn Learner>, e)),
-    },
-    Registration {
-        kind: "sac",
-        load: |dir, n| Sac::load(dir, n).map(|(l, e)| (Box::new(l) as Box<dyn Learner>, e)),
-    },
-];
+/// A learner's section of an experiment file, as YAML.
+pub type Section = serde_yaml_ng::Value;
+
+/// A YAML error's message without its position: a section is read from a
+/// value already parsed, where positions mean nothing.
+fn without_position(e: serde_yaml_ng::Error) -> String {
+    let text = e.to_string();
+    match text.find(" at line ") {
+        Some(i) => text[..i].to_string(),
+        None => text,
+    }
+}
+
+/// `Registration::read` for a learner whose section is `C`.
+pub fn read_section<C: Hyperparameters>(kind: &str, section: Section) -> Result<Section, String> {
+    let c: C = if section.is_null() {
+        C::default()
+    } else {
+        serde_yaml_ng::from_value(section.clone()).map_err(|e| {
+            // Name the key: the first one that fails on its own (every key
+            // has a default).
+            let alone = section.as_mapping().and_then(|m| {
+                m.iter().find_map(|(k, v)| {
+                    let mut one = serde_yaml_ng::Mapping::new();
+                    one.insert(k.clone(), v.clone());
+                    serde_yaml_ng::from_value::<C>(Section::Mapping(one))
+                        .err()
+                        .map(|e| {
+                            format!(
+                                "{kind}.{}: {}",
+                                k.as_str().unwrap_or("?"),
+                                without_position(e)
+                            )
+                        })
+                })
+            });
+            alone.unwrap_or_else(|| format!("{kind}: {}", without_position(e)))
+        })?
+    };
+    c.check()?;
+    serde_yaml_ng::to_value(&c).map_err(|e| format!("{kind}: {e}"))
+}
+
+/// A complete section as its learner's `C` (for `Registration::build`).
+pub fn section_as<C: Hyperparameters>(kind: &str, section: &Section) -> R<C> {
+    serde_yaml_ng::from_value(section.clone())
+        .map_err(|e| RlError::Shape(format!("{kind} hyperparameters: {e}")))
+}
+
+/// Weights and biases of an MLP `inputs -> hidden... -> outputs`.
+pub fn mlp_params(hidden: &[usize], inputs: usize, outputs: usize) -> u64 {
+    let mut sizes = vec![inputs as u64];
+    sizes.extend(hidden.iter().map(|&h| h as u64));
+    sizes.push(outputs as u64);
+    sizes.windows(2).map(|w| (w[0] + 1) * w[1]).sum()
+}
+
+pub use super::LEARNERS;
+
+/// The registered learner of `kind`.
+pub fn registration(kind: &str) -> Option<&'static Registration> {
+    LEARNERS.iter().find(|r| r.kind == kind)
+}
 
 /// Loads a checkpoint (or a compact final policy) with the learner that
 /// wrote it; returns it and the caller's `extra` state.
@@ -87,64 +179,4 @@ pub fn load(dir: &Path, num_envs: usize) -> R<Loaded> {
         )
     })?;
     (registration.load)(dir, num_envs)
-}
-
-impl Learner for Ppo {
-    fn kind(&self) -> &'static str {
-        "ppo"
-    }
-    fn steps(&self) -> u64 {
-        self.global_step
-    }
-    fn begin(&mut self, env: &mut dyn VecEnvironment, seed: u64) -> R<()> {
-        Ppo::begin(self, env, seed)
-    }
-    fn advance(&mut self, env: &mut dyn VecEnvironment) -> R<()> {
-        if self.policy_only {
-            return Err(self.unsupported("training a compact final policy"));
-        }
-        self.iterate(env).map(|_| ())
-    }
-    fn act(&self, obs: &[f32]) -> R<Vec<f32>> {
-        self.act_deterministic(obs)
-    }
-    fn sample(&self, obs: &[f32], rng: &mut ChaCha8Rng) -> R<Vec<f32>> {
-        self.sample_action(obs, rng)
-    }
-    fn add_external_episode(&mut self, episode: &ExternalEpisode) -> R<()> {
-        Ppo::add_external_episode(self, episode)
-    }
-    fn save(&self, dir: &Path, extra: serde_json::Value) -> R<()> {
-        Ppo::save(self, dir, extra)
-    }
-    fn save_policy(&self, dir: &Path, extra: serde_json::Value) -> R<()> {
-        Ppo::save_policy(self, dir, extra)
-    }
-}
-
-impl Learner for Sac {
-    fn kind(&self) -> &'static str {
-        "sac"
-    }
-    fn steps(&self) -> u64 {
-        self.global_step
-    }
-    fn begin(&mut self, env: &mut dyn VecEnvironment, seed: u64) -> R<()> {
-        Sac::begin(self, env, seed)
-    }
-    fn advance(&mut self, env: &mut dyn VecEnvironment) -> R<()> {
-        if self.policy_only {
-            return Err(self.unsupported("training a compact final policy"));
-        }
-        self.step(env).map(|_| ())
-    }
-    fn act(&self, obs: &[f32]) -> R<Vec<f32>> {
-        self.act_deterministic(obs)
-    }
-    fn save(&self, dir: &Path, extra: serde_json::Value) -> R<()> {
-        Sac::save(self, dir, extra)
-    }
-    fn save_policy(&self, dir: &Path, extra: serde_json::Value) -> R<()> {
-        Sac::save_policy(self, dir, extra)
-    }
 }

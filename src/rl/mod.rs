@@ -11,10 +11,20 @@ pub mod mlp;
 pub mod nn;
 pub mod normalizer;
 pub mod optim;
-pub mod ppo;
-pub mod sac;
 pub mod tasks;
 pub mod vec_env;
+
+/// Declares each learner's module (its file, with a `REGISTRATION`) and
+/// lists them in `LEARNERS`: adding a learner is its file and its name here.
+macro_rules! learners {
+    ($($learner:ident),+) => {
+        $(pub mod $learner;)+
+        /// Every learner gaitlab has, in the order `learners!` names them.
+        pub const LEARNERS: &[learner::Registration] = &[$($learner::REGISTRATION),+];
+    };
+}
+
+learners!(ppo, sac);
 
 pub use learner::Learner;
 pub use ppo::{Ppo, PpoConfig};

@@ -22,7 +22,11 @@ use super::normalizer::RunningStats;
 use super::optim::Adam;
 use super::vec_env::{check_sizes, VecEnvironment};
 
+use super::learner::{
+    mlp_params, read_section, section_as, Hyperparameters, Learner, Registration,
+};
 use super::{RlError, R};
+use crate::check::{at_least, hidden, positive_or_inf, within};
 
 /// Every PPO hyperparameter, with its source. Defaults: CleanRL's
 /// `ppo_continuous_action.py` (MuJoCo) unless noted; the paper gives none.
@@ -110,6 +114,96 @@ impl Default for PpoConfig {
         }
     }
 }
+
+impl Hyperparameters for PpoConfig {
+    fn check(&self) -> Result<(), String> {
+        hidden("ppo.hidden", &self.hidden)?;
+        at_least("ppo.num_steps", self.num_steps, 1)?;
+        at_least("ppo.minibatch_size", self.minibatch_size, 1)?;
+        at_least("ppo.update_epochs", self.update_epochs, 1)?;
+        within(
+            "ppo.learning_rate",
+            self.learning_rate,
+            f64::MIN_POSITIVE,
+            1.0,
+        )?;
+        within("ppo.gamma", self.gamma, 0.0, 1.0)?;
+        within("ppo.gae_lambda", self.gae_lambda, 0.0, 1.0)?;
+        within("ppo.clip_coef", self.clip_coef, f64::MIN_POSITIVE, 10.0)?;
+        within("ppo.ent_coef", self.ent_coef, -1e3, 1e3)?;
+        within("ppo.vf_coef", self.vf_coef, 0.0, 1e3)?;
+        positive_or_inf("ppo.max_grad_norm", self.max_grad_norm)?;
+        positive_or_inf("ppo.obs_clip", self.obs_clip)?;
+        within("ppo.init_log_std", self.init_log_std, -20.0, 5.0)?;
+        within("ppo.adam_eps", self.adam_eps, f64::MIN_POSITIVE, 1.0)
+    }
+}
+
+impl Learner for Ppo {
+    fn kind(&self) -> &'static str {
+        "ppo"
+    }
+    fn steps(&self) -> u64 {
+        self.global_step
+    }
+    fn begin(&mut self, env: &mut dyn VecEnvironment, seed: u64) -> R<()> {
+        Ppo::begin(self, env, seed)
+    }
+    fn advance(&mut self, env: &mut dyn VecEnvironment) -> R<()> {
+        if self.policy_only {
+            return Err(self.unsupported("training a compact final policy"));
+        }
+        self.iterate(env).map(|_| ())
+    }
+    fn act(&self, obs: &[f32]) -> R<Vec<f32>> {
+        self.act_deterministic(obs)
+    }
+    fn sample(&self, obs: &[f32], rng: &mut ChaCha8Rng) -> R<Vec<f32>> {
+        self.sample_action(obs, rng)
+    }
+    fn add_external_episode(&mut self, episode: &ExternalEpisode) -> R<()> {
+        Ppo::add_external_episode(self, episode)
+    }
+    fn save(&self, dir: &Path, extra: serde_json::Value) -> R<()> {
+        Ppo::save(self, dir, extra)
+    }
+    fn save_policy(&self, dir: &Path, extra: serde_json::Value) -> R<()> {
+        Ppo::save_policy(self, dir, extra)
+    }
+}
+
+/// PPO in the learner registry (`learner::LEARNERS`).
+pub const REGISTRATION: Registration = Registration {
+    kind: "ppo",
+    on_policy: true,
+    read: |section| read_section::<PpoConfig>("ppo", section),
+    build: |section, shape| {
+        let mut config: PpoConfig = section_as("ppo", section)?;
+        // The job's budget is the learning-rate decay's horizon.
+        config.total_steps = shape.total_steps;
+        let ppo = Ppo::new(
+            config,
+            shape.obs_dim,
+            shape.action_dim,
+            shape.num_envs,
+            shape.seed,
+        )?;
+        Ok(Box::new(ppo))
+    },
+    memory_bytes: |section, shape| {
+        let Ok(c) = section_as::<PpoConfig>("ppo", section) else {
+            return 0;
+        };
+        let (od, ad) = (shape.obs_dim, shape.action_dim);
+        let nets = mlp_params(&c.hidden, od, ad) + mlp_params(&c.hidden, od, 1);
+        // The rollout (observations, actions and four scalars per step),
+        // and weights, gradients and two Adam moments, f32.
+        let rollout = 4 * (od + ad + 4) as u64 * (c.num_steps * shape.num_envs) as u64;
+        rollout + 16 * nets
+    },
+    memory_key: "",
+    load: |dir, n| Ppo::load(dir, n).map(|(l, e)| (Box::new(l) as Box<dyn Learner>, e)),
+};
 
 /// The clipped surrogate objective (eq. 17), as a loss to minimise:
 /// mean(max(-A r, -A clip(r, 1 - c, 1 + c))), r = exp(logp_new - logp_old).

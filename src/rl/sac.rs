@@ -18,7 +18,11 @@ use super::nn::{rand_distr_normal, Activation};
 use super::optim::Adam;
 use super::vec_env::{check_sizes, VecEnvironment};
 
+use super::learner::{
+    mlp_params, read_section, section_as, Hyperparameters, Learner, Registration,
+};
 use super::{RlError, R};
+use crate::check::{at_least, hidden, within};
 
 /// Every SAC hyperparameter. Defaults: ETG-RL's SAC (PaddleRobotics
 /// QuadrupedalRobots/ETGRL/train.py and alg/sac.py).
@@ -77,6 +81,95 @@ impl Default for SacConfig {
         }
     }
 }
+
+/// At most this many gradient updates per environment step.
+pub const MAX_UPDATES_PER_STEP: f64 = 64.0;
+
+impl Hyperparameters for SacConfig {
+    fn check(&self) -> Result<(), String> {
+        hidden("sac.hidden", &self.hidden)?;
+        within(
+            "sac.learning_rate",
+            self.learning_rate,
+            f64::MIN_POSITIVE,
+            1.0,
+        )?;
+        within("sac.gamma", self.gamma, 0.0, 1.0)?;
+        within("sac.tau", self.tau, f64::MIN_POSITIVE, 1.0)?;
+        within("sac.alpha", self.alpha, 0.0, 1e3)?;
+        at_least("sac.batch_size", self.batch_size, 1)?;
+        at_least("sac.buffer_size", self.buffer_size, self.batch_size.max(1))?;
+        within(
+            "sac.updates_per_step",
+            self.updates_per_step,
+            0.0,
+            MAX_UPDATES_PER_STEP,
+        )?;
+        within("sac.log_std_min", self.log_std_min, -100.0, 100.0)?;
+        within("sac.log_std_max", self.log_std_max, self.log_std_min, 100.0)
+    }
+}
+
+impl Learner for Sac {
+    fn kind(&self) -> &'static str {
+        "sac"
+    }
+    fn steps(&self) -> u64 {
+        self.global_step
+    }
+    fn begin(&mut self, env: &mut dyn VecEnvironment, seed: u64) -> R<()> {
+        Sac::begin(self, env, seed)
+    }
+    fn advance(&mut self, env: &mut dyn VecEnvironment) -> R<()> {
+        if self.policy_only {
+            return Err(self.unsupported("training a compact final policy"));
+        }
+        self.step(env).map(|_| ())
+    }
+    fn act(&self, obs: &[f32]) -> R<Vec<f32>> {
+        self.act_deterministic(obs)
+    }
+    fn save(&self, dir: &Path, extra: serde_json::Value) -> R<()> {
+        Sac::save(self, dir, extra)
+    }
+    fn save_policy(&self, dir: &Path, extra: serde_json::Value) -> R<()> {
+        Sac::save_policy(self, dir, extra)
+    }
+}
+
+/// SAC in the learner registry (`learner::LEARNERS`).
+pub const REGISTRATION: Registration = Registration {
+    kind: "sac",
+    on_policy: false,
+    read: |section| read_section::<SacConfig>("sac", section),
+    build: |section, shape| {
+        let config: SacConfig = section_as("sac", section)?;
+        let sac = Sac::new(
+            config,
+            shape.obs_dim,
+            shape.action_dim,
+            shape.num_envs,
+            shape.seed,
+        )?;
+        Ok(Box::new(sac))
+    },
+    memory_bytes: |section, shape| {
+        let Ok(c) = section_as::<SacConfig>("sac", section) else {
+            return 0;
+        };
+        let (od, ad) = (shape.obs_dim, shape.action_dim);
+        // A full replay buffer (saved and loaded in place,
+        // docs/bench/memory.md), and the actor and four critics' weights,
+        // gradients and two Adam moments, f32.
+        let row = (2 * od + ad + 2) as u64;
+        let buffer = 4 * row * c.buffer_size as u64;
+        let actor = mlp_params(&c.hidden, od, 2 * ad);
+        let critics = 2 * mlp_params(&c.hidden, od + ad, 1);
+        buffer + 16 * (actor + 2 * critics)
+    },
+    memory_key: "sac.buffer_size",
+    load: |dir, n| Sac::load(dir, n).map(|(l, e)| (Box::new(l) as Box<dyn Learner>, e)),
+};
 
 /// log(1 - tanh(u)^2), computed stably as 2 (ln 2 - u - softplus(-2u)).
 pub fn log_one_minus_tanh_sq(u: &Tensor) -> candle_core::Result<Tensor> {
