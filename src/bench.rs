@@ -646,7 +646,7 @@ pub fn bench_scaling(
     out: Option<&Path>,
 ) -> Result<(), String> {
     use crate::experiment::{runner, Algorithm, ExperimentConfig};
-    let base = ExperimentConfig::from_file(file)?;
+    let base = ExperimentConfig::from_file(file).map_err(|e| e.to_string())?;
     let algorithm: Algorithm = serde_yaml_ng::from_str(algorithm)
         .map_err(|e| format!("bench scaling: algorithm '{algorithm}': {e}"))?;
     let cores = runner::available_cores();
@@ -686,7 +686,8 @@ pub fn bench_scaling(
                 threads: Some(threads),
                 restart: false,
             };
-            let records = runner::run_jobs(&cfg, &cfg.jobs(), &options)?;
+            let records =
+                runner::run_jobs(&cfg, &cfg.jobs(), &options).map_err(|e| e.to_string())?;
             let wall = started.elapsed().as_secs_f64();
             let total: u64 = records.iter().map(|r| r.learner_steps).sum();
             let rate = total as f64 / wall;

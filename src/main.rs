@@ -367,25 +367,32 @@ fn main() -> ExitCode {
         ),
         Command::Sensitivity { run_dir, file, out } => {
             let out = out.unwrap_or_else(|| run_dir.join("sensitivity"));
-            gaitlab::experiment::sensitivity::run(&run_dir, &file, &out).map(|files| {
-                for f in files {
-                    println!("wrote {}", f.display());
-                }
-            })
+            gaitlab::experiment::sensitivity::run(&run_dir, &file, &out)
+                .map(|files| {
+                    for f in files {
+                        println!("wrote {}", f.display());
+                    }
+                })
+                .map_err(String::from)
         }
-        Command::Tables { dir } => gaitlab::experiment::tables::write_all(&dir).map(|files| {
-            for f in files {
-                println!("wrote {}", f.display());
-            }
-        }),
-        Command::Report { dir, out } => gaitlab::experiment::report::write(&dir, out.as_deref())
-            .map(|f| println!("wrote {}", f.display())),
-        Command::Render { checkpoint, out } => {
-            gaitlab::experiment::render::render(&checkpoint, out.as_deref()).map(|files| {
+        Command::Tables { dir } => gaitlab::experiment::tables::write_all(&dir)
+            .map(|files| {
                 for f in files {
                     println!("wrote {}", f.display());
                 }
             })
+            .map_err(String::from),
+        Command::Report { dir, out } => gaitlab::experiment::report::write(&dir, out.as_deref())
+            .map(|f| println!("wrote {}", f.display()))
+            .map_err(String::from),
+        Command::Render { checkpoint, out } => {
+            gaitlab::experiment::render::render(&checkpoint, out.as_deref())
+                .map(|files| {
+                    for f in files {
+                        println!("wrote {}", f.display());
+                    }
+                })
+                .map_err(String::from)
         }
         Command::Evaluate {
             job,
@@ -393,7 +400,8 @@ fn main() -> ExitCode {
             seed,
             out,
         } => gaitlab::experiment::render::evaluate_job(&job, starts, seed, out.as_deref())
-            .map(|line| println!("{line}")),
+            .map(|line| println!("{line}"))
+            .map_err(String::from),
         Command::Bench { what } => match what {
             BenchWhat::Learners {
                 repeats,

@@ -1088,3 +1088,39 @@ fn the_report_is_one_self_contained_page_with_tables_figures_and_renders() {
     assert!(report().contains("no final policy stored"));
     let _ = std::fs::remove_dir_all(&d);
 }
+
+#[test]
+fn errors_say_by_their_kind_what_failed() {
+    use gaitlab::experiment::{tables, ExperimentConfig, ExperimentError};
+    let d = temp("typed");
+    // A setting out of range: the file, and the key in the detail.
+    let file = d.join("bad.yaml");
+    std::fs::write(
+        &file,
+        tiny(&d, 1024, 512).replace("eval_every: 512", "eval_every: 0"),
+    )
+    .unwrap();
+    match ExperimentConfig::from_file(&file) {
+        Err(ExperimentError::File { what, path, detail }) => {
+            assert_eq!((what, path.as_path()), ("experiment file", file.as_path()));
+            assert!(detail.contains("eval_every"), "{detail}");
+        }
+        other => panic!("{other:?}"),
+    }
+    // A results directory that is not there.
+    let missing = d.join("no_results");
+    match tables::load(&missing) {
+        Err(ExperimentError::File { what, path, .. }) => {
+            assert_eq!((what, path), ("results directory", missing));
+        }
+        Err(other) => panic!("{other:?}"),
+        Ok(_) => panic!("results from a directory that is not there"),
+    }
+    // A checkpoint no learner wrote: the learner layer's own error.
+    match gaitlab::experiment::render::load_policy(&d.join("no_checkpoint"), 1) {
+        Err(ExperimentError::Learner(_)) => {}
+        Err(other) => panic!("{other:?}"),
+        Ok(_) => panic!("loaded a checkpoint that is not there"),
+    }
+    let _ = std::fs::remove_dir_all(&d);
+}

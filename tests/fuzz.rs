@@ -103,7 +103,9 @@ fn damaged_yaml_files_never_panic() {
     for (file, seed) in [("experiments/smoke.yaml", 1), ("experiments/sweep.yaml", 2)] {
         let original = std::fs::read(Path::new(ROOT).join(file)).unwrap();
         no_panic(&d.join("experiment.yaml"), &original, 150, seed, &|p| {
-            ExperimentConfig::from_file(p).map(|_| ())
+            ExperimentConfig::from_file(p)
+                .map(|_| ())
+                .map_err(String::from)
         });
     }
     let original = std::fs::read(Path::new(ROOT).join("experiments/sim/metagym.yaml")).unwrap();
@@ -125,7 +127,9 @@ fn damaged_yaml_files_never_panic() {
     });
     let original = std::fs::read(Path::new(ROOT).join("experiments/sensitivity.yaml")).unwrap();
     no_panic(&d.join("sensitivity.yaml"), &original, 150, 4, &|p| {
-        SensitivityConfig::from_file(p).map(|_| ())
+        SensitivityConfig::from_file(p)
+            .map(|_| ())
+            .map_err(String::from)
     });
     let _ = std::fs::remove_dir_all(&d);
 }
@@ -176,7 +180,9 @@ fn damaged_results_and_policies_never_panic() {
         let path = job.join(file);
         let original = std::fs::read(&path).unwrap();
         no_panic(&path, &original, 40, 10 + i as u64, &|_| {
-            gaitlab::experiment::tables::load(&d).map(|_| ())
+            gaitlab::experiment::tables::load(&d)
+                .map(|_| ())
+                .map_err(String::from)
         });
         std::fs::write(&path, &original).unwrap();
     }

@@ -5,6 +5,7 @@
 //! final record, the evaluation and training logs, the FTG, and the
 //! actor-only final policy; no checkpoints, no replay buffers.
 
+use super::error::{ExperimentError, Result};
 use std::path::Path;
 
 use super::config::{ExperimentConfig, Job};
@@ -29,7 +30,7 @@ pub const POLICY: &str = "final_policy";
 
 /// Copies the archived files of a job; its final policy is written in the
 /// compact form whatever form it has (`num_envs` as the job's).
-fn copy_job(from: &Path, to: &Path, num_envs: usize) -> Result<(), String> {
+fn copy_job(from: &Path, to: &Path, num_envs: usize) -> Result<()> {
     let err = |p: &Path, e: std::io::Error| format!("{}: {e}", p.display());
     std::fs::create_dir_all(to).map_err(|e| err(to, e))?;
     for f in FILES {
@@ -43,7 +44,7 @@ fn copy_job(from: &Path, to: &Path, num_envs: usize) -> Result<(), String> {
         let (learner, extra) = crate::rl::learner::load(&policy, num_envs)?;
         let state: JobState = serde_json::from_value(extra)
             .map_err(|e| format!("{}: job state: {e}", policy.display()))?;
-        let extra = serde_json::to_value(state.compact()).map_err(|e| e.to_string())?;
+        let extra = serde_json::to_value(state.compact()).map_err(ExperimentError::internal)?;
         learner.save_policy(&to.join(POLICY), extra)?;
     }
     Ok(())
@@ -51,20 +52,20 @@ fn copy_job(from: &Path, to: &Path, num_envs: usize) -> Result<(), String> {
 
 /// Copies `from` to `to` whole or not at all: into a temporary sibling,
 /// then renamed over `to`.
-fn copy_job_atomic(from: &Path, to: &Path, num_envs: usize) -> Result<(), String> {
-    let tmp = crate::io::temporary_for(to).map_err(|e| format!("{}: {e}", to.display()))?;
+fn copy_job_atomic(from: &Path, to: &Path, num_envs: usize) -> Result<()> {
+    let tmp = crate::io::temporary_for(to).map_err(|e| ExperimentError::at(to, e))?;
     let _ = std::fs::remove_dir_all(&tmp);
     copy_job(from, &tmp, num_envs)?;
     if to.exists() {
-        std::fs::remove_dir_all(to).map_err(|e| format!("{}: {e}", to.display()))?;
+        std::fs::remove_dir_all(to).map_err(|e| ExperimentError::at(to, e))?;
     }
-    std::fs::rename(&tmp, to).map_err(|e| format!("{}: {e}", to.display()))
+    std::fs::rename(&tmp, to).map_err(|e| ExperimentError::at(to, e))
 }
 
 /// After a job finishes: its compact results into the archive (and the
 /// experiment's resolved file beside them, for the tables). A job already
 /// archived is left as it is unless `replace`.
-pub fn store(cfg: &ExperimentConfig, job: Job, replace: bool) -> Result<(), String> {
+pub fn store(cfg: &ExperimentConfig, job: Job, replace: bool) -> Result<()> {
     let Some(archive) = &cfg.archive else {
         return Ok(());
     };
@@ -74,16 +75,16 @@ pub fn store(cfg: &ExperimentConfig, job: Job, replace: bool) -> Result<(), Stri
     let from = job.dir(&cfg.experiment_dir());
     copy_job_atomic(&from, &job.dir(archive), cfg.num_envs)?;
     let resolved = cfg.experiment_dir().join("experiment.yaml");
-    let text = std::fs::read(&resolved).map_err(|e| format!("{}: {e}", resolved.display()))?;
+    let text = std::fs::read(&resolved).map_err(|e| ExperimentError::at(&resolved, e))?;
     crate::io::write_atomic(&archive.join("experiment.yaml"), &text)
-        .map_err(|e| format!("{}: {e}", archive.display()))
+        .map_err(|e| ExperimentError::at(archive, e))
 }
 
 /// Before a job runs: if the archive holds it finished, restore it into
 /// the (locked) job directory and report true (the job is not rerun). The
 /// files come first and final.json last, each renamed into place, so an
 /// interrupted restore is redone.
-pub fn restore(cfg: &ExperimentConfig, job: Job) -> Result<bool, String> {
+pub fn restore(cfg: &ExperimentConfig, job: Job) -> Result<bool> {
     let Some(archive) = &cfg.archive else {
         return Ok(false);
     };
@@ -92,9 +93,9 @@ pub fn restore(cfg: &ExperimentConfig, job: Job) -> Result<bool, String> {
         return Ok(false);
     }
     let to = job.dir(&cfg.experiment_dir());
-    let copy = |src: &Path, dst: &Path| -> Result<(), String> {
-        let bytes = std::fs::read(src).map_err(|e| format!("{}: {e}", src.display()))?;
-        crate::io::write_atomic(dst, &bytes).map_err(|e| format!("{}: {e}", dst.display()))
+    let copy = |src: &Path, dst: &Path| -> Result<()> {
+        let bytes = std::fs::read(src).map_err(|e| ExperimentError::at(src, e))?;
+        crate::io::write_atomic(dst, &bytes).map_err(|e| ExperimentError::at(dst, e))
     };
     use crate::rl::checkpoint::{MANIFEST, STATE, WEIGHTS};
     for name in [WEIGHTS, STATE, MANIFEST] {
@@ -103,7 +104,7 @@ pub fn restore(cfg: &ExperimentConfig, job: Job) -> Result<bool, String> {
             copy(&src, &dst)?;
         } else if dst.is_file() {
             // Archived before manifests: no stale one may vouch for it.
-            std::fs::remove_file(&dst).map_err(|e| format!("{}: {e}", dst.display()))?;
+            std::fs::remove_file(&dst).map_err(|e| ExperimentError::at(&dst, e))?;
         }
     }
     for f in FILES.iter().rev() {

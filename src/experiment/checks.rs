@@ -2,6 +2,7 @@
 //! before any work starts; each error names the key and the accepted range
 //! (each learner checks its own section: `rl::learner::Hyperparameters`).
 
+use super::error::{ExperimentError, Result};
 use crate::check::{at_least, within};
 use crate::ftg::es::EsConfig;
 
@@ -48,7 +49,7 @@ pub fn fits_memory(
     jobs: &[super::Job],
     workers: usize,
     available: u64,
-) -> Result<(), String> {
+) -> Result<()> {
     let mut per_job: Vec<u64> = jobs.iter().map(|j| job_bytes(cfg, j.algorithm)).collect();
     per_job.sort_unstable_by(|a, b| b.cmp(a));
     let needed: u64 = per_job.iter().take(workers.max(1)).sum();
@@ -64,7 +65,7 @@ pub fn fits_memory(
         keys.dedup();
         let mut lower = vec!["parallel_jobs", "num_envs"];
         lower.extend(&keys);
-        return Err(format!(
+        return Err(ExperimentError::Invalid(format!(
             "{} job(s) at once need about {:.1} GiB ({} environments per job at ~14 MB, and each \
              learner's networks and buffers{}), but {:.1} GiB is available; lower {}",
             workers.max(1).min(jobs.len()),
@@ -75,7 +76,7 @@ pub fn fits_memory(
                 .collect::<String>(),
             gib(available),
             lower.join(", ")
-        ));
+        )));
     }
     Ok(())
 }
@@ -115,7 +116,10 @@ mod tests {
         // 2 worlds and a 1e6-row buffer of 112 floats: 28 MB + 448 MB + nets.
         assert!(sac > 476_000_000 && sac < 490_000_000, "{sac}");
         assert!(fits_memory(&cfg, &jobs, 2, 4 << 30).is_ok());
-        let err = fits_memory(&cfg, &jobs, 2, 512 << 20).unwrap_err();
+        let ExperimentError::Invalid(err) = fits_memory(&cfg, &jobs, 2, 512 << 20).unwrap_err()
+        else {
+            panic!("a refused setting");
+        };
         assert!(
             err.contains("sac.buffer_size") && err.contains("parallel_jobs"),
             "{err}"

@@ -2,6 +2,7 @@
 //! environment and FTG setting. Unknown keys are errors naming the key and
 //! the file.
 
+use super::error::{ExperimentError, Result};
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
@@ -344,7 +345,7 @@ fn default_jobs() -> usize {
 /// is refused rather than silently not obeyed. (Configs that runs wrote
 /// before then still carry them; they are read as stored results, not
 /// through here.)
-fn refuse_learner_budgets(text: &str) -> Result<(), String> {
+fn refuse_learner_budgets(text: &str) -> Result<()> {
     let value: serde_yaml_ng::Value = serde_yaml_ng::from_str(text).map_err(|e| e.to_string())?;
     for learner in ["ppo", "sac"] {
         if value
@@ -352,34 +353,34 @@ fn refuse_learner_budgets(text: &str) -> Result<(), String> {
             .and_then(|l| l.get("total_steps"))
             .is_some()
         {
-            return Err(format!(
+            return Err(ExperimentError::Invalid(format!(
                 "{learner}.total_steps: a job's budget is the file's total_steps, or \
                  budgets: {{ALGORITHM: STEPS}} for one algorithm (PPO's learning-rate decay follows it); \
                  remove {learner}.total_steps"
-            ));
+            )));
         }
     }
     Ok(())
 }
 
 impl ExperimentConfig {
-    pub fn from_file(path: &Path) -> Result<Self, String> {
+    pub fn from_file(path: &Path) -> Result<Self> {
         let text = crate::io::read_yaml(path, "experiment file")?;
         refuse_learner_budgets(&text)
-            .map_err(|e| format!("experiment file {}: {e}", path.display()))?;
+            .map_err(|e| ExperimentError::file("experiment file", path, e))?;
         let mut cfg: Self = serde_yaml_ng::from_str(&text)
-            .map_err(|e| format!("experiment file {}: {e}", path.display()))?;
+            .map_err(|e| ExperimentError::file("experiment file", path, e))?;
         cfg.fill_from_robot(&text)
-            .map_err(|e| format!("experiment file {}: {e}", path.display()))?;
+            .map_err(|e| ExperimentError::file("experiment file", path, e))?;
         cfg.validate()
-            .map_err(|e| format!("experiment file {}: {e}", path.display()))?;
+            .map_err(|e| ExperimentError::file("experiment file", path, e))?;
         Ok(cfg)
     }
 
     /// What the file leaves out of the FTG's robot geometry comes from the
     /// robot it simulates: `ftg.nominal_feet` from the spec, `ftg.com_offset`
     /// from the URDF (the base link's inertial origin).
-    fn fill_from_robot(&mut self, text: &str) -> Result<(), String> {
+    fn fill_from_robot(&mut self, text: &str) -> Result<()> {
         let value: serde_yaml_ng::Value =
             serde_yaml_ng::from_str(text).map_err(|e| e.to_string())?;
         let given = |key: &str| value.get("ftg").and_then(|f| f.get(key)).is_some();
@@ -397,20 +398,22 @@ impl ExperimentConfig {
         Ok(())
     }
 
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<()> {
         if self.name.is_empty()
             || self.name.contains('/')
             || self.name.contains('\\')
             || self.name == "."
             || self.name == ".."
         {
-            return Err(format!(
+            return Err(ExperimentError::Invalid(format!(
                 "name '{}' must be a plain directory name",
                 self.name
-            ));
+            )));
         }
         if self.algorithms.is_empty() || self.seeds.is_empty() {
-            return Err("algorithms and seeds must not be empty".into());
+            return Err(ExperimentError::Invalid(
+                "algorithms and seeds must not be empty".into(),
+            ));
         }
         for (key, v) in [
             ("total_steps", self.total_steps),
@@ -418,15 +421,18 @@ impl ExperimentConfig {
             ("checkpoint_every", self.checkpoint_every),
         ] {
             if v == 0 {
-                return Err(format!("{key} must be > 0"));
+                return Err(ExperimentError::Invalid(format!("{key} must be > 0")));
             }
         }
         for (a, v) in &self.budgets {
             if *v == 0 {
-                return Err(format!("budgets.{}: must be > 0", a.name()));
+                return Err(ExperimentError::Invalid(format!(
+                    "budgets.{}: must be > 0",
+                    a.name()
+                )));
             }
             if !self.algorithms.contains(a) {
-                return Err(format!(
+                return Err(ExperimentError::Invalid(format!(
                     "budgets.{}: not one of this file's algorithms ({})",
                     a.name(),
                     self.algorithms
@@ -434,35 +440,44 @@ impl ExperimentConfig {
                         .map(|a| a.name())
                         .collect::<Vec<_>>()
                         .join(", ")
-                ));
+                )));
             }
         }
         if self.threads_per_job == Some(0) {
-            return Err("threads_per_job must be >= 1".into());
+            return Err(ExperimentError::Invalid(
+                "threads_per_job must be >= 1".into(),
+            ));
         }
         if self.num_envs == 0 || self.parallel_jobs == 0 {
-            return Err("num_envs and parallel_jobs must be >= 1".into());
+            return Err(ExperimentError::Invalid(
+                "num_envs and parallel_jobs must be >= 1".into(),
+            ));
         }
         if self.num_envs > super::checks::MAX_ENVS {
-            return Err(format!(
+            return Err(ExperimentError::Invalid(format!(
                 "num_envs must be <= {} (about 14 MB each), got {}",
                 super::checks::MAX_ENVS,
                 self.num_envs
-            ));
+            )));
         }
         let mut seen = std::collections::HashSet::new();
         if let Some(s) = self.seeds.iter().find(|s| !seen.insert(**s)) {
-            return Err(format!(
+            return Err(ExperimentError::Invalid(format!(
                 "seeds: seed {s} is listed twice (one job would run twice at once)"
-            ));
+            )));
         }
         let mut seen = std::collections::HashSet::new();
         if let Some(a) = self.algorithms.iter().find(|a| !seen.insert(**a)) {
-            return Err(format!("algorithms: {} is listed twice", a.name()));
+            return Err(ExperimentError::Invalid(format!(
+                "algorithms: {} is listed twice",
+                a.name()
+            )));
         }
-        super::checks::es(&self.es)?;
+        super::checks::es(&self.es).map_err(ExperimentError::Invalid)?;
         if self.es_schedule.every_steps == 0 {
-            return Err("es_schedule.every_steps must be >= 1".into());
+            return Err(ExperimentError::Invalid(
+                "es_schedule.every_steps must be >= 1".into(),
+            ));
         }
         self.env.validate().map_err(|e| format!("env: {e}"))?;
         self.ftg.validate().map_err(|e| format!("ftg: {e}"))?;

@@ -10,6 +10,7 @@
 //! least `min_speed`. A seed succeeds when at least half of its held-out
 //! starts succeed (`seed_succeeds`).
 
+use super::error::{ExperimentError, Result};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::sync::Arc;
@@ -53,19 +54,21 @@ impl Default for EvaluationConfig {
 }
 
 impl EvaluationConfig {
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<()> {
         if self.episodes == 0 && !self.nominal {
-            return Err(
+            return Err(ExperimentError::Invalid(
                 "evaluation: episodes is 0 and nominal is false: nothing to evaluate".into(),
-            );
-        }
-        if !(self.min_speed.is_finite()) {
-            return Err(format!(
-                "evaluation.min_speed must be finite, got {}",
-                self.min_speed
             ));
         }
-        self.start.validate().map_err(|e| format!("evaluation.{e}"))
+        if !(self.min_speed.is_finite()) {
+            return Err(ExperimentError::Invalid(format!(
+                "evaluation.min_speed must be finite, got {}",
+                self.min_speed
+            )));
+        }
+        self.start
+            .validate()
+            .map_err(|e| ExperimentError::Invalid(format!("evaluation.{e}")))
     }
 }
 
@@ -210,7 +213,7 @@ fn stats(v: &[f64]) -> (f64, f64, f64, f64) {
 }
 
 /// A deterministic policy; an error (a network failure) ends the evaluation.
-pub type EvalPolicy<'a> = &'a (dyn Fn(&[f64; OBS_DIM]) -> Result<[f64; 12], String> + Sync);
+pub type EvalPolicy<'a> = &'a (dyn Fn(&[f64; OBS_DIM]) -> Result<[f64; 12]> + Sync);
 
 /// Runs the evaluation episode from the nominal start.
 pub fn evaluate_policy(
@@ -218,7 +221,7 @@ pub fn evaluate_policy(
     a1: &Arc<Quadruped>,
     generator: Option<Arc<dyn TrajectoryGenerator>>,
     policy: EvalPolicy,
-) -> Result<(EvalSummary, Vec<EvalStep>), String> {
+) -> Result<(EvalSummary, Vec<EvalStep>)> {
     evaluate_from(env_config, a1, generator, policy, &Start::nominal())
 }
 
@@ -239,7 +242,7 @@ pub fn evaluate_protocol(
     generator: Option<Arc<dyn TrajectoryGenerator>>,
     policy: EvalPolicy,
     threads: usize,
-) -> Result<Evaluation, String> {
+) -> Result<Evaluation> {
     let starts = held_out_starts(&cfg.start, cfg.episodes, cfg.seed);
     let episodes = per_start(&starts, threads, |start| {
         evaluate_from(env_config, a1, generator.clone(), policy, start).map(|r| r.0)
@@ -268,8 +271,8 @@ pub fn evaluate_protocol(
 pub fn per_start<T: Send>(
     starts: &[Start],
     threads: usize,
-    episode: impl Fn(&Start) -> Result<T, String> + Sync,
-) -> Result<Vec<T>, String> {
+    episode: impl Fn(&Start) -> Result<T> + Sync,
+) -> Result<Vec<T>> {
     let per = starts.len().div_ceil(threads.max(1)).max(1);
     let episode = &episode;
     std::thread::scope(|scope| {
@@ -282,10 +285,13 @@ pub fn per_start<T: Send>(
         workers
             .into_iter()
             .map(|w| {
-                w.join()
-                    .unwrap_or_else(|_| Err("an evaluation worker panicked".into()))
+                w.join().unwrap_or_else(|_| {
+                    Err(ExperimentError::Invalid(
+                        "an evaluation worker panicked".into(),
+                    ))
+                })
             })
-            .collect::<Result<Vec<Vec<T>>, String>>()
+            .collect::<Result<Vec<Vec<T>>>>()
     })
     .map(|v| v.into_iter().flatten().collect())
 }
@@ -297,7 +303,7 @@ pub fn evaluate_from(
     generator: Option<Arc<dyn TrajectoryGenerator>>,
     policy: EvalPolicy,
     start: &Start,
-) -> Result<(EvalSummary, Vec<EvalStep>), String> {
+) -> Result<(EvalSummary, Vec<EvalStep>)> {
     let mut env = GaitEnv::new(env_config.clone(), a1.clone(), 0, 0).map_err(|e| e.to_string())?;
     env.set_generator(generator);
     let mut obs = env.reset_from(start).map_err(|e| e.to_string())?;

@@ -3,6 +3,7 @@
 //! it starts, so that a job never resumes, or reports as finished, under a
 //! config other than the one it ran with.
 
+use super::error::{ExperimentError, Result};
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -19,8 +20,8 @@ pub struct JobLock {
 }
 
 /// Takes the job directory's lock, or names the process that holds it.
-pub fn lock(dir: &Path) -> Result<JobLock, String> {
-    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+pub fn lock(dir: &Path) -> Result<JobLock> {
+    std::fs::create_dir_all(dir).map_err(|e| ExperimentError::at(dir, e))?;
     let path = dir.join(LOCK);
     let mut file = std::fs::OpenOptions::new()
         .read(true)
@@ -28,25 +29,28 @@ pub fn lock(dir: &Path) -> Result<JobLock, String> {
         .create(true)
         .truncate(false)
         .open(&path)
-        .map_err(|e| format!("{}: {e}", path.display()))?;
+        .map_err(|e| ExperimentError::at(&path, e))?;
     match file.try_lock() {
         Ok(()) => {}
         Err(std::fs::TryLockError::WouldBlock) => {
             let holder = std::fs::read_to_string(&path).unwrap_or_default();
-            return Err(format!(
+            return Err(ExperimentError::Invalid(format!(
                 "{}: the job is being run by another process ({}); wait for it or stop it",
                 dir.display(),
                 holder.trim()
-            ));
+            )));
         }
         Err(std::fs::TryLockError::Error(e)) => {
-            return Err(format!("{}: cannot lock: {e}", path.display()))
+            return Err(ExperimentError::Invalid(format!(
+                "{}: cannot lock: {e}",
+                path.display()
+            )))
         }
     }
     let host = std::fs::read_to_string("/proc/sys/kernel/hostname").unwrap_or_default();
     file.set_len(0)
         .and_then(|_| write!(file, "pid {} on {}", std::process::id(), host.trim()))
-        .map_err(|e| format!("{}: {e}", path.display()))?;
+        .map_err(|e| ExperimentError::at(&path, e))?;
     Ok(JobLock { _file: file })
 }
 
@@ -54,11 +58,11 @@ pub fn lock(dir: &Path) -> Result<JobLock, String> {
 /// what only chooses which jobs run where (name, results, archive, the
 /// algorithm and seed lists, parallelism), with the job's own algorithm,
 /// seed and budget.
-pub fn effective_config(cfg: &ExperimentConfig, job: Job) -> Result<serde_json::Value, String> {
-    let mut value = serde_json::to_value(cfg).map_err(|e| e.to_string())?;
+pub fn effective_config(cfg: &ExperimentConfig, job: Job) -> Result<serde_json::Value> {
+    let mut value = serde_json::to_value(cfg).map_err(ExperimentError::internal)?;
     let map = value
         .as_object_mut()
-        .ok_or("experiment config is not a mapping")?;
+        .ok_or_else(|| ExperimentError::Invalid("experiment config is not a mapping".into()))?;
     for key in [
         "name",
         "results",
@@ -148,29 +152,28 @@ pub fn changed_keys(stored: &serde_json::Value, now: &serde_json::Value) -> Vec<
 
 /// Checks the job directory's stored effective config against `cfg` (and
 /// writes it when the directory has none yet).
-pub fn check_config(cfg: &ExperimentConfig, job: Job, dir: &Path) -> Result<(), String> {
+pub fn check_config(cfg: &ExperimentConfig, job: Job, dir: &Path) -> Result<()> {
     let now = effective_config(cfg, job)?;
     let path: PathBuf = dir.join(JOB_CONFIG);
     if path.is_file() {
-        let text =
-            std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+        let text = std::fs::read_to_string(&path).map_err(|e| ExperimentError::at(&path, e))?;
         let stored: serde_json::Value =
-            serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
+            serde_json::from_str(&text).map_err(|e| ExperimentError::at(&path, e))?;
         let changed = changed_keys(&stored, &now);
         if !changed.is_empty() {
-            return Err(format!(
+            return Err(ExperimentError::Invalid(format!(
                 "{}: the job ran with other settings than the experiment file gives now ({}); \
                  restore them, or start the job afresh with `gaitlab experiment FILE --job {} --restart` \
                  (its results so far are deleted)",
                 dir.display(),
                 changed.join("; "),
                 job.id()
-            ));
+            )));
         }
         return Ok(());
     }
-    let text = serde_json::to_string_pretty(&now).map_err(|e| e.to_string())?;
-    crate::io::write_atomic(&path, text.as_bytes()).map_err(|e| format!("{}: {e}", path.display()))
+    let text = serde_json::to_string_pretty(&now).map_err(ExperimentError::internal)?;
+    crate::io::write_atomic(&path, text.as_bytes()).map_err(|e| ExperimentError::at(&path, e))
 }
 
 #[cfg(test)]

@@ -4,6 +4,7 @@
 pub mod archive;
 pub mod checks;
 pub mod config;
+pub mod error;
 pub mod evaluation;
 pub mod gait;
 pub mod guard;
@@ -17,3 +18,4 @@ pub mod tables;
 pub mod trainer;
 
 pub use config::{Algorithm, ExperimentConfig, Job};
+pub use error::ExperimentError;

@@ -3,6 +3,7 @@
 //! snapshots (Fig. 5), drawn in 3-D from the URDF's collision shapes at the
 //! link poses of one re-simulated episode (`scene`).
 
+use super::error::{ExperimentError, Result};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
@@ -14,8 +15,7 @@ use super::trainer::JobState;
 use crate::env::{GaitEnv, TrajectoryGenerator, OBS_DIM};
 use crate::robot::Quadruped;
 
-pub(crate) type BoxedPolicy =
-    Box<dyn Fn(&[f64; OBS_DIM]) -> Result<[f64; 12], String> + Send + Sync>;
+pub(crate) type BoxedPolicy = Box<dyn Fn(&[f64; OBS_DIM]) -> Result<[f64; 12]> + Send + Sync>;
 
 /// Records the link poses of every control step of one episode (from the
 /// environment's first start, as `final_trajectory.csv`).
@@ -24,7 +24,7 @@ fn record(
     a1: &Arc<Quadruped>,
     ftg: Option<Arc<dyn TrajectoryGenerator>>,
     policy: super::evaluation::EvalPolicy,
-) -> Result<Vec<Poses>, String> {
+) -> Result<Vec<Poses>> {
     let mut env = GaitEnv::new(env_cfg.clone(), a1.clone(), 0, 0).map_err(|e| e.to_string())?;
     env.set_generator(ftg);
     let mut obs = env.reset().map_err(|e| e.to_string())?;
@@ -63,42 +63,42 @@ fn heading(frames: &[Poses], k: usize, half: usize) -> f64 {
 /// A stored policy (a checkpoint or a compact final policy, of whichever
 /// learner wrote it) as a deterministic policy, and the job state saved
 /// with it.
-pub fn load_policy(
-    ckpt: &Path,
-    num_envs: usize,
-) -> Result<(BoxedPolicy, serde_json::Value), String> {
+pub fn load_policy(ckpt: &Path, num_envs: usize) -> Result<(BoxedPolicy, serde_json::Value)> {
     let (learner, extra) = crate::rl::learner::load(ckpt, num_envs)?;
     let policy: BoxedPolicy =
-        Box::new(move |o: &[f64; OBS_DIM]| super::trainer::act(learner.as_ref(), o));
+        Box::new(move |o: &[f64; OBS_DIM]| Ok(super::trainer::act(learner.as_ref(), o)?));
     Ok((policy, extra))
 }
 
 /// The experiment file and final checkpoint of a job directory (or of the
 /// checkpoint itself).
-fn job_files(path: &Path) -> Result<(PathBuf, ExperimentConfig), String> {
+fn job_files(path: &Path) -> Result<(PathBuf, ExperimentConfig)> {
     if !path.is_dir() {
-        return Err(format!(
+        return Err(ExperimentError::Invalid(format!(
             "{}: not a job directory (RUN_DIR/ALG/seedK) or checkpoint",
             path.display()
-        ));
+        )));
     }
     let ckpt = if path.join("final_policy").is_dir() {
         path.join("final_policy")
     } else if path.is_dir() && path.join("final.json").exists() {
-        return Err(format!("{}: the job has no final_policy", path.display()));
+        return Err(ExperimentError::Invalid(format!(
+            "{}: the job has no final_policy",
+            path.display()
+        )));
     } else {
         path.to_path_buf()
     };
     let job_dir = ckpt
         .parent()
-        .ok_or("checkpoint has no parent directory")?
+        .ok_or_else(|| ExperimentError::Invalid("checkpoint has no parent directory".into()))?
         .to_path_buf();
     let exp_file = job_dir.join("../../experiment.yaml");
     let text = crate::io::read_yaml(&exp_file, "experiment file").map_err(|e| {
         format!("{e} (this takes a job directory of an experiment, RUN_DIR/ALG/seedK)")
     })?;
     let cfg: ExperimentConfig = serde_yaml_ng::from_str(&text)
-        .map_err(|e| format!("experiment file {}: {e}", exp_file.display()))?;
+        .map_err(|e| ExperimentError::file("experiment file", &exp_file, e))?;
     Ok((ckpt, cfg))
 }
 
@@ -113,12 +113,12 @@ pub(crate) struct StoredJob {
 }
 
 impl StoredJob {
-    pub fn load(path: &Path) -> Result<Self, String> {
+    pub fn load(path: &Path) -> Result<Self> {
         let (ckpt, cfg) = job_files(path)?;
         let a1 = Arc::new(Quadruped::load(&cfg.env.sim).map_err(|e| e.to_string())?);
         let (policy, extra) = load_policy(&ckpt, cfg.num_envs)?;
         let state: JobState = serde_json::from_value(extra)
-            .map_err(|e| format!("checkpoint {}: job state: {e}", ckpt.display()))?;
+            .map_err(|e| ExperimentError::file("checkpoint", &ckpt, format!("job state: {e}")))?;
         let ftg = state
             .ftg
             .map(|f| Arc::new(f) as Arc<dyn TrajectoryGenerator>);
@@ -145,7 +145,7 @@ pub fn evaluate_job(
     starts: Option<usize>,
     seed: Option<u64>,
     out: Option<&Path>,
-) -> Result<String, String> {
+) -> Result<String> {
     use super::evaluation::{episodes_csv, evaluate_protocol};
     let job = StoredJob::load(path)?;
     let mut protocol = job.cfg.evaluation.clone();
@@ -153,7 +153,7 @@ pub fn evaluate_job(
     protocol.seed = seed.unwrap_or(protocol.seed);
     protocol.nominal = false;
     if protocol.episodes == 0 {
-        return Err("--starts must be >= 1".into());
+        return Err(ExperimentError::Invalid("--starts must be >= 1".into()));
     }
     let e = evaluate_protocol(
         &protocol,
@@ -169,23 +169,23 @@ pub fn evaluate_job(
             protocol.seed, protocol.episodes
         ))
     });
-    std::fs::create_dir_all(&out_dir).map_err(|e| format!("{}: {e}", out_dir.display()))?;
+    std::fs::create_dir_all(&out_dir).map_err(|e| ExperimentError::at(&out_dir, e))?;
     crate::io::write_atomic(
         &out_dir.join("episodes.csv"),
         episodes_csv(&e.episodes, protocol.min_speed).as_bytes(),
     )
-    .map_err(|e| e.to_string())?;
-    let line = serde_json::to_string(&e.summary).map_err(|e| e.to_string())?;
+    .map_err(|e| ExperimentError::at(&out_dir.join("episodes.csv"), e))?;
+    let line = serde_json::to_string(&e.summary).map_err(ExperimentError::internal)?;
     crate::io::write_atomic(
         &out_dir.join("summary.json"),
         format!("{line}\n").as_bytes(),
     )
-    .map_err(|e| e.to_string())?;
+    .map_err(|e| ExperimentError::at(&out_dir.join("summary.json"), e))?;
     Ok(line)
 }
 
 /// Loads the policy, FTG and environment of a job and renders it.
-pub fn render(path: &Path, out: Option<&Path>) -> Result<Vec<PathBuf>, String> {
+pub fn render(path: &Path, out: Option<&Path>) -> Result<Vec<PathBuf>> {
     crate::plot::register_fonts();
     let job = StoredJob::load(path)?;
     let job_dir = job.dir();
@@ -193,7 +193,7 @@ pub fn render(path: &Path, out: Option<&Path>) -> Result<Vec<PathBuf>, String> {
     let out_dir = out
         .map(Path::to_path_buf)
         .unwrap_or_else(|| job_dir.join("render"));
-    std::fs::create_dir_all(&out_dir).map_err(|e| format!("{}: {e}", out_dir.display()))?;
+    std::fs::create_dir_all(&out_dir).map_err(|e| ExperimentError::at(&out_dir, e))?;
     let mesh = RobotMesh::new(&job.a1.model);
     let scale = camera_scale(&job.a1);
     let dt = job.cfg.env.sim.control_dt();

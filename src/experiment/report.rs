@@ -5,6 +5,7 @@
 //! page counts the images that decoded (`data-images` on `<body>`), which
 //! `tests/report/check.sh` reads back from a headless chromium.
 
+use super::error::{ExperimentError, Result};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -152,8 +153,8 @@ pub fn markdown(text: &str, level: usize) -> String {
     html
 }
 
-fn image(path: &Path, alt: &str) -> Result<String, String> {
-    let bytes = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
+fn image(path: &Path, alt: &str) -> Result<String> {
+    let bytes = std::fs::read(path).map_err(|e| ExperimentError::at(path, e))?;
     let mime = match path.extension().and_then(|e| e.to_str()) {
         Some("gif") => "image/gif",
         Some("svg") => "image/svg+xml",
@@ -188,7 +189,7 @@ fn best_per_arm(jobs: &[JobResults]) -> Vec<&JobResults> {
 
 /// Writes the page (default `DIR/index.html`), rendering the best seed of
 /// each arm first where `DIR/figures/fig5_ALG/` has no render yet.
-pub fn write(dir: &Path, out: Option<&Path>) -> Result<PathBuf, String> {
+pub fn write(dir: &Path, out: Option<&Path>) -> Result<PathBuf> {
     let text = crate::io::read_yaml(&dir.join("experiment.yaml"), "experiment file")?;
     let cfg: ExperimentConfig = serde_yaml_ng::from_str(&text).map_err(|e| {
         format!(
@@ -302,8 +303,7 @@ pub fn write(dir: &Path, out: Option<&Path>) -> Result<PathBuf, String> {
     let out = out
         .map(Path::to_path_buf)
         .unwrap_or_else(|| dir.join("index.html"));
-    crate::io::write_atomic(&out, page.as_bytes())
-        .map_err(|e| format!("{}: {e}", out.display()))?;
+    crate::io::write_atomic(&out, page.as_bytes()).map_err(|e| ExperimentError::at(&out, e))?;
     Ok(out)
 }
 

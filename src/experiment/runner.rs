@@ -2,6 +2,7 @@
 //! progress bar per job; `--list`, `--job ID` and `--emit slurm` for running
 //! beyond one machine.
 
+use super::error::{ExperimentError, Result};
 use std::path::Path;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
@@ -58,11 +59,7 @@ pub fn available_cores() -> usize {
 
 /// Refuses to start `jobs` if, as many at once as `plan` runs, they need
 /// more memory than the machine has available.
-pub fn check_memory(
-    cfg: &ExperimentConfig,
-    jobs: &[Job],
-    options: &RunOptions,
-) -> Result<(), String> {
+pub fn check_memory(cfg: &ExperimentConfig, jobs: &[Job], options: &RunOptions) -> Result<()> {
     let (workers, _) = plan(cfg, jobs.len(), options.threads, available_cores());
     match super::checks::available_memory() {
         Some(available) => super::checks::fits_memory(cfg, jobs, workers, available),
@@ -77,17 +74,17 @@ pub fn run_jobs(
     cfg: &ExperimentConfig,
     jobs: &[Job],
     options: &RunOptions,
-) -> Result<Vec<FinalRecord>, String> {
+) -> Result<Vec<FinalRecord>> {
     let (workers, threads) = plan(cfg, jobs.len(), options.threads, available_cores());
     let dir = cfg.experiment_dir();
-    std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-    let resolved = serde_yaml_ng::to_string(cfg).map_err(|e| e.to_string())?;
+    std::fs::create_dir_all(&dir).map_err(|e| ExperimentError::at(&dir, e))?;
+    let resolved = serde_yaml_ng::to_string(cfg).map_err(ExperimentError::internal)?;
     crate::io::write_atomic(&dir.join("experiment.yaml"), resolved.as_bytes())
-        .map_err(|e| e.to_string())?;
+        .map_err(|e| ExperimentError::at(&dir.join("experiment.yaml"), e))?;
     let multi = MultiProgress::new();
     let next = AtomicUsize::new(0);
-    let results: Mutex<Vec<Option<Result<FinalRecord, String>>>> =
-        Mutex::new(vec![None; jobs.len()]);
+    let results: Mutex<Vec<Option<Result<FinalRecord>>>> =
+        Mutex::new((0..jobs.len()).map(|_| None).collect());
     std::thread::scope(|scope| {
         for _ in 0..workers {
             scope.spawn(|| loop {
@@ -100,7 +97,7 @@ pub fn run_jobs(
                 let r = rayon::ThreadPoolBuilder::new()
                     .num_threads(threads)
                     .build()
-                    .map_err(|e| format!("thread pool: {e}"))
+                    .map_err(|e| ExperimentError::Invalid(format!("thread pool: {e}")))
                     .and_then(|pool| {
                         pool.install(|| run_job(cfg, jobs[i], threads, options.restart, &b))
                     });
@@ -133,24 +130,23 @@ pub fn run_jobs(
     if errors.is_empty() {
         Ok(out)
     } else {
-        Err(errors.join("; "))
+        Err(ExperimentError::Jobs(errors))
     }
 }
 
 /// Finds a job by its id (`algorithm/seedK`) or its index in `--list`.
-pub fn find_job(cfg: &ExperimentConfig, id: &str) -> Result<Job, String> {
+pub fn find_job(cfg: &ExperimentConfig, id: &str) -> Result<Job> {
     let jobs = cfg.jobs();
     if let Ok(i) = id.parse::<usize>() {
-        return jobs
-            .get(i)
-            .copied()
-            .ok_or_else(|| format!("job index {i} out of range (0..{})", jobs.len()));
+        return jobs.get(i).copied().ok_or_else(|| {
+            ExperimentError::Invalid(format!("job index {i} out of range (0..{})", jobs.len()))
+        });
     }
     jobs.iter().find(|j| j.id() == id).copied().ok_or_else(|| {
-        format!(
+        ExperimentError::Invalid(format!(
             "no job '{id}'; jobs: {}",
             jobs.iter().map(|j| j.id()).collect::<Vec<_>>().join(", ")
-        )
+        ))
     })
 }
 

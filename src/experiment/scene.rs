@@ -4,6 +4,7 @@
 //! drawn far to near (painter's algorithm; the shapes are convex, so back
 //! faces are culled and what remains sorts well enough at this scale).
 
+use super::error::{ExperimentError, Result};
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -31,7 +32,7 @@ fn quat(q: [f64; 4]) -> UnitQuaternion<f64> {
 
 /// The link frames of `body` now. Bullet reports the base's centre-of-mass
 /// frame; the URDF frame is that times the inverse inertial origin.
-pub fn link_poses(model: &RobotModel, world: &World, body: BodyId) -> Result<Poses, String> {
+pub fn link_poses(model: &RobotModel, world: &World, body: BodyId) -> Result<Poses> {
     let base = world.base_state(body).map_err(|e| e.to_string())?;
     let inertial = urdf_origin(
         model.links[0].desc.inertial_xyz,
@@ -42,11 +43,11 @@ pub fn link_poses(model: &RobotModel, world: &World, body: BodyId) -> Result<Pos
         poses.push(iso(link.position, quat(link.orientation)));
     }
     if poses.len() != model.links.len() {
-        return Err(format!(
+        return Err(ExperimentError::Invalid(format!(
             "{} link poses for a model of {} links",
             poses.len(),
             model.links.len()
-        ));
+        )));
     }
     Ok(poses)
 }
@@ -326,7 +327,7 @@ pub fn draw<DB: DrawingBackend>(
     poses: &Poses,
     camera: &Camera,
     title: &str,
-) -> Result<(), String> {
+) -> Result<()> {
     let e = |x: DrawingAreaErrorKind<DB::ErrorType>| x.to_string();
     let (w, h) = area.dim_in_pixel();
     let proj = Projector::new(camera, (w, h));

@@ -9,6 +9,7 @@
 //! Resumable: one record per job and variant under `OUT/rows/`, written
 //! atomically; the tables are made from the records alone.
 
+use super::error::{ExperimentError, Result};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -73,24 +74,24 @@ pub struct Row {
 }
 
 impl SensitivityConfig {
-    pub fn from_file(path: &Path) -> Result<Self, String> {
+    pub fn from_file(path: &Path) -> Result<Self> {
         let text = crate::io::read_yaml(path, "sensitivity file")?;
         let cfg: Self = serde_yaml_ng::from_str(&text)
-            .map_err(|e| format!("sensitivity file {}: {e}", path.display()))?;
+            .map_err(|e| ExperimentError::file("sensitivity file", path, e))?;
         if cfg.starts == 0 || cfg.variants.is_empty() {
-            return Err(format!(
+            return Err(ExperimentError::Invalid(format!(
                 "sensitivity file {}: starts and variants must not be empty",
                 path.display()
-            ));
+            )));
         }
         let mut seen = std::collections::HashSet::new();
         for v in &cfg.variants {
             if v.name.is_empty() || v.name.contains(['/', '\\', ' ']) || !seen.insert(&v.name) {
-                return Err(format!(
+                return Err(ExperimentError::Invalid(format!(
                     "sensitivity file {}: variant name '{}' must be unique, non-empty, without / or spaces",
                     path.display(),
                     v.name
-                ));
+                )));
             }
         }
         Ok(cfg)
@@ -118,13 +119,13 @@ fn merge(base: &mut serde_yaml_ng::Value, overlay: &serde_yaml_ng::Value) {
 
 /// The job's environment with a variant laid over it; errors name the
 /// variant.
-pub fn variant_env(base: &EnvConfig, variant: &Variant) -> Result<EnvConfig, String> {
-    let mut value = serde_yaml_ng::to_value(base).map_err(|e| e.to_string())?;
+pub fn variant_env(base: &EnvConfig, variant: &Variant) -> Result<EnvConfig> {
+    let mut value = serde_yaml_ng::to_value(base).map_err(ExperimentError::internal)?;
     // A profile name for `sim` replaces the whole mapping: the profile's
     // world with the job's own robot.
     let mut overlay = variant.env.clone();
     if let Some(serde_yaml_ng::Value::String(name)) = overlay.get("sim").cloned() {
-        let robot = serde_yaml_ng::to_value(&base.sim.robot).map_err(|e| e.to_string())?;
+        let robot = serde_yaml_ng::to_value(&base.sim.robot).map_err(ExperimentError::internal)?;
         let mut sim = serde_yaml_ng::Mapping::new();
         sim.insert("profile".into(), name.into());
         sim.insert("robot".into(), robot);
@@ -144,7 +145,7 @@ pub fn variant_env(base: &EnvConfig, variant: &Variant) -> Result<EnvConfig, Str
 }
 
 /// Finished jobs with a final policy under a run directory, sorted.
-fn job_dirs(run_dir: &Path) -> Result<Vec<PathBuf>, String> {
+fn job_dirs(run_dir: &Path) -> Result<Vec<PathBuf>> {
     Ok(super::tables::finished_job_dirs(run_dir)?
         .into_iter()
         .filter(|job| job.join("final_policy").is_dir())
@@ -152,12 +153,7 @@ fn job_dirs(run_dir: &Path) -> Result<Vec<PathBuf>, String> {
 }
 
 /// One job in one variant: its held-out starts, in parallel on `threads`.
-fn run_one(
-    job: &StoredJob,
-    variant: &Variant,
-    starts: usize,
-    threads: usize,
-) -> Result<Row, String> {
+fn run_one(job: &StoredJob, variant: &Variant, starts: usize, threads: usize) -> Result<Row> {
     let env = variant_env(&job.cfg.env, variant)?;
     let protocol = &job.cfg.evaluation;
     let all = held_out_starts(&protocol.start, starts, protocol.seed);
@@ -192,17 +188,17 @@ fn run_one(
 
 /// Runs every job of `run_dir` in every variant (records already in
 /// `out/rows/` are kept), then writes the tables; returns the files written.
-pub fn run(run_dir: &Path, file: &Path, out: &Path) -> Result<Vec<PathBuf>, String> {
+pub fn run(run_dir: &Path, file: &Path, out: &Path) -> Result<Vec<PathBuf>> {
     let cfg = SensitivityConfig::from_file(file)?;
     let jobs = job_dirs(run_dir)?;
     if jobs.is_empty() {
-        return Err(format!(
+        return Err(ExperimentError::Invalid(format!(
             "{}: no finished job with a final_policy",
             run_dir.display()
-        ));
+        )));
     }
     let rows_dir = out.join("rows");
-    std::fs::create_dir_all(&rows_dir).map_err(|e| format!("{}: {e}", rows_dir.display()))?;
+    std::fs::create_dir_all(&rows_dir).map_err(|e| ExperimentError::at(&rows_dir, e))?;
     let threads = super::runner::available_cores();
     let bar = indicatif::ProgressBar::new((jobs.len() * cfg.variants.len()) as u64);
     bar.set_style(
@@ -237,12 +233,12 @@ pub fn run(run_dir: &Path, file: &Path, out: &Path) -> Result<Vec<PathBuf>, Stri
                 }
                 let job = job.as_ref().expect("loaded above");
                 let mut row = run_one(job, variant, cfg.starts, threads)
-                    .map_err(|e| format!("{}: {e}", dir.display()))?;
+                    .map_err(|e| ExperimentError::at(dir, e))?;
                 row.algorithm = algorithm.clone();
                 row.seed = seed;
-                let json = serde_json::to_string_pretty(&row).map_err(|e| e.to_string())?;
+                let json = serde_json::to_string_pretty(&row).map_err(ExperimentError::internal)?;
                 crate::io::write_atomic(&path, json.as_bytes())
-                    .map_err(|e| format!("{}: {e}", path.display()))?;
+                    .map_err(|e| ExperimentError::at(&path, e))?;
             }
             bar.inc(1);
         }
@@ -252,10 +248,10 @@ pub fn run(run_dir: &Path, file: &Path, out: &Path) -> Result<Vec<PathBuf>, Stri
 }
 
 /// Reads every record under `out/rows/`.
-fn read_rows(out: &Path) -> Result<Vec<Row>, String> {
+fn read_rows(out: &Path) -> Result<Vec<Row>> {
     let dir = out.join("rows");
     let mut paths: Vec<PathBuf> = std::fs::read_dir(&dir)
-        .map_err(|e| format!("{}: {e}", dir.display()))?
+        .map_err(|e| ExperimentError::at(&dir, e))?
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| p.extension().is_some_and(|x| x == "json"))
         .collect();
@@ -263,8 +259,8 @@ fn read_rows(out: &Path) -> Result<Vec<Row>, String> {
     paths
         .iter()
         .map(|p| {
-            let text = std::fs::read_to_string(p).map_err(|e| format!("{}: {e}", p.display()))?;
-            serde_json::from_str(&text).map_err(|e| format!("{}: {e}", p.display()))
+            let text = std::fs::read_to_string(p).map_err(|e| ExperimentError::at(p, e))?;
+            serde_json::from_str(&text).map_err(|e| ExperimentError::at(p, e))
         })
         .collect()
 }
@@ -308,7 +304,7 @@ fn cell(x: f64, digits: usize) -> String {
 
 /// sensitivity.md and sensitivity.csv (and gait.md from the first
 /// variant, the world the policies were trained in) from the records.
-pub fn write_tables(cfg: &SensitivityConfig, out: &Path) -> Result<Vec<PathBuf>, String> {
+pub fn write_tables(cfg: &SensitivityConfig, out: &Path) -> Result<Vec<PathBuf>> {
     let rows = read_rows(out)?;
     let mut arms: Vec<String> = rows.iter().map(|r| r.algorithm.clone()).collect();
     arms.sort();
@@ -506,7 +502,7 @@ pub fn write_tables(cfg: &SensitivityConfig, out: &Path) -> Result<Vec<PathBuf>,
     ] {
         let path = out.join(name);
         crate::io::write_atomic(&path, text.as_bytes())
-            .map_err(|e| format!("{}: {e}", path.display()))?;
+            .map_err(|e| ExperimentError::at(&path, e))?;
         written.push(path);
     }
     Ok(written)

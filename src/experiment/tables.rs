@@ -2,6 +2,7 @@
 //! alone (whatever jobs exist), as Markdown, CSV, SVG and PNG. Running it
 //! twice gives identical files.
 
+use super::error::{ExperimentError, Result};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -71,8 +72,8 @@ struct Csv {
 }
 
 impl Csv {
-    fn read(path: &Path) -> Result<Self, String> {
-        let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    fn read(path: &Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path).map_err(|e| ExperimentError::at(path, e))?;
         let mut lines = text.lines();
         let header = lines
             .next()
@@ -89,11 +90,11 @@ impl Csv {
                         "false" => Ok(0.0),
                         v => v
                             .parse::<f64>()
-                            .map_err(|e| format!("{}: line {}: {e}", path.display(), i + 2)),
+                            .map_err(|e| ExperimentError::at(path, format!("line {}: {e}", i + 2))),
                     })
                     .collect()
             })
-            .collect::<Result<_, String>>()?;
+            .collect::<Result<_>>()?;
         Ok(Self {
             path: path.to_path_buf(),
             header,
@@ -107,24 +108,26 @@ impl Csv {
     }
 
     /// Where `name` is in each row; an error naming file and column if absent.
-    fn required(&self, name: &str) -> Result<usize, String> {
+    fn required(&self, name: &str) -> Result<usize> {
         self.optional(name)
-            .ok_or_else(|| format!("{}: no column '{name}'", self.path.display()))
+            .ok_or_else(|| ExperimentError::at(&self.path, format!("no column '{name}'")))
     }
 
     /// Each row as `T`, built by `make` from a reader of the row's columns.
-    fn typed<T>(&self, make: impl Fn(&dyn Fn(usize) -> f64) -> T) -> Result<Vec<T>, String> {
+    fn typed<T>(&self, make: impl Fn(&dyn Fn(usize) -> f64) -> T) -> Result<Vec<T>> {
         self.rows
             .iter()
             .enumerate()
             .map(|(i, row)| {
                 if row.len() != self.header.len() {
-                    return Err(format!(
-                        "{}: line {}: {} values under {} columns",
-                        self.path.display(),
-                        i + 2,
-                        row.len(),
-                        self.header.len()
+                    return Err(ExperimentError::at(
+                        &self.path,
+                        format!(
+                            "line {}: {} values under {} columns",
+                            i + 2,
+                            row.len(),
+                            self.header.len()
+                        ),
                     ));
                 }
                 Ok(make(&|c| row[c]))
@@ -133,7 +136,7 @@ impl Csv {
     }
 }
 
-fn eval_rows(path: &Path) -> Result<Vec<EvalRow>, String> {
+fn eval_rows(path: &Path) -> Result<Vec<EvalRow>> {
     let csv = Csv::read(path)?;
     let (steps, ret) = (csv.required("learner_steps")?, csv.required("return")?);
     let total = csv.optional("total_env_steps");
@@ -146,7 +149,7 @@ fn eval_rows(path: &Path) -> Result<Vec<EvalRow>, String> {
     })
 }
 
-fn trajectory_rows(path: &Path) -> Result<Vec<TrajectoryRow>, String> {
+fn trajectory_rows(path: &Path) -> Result<Vec<TrajectoryRow>> {
     let csv = Csv::read(path)?;
     let col = |name: &str| csv.required(name);
     let (t, x, roll, pitch) = (col("t")?, col("x")?, col("roll")?, col("pitch")?);
@@ -168,10 +171,10 @@ fn trajectory_rows(path: &Path) -> Result<Vec<TrajectoryRow>, String> {
 
 /// The directories of the finished jobs (`ALG/seedK/final.json`) under an
 /// experiment directory, sorted by algorithm and seed directory name.
-pub fn finished_job_dirs(dir: &Path) -> Result<Vec<PathBuf>, String> {
-    let sorted = |d: &Path| -> Result<Vec<PathBuf>, String> {
+pub fn finished_job_dirs(dir: &Path) -> Result<Vec<PathBuf>> {
+    let sorted = |d: &Path| -> Result<Vec<PathBuf>> {
         let mut v: Vec<PathBuf> = std::fs::read_dir(d)
-            .map_err(|e| format!("results directory {}: {e}", d.display()))?
+            .map_err(|e| ExperimentError::file("results directory", d, e))?
             .filter_map(|e| e.ok().map(|e| e.path()))
             .filter(|p| p.is_dir())
             .collect();
@@ -192,7 +195,7 @@ pub fn finished_job_dirs(dir: &Path) -> Result<Vec<PathBuf>, String> {
 
 /// Every finished job under an experiment directory, sorted by algorithm
 /// and seed.
-pub fn load(dir: &Path) -> Result<Vec<JobResults>, String> {
+pub fn load(dir: &Path) -> Result<Vec<JobResults>> {
     let episode_steps = std::fs::read_to_string(dir.join("experiment.yaml"))
         .ok()
         .and_then(|t| serde_yaml_ng::from_str::<super::ExperimentConfig>(&t).ok())
@@ -202,9 +205,9 @@ pub fn load(dir: &Path) -> Result<Vec<JobResults>, String> {
     for sd in finished_job_dirs(dir)? {
         let final_path = sd.join(FINAL);
         let text = std::fs::read_to_string(&final_path)
-            .map_err(|e| format!("{}: {e}", final_path.display()))?;
+            .map_err(|e| ExperimentError::at(&final_path, e))?;
         let record: FinalRecord =
-            serde_json::from_str(&text).map_err(|e| format!("{}: {e}", final_path.display()))?;
+            serde_json::from_str(&text).map_err(|e| ExperimentError::at(&final_path, e))?;
         let eval = eval_rows(&sd.join("eval.csv"))?;
         let trajectory = trajectory_rows(&sd.join("final_trajectory.csv"))?;
         out.push(JobResults {
@@ -443,18 +446,18 @@ fn curve(group: &[&JobResults], value: EvalColumn, x: EvalColumn) -> Option<(Lin
 }
 
 /// Writes tables and figures; returns the files written.
-pub fn write_all(dir: &Path) -> Result<Vec<PathBuf>, String> {
+pub fn write_all(dir: &Path) -> Result<Vec<PathBuf>> {
     let jobs = load(dir)?;
     if jobs.is_empty() {
-        return Err(format!(
+        return Err(ExperimentError::Invalid(format!(
             "{}: no finished jobs (final.json) yet",
             dir.display()
-        ));
+        )));
     }
     let tdir = dir.join("tables");
     let mut written = Vec::new();
-    let mut put = |path: PathBuf, text: String| -> Result<(), String> {
-        write_atomic(&path, text.as_bytes()).map_err(|e| format!("{}: {e}", path.display()))?;
+    let mut put = |path: PathBuf, text: String| -> Result<()> {
+        write_atomic(&path, text.as_bytes()).map_err(|e| ExperimentError::at(&path, e))?;
         written.push(path);
         Ok(())
     };
@@ -665,12 +668,9 @@ fn comparison(by_alg: &BTreeMap<usize, Vec<&JobResults>>) -> (String, String) {
 
 /// The figures (fig. 3-8 and the held-out success curves) into `fdir`;
 /// returns the SVGs written (each has its PNG beside it).
-fn figures(
-    by_alg: &BTreeMap<usize, Vec<&JobResults>>,
-    fdir: &Path,
-) -> Result<Vec<PathBuf>, String> {
+fn figures(by_alg: &BTreeMap<usize, Vec<&JobResults>>, fdir: &Path) -> Result<Vec<PathBuf>> {
     let mut written = Vec::new();
-    std::fs::create_dir_all(fdir).map_err(|e| format!("{}: {e}", fdir.display()))?;
+    std::fs::create_dir_all(fdir).map_err(|e| ExperimentError::at(fdir, e))?;
     let panel = |title: &str, x_label: &str, y_label: &str, value: EvalColumn, x: EvalColumn| {
         let (lines, bands): (Vec<Line>, Vec<Option<Band>>) = by_alg
             .values()

@@ -8,6 +8,7 @@
 //! and the checkpoint count. A run resumed from a checkpoint therefore
 //! computes exactly what the uninterrupted run computes.
 
+use super::error::{ExperimentError, Result};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Instant;
@@ -146,7 +147,8 @@ impl Progress for indicatif::ProgressBar {
     }
 }
 
-/// The deterministic action of `learner` for an env observation.
+/// The deterministic action of `learner` for an env observation (a
+/// policy the layers below call back, so its error is their string).
 pub fn act(learner: &dyn Learner, obs: &[f64; OBS_DIM]) -> Result<[f64; 12], String> {
     let a = learner
         .act(&obs.map(|x| x as f32))
@@ -197,7 +199,7 @@ fn new_learner(
     algorithm: Algorithm,
     total_steps: u64,
     seed: u64,
-) -> Result<Box<dyn Learner>, String> {
+) -> Result<Box<dyn Learner>> {
     let learner = algorithm.learner();
     let shape = crate::rl::learner::Shape {
         obs_dim: OBS_DIM,
@@ -225,7 +227,7 @@ pub fn run_job(
     threads: usize,
     restart: bool,
     progress: &dyn Progress,
-) -> Result<FinalRecord, String> {
+) -> Result<FinalRecord> {
     let dir = job.dir(&cfg.experiment_dir());
     // One process per job; the lock goes when this function returns.
     let _lock = super::guard::lock(&dir)?;
@@ -252,7 +254,7 @@ fn open(
     job: Job,
     restart: bool,
     dir: &Path,
-) -> Result<Option<FinalRecord>, String> {
+) -> Result<Option<FinalRecord>> {
     if restart {
         clear_job_dir(dir)?;
     }
@@ -267,11 +269,11 @@ fn open(
         return Ok(None);
     }
     super::archive::store(cfg, job, false)?;
-    let text = std::fs::read_to_string(&final_path)
-        .map_err(|e| format!("{}: {e}", final_path.display()))?;
+    let text =
+        std::fs::read_to_string(&final_path).map_err(|e| ExperimentError::at(&final_path, e))?;
     serde_json::from_str(&text)
         .map(Some)
-        .map_err(|e| format!("{}: {e}", final_path.display()))
+        .map_err(|e| ExperimentError::at(&final_path, e))
 }
 
 /// A job in progress: what it trains, on what, and where it writes.
@@ -300,8 +302,8 @@ impl<'a> JobRun<'a> {
         job: Job,
         threads: usize,
         dir: PathBuf,
-    ) -> Result<Self, String> {
-        std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    ) -> Result<Self> {
+        std::fs::create_dir_all(&dir).map_err(|e| ExperimentError::at(&dir, e))?;
         let ckpt = checkpoint_dir(&dir);
         let robot = Arc::new(Quadruped::load(&cfg.env.sim).map_err(|e| e.to_string())?);
         let mut env = GaitVecEnv::new(cfg.env.clone(), cfg.num_envs, threads)?;
@@ -341,14 +343,14 @@ impl<'a> JobRun<'a> {
         })
     }
 
-    fn evaluate_now(&self) -> Result<super::evaluation::Evaluation, String> {
+    fn evaluate_now(&self) -> Result<super::evaluation::Evaluation> {
         let learner = self.learner.as_ref();
         evaluate_protocol(
             &self.cfg.evaluation,
             &self.cfg.env,
             &self.robot,
             generator(&self.state.ftg),
-            &|o| act(learner, o),
+            &|o| Ok(act(learner, o)?),
             self.threads,
         )
     }
@@ -357,7 +359,7 @@ impl<'a> JobRun<'a> {
     /// the training episodes at each log point and at every checkpoint, so
     /// that no finished episode is pending across a boundary (a resumed run
     /// would not see it).
-    fn collect(&mut self, progress: &dyn Progress) -> Result<(), String> {
+    fn collect(&mut self, progress: &dyn Progress) -> Result<()> {
         self.learner.advance(&mut self.env)?;
         let steps = self.learner.steps();
         let state = &mut self.state;
@@ -393,7 +395,7 @@ impl<'a> JobRun<'a> {
     }
 
     /// ES: when due, the current policy scores each sampled trajectory.
-    fn es_phase(&mut self) -> Result<(), String> {
+    fn es_phase(&mut self) -> Result<()> {
         let steps = self.learner.steps();
         let (cfg, job, algorithm) = (self.cfg, self.job, self.job.algorithm);
         let state = &mut self.state;
@@ -464,7 +466,7 @@ impl<'a> JobRun<'a> {
     }
 
     /// Evaluate: when due, the held-out protocol.
-    fn evaluate_phase(&mut self) -> Result<(), String> {
+    fn evaluate_phase(&mut self) -> Result<()> {
         let steps = self.learner.steps();
         if steps < self.state.next_eval {
             return Ok(());
@@ -484,7 +486,7 @@ impl<'a> JobRun<'a> {
     /// Checkpoint: when due (and not at the end), the learner and the job
     /// state, the logs, the timing; then the environments restart from the
     /// boundary's seed.
-    fn checkpoint_phase(&mut self) -> Result<(), String> {
+    fn checkpoint_phase(&mut self) -> Result<()> {
         let steps = self.learner.steps();
         if steps < self.state.next_checkpoint || steps >= self.total_steps {
             return Ok(());
@@ -493,7 +495,7 @@ impl<'a> JobRun<'a> {
         self.state.boundary += 1;
         self.learner.save(
             &checkpoint_dir(&self.dir),
-            serde_json::to_value(&self.state).map_err(|e| e.to_string())?,
+            serde_json::to_value(&self.state).map_err(ExperimentError::internal)?,
         )?;
         write_logs(&self.dir, &self.state, self.cfg.evaluation.min_speed)?;
         self.record_time()?;
@@ -504,20 +506,21 @@ impl<'a> JobRun<'a> {
         Ok(())
     }
 
-    fn record_time(&mut self) -> Result<(), String> {
+    fn record_time(&mut self) -> Result<()> {
         self.timing.push_str(&format!(
             "{},{},{:.1}\n",
             self.learner.steps(),
             self.state.es_steps,
             self.started.elapsed().as_secs_f64()
         ));
-        write_atomic(&self.dir.join(TIMING), self.timing.as_bytes()).map_err(|e| e.to_string())
+        write_atomic(&self.dir.join(TIMING), self.timing.as_bytes())
+            .map_err(|e| ExperimentError::at(&self.dir.join(TIMING), e))
     }
 
     /// Finish: the final evaluation, its per-episode, per-term and
     /// step-by-step records, the FTG, the compact policy, and the done
     /// marker last; the checkpoint goes.
-    fn finish(mut self) -> Result<FinalRecord, String> {
+    fn finish(mut self) -> Result<FinalRecord> {
         let (cfg, dir) = (self.cfg, self.dir.clone());
         let e = self.evaluate_now()?;
         write_logs(&dir, &self.state, cfg.evaluation.min_speed)?;
@@ -525,22 +528,22 @@ impl<'a> JobRun<'a> {
             &dir.join("final_episodes.csv"),
             episodes_csv(&e.episodes, cfg.evaluation.min_speed).as_bytes(),
         )
-        .map_err(|err| err.to_string())?;
+        .map_err(|err| ExperimentError::at(&dir.join("final_episodes.csv"), err))?;
         write_atomic(&dir.join(FINAL_TERMS), terms_csv(&e.episodes).as_bytes())
-            .map_err(|err| err.to_string())?;
+            .map_err(|err| ExperimentError::at(&dir.join(FINAL_TERMS), err))?;
         let (summary, trajectory) = e.nominal.unwrap_or_default();
         write_atomic(
             &dir.join("final_trajectory.csv"),
             trajectory_csv(&trajectory).as_bytes(),
         )
-        .map_err(|e| e.to_string())?;
+        .map_err(|e| ExperimentError::at(&dir.join("final_trajectory.csv"), e))?;
         if let Some(ftg) = &self.state.ftg {
             write_atomic(&dir.join("ftg.yaml"), ftg.to_yaml()?.as_bytes())
-                .map_err(|e| e.to_string())?;
+                .map_err(|e| ExperimentError::at(&dir.join("ftg.yaml"), e))?;
         }
         self.learner.save_policy(
             &dir.join(super::archive::POLICY),
-            serde_json::to_value(self.state.compact()).map_err(|e| e.to_string())?,
+            serde_json::to_value(self.state.compact()).map_err(ExperimentError::internal)?,
         )?;
         self.record_time()?;
         let record = FinalRecord {
@@ -552,8 +555,9 @@ impl<'a> JobRun<'a> {
             held_out: e.summary,
             evaluation: summary,
         };
-        let json = serde_json::to_string_pretty(&record).map_err(|e| e.to_string())?;
-        write_atomic(&dir.join(FINAL), json.as_bytes()).map_err(|e| e.to_string())?;
+        let json = serde_json::to_string_pretty(&record).map_err(ExperimentError::internal)?;
+        write_atomic(&dir.join(FINAL), json.as_bytes())
+            .map_err(|e| ExperimentError::at(&dir.join(FINAL), e))?;
         let _ = std::fs::remove_dir_all(checkpoint_dir(&dir));
         Ok(record)
     }
@@ -564,7 +568,7 @@ fn start(
     cfg: &ExperimentConfig,
     job: Job,
     total_steps: u64,
-) -> Result<(Box<dyn Learner>, JobState), String> {
+) -> Result<(Box<dyn Learner>, JobState)> {
     let algorithm = job.algorithm;
     let learner = new_learner(cfg, algorithm, total_steps, job.seed)?;
     let ftg = if algorithm.uses_ftg() {
@@ -595,15 +599,11 @@ fn start(
 
 /// The learner and job state of a checkpoint, which must be a full one of
 /// the job's kind.
-fn resume(
-    ckpt: &Path,
-    cfg: &ExperimentConfig,
-    job: Job,
-) -> Result<(Box<dyn Learner>, JobState), String> {
+fn resume(ckpt: &Path, cfg: &ExperimentConfig, job: Job) -> Result<(Box<dyn Learner>, JobState)> {
     let (learner, extra) = crate::rl::learner::load(ckpt, cfg.num_envs)?;
     let wanted = job.algorithm.learner().kind;
     if learner.kind() != wanted || crate::rl::checkpoint::saved_policy_only(ckpt)? {
-        return Err(format!(
+        return Err(ExperimentError::Invalid(format!(
             "checkpoint {}: a {} checkpoint{}, but {} resumes from a full {wanted} one",
             ckpt.display(),
             learner.kind(),
@@ -613,17 +613,17 @@ fn resume(
                 ""
             },
             job.id()
-        ));
+        )));
     }
     let state: JobState = serde_json::from_value(extra)
-        .map_err(|e| format!("checkpoint {}: job state: {e}", ckpt.display()))?;
+        .map_err(|e| ExperimentError::file("checkpoint", ckpt, format!("job state: {e}")))?;
     Ok((learner, state))
 }
 
 /// Empties a job directory but for its lock (`--restart`).
-fn clear_job_dir(dir: &Path) -> Result<(), String> {
-    for entry in std::fs::read_dir(dir).map_err(|e| format!("{}: {e}", dir.display()))? {
-        let path = entry.map_err(|e| format!("{}: {e}", dir.display()))?.path();
+fn clear_job_dir(dir: &Path) -> Result<()> {
+    for entry in std::fs::read_dir(dir).map_err(|e| ExperimentError::at(dir, e))? {
+        let path = entry.map_err(|e| ExperimentError::at(dir, e))?.path();
         if path.file_name().is_some_and(|n| n == ".lock") {
             continue;
         }
@@ -632,14 +632,14 @@ fn clear_job_dir(dir: &Path) -> Result<(), String> {
         } else {
             std::fs::remove_file(&path)
         };
-        removed.map_err(|e| format!("{}: {e}", path.display()))?;
+        removed.map_err(|e| ExperimentError::at(&path, e))?;
     }
     Ok(())
 }
 
 /// eval.csv and train.csv from the in-memory rows (rewritten whole, so a
 /// resumed run never duplicates or loses a row).
-fn write_logs(dir: &Path, state: &JobState, min_speed: f64) -> Result<(), String> {
+fn write_logs(dir: &Path, state: &JobState, min_speed: f64) -> Result<()> {
     // Every periodic evaluation's held-out episodes, one row each.
     let mut episodes = format!("learner_steps,{EPISODES_HEADER}\n");
     for r in &state.eval_rows {
@@ -647,7 +647,8 @@ fn write_logs(dir: &Path, state: &JobState, min_speed: f64) -> Result<(), String
             episodes.push_str(&format!("{},{line}\n", r.learner_steps));
         }
     }
-    write_atomic(&dir.join("eval_episodes.csv"), episodes.as_bytes()).map_err(|e| e.to_string())?;
+    write_atomic(&dir.join("eval_episodes.csv"), episodes.as_bytes())
+        .map_err(|e| ExperimentError::at(&dir.join("eval_episodes.csv"), e))?;
     // Held-out columns first (the primary metric), then the nominal start's
     // under their old names.
     let mut eval = String::from(
@@ -694,7 +695,8 @@ fn write_logs(dir: &Path, state: &JobState, min_speed: f64) -> Result<(), String
             s.pitch_min
         ));
     }
-    write_atomic(&dir.join("eval.csv"), eval.as_bytes()).map_err(|e| e.to_string())?;
+    write_atomic(&dir.join("eval.csv"), eval.as_bytes())
+        .map_err(|e| ExperimentError::at(&dir.join("eval.csv"), e))?;
     let mut train = String::from("learner_steps,es_steps,episodes,mean_return,mean_speed,falls");
     for r in END_REASONS {
         train.push_str(&format!(",ends_{r}"));
@@ -710,7 +712,8 @@ fn write_logs(dir: &Path, state: &JobState, min_speed: f64) -> Result<(), String
         }
         train.push('\n');
     }
-    write_atomic(&dir.join("train.csv"), train.as_bytes()).map_err(|e| e.to_string())?;
+    write_atomic(&dir.join("train.csv"), train.as_bytes())
+        .map_err(|e| ExperimentError::at(&dir.join("train.csv"), e))?;
     if !state.es_rows.is_empty() {
         let mut es = String::from(
             "learner_steps,iteration,current,best_sample,mean_sample,adopted,sigma,env_steps,max_offset\n",
@@ -729,7 +732,8 @@ fn write_logs(dir: &Path, state: &JobState, min_speed: f64) -> Result<(), String
                 r.max_offset
             ));
         }
-        write_atomic(&dir.join("es.csv"), es.as_bytes()).map_err(|e| e.to_string())?;
+        write_atomic(&dir.join("es.csv"), es.as_bytes())
+            .map_err(|e| ExperimentError::at(&dir.join("es.csv"), e))?;
     }
     Ok(())
 }
@@ -739,12 +743,12 @@ fn write_logs(dir: &Path, state: &JobState, min_speed: f64) -> Result<(), String
 /// its two renames is put back in place (the newest complete copy), and
 /// the temporaries of unfinished writes are removed. Runs under the job's
 /// lock, so no live writer owns them.
-fn recover_job_dir(dir: &Path) -> Result<(), String> {
+fn recover_job_dir(dir: &Path) -> Result<()> {
     if !dir.is_dir() {
         return Ok(());
     }
     for ckpt in [checkpoint_dir(dir), dir.join(super::archive::POLICY)] {
-        if let Some(from) = crate::rl::checkpoint::recover(&ckpt).map_err(|e| e.to_string())? {
+        if let Some(from) = crate::rl::checkpoint::recover(&ckpt)? {
             // On stderr, beside the progress bars: a user should know.
             eprintln!(
                 "{}: recovered from {} (a run was stopped while replacing it)",
@@ -753,7 +757,7 @@ fn recover_job_dir(dir: &Path) -> Result<(), String> {
             );
         }
     }
-    crate::io::remove_stale_temporaries(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    crate::io::remove_stale_temporaries(dir).map_err(|e| ExperimentError::at(dir, e))?;
     Ok(())
 }
 

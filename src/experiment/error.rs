@@ -1,0 +1,81 @@
+//! What the experiment layer reports when it cannot go on. Each variant
+//! names what failed: a path, a setting, a learner, or the layers below.
+
+use std::path::{Path, PathBuf};
+
+use crate::rl::RlError;
+
+#[derive(Debug, thiserror::Error)]
+pub enum ExperimentError {
+    /// A file or directory that could not be read, written, listed or
+    /// parsed, with why.
+    #[error("{}: {detail}", path.display())]
+    Path { path: PathBuf, detail: String },
+    /// A file of a kind (experiment file, sensitivity file, checkpoint)
+    /// that is refused: malformed, or a setting in it out of range (the
+    /// detail names the key).
+    #[error("{what} {}: {detail}", path.display())]
+    File {
+        what: &'static str,
+        path: PathBuf,
+        detail: String,
+    },
+    /// A setting or a request refused; the message names the key or the
+    /// job and what is accepted.
+    #[error("{0}")]
+    Invalid(String),
+    /// A learner that cannot go on (diverged, a checkpoint it cannot read).
+    #[error(transparent)]
+    Learner(#[from] RlError),
+    /// Jobs of an experiment that failed, each as `ALG/seedK: why` (the
+    /// others ran to the end).
+    #[error("{}", .0.join("; "))]
+    Jobs(Vec<String>),
+    /// A value of gaitlab's own that could not be written out (a bug).
+    #[error("internal error: {0}")]
+    Internal(String),
+    /// The layers below (simulation, robot, environment, FTG, plotting,
+    /// file helpers), whose messages name what failed.
+    #[error("{0}")]
+    Below(String),
+}
+
+impl ExperimentError {
+    /// An error at `path`: `detail` says what went wrong there.
+    pub fn at(path: &Path, detail: impl std::fmt::Display) -> Self {
+        ExperimentError::Path {
+            path: path.to_path_buf(),
+            detail: detail.to_string(),
+        }
+    }
+
+    /// `path`, a `what` (experiment file, checkpoint), refused for `detail`.
+    pub fn file(what: &'static str, path: &Path, detail: impl std::fmt::Display) -> Self {
+        ExperimentError::File {
+            what,
+            path: path.to_path_buf(),
+            detail: detail.to_string(),
+        }
+    }
+
+    /// A serialisation of gaitlab's own values that failed.
+    pub fn internal(e: impl std::fmt::Display) -> Self {
+        ExperimentError::Internal(e.to_string())
+    }
+}
+
+/// Messages of the layers below, which report as strings.
+impl From<String> for ExperimentError {
+    fn from(message: String) -> Self {
+        ExperimentError::Below(message)
+    }
+}
+
+pub type Result<T, E = ExperimentError> = std::result::Result<T, E>;
+
+/// Where an error leaves for a message (the CLI, the benchmarks).
+impl From<ExperimentError> for String {
+    fn from(e: ExperimentError) -> Self {
+        e.to_string()
+    }
+}
