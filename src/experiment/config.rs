@@ -345,8 +345,7 @@ fn default_jobs() -> usize {
 /// is refused rather than silently not obeyed. (Configs that runs wrote
 /// before then still carry them; they are read as stored results, not
 /// through here.)
-fn refuse_learner_budgets(text: &str) -> Result<()> {
-    let value: serde_yaml_ng::Value = serde_yaml_ng::from_str(text).map_err(|e| e.to_string())?;
+fn refuse_learner_budgets(value: &serde_yaml_ng::Value) -> Result<()> {
     for learner in ["ppo", "sac"] {
         if value
             .get(learner)
@@ -366,11 +365,15 @@ fn refuse_learner_budgets(text: &str) -> Result<()> {
 impl ExperimentConfig {
     pub fn from_file(path: &Path) -> Result<Self> {
         let text = crate::io::read_yaml(path, "experiment file")?;
-        refuse_learner_budgets(&text)
+        // The file as written, for what the typed config cannot tell:
+        // which keys it sets.
+        let written: serde_yaml_ng::Value = serde_yaml_ng::from_str(&text)
+            .map_err(|e| ExperimentError::file("experiment file", path, e))?;
+        refuse_learner_budgets(&written)
             .map_err(|e| ExperimentError::file("experiment file", path, e))?;
         let mut cfg: Self = serde_yaml_ng::from_str(&text)
             .map_err(|e| ExperimentError::file("experiment file", path, e))?;
-        cfg.fill_from_robot(&text)
+        cfg.fill_from_robot(&written)
             .map_err(|e| ExperimentError::file("experiment file", path, e))?;
         cfg.validate()
             .map_err(|e| ExperimentError::file("experiment file", path, e))?;
@@ -380,10 +383,8 @@ impl ExperimentConfig {
     /// What the file leaves out of the FTG's robot geometry comes from the
     /// robot it simulates: `ftg.nominal_feet` from the spec, `ftg.com_offset`
     /// from the URDF (the base link's inertial origin).
-    fn fill_from_robot(&mut self, text: &str) -> Result<()> {
-        let value: serde_yaml_ng::Value =
-            serde_yaml_ng::from_str(text).map_err(|e| e.to_string())?;
-        let given = |key: &str| value.get("ftg").and_then(|f| f.get(key)).is_some();
+    fn fill_from_robot(&mut self, written: &serde_yaml_ng::Value) -> Result<()> {
+        let given = |key: &str| written.get("ftg").and_then(|f| f.get(key)).is_some();
         let (feet, com) = (given("nominal_feet"), given("com_offset"));
         if feet && com {
             return Ok(());
