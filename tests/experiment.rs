@@ -416,6 +416,17 @@ fn bad_experiment_files_name_the_key_and_file() {
             tiny(&d, 1024, 512).replace("  updates_per_step: 0.5", "  updates_per_step: 1e30"),
             "sac.updates_per_step",
         ),
+        // A misspelt learner section: the settings and the sections listed.
+        (
+            "learner_typo.yaml",
+            tiny(&d, 1024, 512).replace("\nppo:\n", "\nppoo:\n"),
+            "unknown field `ppoo`",
+        ),
+        (
+            "learner_typo_sections.yaml",
+            tiny(&d, 1024, 512).replace("\nppo:\n", "\nppoo:\n"),
+            "or a learner's section: ppo, sac",
+        ),
         // A learner's own budget, once silently overridden by total_steps.
         (
             "ppo_budget.yaml",

@@ -202,7 +202,24 @@ impl<'de> Deserialize<'de> for ExperimentConfig {
                         map,
                         sections: &mut sections,
                     }),
-                )?;
+                )
+                .map_err(|e| {
+                    // serde lists the settings; the learner sections are
+                    // keys too.
+                    let message = e.to_string();
+                    if !message.starts_with("unknown field") {
+                        return e;
+                    }
+                    let kinds: Vec<&str> = crate::rl::learner::LEARNERS
+                        .iter()
+                        .map(|r| r.kind)
+                        .collect();
+                    let message = message.split(" at line ").next().unwrap_or(&message);
+                    A::Error::custom(format!(
+                        "{message}, or a learner's section: {}",
+                        kinds.join(", ")
+                    ))
+                })?;
                 let mut learners = std::collections::BTreeMap::new();
                 for r in crate::rl::learner::LEARNERS {
                     let section = sections.remove(r.kind).unwrap_or(Section::Null);
