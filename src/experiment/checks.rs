@@ -31,15 +31,11 @@ pub const ENV_BYTES: u64 = 14 << 20;
 /// moments, a rollout or a full replay buffer).
 pub fn job_bytes(cfg: &super::ExperimentConfig, algorithm: super::Algorithm) -> u64 {
     let learner = algorithm.learner();
-    let shape = crate::rl::learner::Shape {
-        obs_dim: crate::env::OBS_DIM,
-        action_dim: 12,
-        num_envs: cfg.num_envs,
-        seed: 0,
-        total_steps: cfg.total_steps_for(algorithm),
-    };
     cfg.num_envs as u64 * ENV_BYTES
-        + (learner.memory_bytes)(cfg.learner_section(learner.kind), shape)
+        + (learner.memory_bytes)(
+            cfg.learner_section(learner.kind),
+            cfg.learner_shape(algorithm, 0),
+        )
 }
 
 /// Refuses settings whose jobs, `workers` at a time, need more memory than

@@ -288,6 +288,18 @@ impl Serialize for ExperimentConfig {
 }
 
 impl ExperimentConfig {
+    /// What a job of `algorithm` builds its learner for: the paper's
+    /// observation and 12 motors, the file's environments, the job's budget.
+    pub fn learner_shape(&self, algorithm: Algorithm, seed: u64) -> crate::rl::learner::Shape {
+        crate::rl::learner::Shape {
+            obs_dim: crate::env::OBS_DIM,
+            action_dim: 12,
+            num_envs: self.num_envs,
+            seed,
+            total_steps: self.total_steps_for(algorithm),
+        }
+    }
+
     /// The learner section of `kind` (complete).
     pub fn learner_section(&self, kind: &str) -> &Section {
         self.learners.get(kind).unwrap_or(&Section::Null)

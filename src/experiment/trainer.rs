@@ -190,24 +190,17 @@ fn external_episode(ep: &crate::ftg::es::EsEpisode) -> ExternalEpisode {
 }
 
 /// A new learner for `algorithm`: its registered learner, built from the
-/// experiment's section for it. `total_steps` is the job's budget
+/// experiment's section for it, for the job's budget
 /// (`ExperimentConfig::total_steps_for`, the one place a budget comes
-/// from): the runner's loop stops there, and PPO's learning-rate decay
-/// ends there.
+/// from: the runner's loop stops there, and PPO's learning-rate decay ends
+/// there).
 fn new_learner(
     cfg: &ExperimentConfig,
     algorithm: Algorithm,
-    total_steps: u64,
     seed: u64,
 ) -> Result<Box<dyn Learner>> {
     let learner = algorithm.learner();
-    let shape = crate::rl::learner::Shape {
-        obs_dim: OBS_DIM,
-        action_dim: 12,
-        num_envs: cfg.num_envs,
-        seed,
-        total_steps,
-    };
+    let shape = cfg.learner_shape(algorithm, seed);
     Ok((learner.build)(cfg.learner_section(learner.kind), shape)?)
 }
 
@@ -312,7 +305,7 @@ impl<'a> JobRun<'a> {
         let (mut learner, state) = if ckpt.exists() {
             resume(&ckpt, cfg, job)?
         } else {
-            start(cfg, job, total_steps)?
+            start(cfg, job)?
         };
         env.set_generator(generator(&state.ftg));
         learner.begin(&mut env, boundary_seed(job.seed, state.boundary))?;
@@ -564,13 +557,9 @@ impl<'a> JobRun<'a> {
 }
 
 /// A fresh learner and job state.
-fn start(
-    cfg: &ExperimentConfig,
-    job: Job,
-    total_steps: u64,
-) -> Result<(Box<dyn Learner>, JobState)> {
+fn start(cfg: &ExperimentConfig, job: Job) -> Result<(Box<dyn Learner>, JobState)> {
     let algorithm = job.algorithm;
-    let learner = new_learner(cfg, algorithm, total_steps, job.seed)?;
+    let learner = new_learner(cfg, algorithm, job.seed)?;
     let ftg = if algorithm.uses_ftg() {
         Some(Ftg::fit(cfg.ftg.clone())?)
     } else {
