@@ -205,8 +205,15 @@ impl Tape {
     }
 }
 
-/// C = alpha * A B + beta * C for row-major A (m x k, or its transpose
-/// when `a_t`), B (k x n, or transposed when `b_t`), C (m x n).
+/// C = A B + beta * C for row-major A (m x k, or its transpose when
+/// `a_t`), B (k x n, or transposed when `b_t`), C (m x n).
+///
+/// A large product is split by rows of C into two halves run side by side
+/// (rayon::join) when rayon has more than one thread. The split changes no
+/// bit: every element of C is the same chain of multiply-adds over k in
+/// either half (the kernel blocks k the same way whatever m is, and a
+/// partial tile's masked path adds exactly as a full tile's), so results
+/// do not depend on the thread count (tested).
 #[allow(clippy::too_many_arguments)]
 pub fn gemm(
     m: usize,
@@ -220,36 +227,95 @@ pub fn gemm(
     c: &mut [f32],
 ) {
     assert!(a.len() >= m * k && b.len() >= k * n && c.len() >= m * n);
-    // Strides of the logical (m x k) and (k x n) matrices.
+    let split = rayon::current_num_threads() > 1 && m * k * n >= SPLIT_MIN_MACS && m >= 2 * 16;
+    gemm_rows(m, k, n, a, a_t, b, b_t, beta, c, split);
+}
+
+/// Products of at least this many multiply-adds are split on two threads
+/// (below it, the join costs more than half the product; 256 x 61 x 256,
+/// SAC's first layer at batch 256, is about 4 M).
+const SPLIT_MIN_MACS: usize = 1 << 21;
+
+/// `gemm` of rows 0..m of C; `split` halves the rows (once) onto two
+/// threads.
+#[allow(clippy::too_many_arguments)]
+fn gemm_rows(
+    m: usize,
+    k: usize,
+    n: usize,
+    a: &[f32],
+    a_t: bool,
+    b: &[f32],
+    b_t: bool,
+    beta: f32,
+    c: &mut [f32],
+    split: bool,
+) {
+    // Strides of the logical (m x k) and (k x n) matrices; a transposed A
+    // is stored k x m, so its row stride is 1 and its column stride m.
     let (rsa, csa) = if a_t {
         (1, m as isize)
     } else {
         (k as isize, 1)
     };
+    if split {
+        // The first half's rows, a multiple of 16 (the kernel's tile
+        // height: not needed for the bits, only for tidy tiles).
+        let top = (m / 2).div_ceil(16) * 16;
+        let (c_top, c_bottom) = c[..m * n].split_at_mut(top * n);
+        // SAFETY (both halves): the logical A rows 0..top and top..m sit at
+        // these offsets with the strides above; the slices were asserted.
+        let a_bottom = if a_t { &a[top..] } else { &a[top * k..] };
+        rayon::join(
+            || unsafe { sgemm(top, k, n, a, rsa, csa, b, b_t, beta, c_top) },
+            || unsafe { sgemm(m - top, k, n, a_bottom, rsa, csa, b, b_t, beta, c_bottom) },
+        );
+    } else {
+        // SAFETY: as above, for all m rows.
+        unsafe { sgemm(m, k, n, a, rsa, csa, b, b_t, beta, c) }
+    }
+}
+
+/// matrixmultiply's sgemm of an m-row block: A's rows with strides
+/// (rsa, csa) from `a`'s start, B (k x n, transposed when `b_t`), C rows
+/// contiguous (n wide).
+///
+/// # Safety
+/// `a` must hold the m x k block the strides describe, `b` k x n, `c` m x n.
+#[allow(clippy::too_many_arguments)]
+unsafe fn sgemm(
+    m: usize,
+    k: usize,
+    n: usize,
+    a: &[f32],
+    rsa: isize,
+    csa: isize,
+    b: &[f32],
+    b_t: bool,
+    beta: f32,
+    c: &mut [f32],
+) {
     let (rsb, csb) = if b_t {
         (1, k as isize)
     } else {
         (n as isize, 1)
     };
-    // SAFETY: the slices hold the matrices the strides describe (asserted).
-    unsafe {
-        matrixmultiply::sgemm(
-            m,
-            k,
-            n,
-            1.0,
-            a.as_ptr(),
-            rsa,
-            csa,
-            b.as_ptr(),
-            rsb,
-            csb,
-            beta,
-            c.as_mut_ptr(),
-            n as isize,
-            1,
-        );
-    }
+    matrixmultiply::sgemm(
+        m,
+        k,
+        n,
+        1.0,
+        a.as_ptr(),
+        rsa,
+        csa,
+        b.as_ptr(),
+        rsb,
+        csb,
+        beta,
+        c.as_mut_ptr(),
+        n as isize,
+        1,
+    );
 }
 
 /// Floating-point operations of one forward and backward pass of one row
@@ -429,5 +495,63 @@ impl Mlp {
         }
         tape.grad = grad;
         tape.grad_next = grad_next;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Splitting a product's rows onto two threads gives the bits of the
+    /// whole product, for every transpose and for row counts that are not
+    /// a multiple of the kernel's tile.
+    #[test]
+    fn a_split_product_has_the_bits_of_the_whole() {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(2)
+            .build()
+            .unwrap();
+        let values = |len: usize, seed: u32| -> Vec<f32> {
+            (0..len)
+                .map(|i| {
+                    ((i as u32).wrapping_mul(2_654_435_761) ^ seed) as f32 / u32::MAX as f32 - 0.5
+                })
+                .collect()
+        };
+        for (m, k, n) in [
+            (256, 61, 256),
+            (257, 49, 24),
+            (300, 256, 256),
+            (61, 700, 256),
+        ] {
+            for (a_t, b_t) in [(false, false), (false, true), (true, false), (true, true)] {
+                let (a, b) = (values(m * k, 7), values(k * n, 11));
+                let start = values(m * n, 13);
+                let run = |split: bool| {
+                    let mut c = start.clone();
+                    pool.install(|| gemm_rows(m, k, n, &a, a_t, &b, b_t, 1.0, &mut c, split));
+                    c
+                };
+                let (whole, halves) = (run(false), run(true));
+                let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                assert_eq!(
+                    bits(&whole),
+                    bits(&halves),
+                    "{m} x {k} x {n}, a_t {a_t}, b_t {b_t}"
+                );
+                // And the product is the product (not, say, one half twice).
+                let (i, j) = (m - 1, n / 2);
+                let at = |r: usize, p: usize| if a_t { a[p * m + r] } else { a[r * k + p] };
+                let bt = |p: usize, q: usize| if b_t { b[q * k + p] } else { b[p * n + q] };
+                let exact: f64 = (0..k)
+                    .map(|p| at(i, p) as f64 * bt(p, j) as f64)
+                    .sum::<f64>()
+                    + start[i * n + j] as f64;
+                assert!(
+                    (halves[i * n + j] as f64 - exact).abs() < 1e-3,
+                    "element ({i}, {j})"
+                );
+            }
+        }
     }
 }
