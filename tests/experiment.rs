@@ -85,6 +85,8 @@ fn a_tiny_experiment_writes_every_output() {
         "tables/comparison.csv",
         "tables/heldout.md",
         "tables/heldout.csv",
+        "tables/steadiness.md",
+        "tables/steadiness.csv",
     ] {
         assert!(exp.join(f).is_file(), "{f}");
     }

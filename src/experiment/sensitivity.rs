@@ -21,7 +21,7 @@ use super::evaluation::{
 };
 use super::gait::{gait_metrics, GaitMetrics, FEET};
 use super::render::StoredJob;
-use super::stats::{fisher_exact, wilson};
+use super::stats::{self, fisher_exact, wilson};
 use crate::env::EnvConfig;
 
 /// A sensitivity file.
@@ -265,20 +265,6 @@ fn read_rows(out: &Path) -> Result<Vec<Row>> {
         .collect()
 }
 
-fn median(mut v: Vec<f64>) -> f64 {
-    v.retain(|x| x.is_finite());
-    if v.is_empty() {
-        return f64::NAN;
-    }
-    v.sort_by(|a, b| a.total_cmp(b));
-    let n = v.len();
-    if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2])
-    }
-}
-
 /// Circular mean of phases (cycles), NaN if none is finite.
 fn circular_mean(v: &[f64]) -> f64 {
     let (s, c) = v
@@ -349,7 +335,10 @@ pub fn write_tables(cfg: &SensitivityConfig, out: &Path) -> Result<Vec<PathBuf>>
             let _ = write!(
                 csv,
                 ",{}",
-                cell(median(r.gaits.iter().map(|m| m.duty[f]).collect()), 4)
+                cell(
+                    stats::median(r.gaits.iter().map(|m| m.duty[f]).collect()),
+                    4
+                )
             );
         }
         for f in 1..4 {
@@ -480,9 +469,9 @@ pub fn write_tables(cfg: &SensitivityConfig, out: &Path) -> Result<Vec<PathBuf>>
         for f in 0..4 {
             let per_seed: Vec<f64> = rs
                 .iter()
-                .map(|r| median(r.gaits.iter().map(|m| m.duty[f]).collect()))
+                .map(|r| stats::median(r.gaits.iter().map(|m| m.duty[f]).collect()))
                 .collect();
-            let _ = write!(gait, " {} |", cell(median(per_seed), 2));
+            let _ = write!(gait, " {} |", cell(stats::median(per_seed), 2));
         }
         for f in 1..4 {
             let per_seed: Vec<f64> = rs

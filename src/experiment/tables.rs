@@ -33,6 +33,9 @@ pub struct JobResults {
     pub record: FinalRecord,
     pub eval: Vec<EvalRow>,
     pub trajectory: Vec<TrajectoryRow>,
+    /// The final held-out episodes (final_episodes.csv; empty in records
+    /// older than the protocol).
+    pub episodes: Vec<EpisodeRow>,
     pub episode_steps: usize,
 }
 
@@ -61,10 +64,22 @@ pub struct TrajectoryRow {
     pub feet: [(f64, f64); 4],
 }
 
+/// One held-out episode of final_episodes.csv: whether it succeeded, and
+/// the body's roll and pitch over it (rad).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EpisodeRow {
+    pub success: bool,
+    pub roll_std: f64,
+    pub roll_max: f64,
+    pub pitch_std: f64,
+    pub pitch_max: f64,
+}
+
 /// The feet as final_trajectory.csv names them.
 pub const FEET: [&str; 4] = ["FR", "FL", "RR", "RL"];
 
-/// A CSV file's rows of numbers (true/false read as 1/0) under its header.
+/// A CSV file's rows of numbers (true/false read as 1/0) under its header;
+/// the columns named in `text` are not read (NaN in the rows).
 struct Csv {
     path: PathBuf,
     header: Vec<String>,
@@ -72,20 +87,23 @@ struct Csv {
 }
 
 impl Csv {
-    fn read(path: &Path) -> Result<Self> {
-        let text = std::fs::read_to_string(path).map_err(|e| ExperimentError::at(path, e))?;
-        let mut lines = text.lines();
-        let header = lines
+    fn read(path: &Path, text: &[&str]) -> Result<Self> {
+        let content = std::fs::read_to_string(path).map_err(|e| ExperimentError::at(path, e))?;
+        let mut lines = content.lines();
+        let header: Vec<String> = lines
             .next()
             .unwrap_or("")
             .split(',')
             .map(String::from)
             .collect();
+        let skip: Vec<bool> = header.iter().map(|h| text.contains(&h.as_str())).collect();
         let rows = lines
             .enumerate()
             .map(|(i, l)| {
                 l.split(',')
-                    .map(|v| match v {
+                    .enumerate()
+                    .map(|(c, v)| match v {
+                        _ if skip.get(c).copied().unwrap_or(false) => Ok(f64::NAN),
                         "true" => Ok(1.0),
                         "false" => Ok(0.0),
                         v => v
@@ -137,7 +155,7 @@ impl Csv {
 }
 
 fn eval_rows(path: &Path) -> Result<Vec<EvalRow>> {
-    let csv = Csv::read(path)?;
+    let csv = Csv::read(path, &[])?;
     let (steps, ret) = (csv.required("learner_steps")?, csv.required("return")?);
     let total = csv.optional("total_env_steps");
     let success = csv.optional("held_out_success_rate");
@@ -149,8 +167,24 @@ fn eval_rows(path: &Path) -> Result<Vec<EvalRow>> {
     })
 }
 
+fn episode_rows(path: &Path) -> Result<Vec<EpisodeRow>> {
+    let csv = Csv::read(path, &["end"])?;
+    let col = |name: &str| csv.required(name);
+    let (success, roll_std, roll_max) = (col("success")?, col("roll_std")?, col("roll_max")?);
+    let (roll_min, pitch_std) = (col("roll_min")?, col("pitch_std")?);
+    let (pitch_max, pitch_min) = (col("pitch_max")?, col("pitch_min")?);
+    csv.typed(|at| EpisodeRow {
+        success: at(success) == 1.0,
+        roll_std: at(roll_std),
+        // The largest excursion either way, as the paper's "max".
+        roll_max: at(roll_max).max(-at(roll_min)),
+        pitch_std: at(pitch_std),
+        pitch_max: at(pitch_max).max(-at(pitch_min)),
+    })
+}
+
 fn trajectory_rows(path: &Path) -> Result<Vec<TrajectoryRow>> {
-    let csv = Csv::read(path)?;
+    let csv = Csv::read(path, &[])?;
     let col = |name: &str| csv.required(name);
     let (t, x, roll, pitch) = (col("t")?, col("x")?, col("roll")?, col("pitch")?);
     let (roll_rate, pitch_rate) = (col("roll_rate")?, col("pitch_rate")?);
@@ -210,11 +244,18 @@ pub fn load(dir: &Path) -> Result<Vec<JobResults>> {
             serde_json::from_str(&text).map_err(|e| ExperimentError::at(&final_path, e))?;
         let eval = eval_rows(&sd.join("eval.csv"))?;
         let trajectory = trajectory_rows(&sd.join("final_trajectory.csv"))?;
+        let episodes_path = sd.join("final_episodes.csv");
+        let episodes = if episodes_path.exists() {
+            episode_rows(&episodes_path)?
+        } else {
+            Vec::new()
+        };
         out.push(JobResults {
             algorithm: record.algorithm.clone(),
             seed: record.seed,
             eval,
             trajectory,
+            episodes,
             record,
             episode_steps,
         });
@@ -469,6 +510,7 @@ pub fn write_all(dir: &Path) -> Result<Vec<PathBuf>> {
         ("table1", table1(&jobs)),
         ("comparison", comparison(&by_alg)),
         ("heldout", held_out_tables(&by_alg)),
+        ("steadiness", steadiness(&by_alg)),
     ] {
         put(tdir.join(format!("{name}.md")), md)?;
         put(tdir.join(format!("{name}.csv")), csv)?;
@@ -547,6 +589,110 @@ fn table1(jobs: &[JobResults]) -> (String, String) {
     }
     if eeppo.is_empty() {
         md.push_str("\nNo finished EEPPO job yet.\n");
+    }
+    (md, csv)
+}
+
+/// The trot's steadiness: Table 1's roll and pitch on the held-out starts,
+/// with spread over seeds and tests between arms (Markdown, CSV). Only the
+/// seeds that succeed count, and of them only the episodes that succeed: a
+/// fall's roll says nothing of how steady a gait is.
+fn steadiness(by_alg: &BTreeMap<usize, Vec<&JobResults>>) -> (String, String) {
+    type Stat = fn(&EpisodeRow) -> f64;
+    const STATS: [(&str, Stat); 4] = [
+        ("roll std", |e| e.roll_std),
+        ("roll max", |e| e.roll_max),
+        ("pitch std", |e| e.pitch_std),
+        ("pitch max", |e| e.pitch_max),
+    ];
+    let mut md = String::from(
+        "# The trot's steadiness: roll and pitch on the held-out starts (rad)\n\n\
+         Table 1 of the paper, on every walking seed instead of one nominal episode. For each seed \
+         that succeeds (at least half of its held-out starts succeed, as heldout.md), the median \
+         over its succeeded held-out episodes of each episode's roll and pitch standard deviation \
+         and largest excursion either way (max |angle|); then the mean over those seeds with a 95 % \
+         percentile-bootstrap interval (10 000 resamples). Between arms: two-sided exact \
+         permutation test on the difference of the per-seed means, for arms with at least two \
+         walking seeds each. The paper's values: Table 1 for EEPPO (its std and the larger of \
+         its max and -min), sec. 2.3 for SAC (std and max).\n\n\
+         | algorithm | walking seeds | roll std [95 % CI] | roll max [95 % CI] | pitch std [95 % CI] | pitch max [95 % CI] | paper roll std / max | paper pitch std / max |\n\
+         |---|---:|---|---|---|---|---|---|\n",
+    );
+    let mut csv = String::from("algorithm,walking_seeds");
+    for (name, _) in STATS {
+        let key = name.replace(' ', "_");
+        let _ = write!(csv, ",{key}_mean,{key}_low,{key}_high");
+    }
+    csv.push('\n');
+    let mut arms: Vec<(&str, Vec<[f64; 4]>)> = Vec::new();
+    for group in by_alg.values() {
+        let alg = group[0].algorithm.as_str();
+        let per_seed: Vec<[f64; 4]> = group
+            .iter()
+            .filter(|j| has_held_out(j) && success(j))
+            .map(|j| {
+                STATS.map(|(_, stat)| {
+                    stats::median(j.episodes.iter().filter(|e| e.success).map(stat).collect())
+                })
+            })
+            .filter(|v| v.iter().all(|x| x.is_finite()))
+            .collect();
+        let paper = match alg {
+            "eeppo" => format!(
+                "{} / {} | {} / {}",
+                f(paper::TABLE1_ROLL[0]),
+                f(paper::TABLE1_ROLL[2].max(-paper::TABLE1_ROLL[3])),
+                f(paper::TABLE1_PITCH[0]),
+                f(paper::TABLE1_PITCH[2].max(-paper::TABLE1_PITCH[3]))
+            ),
+            "sac" => format!(
+                "{} / {} | {} / {}",
+                f(paper::SAC_ROLL[0]),
+                f(paper::SAC_ROLL[1]),
+                f(paper::SAC_PITCH[0]),
+                f(paper::SAC_PITCH[1])
+            ),
+            _ => "- | -".into(),
+        };
+        let _ = write!(md, "| {alg} | {} of {} |", per_seed.len(), group.len());
+        let _ = write!(csv, "{alg},{}", per_seed.len());
+        for k in 0..STATS.len() {
+            let v: Vec<f64> = per_seed.iter().map(|s| s[k]).collect();
+            if v.is_empty() {
+                md.push_str(" - |");
+                csv.push_str(",,,");
+                continue;
+            }
+            let m = stats::mean(&v);
+            let (lo, hi) = interval(&v, stats::mean);
+            let _ = write!(md, " {} [{}, {}] |", f(m), f(lo), f(hi));
+            let _ = write!(csv, ",{m:.6},{lo:.6},{hi:.6}");
+        }
+        let _ = writeln!(md, " {paper} |");
+        csv.push('\n');
+        arms.push((alg, per_seed));
+    }
+    let tested: Vec<&(&str, Vec<[f64; 4]>)> = arms.iter().filter(|(_, v)| v.len() >= 2).collect();
+    if tested.len() >= 2 {
+        md.push_str("\n## Between arms (permutation p, two-sided)\n\n| A | B |");
+        for (name, _) in STATS {
+            let _ = write!(md, " {name} |");
+        }
+        md.push_str("\n|---|---|---:|---:|---:|---:|\n");
+        for (i, (a, va)) in tested.iter().map(|x| (x.0, &x.1)).enumerate() {
+            for (b, vb) in tested.iter().skip(i + 1).map(|x| (x.0, &x.1)) {
+                let _ = write!(md, "| {a} | {b} |");
+                for k in 0..STATS.len() {
+                    let x: Vec<f64> = va.iter().map(|s| s[k]).collect();
+                    let y: Vec<f64> = vb.iter().map(|s| s[k]).collect();
+                    let p = stats::permutation_test(&x, &y, 20_000, 20_000, 0);
+                    let _ = write!(md, " {p:.3} |");
+                }
+                md.push('\n');
+            }
+        }
+    } else {
+        md.push_str("\nFewer than two arms with two walking seeds: no test.\n");
     }
     (md, csv)
 }
@@ -811,4 +957,83 @@ fn figures(by_alg: &BTreeMap<usize, Vec<&JobResults>>, fdir: &Path) -> Result<Ve
         written.push(fdir.join(format!("{stem}.svg")));
     }
     Ok(written)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::experiment::evaluation::HeldOutSummary;
+
+    /// A job whose held-out episodes have these (success, roll std) pairs;
+    /// the other angles are fixed multiples of the roll std.
+    fn job(algorithm: &str, seed: u64, episodes: &[(bool, f64)]) -> JobResults {
+        let succeeded = episodes.iter().filter(|e| e.0).count();
+        JobResults {
+            algorithm: algorithm.into(),
+            seed,
+            record: FinalRecord {
+                algorithm: algorithm.into(),
+                seed,
+                learner_steps: 0,
+                es_steps: 0,
+                es_steps_reused: 0,
+                held_out: HeldOutSummary {
+                    episodes: episodes.len(),
+                    success_rate: succeeded as f64 / episodes.len() as f64,
+                    ..HeldOutSummary::default()
+                },
+                evaluation: Default::default(),
+            },
+            eval: Vec::new(),
+            trajectory: Vec::new(),
+            episodes: episodes
+                .iter()
+                .map(|&(success, r)| EpisodeRow {
+                    success,
+                    roll_std: r,
+                    roll_max: 3.0 * r,
+                    pitch_std: 0.5 * r,
+                    pitch_max: 2.0 * r,
+                })
+                .collect(),
+            episode_steps: 600,
+        }
+    }
+
+    #[test]
+    fn steadiness_counts_walking_seeds_and_their_walking_episodes_only() {
+        let jobs = [
+            // Medians over succeeded episodes: 0.02, 0.04; the fall (1.0)
+            // is left out.
+            job("eeppo", 1, &[(true, 0.01), (true, 0.03), (false, 1.0)]),
+            job("eeppo", 2, &[(true, 0.04), (true, 0.04), (false, 1.0)]),
+            // Succeeds on 1 of 3 starts: not a walking seed.
+            job("eeppo", 3, &[(true, 0.5), (false, 1.0), (false, 1.0)]),
+            job("sac", 1, &[(true, 0.10), (true, 0.10), (true, 0.10)]),
+            job("sac", 2, &[(true, 0.12), (true, 0.12), (false, 1.0)]),
+        ];
+        let mut by_alg: BTreeMap<usize, Vec<&JobResults>> = BTreeMap::new();
+        for j in &jobs {
+            by_alg.entry(order(&j.algorithm)).or_default().push(j);
+        }
+        let (md, csv) = steadiness(&by_alg);
+        assert!(md.contains("| eeppo | 2 of 3 | 0.0300 ["), "{md}");
+        assert!(md.contains("| sac | 2 of 2 | 0.1100 ["), "{md}");
+        // roll max is 3x, pitch std 0.5x, pitch max 2x the roll std.
+        let eeppo_row = csv.lines().find(|l| l.starts_with("eeppo,")).unwrap();
+        let mean_of = |k: usize| {
+            eeppo_row
+                .split(',')
+                .nth(2 + 3 * k)
+                .unwrap()
+                .parse::<f64>()
+                .unwrap()
+        };
+        for (k, factor) in [(0, 1.0), (1, 3.0), (2, 0.5), (3, 2.0)] {
+            assert!((mean_of(k) - 0.03 * factor).abs() < 1e-9, "{eeppo_row}");
+        }
+        // Two seeds against two: every split of the four is one of 6, the
+        // observed one the most extreme pair of them (p = 2/6).
+        assert!(md.contains("| eeppo | sac | 0.333 |"), "{md}");
+    }
 }
