@@ -32,8 +32,9 @@ const FIGURES: [(&str, &str); 6] = [
 ];
 
 /// The markdown files shown, relative to the experiment directory.
-const TABLES: [&str; 5] = [
+const TABLES: [&str; 6] = [
     "tables/heldout.md",
+    "tables/steadiness.md",
     "tables/table1.md",
     "tables/comparison.md",
     "sensitivity/sensitivity.md",
