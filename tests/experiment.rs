@@ -87,6 +87,8 @@ fn a_tiny_experiment_writes_every_output() {
         "tables/heldout.csv",
         "tables/steadiness.md",
         "tables/steadiness.csv",
+        "tables/compute.md",
+        "tables/compute.csv",
     ] {
         assert!(exp.join(f).is_file(), "{f}");
     }

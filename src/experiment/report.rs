@@ -32,13 +32,14 @@ const FIGURES: [(&str, &str); 6] = [
 ];
 
 /// The markdown files shown, relative to the experiment directory.
-const TABLES: [&str; 6] = [
+const TABLES: [&str; 7] = [
     "tables/heldout.md",
     "tables/steadiness.md",
     "tables/table1.md",
     "tables/comparison.md",
     "sensitivity/sensitivity.md",
     "sensitivity/gait.md",
+    "tables/compute.md",
 ];
 
 pub fn base64(bytes: &[u8]) -> String {

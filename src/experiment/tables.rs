@@ -36,6 +36,8 @@ pub struct JobResults {
     /// The final held-out episodes (final_episodes.csv; empty in records
     /// older than the protocol).
     pub episodes: Vec<EpisodeRow>,
+    /// Wall-clock seconds the job trained (timing.csv; None without it).
+    pub wall_seconds: Option<f64>,
     pub episode_steps: usize,
 }
 
@@ -183,6 +185,20 @@ fn episode_rows(path: &Path) -> Result<Vec<EpisodeRow>> {
     })
 }
 
+/// A job's training time from its timing.csv: each row counts the seconds
+/// since the start of that stretch of training (one process), so the job's
+/// time is the sum of each stretch's last row. Work redone after a kill
+/// (from the last checkpoint on) is not counted.
+fn wall_seconds(path: &Path) -> Result<f64> {
+    let csv = Csv::read(path, &[])?;
+    let col = csv.required("wall_seconds_this_session")?;
+    let v = csv.typed(|at| at(col))?;
+    Ok((0..v.len())
+        .filter(|&i| i + 1 == v.len() || v[i + 1] < v[i])
+        .map(|i| v[i])
+        .sum())
+}
+
 fn trajectory_rows(path: &Path) -> Result<Vec<TrajectoryRow>> {
     let csv = Csv::read(path, &[])?;
     let col = |name: &str| csv.required(name);
@@ -244,6 +260,12 @@ pub fn load(dir: &Path) -> Result<Vec<JobResults>> {
             serde_json::from_str(&text).map_err(|e| ExperimentError::at(&final_path, e))?;
         let eval = eval_rows(&sd.join("eval.csv"))?;
         let trajectory = trajectory_rows(&sd.join("final_trajectory.csv"))?;
+        let timing = sd.join("timing.csv");
+        let wall_seconds = if timing.exists() {
+            Some(wall_seconds(&timing)?)
+        } else {
+            None
+        };
         let episodes_path = sd.join("final_episodes.csv");
         let episodes = if episodes_path.exists() {
             episode_rows(&episodes_path)?
@@ -256,6 +278,7 @@ pub fn load(dir: &Path) -> Result<Vec<JobResults>> {
             eval,
             trajectory,
             episodes,
+            wall_seconds,
             record,
             episode_steps,
         });
@@ -511,6 +534,7 @@ pub fn write_all(dir: &Path) -> Result<Vec<PathBuf>> {
         ("comparison", comparison(&by_alg)),
         ("heldout", held_out_tables(&by_alg)),
         ("steadiness", steadiness(&by_alg)),
+        ("compute", compute(&by_alg)),
     ] {
         put(tdir.join(format!("{name}.md")), md)?;
         put(tdir.join(format!("{name}.csv")), csv)?;
@@ -694,6 +718,68 @@ fn steadiness(by_alg: &BTreeMap<usize, Vec<&JobResults>>) -> (String, String) {
     } else {
         md.push_str("\nFewer than two arms with two walking seeds: no test.\n");
     }
+    (md, csv)
+}
+
+/// The compute the finished jobs used: wall-clock time per arm from each
+/// job's timing.csv (Markdown, CSV).
+fn compute(by_alg: &BTreeMap<usize, Vec<&JobResults>>) -> (String, String) {
+    let mut md = String::from(
+        "# Compute used: wall-clock training time of the finished jobs\n\n\
+         From each job's timing.csv (the seconds of each stretch of training up to its last \
+         checkpoint, added up over the stretches; evaluations and ES phases included, work \
+         redone after a kill not). Each job ran on the cores its run gave it (`--threads`), \
+         beside whatever else the machine ran, so these are costs on that machine, not \
+         benchmarks.\n\n\
+         | algorithm | jobs | learner steps per job | ES steps per job, mean | hours, all jobs | minutes per job, median [min, max] |\n\
+         |---|---:|---:|---:|---:|---|\n",
+    );
+    let mut csv = String::from(
+        "algorithm,jobs,learner_steps,es_steps_mean,hours,minutes_median,minutes_min,minutes_max\n",
+    );
+    let mut total = 0.0;
+    for group in by_alg.values() {
+        let alg = &group[0].algorithm;
+        let minutes: Vec<f64> = group
+            .iter()
+            .filter_map(|j| j.wall_seconds)
+            .map(|s| s / 60.0)
+            .collect();
+        if minutes.is_empty() {
+            continue;
+        }
+        let hours = minutes.iter().sum::<f64>() / 60.0;
+        total += hours;
+        let steps = stats::median(
+            group
+                .iter()
+                .map(|j| j.record.learner_steps as f64)
+                .collect(),
+        );
+        let es = stats::mean(
+            &group
+                .iter()
+                .map(|j| j.record.es_steps as f64)
+                .collect::<Vec<_>>(),
+        );
+        let (lo, hi) = minutes
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &m| {
+                (a.min(m), b.max(m))
+            });
+        let med = stats::median(minutes.clone());
+        let _ = writeln!(
+            md,
+            "| {alg} | {} | {steps:.0} | {es:.0} | {hours:.2} | {med:.1} [{lo:.1}, {hi:.1}] |",
+            minutes.len()
+        );
+        let _ = writeln!(
+            csv,
+            "{alg},{},{steps:.0},{es:.0},{hours:.4},{med:.2},{lo:.2},{hi:.2}",
+            minutes.len()
+        );
+    }
+    let _ = writeln!(md, "\nAll arms: {total:.1} hours.");
     (md, csv)
 }
 
@@ -996,6 +1082,7 @@ mod tests {
                     pitch_max: 2.0 * r,
                 })
                 .collect(),
+            wall_seconds: Some(60.0 * seed as f64),
             episode_steps: 600,
         }
     }
@@ -1035,5 +1122,33 @@ mod tests {
         // Two seeds against two: every split of the four is one of 6, the
         // observed one the most extreme pair of them (p = 2/6).
         assert!(md.contains("| eeppo | sac | 0.333 |"), "{md}");
+    }
+
+    #[test]
+    fn compute_adds_up_each_stretch_of_training() {
+        let dir = std::env::temp_dir().join(format!("gaitlab_timing_{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("timing.csv");
+        // Two stretches: 100 s and 250 s to their last checkpoints, then 40 s.
+        std::fs::write(
+            &path,
+            "learner_steps,es_steps,wall_seconds_this_session\n100,0,100.0\n200,0,250.0\n300,0,40.0\n",
+        )
+        .unwrap();
+        assert_eq!(wall_seconds(&path).unwrap(), 290.0);
+        std::fs::write(&path, "learner_steps,seconds\n100,1\n").unwrap();
+        let err = wall_seconds(&path).unwrap_err().to_string();
+        assert!(err.contains("wall_seconds_this_session"), "{err}");
+        let _ = std::fs::remove_dir_all(&dir);
+        // Jobs of 1, 2 and 3 minutes (job() gives seed k k minutes).
+        let jobs: Vec<JobResults> = (1..=3).map(|k| job("eeppo", k, &[(true, 0.1)])).collect();
+        let mut by_alg: BTreeMap<usize, Vec<&JobResults>> = BTreeMap::new();
+        by_alg.insert(0, jobs.iter().collect());
+        let (md, _) = compute(&by_alg);
+        assert!(
+            md.contains("| eeppo | 3 | 0 | 0 | 0.10 | 2.0 [1.0, 3.0] |"),
+            "{md}"
+        );
+        assert!(md.contains("All arms: 0.1 hours."), "{md}");
     }
 }
