@@ -338,18 +338,9 @@ pub fn bench_learners(
     out: Option<&std::path::Path>,
 ) -> Result<(), String> {
     let exe = std::env::current_exe().map_err(|e| e.to_string())?;
-    let cpu = std::fs::read_to_string("/proc/cpuinfo")
-        .ok()
-        .and_then(|t| {
-            t.lines()
-                .find(|l| l.starts_with("model name"))
-                .and_then(|l| l.split(':').nth(1))
-                .map(|m| m.trim().to_string())
-        })
-        .unwrap_or_else(|| "unknown CPU".into());
-    let cpus = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let cpu = machine();
     let mut report = format!(
-        "# gaitlab bench learners{}\n\n{cpu}, {cpus} logical CPUs. Paper-sized networks (PPO 49 -> 256 -> \
+        "# gaitlab bench learners{}\n\n{cpu}. Paper-sized networks (PPO 49 -> 256 -> \
          256 -> 12, tanh, 10 epochs of a 2048 batch; SAC 256 x 256 ReLU, batch 256, twin critics), f32 on \
          the CPU; best of {repeats} rounds, each round one measurement of gaitlab then one of torch, every \
          measurement in its own process (RAYON_NUM_THREADS for gaitlab, torch.set_num_threads for torch).\n\n\
@@ -451,6 +442,21 @@ pub fn bench_learners(
             .map_err(|e| format!("{}: {e}", path.display()))?;
     }
     Ok(())
+}
+
+/// The CPU model and how many logical CPUs this process may use.
+fn machine() -> String {
+    let cpu = std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|t| {
+            t.lines()
+                .find(|l| l.starts_with("model name"))
+                .and_then(|l| l.split(':').nth(1))
+                .map(|m| m.trim().to_string())
+        })
+        .unwrap_or_else(|| "unknown CPU".into());
+    let cpus = std::thread::available_parallelism().map_or(1, |n| n.get());
+    format!("{cpu}, {cpus} logical CPUs")
 }
 
 /// CPU seconds of this process, every thread (utime + stime of
@@ -556,7 +562,7 @@ pub fn bench_train(
         .map_err(|e| e.to_string())?;
     crate::io::write_atomic(&settings, yaml.as_bytes()).map_err(|e| e.to_string())?;
     let mut report = format!(
-        "# gaitlab bench train{}\n\nEnd-to-end training on the paper's MDP (default world, eq. 5-8 reward, 600-step \
+        "# gaitlab bench train{}\n\n{}. End-to-end training on the paper's MDP (default world, eq. 5-8 reward, 600-step \
          episodes), environment steps with their updates: PPO with 2 envs x 2048 steps, 10 epochs, minibatch 64, \
          256 x 256 tanh, {ppo_steps} steps; SAC with 1 env, batch 256, one update per step after {warmup} random \
          steps, 256 x 256 ReLU, {sac_steps} steps. Each thread count in its own process (gaitlab: \
@@ -564,8 +570,10 @@ pub fn bench_train(
          CPU-second of the whole process.\n\n\
          | learner | threads | gaitlab steps/s | SB3 steps/s | ratio | gaitlab steps/CPU-s | SB3 steps/CPU-s | ratio per core |\n\
          |---|---:|---:|---:|---:|---:|---:|---:|\n",
-        sb3.map(|s| format!(" --sb3 {}", s.display())).unwrap_or_default()
+        sb3.map(|s| format!(" --sb3 {}", s.display())).unwrap_or_default(),
+        machine()
     );
+    let mut versions = None;
     let result = (|| -> Result<(), String> {
         for threads in [1, 2] {
             let mut ours = Command::new(&exe);
@@ -601,6 +609,9 @@ pub fn bench_train(
                 }
                 None => Vec::new(),
             };
+            if let Some(v) = theirs.iter().find_map(|t| t["versions"].as_str()) {
+                versions = Some(v.to_string());
+            }
             for o in &ours {
                 let rate = |j: &serde_json::Value, key: &str| {
                     j["steps"].as_f64().unwrap_or(f64::NAN) / j[key].as_f64().unwrap_or(f64::NAN)
@@ -625,6 +636,9 @@ pub fn bench_train(
     })();
     let _ = std::fs::remove_file(&settings);
     result?;
+    if let Some(v) = versions {
+        report.push_str(&format!("\n{v}.\n"));
+    }
     print!("{report}");
     if let Some(path) = out {
         crate::io::write_atomic(path, report.as_bytes())

@@ -115,6 +115,11 @@ def main():
     wall, cpu = timed(lambda: sac.learn(total_timesteps=args.sac_steps))
     print(json.dumps({"learner": "sac", "threads": args.threads, "steps": args.sac_steps,
                       "wall_s": wall, "cpu_s": cpu}), flush=True)
+    import stable_baselines3
+    import pybullet
+    print(json.dumps({"versions": f"stable-baselines3 {stable_baselines3.__version__}, "
+                                  f"torch {torch.__version__}, pybullet API {pybullet.getAPIVersion()}"}),
+          flush=True)
 
 
 if __name__ == "__main__":
