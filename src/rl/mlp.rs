@@ -228,29 +228,6 @@ pub fn gemm(
 ) {
     assert!(a.len() >= m * k && b.len() >= k * n && c.len() >= m * n);
     let split = rayon::current_num_threads() > 1 && m * k * n >= SPLIT_MIN_MACS && m >= 2 * 16;
-    gemm_rows(m, k, n, a, a_t, b, b_t, beta, c, split);
-}
-
-/// Products of at least this many multiply-adds are split on two threads
-/// (below it, the join costs more than half the product; 256 x 61 x 256,
-/// SAC's first layer at batch 256, is about 4 M).
-const SPLIT_MIN_MACS: usize = 1 << 21;
-
-/// `gemm` of rows 0..m of C; `split` halves the rows (once) onto two
-/// threads.
-#[allow(clippy::too_many_arguments)]
-fn gemm_rows(
-    m: usize,
-    k: usize,
-    n: usize,
-    a: &[f32],
-    a_t: bool,
-    b: &[f32],
-    b_t: bool,
-    beta: f32,
-    c: &mut [f32],
-    split: bool,
-) {
     // Strides of the logical (m x k) and (k x n) matrices; a transposed A
     // is stored k x m, so its row stride is 1 and its column stride m.
     let (rsa, csa) = if a_t {
@@ -275,6 +252,11 @@ fn gemm_rows(
         unsafe { sgemm(m, k, n, a, rsa, csa, b, b_t, beta, c) }
     }
 }
+
+/// Products of at least this many multiply-adds are split on two threads
+/// (below it, the join costs more than half the product; 256 x 61 x 256,
+/// SAC's first layer at batch 256, is about 4 M).
+const SPLIT_MIN_MACS: usize = 1 << 21;
 
 /// matrixmultiply's sgemm of an m-row block: A's rows with strides
 /// (rsa, csa) from `a`'s start, B (k x n, transposed when `b_t`), C rows
@@ -507,10 +489,13 @@ mod tests {
     /// a multiple of the kernel's tile.
     #[test]
     fn a_split_product_has_the_bits_of_the_whole() {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(2)
-            .build()
-            .unwrap();
+        let pool = |threads: usize| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap()
+        };
+        let (one, two) = (pool(1), pool(2));
         let values = |len: usize, seed: u32| -> Vec<f32> {
             (0..len)
                 .map(|i| {
@@ -520,19 +505,21 @@ mod tests {
         };
         for (m, k, n) in [
             (256, 61, 256),
-            (257, 49, 24),
-            (300, 256, 256),
+            (257, 49, 256),
+            (300, 100, 70),
             (61, 700, 256),
         ] {
             for (a_t, b_t) in [(false, false), (false, true), (true, false), (true, true)] {
                 let (a, b) = (values(m * k, 7), values(k * n, 11));
                 let start = values(m * n, 13);
-                let run = |split: bool| {
+                let run = |pool: &rayon::ThreadPool| {
                     let mut c = start.clone();
-                    pool.install(|| gemm_rows(m, k, n, &a, a_t, &b, b_t, 1.0, &mut c, split));
+                    pool.install(|| gemm(m, k, n, &a, a_t, &b, b_t, 1.0, &mut c));
                     c
                 };
-                let (whole, halves) = (run(false), run(true));
+                // Every shape here is above the split's threshold.
+                assert!(m * k * n >= SPLIT_MIN_MACS && m >= 32);
+                let (whole, halves) = (run(&one), run(&two));
                 let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
                 assert_eq!(
                     bits(&whole),
