@@ -260,18 +260,15 @@ pub fn load(dir: &Path) -> Result<Vec<JobResults>> {
             serde_json::from_str(&text).map_err(|e| ExperimentError::at(&final_path, e))?;
         let eval = eval_rows(&sd.join("eval.csv"))?;
         let trajectory = trajectory_rows(&sd.join("final_trajectory.csv"))?;
-        let timing = sd.join("timing.csv");
-        let wall_seconds = if timing.exists() {
-            Some(wall_seconds(&timing)?)
-        } else {
-            None
-        };
-        let episodes_path = sd.join("final_episodes.csv");
-        let episodes = if episodes_path.exists() {
-            episode_rows(&episodes_path)?
-        } else {
-            Vec::new()
-        };
+        // Files that records older than the protocol (or than timing) lack.
+        let optional = |name: &str| Some(sd.join(name)).filter(|p| p.exists());
+        let wall_seconds = optional("timing.csv")
+            .map(|p| wall_seconds(&p))
+            .transpose()?;
+        let episodes = optional("final_episodes.csv")
+            .map(|p| episode_rows(&p))
+            .transpose()?
+            .unwrap_or_default();
         out.push(JobResults {
             algorithm: record.algorithm.clone(),
             seed: record.seed,
