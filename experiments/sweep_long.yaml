@@ -4,9 +4,10 @@
 # reward x5, the paper's termination, the same 20 held-out starts), seed 1,
 # except the budgets: EEPPO the paper's 8 M learner steps (its learning
 # rate anneals over the 8 M, so this is not the sweep's 1 M run continued);
-# SAC 1.6 M, the point where the paper's EEPPO converged, 4x the paper's
-# SAC convergence point (at one update per step a SAC step costs 20-30x an
-# EEPPO step here, so 8 M SAC steps are about a core-day and a half).
+# SAC 1 M, 2.5x the paper's SAC convergence point, sized to finish within
+# one session here (about 14 min per 100 k steps beside another job; 8 M
+# SAC steps would be about a core-day and a half). SAC's learning rates do
+# not anneal, so a longer run shares this one's first 1 M steps.
 # Evaluations every 100 k steps instead of 50 k (fewer, over a longer run).
 name: sweep_long
 # Each finished job's compact results go here, to be committed; a machine
@@ -16,7 +17,7 @@ algorithms: [eeppo, sac]
 seeds: [1]
 total_steps: 8000000
 budgets:
-  sac: 1600000
+  sac: 1000000
 num_envs: 8
 parallel_jobs: 2
 eval_every: 100000
