@@ -206,11 +206,20 @@ pub fn bench_env(
 /// rayon; RAYON_NUM_THREADS sets the count).
 /// Measures gaitlab's PPO update (minibatch 64 and 512) and SAC update in
 /// this process, at the thread count its environment sets; prints one JSON
-/// line per measurement, as tests/torch/learners.py does.
-pub fn measure_learners(repeats: usize) -> Result<(), String> {
+/// line per measurement, as tests/torch/learners.py does. `only` keeps one
+/// of them (a target for perf: docs/bench/profile.sh).
+pub fn measure_learners(repeats: usize, only: Option<&str>) -> Result<(), String> {
     use crate::rl::ppo::{IterationStats, Rollout};
     use crate::rl::{Ppo, PpoConfig, Sac, SacConfig};
     use rand::{Rng, SeedableRng};
+    const MEASUREMENTS: [&str; 4] = ["ppo64", "ppo512", "sac", "product"];
+    if let Some(o) = only.filter(|o| !MEASUREMENTS.contains(o)) {
+        return Err(format!(
+            "bench learners --only: {o:?} is none of {}",
+            MEASUREMENTS.join(", ")
+        ));
+    }
+    let wanted = |m: &str| only.is_none_or(|o| o == m);
     let (od, ad, batch) = (49, 12, 2048);
     let threads = std::env::var("RAYON_NUM_THREADS").unwrap_or_else(|_| "default".into());
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0);
@@ -230,7 +239,10 @@ pub fn measure_learners(repeats: usize) -> Result<(), String> {
     let transitions: Vec<(Vec<f32>, Vec<f32>, Vec<f32>)> = (0..10_000)
         .map(|_| (rows(od), rows(ad), rows(od)))
         .collect();
-    for mb in [64, 512] {
+    for mb in [64, 512]
+        .into_iter()
+        .filter(|mb| wanted(&format!("ppo{mb}")))
+    {
         let cfg = PpoConfig {
             hidden: vec![256, 256],
             minibatch_size: mb,
@@ -249,43 +261,48 @@ pub fn measure_learners(repeats: usize) -> Result<(), String> {
             serde_json::json!({"learner": "ppo", "threads": threads, "minibatch": mb, "samples_per_s": best})
         );
     }
-    let cfg = SacConfig {
-        learning_starts: 0,
-        batch_size: 256,
-        ..SacConfig::default()
-    };
-    let mut best: f64 = 0.0;
-    for _ in 0..repeats.max(1) {
-        let mut sac = Sac::new(cfg.clone(), od, ad, 1, 0)?;
-        for (o, a, n) in &transitions {
-            sac.buffer.push(o, a, 0.1, n, false);
+    if wanted("sac") {
+        let cfg = SacConfig {
+            learning_starts: 0,
+            batch_size: 256,
+            ..SacConfig::default()
+        };
+        let mut best: f64 = 0.0;
+        for _ in 0..repeats.max(1) {
+            let mut sac = Sac::new(cfg.clone(), od, ad, 1, 0)?;
+            for (o, a, n) in &transitions {
+                sac.buffer.push(o, a, 0.1, n, false);
+            }
+            let updates = 200;
+            let start = Instant::now();
+            for _ in 0..updates {
+                sac.update()?;
+            }
+            best = best.max(updates as f64 / start.elapsed().as_secs_f64());
         }
-        let updates = 200;
-        let start = Instant::now();
-        for _ in 0..updates {
-            sac.update()?;
-        }
-        best = best.max(updates as f64 / start.elapsed().as_secs_f64());
+        println!(
+            "{}",
+            serde_json::json!({"learner": "sac", "threads": threads, "batch": 256, "updates_per_s": best})
+        );
     }
-    println!(
-        "{}",
-        serde_json::json!({"learner": "sac", "threads": threads, "batch": 256, "updates_per_s": best})
-    );
-    // The hidden layer's product alone, on the kernel the learners use.
-    let (a, b) = (rows(512 * 256), rows(256 * 256));
-    let mut c = vec![0.0f32; 512 * 256];
-    let mut best: f64 = 0.0;
-    for _ in 0..repeats.max(1) {
-        let start = Instant::now();
-        for _ in 0..200 {
-            crate::rl::mlp::gemm(512, 256, 256, &a, false, &b, false, 0.0, &mut c);
+    if wanted("product") {
+        // The hidden layer's product alone, on the kernel the learners use.
+        let (a, b) = (rows(512 * 256), rows(256 * 256));
+        let mut c = vec![0.0f32; 512 * 256];
+        let mut best: f64 = 0.0;
+        for _ in 0..repeats.max(1) {
+            let start = Instant::now();
+            for _ in 0..200 {
+                crate::rl::mlp::gemm(512, 256, 256, &a, false, &b, false, 0.0, &mut c);
+            }
+            best =
+                best.max(200.0 * 2.0 * 512.0 * 256.0 * 256.0 / start.elapsed().as_secs_f64() / 1e9);
         }
-        best = best.max(200.0 * 2.0 * 512.0 * 256.0 * 256.0 / start.elapsed().as_secs_f64() / 1e9);
+        println!(
+            "{}",
+            serde_json::json!({"learner": "product", "threads": threads, "shape": "512x256x256", "gflops": best})
+        );
     }
-    println!(
-        "{}",
-        serde_json::json!({"learner": "product", "threads": threads, "shape": "512x256x256", "gflops": best})
-    );
     Ok(())
 }
 

@@ -211,6 +211,10 @@ enum BenchWhat {
         /// Internal: measure in this process only, JSON lines out.
         #[arg(long, hide = true)]
         this_process: bool,
+        /// With --this-process, only this measurement (ppo64, ppo512, sac
+        /// or product): a target for perf (docs/bench/profile.sh).
+        #[arg(long, hide = true)]
+        only: Option<String>,
     },
     /// End-to-end training steps/s (updates included) of PPO and SAC on
     /// the paper's MDP, 1 and 2 threads; with --sb3, Stable-Baselines3 +
@@ -409,9 +413,12 @@ fn main() -> ExitCode {
                 python,
                 out,
                 this_process,
+                only,
             } => {
-                if this_process {
-                    gaitlab::bench::measure_learners(repeats)
+                if only.is_some() && !this_process {
+                    Err("bench learners: --only needs --this-process".into())
+                } else if this_process {
+                    gaitlab::bench::measure_learners(repeats, only.as_deref())
                 } else {
                     gaitlab::bench::bench_learners(
                         repeats,
