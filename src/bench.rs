@@ -202,10 +202,9 @@ pub fn bench_env(
 }
 
 /// PPO update throughput and SAC updates/s with the paper-sized networks
-/// (49 -> 256 -> 256 -> 12), on one and two threads (candle's matmuls run on
-/// rayon; RAYON_NUM_THREADS sets the count).
-/// Measures gaitlab's PPO update (minibatch 64 and 512) and SAC update in
-/// this process, at the thread count its environment sets; prints one JSON
+/// (49 -> 256 -> 256 -> 12). Measures gaitlab's PPO update (minibatch 64
+/// and 512), SAC update and the hidden layer's matrix product in this
+/// process, at the thread count its environment sets; prints one JSON
 /// line per measurement, as tests/torch/learners.py does. `only` keeps one
 /// of them (a target for perf: docs/bench/profile.sh).
 pub fn measure_learners(repeats: usize, only: Option<&str>) -> Result<(), String> {
