@@ -201,6 +201,9 @@ pub fn bench_env(
     Ok(())
 }
 
+/// The measurements of `measure_learners`, by the names `only` takes.
+pub const LEARNER_MEASUREMENTS: [&str; 4] = ["ppo64", "ppo512", "sac", "product"];
+
 /// PPO update throughput and SAC updates/s with the paper-sized networks
 /// (49 -> 256 -> 256 -> 12). Measures gaitlab's PPO update (minibatch 64
 /// and 512), SAC update and the hidden layer's matrix product in this
@@ -211,11 +214,10 @@ pub fn measure_learners(repeats: usize, only: Option<&str>) -> Result<(), String
     use crate::rl::ppo::{IterationStats, Rollout};
     use crate::rl::{Ppo, PpoConfig, Sac, SacConfig};
     use rand::{Rng, SeedableRng};
-    const MEASUREMENTS: [&str; 4] = ["ppo64", "ppo512", "sac", "product"];
-    if let Some(o) = only.filter(|o| !MEASUREMENTS.contains(o)) {
+    if let Some(o) = only.filter(|o| !LEARNER_MEASUREMENTS.contains(o)) {
         return Err(format!(
             "bench learners --only: {o:?} is none of {}",
-            MEASUREMENTS.join(", ")
+            LEARNER_MEASUREMENTS.join(", ")
         ));
     }
     let wanted = |m: &str| only.is_none_or(|o| o == m);

@@ -211,9 +211,10 @@ enum BenchWhat {
         /// Internal: measure in this process only, JSON lines out.
         #[arg(long, hide = true)]
         this_process: bool,
-        /// With --this-process, only this measurement (ppo64, ppo512, sac
-        /// or product): a target for perf (docs/bench/profile.sh).
-        #[arg(long, hide = true)]
+        /// With --this-process, only this measurement: a target for perf
+        /// (docs/bench/profile.sh).
+        #[arg(long, hide = true, requires = "this_process",
+              value_parser = clap::builder::PossibleValuesParser::new(gaitlab::bench::LEARNER_MEASUREMENTS))]
         only: Option<String>,
     },
     /// End-to-end training steps/s (updates included) of PPO and SAC on
@@ -415,9 +416,7 @@ fn main() -> ExitCode {
                 this_process,
                 only,
             } => {
-                if only.is_some() && !this_process {
-                    Err("bench learners: --only needs --this-process".into())
-                } else if this_process {
+                if this_process {
                     gaitlab::bench::measure_learners(repeats, only.as_deref())
                 } else {
                     gaitlab::bench::bench_learners(
