@@ -7,6 +7,7 @@ pub mod crosscheck;
 pub mod env;
 pub mod experiment;
 pub mod ftg;
+pub mod gait;
 pub mod io;
 pub mod plot;
 pub mod rl;

@@ -942,13 +942,21 @@ fn sensitivity_repeats_the_final_evaluation_and_names_a_bad_variant() {
 #[test]
 fn every_committed_experiment_file_is_valid_and_the_smoke_run_writes_its_outputs() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let mut files: Vec<PathBuf> = std::fs::read_dir(root.join("experiments"))
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|x| x == "yaml") && !p.ends_with("sensitivity.yaml"))
-        .collect();
+    // experiments/*.yaml and the blocks' folders (experiments/claims/);
+    // experiments/sim/ holds world profiles, not experiments.
+    let yaml_in = |dir: PathBuf| -> Vec<PathBuf> {
+        std::fs::read_dir(dir)
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .filter(|p| {
+                p.extension().is_some_and(|x| x == "yaml") && !p.ends_with("sensitivity.yaml")
+            })
+            .collect()
+    };
+    let mut files = yaml_in(root.join("experiments"));
+    files.extend(yaml_in(root.join("experiments/claims")));
     files.sort();
-    assert!(files.len() >= 8, "{files:?}");
+    assert!(files.len() >= 13, "{files:?}");
     for f in &files {
         let out = gaitlab()
             .arg("experiment")
@@ -1137,5 +1145,86 @@ fn errors_say_by_their_kind_what_failed() {
         Err(other) => panic!("{other:?}"),
         Ok(_) => panic!("loaded a checkpoint that is not there"),
     }
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+/// Issue 26's protocol: `es_schedule.final_ppo_steps` keeps every ES phase
+/// out of a job's last steps (so PPO updates the policy under the final
+/// generator before the final evaluation), and `env.training_starts` makes
+/// training resets perturbed (the fixed-FTG control); without them the ES
+/// runs up to the end, as every earlier block did.
+#[test]
+fn the_last_es_phase_leaves_ppo_steps_before_the_final_evaluation() {
+    let d = temp("final-ppo");
+    let es_steps = |extra: &str, name: &str| -> Vec<u64> {
+        let file = d.join(format!("{name}.yaml"));
+        let text = tiny(&d.join("results"), 2048, 4096)
+            .replace("name: tiny", &format!("name: {name}"))
+            .replace("[eeppo, sac, eeppo_reuse]", "[eeppo]")
+            .replace("  iterations: 1\n", &format!("  iterations: 1\n{extra}"));
+        std::fs::write(&file, text).unwrap();
+        run(&file);
+        let es =
+            std::fs::read_to_string(d.join(format!("results/{name}/eeppo/seed3/es.csv"))).unwrap();
+        let mut lines = es.lines();
+        let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+        let col = header.iter().position(|h| *h == "learner_steps").unwrap();
+        lines
+            .map(|l| l.split(',').nth(col).unwrap().parse().unwrap())
+            .collect()
+    };
+    let to_the_end = es_steps("", "to_end");
+    assert_eq!(to_the_end.last(), Some(&2048), "{to_the_end:?}");
+    let protocol = es_steps("  final_ppo_steps: 1000\n", "protocol");
+    assert!(!protocol.is_empty());
+    assert!(
+        protocol.iter().all(|&s| s + 1000 <= 2048),
+        "an ES phase in the last 1000 steps: {protocol:?}"
+    );
+    assert_eq!(protocol, to_the_end[..protocol.len()].to_vec());
+    // The control's perturbed training starts change training, not the
+    // held-out protocol's starts.
+    let file = d.join("starts.yaml");
+    let text = tiny(&d.join("results"), 1024, 4096)
+        .replace("name: tiny", "name: starts")
+        .replace("[eeppo, sac, eeppo_reuse]", "[ppo_fixed_ftg]")
+        .replace(
+            "  episode_steps: 100\n",
+            "  episode_steps: 100\n  training_starts: {joint: 0.05, yaw: 0.1, linear_velocity: 0.1, angular_velocity: 0.1}\n",
+        );
+    std::fs::write(&file, &text).unwrap();
+    run(&file);
+    let plain = d.join("plain.yaml");
+    std::fs::write(
+        &plain,
+        text.replace("name: starts", "name: plain").replace(
+            "  training_starts: {joint: 0.05, yaw: 0.1, linear_velocity: 0.1, angular_velocity: 0.1}\n",
+            "",
+        ),
+    )
+    .unwrap();
+    run(&plain);
+    let train = |name: &str| {
+        std::fs::read_to_string(d.join(format!("results/{name}/ppo_fixed_ftg/seed3/train.csv")))
+            .unwrap()
+    };
+    assert_ne!(train("starts"), train("plain"));
+    // Both perturbations at once are refused, naming both keys.
+    let both = d.join("both.yaml");
+    std::fs::write(
+        &both,
+        text.replace("name: starts", "name: both").replace(
+            "  training_starts:",
+            "  initial_joint_noise: 0.1\n  training_starts:",
+        ),
+    )
+    .unwrap();
+    let out = gaitlab().arg("experiment").arg(&both).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success());
+    assert!(
+        err.contains("training_starts") && err.contains("initial_joint_noise"),
+        "{err}"
+    );
     let _ = std::fs::remove_dir_all(&d);
 }

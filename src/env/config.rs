@@ -136,6 +136,13 @@ pub struct EnvConfig {
     pub termination: TerminationConfig,
     /// Uniform perturbation of the initial joint angles, +- rad (0: none).
     pub initial_joint_noise: f64,
+    /// Training resets drawn from this start distribution (joints, heading,
+    /// base velocities), from the environments' own seeds: the held-out
+    /// distribution with none of its draws (issue 26's control, in which
+    /// PPO sees perturbed starts as the ES does). Absent (the default, the
+    /// paper's): the nominal start plus `initial_joint_noise`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub training_starts: Option<StartNoise>,
 }
 
 fn sim_or_profile<'de, D: serde::Deserializer<'de>>(d: D) -> Result<SimSetup, D::Error> {
@@ -154,6 +161,7 @@ impl Default for EnvConfig {
             reward: RewardConfig::default(),
             termination: TerminationConfig::default(),
             initial_joint_noise: 0.0,
+            training_starts: None,
         }
     }
 }
@@ -178,6 +186,16 @@ impl EnvConfig {
         ] {
             if !v.is_finite() || v < 0.0 {
                 return Err(format!("{name} must be finite and >= 0, got {v}"));
+            }
+        }
+        if let Some(noise) = &self.training_starts {
+            noise.validate().map_err(|e| format!("training_{e}"))?;
+            if self.initial_joint_noise > 0.0 {
+                return Err(format!(
+                    "training_starts and initial_joint_noise ({}) both perturb the training \
+                     resets; set one",
+                    self.initial_joint_noise
+                ));
             }
         }
         Ok(())

@@ -183,8 +183,13 @@ impl GaitEnv {
     }
 
     /// Back to the origin in the default pose (plus the seeded training
-    /// perturbation of the joints, `initial_joint_noise`).
+    /// perturbation of the joints, `initial_joint_noise`), or from a start
+    /// drawn from `training_starts`.
     pub fn reset(&mut self) -> Result<[f64; OBS_DIM], EnvError> {
+        if let Some(starts) = self.config.training_starts {
+            let start = Start::draw(&starts, &mut self.rng);
+            return self.reset_from(&start);
+        }
         let noise = self.config.initial_joint_noise;
         let mut start = Start::nominal();
         if noise > 0.0 {

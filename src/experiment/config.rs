@@ -145,6 +145,25 @@ pub struct EsSchedule {
     pub iterations: usize,
     /// No ES phase before this many learner steps (ETG-RL: after warm-up).
     pub start_steps: u64,
+    /// No ES phase in a job's last this many learner steps, so that PPO has
+    /// updated the policy under the final generator before the final
+    /// evaluation (issue 26's protocol for every new block: 50 000). 0 (the
+    /// default, and what every block before issue 26 ran): phases up to the
+    /// end, the last one just before the final evaluation (ETG-RL's ES has
+    /// no end).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub final_ppo_steps: u64,
+}
+
+fn is_zero(v: &u64) -> bool {
+    *v == 0
+}
+
+impl EsSchedule {
+    /// Whether an ES phase may start at `steps` of a `total`-step job.
+    pub fn allows_phase_at(&self, steps: u64, total: u64) -> bool {
+        self.final_ppo_steps == 0 || steps.saturating_add(self.final_ppo_steps) <= total
+    }
 }
 
 impl Default for EsSchedule {
@@ -153,6 +172,7 @@ impl Default for EsSchedule {
             every_steps: 50_000,
             iterations: 10,
             start_steps: 0,
+            final_ppo_steps: 0,
         }
     }
 }

@@ -399,6 +399,9 @@ impl<'a> JobRun<'a> {
             return Ok(());
         }
         state.next_es += cfg.es_schedule.every_steps;
+        if !cfg.es_schedule.allows_phase_at(steps, self.total_steps) {
+            return Ok(());
+        }
         let reuse = algorithm.reuses_es_experience();
         let mut winner = None;
         {

@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# The job queue of issue 26's blocks: runs the lines of a queue file
+# ("EXPERIMENT_FILE JOB_ID" each, '#' comments) two at a time, one thread
+# each, with a frozen binary, from the project directory. Every start and
+# end goes to jobs.log beside this script (UTC time, exit code). A job
+# already finished comes back from its experiment's archive in seconds; an
+# interrupted one resumes from its checkpoint under results/. Nice 19, so
+# that builds and tests on the same machine come first.
+#
+#   bash docs/results/claims/provenance/queue.sh BINARY QUEUE_FILE [SLOTS]
+set -uo pipefail
+bin=$(readlink -f "$1")
+queue=$(readlink -f "$2")
+slots=${3:-2}
+here=$(cd "$(dirname "$0")" && pwd)
+log="$here/jobs.log"
+cd "$here/../../../.."
+stamp() { date -u +%F' '%T; }
+run_one() {
+  local file=$1 job=$2
+  echo "$(stamp) start $file $job ($(basename "$bin"))" >>"$log"
+  nice -n 19 "$bin" experiment "$file" --job "$job" --threads 1 \
+    >"results/queue-$(echo "$file-$job" | tr '/' '_').log" 2>&1
+  echo "$(stamp) end rc=$? $file $job" >>"$log"
+}
+mkdir -p results
+grep -v '^\s*#' "$queue" | grep -v '^\s*$' | while read -r file job; do
+  while [ "$(jobs -rp | wc -l)" -ge "$slots" ]; do wait -n; done
+  run_one "$file" "$job" &
+done
+wait
