@@ -183,6 +183,15 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// Re-evaluates every finished job's final policy on its own held-out
+    /// protocol (no training) and adds what newer versions record (each
+    /// episode's gait, trot success, the footfalls), after checking that the
+    /// evaluation reproduces every recorded number; a job that does not is
+    /// named and left as it was.
+    Rescore {
+        /// An experiment's results directory (RUN_DIR, jobs RUN_DIR/ALG/seedK).
+        run_dir: PathBuf,
+    },
     /// Benchmarks.
     Bench {
         #[command(subcommand)]
@@ -407,6 +416,20 @@ fn main() -> ExitCode {
         } => gaitlab::experiment::render::evaluate_job(&job, starts, seed, out.as_deref())
             .map(|line| println!("{line}"))
             .map_err(String::from),
+        Command::Rescore { run_dir } => {
+            let threads = gaitlab::experiment::runner::available_cores();
+            gaitlab::results::rescore_run(&run_dir, threads, &mut |r| {
+                let trot = r
+                    .trot_success_rate
+                    .map_or("no held-out starts".to_string(), |t| {
+                        format!("trot success {t:.2} of {} held-out starts", r.episodes)
+                    });
+                let what = if r.changed { "rescored" } else { "unchanged" };
+                eprintln!("{what} {}: {trot}", r.job.display());
+            })
+            .map(|_| ())
+            .map_err(String::from)
+        }
         Command::Bench { what } => match what {
             BenchWhat::Learners {
                 repeats,

@@ -12,8 +12,9 @@ use super::config::{ExperimentConfig, Job};
 use super::trainer::{JobState, FINAL};
 
 /// The files of a finished job that the archive keeps.
-pub const FILES: [&str; 11] = [
+pub const FILES: [&str; 12] = [
     FINAL,
+    super::trainer::FOOTFALLS,
     super::guard::JOB_CONFIG,
     "eval.csv",
     "eval_episodes.csv",

@@ -23,6 +23,7 @@ use crate::env::observation::base_rotation;
 use crate::env::{
     EndReason, EnvConfig, GaitEnv, RewardTerms, Start, StartNoise, TrajectoryGenerator, OBS_DIM,
 };
+use crate::gait::{FootSample, GaitAnalysis};
 use crate::robot::Quadruped;
 
 /// The evaluation protocol of an experiment (`evaluation:` in its file).
@@ -100,6 +101,13 @@ pub fn success(episode: &EvalSummary, min_speed: f64) -> bool {
     episode.end == "time_limit" && episode.speed >= min_speed
 }
 
+/// Trot success, the paper's outcome: success, and the episode's gait is a
+/// trot (`crate::gait`). An episode recorded before gaits were (`gait`
+/// absent) is not a trot success.
+pub fn trot_success(episode: &EvalSummary, min_speed: f64) -> bool {
+    success(episode, min_speed) && episode.gait.is_some_and(|g| g.is_trot())
+}
+
 /// A seed succeeds when at least half of its held-out starts do.
 pub fn seed_succeeds(success_rate: f64) -> bool {
     success_rate >= 0.5
@@ -140,6 +148,14 @@ pub struct HeldOutSummary {
     pub mean_distance: f64,
     /// Episodes per end reason (`END_REASONS`).
     pub end_reasons: BTreeMap<String, usize>,
+    /// Share of the episodes that are trot successes (`trot_success`);
+    /// absent in records made before gaits were classified.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub trot_success_rate: Option<f64>,
+    /// Episodes per gait (`Gait::name`; "none": too short to classify);
+    /// empty in records made before gaits were classified.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub gaits: BTreeMap<String, usize>,
 }
 
 impl HeldOutSummary {
@@ -151,6 +167,11 @@ impl HeldOutSummary {
         for e in episodes {
             *end_reasons.entry(e.end.clone()).or_default() += 1;
         }
+        let mut gaits: BTreeMap<String, usize> = BTreeMap::new();
+        for e in episodes {
+            let name = e.gait.map_or(NO_GAIT, |g| g.gait.name());
+            *gaits.entry(name.to_string()).or_default() += 1;
+        }
         Self {
             episodes: episodes.len(),
             seed,
@@ -160,6 +181,14 @@ impl HeldOutSummary {
             mean_speed: mean(&|e| e.speed),
             mean_distance: mean(&|e| e.distance),
             end_reasons,
+            trot_success_rate: Some(mean(&|e| {
+                if trot_success(e, min_speed) {
+                    1.0
+                } else {
+                    0.0
+                }
+            })),
+            gaits,
         }
     }
 }
@@ -188,7 +217,14 @@ pub struct EvalSummary {
     /// (written to `final_terms.csv`; not kept in checkpoints).
     #[serde(skip)]
     pub terms: RewardTerms,
+    /// The episode's gait from its foot contacts (`crate::gait::analyse`);
+    /// `None` when too short to classify, or recorded before gaits were.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gait: Option<GaitAnalysis>,
 }
+
+/// The gait cell of an episode too short to classify.
+pub const NO_GAIT: &str = "none";
 
 /// One recorded step: time, base x y z, roll pitch yaw, body-frame roll and
 /// pitch rates, and the four feet in the base frame (x, z).
@@ -199,6 +235,8 @@ pub struct EvalStep {
     pub rpy: [f64; 3],
     pub rates: [f64; 3],
     pub feet_body: [[f64; 3]; 4],
+    /// The feet in the world frame, m.
+    pub feet_world: [[f64; 3]; 4],
     /// Foot contacts (FR, FL, RR, RL) after the step.
     pub contacts: [bool; 4],
 }
@@ -332,6 +370,7 @@ pub fn evaluate_from(
             rpy: st.rpy,
             rates: [rates[0], rates[1], rates[2]],
             feet_body,
+            feet_world: st.foot_position,
             contacts: st.foot_contact,
         });
         if s.terminated {
@@ -348,6 +387,14 @@ pub fn evaluate_from(
     let (pitch_std, pitch_mean, pitch_max, pitch_min) = stats(&pitch);
     let distance = steps.last().map(|s| s.base[0]).unwrap_or(start_x) - start_x;
     let length = steps.len();
+    let samples: Vec<FootSample> = steps
+        .iter()
+        .map(|s| FootSample {
+            contacts: s.contacts,
+            position: s.feet_world,
+        })
+        .collect();
+    let gait = crate::gait::analyse(&samples, env_config.sim.control_dt());
     let summary = EvalSummary {
         episode_return: ret,
         length,
@@ -364,19 +411,48 @@ pub fn evaluate_from(
         pitch_max,
         pitch_min,
         terms,
+        gait,
     };
     Ok((summary, steps))
 }
 
-pub const EPISODES_HEADER: &str = "start,return,length,end,success,distance,speed,roll_std,roll_mean,roll_max,roll_min,pitch_std,pitch_mean,pitch_max,pitch_min";
+pub const EPISODES_HEADER: &str = "start,return,length,end,success,distance,speed,roll_std,roll_mean,roll_max,roll_min,pitch_std,pitch_mean,pitch_max,pitch_min,trot_success,gait,frequency,regularity,duty_FR,duty_FL,duty_RR,duty_RL,phase_FL,phase_RR,phase_RL,clearance_FR,clearance_FL,clearance_RR,clearance_RL,slip_FR,slip_FL,slip_RR,slip_RL,hind_drag";
+/// The columns of `EPISODES_HEADER` written before episodes had gaits.
+pub const EPISODES_COLUMNS_BEFORE_GAITS: usize = 15;
 
+/// An episode's gait columns (`EPISODES_HEADER` from `gait` on): empty
+/// cells for a missing value, `none` for an episode too short to classify.
+fn gait_cells(g: Option<&GaitAnalysis>) -> String {
+    let Some(g) = g else {
+        return format!("{NO_GAIT}{}", ",".repeat(18));
+    };
+    let num = |x: f64| {
+        if x.is_finite() {
+            format!("{x:.4}")
+        } else {
+            String::new()
+        }
+    };
+    let r = &g.rhythm;
+    let mut cells = vec![
+        g.gait.name().to_string(),
+        num(r.frequency),
+        num(r.regularity),
+    ];
+    cells.extend(r.duty.iter().map(|&x| num(x)));
+    cells.extend(r.phase[1..].iter().map(|&x| num(x)));
+    cells.extend(g.feet.swing_clearance.iter().map(|&x| num(x)));
+    cells.extend(g.feet.stance_slip.iter().map(|&x| num(x)));
+    cells.push(g.hind_drag.to_string());
+    cells.join(",")
+}
 /// Per-episode records of a held-out evaluation (start index first).
 pub fn episodes_csv(episodes: &[EvalSummary], min_speed: f64) -> String {
     let mut out = format!("{EPISODES_HEADER}\n");
     for (i, e) in episodes.iter().enumerate() {
         let _ = writeln!(
             out,
-            "{i},{:.6},{},{},{},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6}",
+            "{i},{:.6},{},{},{},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{},{}",
             e.episode_return,
             e.length,
             e.end,
@@ -390,7 +466,9 @@ pub fn episodes_csv(episodes: &[EvalSummary], min_speed: f64) -> String {
             e.pitch_std,
             e.pitch_mean,
             e.pitch_max,
-            e.pitch_min
+            e.pitch_min,
+            trot_success(e, min_speed),
+            gait_cells(e.gait.as_ref())
         );
     }
     out
@@ -405,6 +483,34 @@ pub fn terms_csv(episodes: &[EvalSummary]) -> String {
         let _ = writeln!(out, "{i},{}", cells.join(","));
     }
     out
+}
+
+/// The footfalls of an episode: its time and each foot's contact (1 down,
+/// 0 up), one row per control step (the footfall diagram's data).
+pub fn footfalls_csv(steps: &[EvalStep]) -> String {
+    let mut out = String::from("t,FR,FL,RR,RL\n");
+    for s in steps {
+        let c = s.contacts.map(u8::from);
+        let _ = writeln!(out, "{:.6},{},{},{},{}", s.t, c[0], c[1], c[2], c[3]);
+    }
+    out
+}
+
+/// `footfalls_csv` of the protocol's first held-out start (the nominal
+/// start when the protocol has none), the episode a footfall diagram shows.
+pub fn first_held_out_footfalls(
+    cfg: &EvaluationConfig,
+    env_config: &EnvConfig,
+    robot: &Arc<Quadruped>,
+    generator: Option<Arc<dyn TrajectoryGenerator>>,
+    policy: EvalPolicy,
+) -> Result<String> {
+    let start = held_out_starts(&cfg.start, cfg.episodes, cfg.seed)
+        .first()
+        .copied()
+        .unwrap_or_else(Start::nominal);
+    let (_, steps) = evaluate_from(env_config, robot, generator, policy, &start)?;
+    Ok(footfalls_csv(&steps))
 }
 
 pub const TRAJECTORY_HEADER: &str =

@@ -147,6 +147,7 @@ mod tests {
                     rpy: [0.0; 3],
                     rates: [0.0; 3],
                     feet_body: [[0.0; 3]; 4],
+                    feet_world: [[0.0; 3]; 4],
                     contacts: std::array::from_fn(|f| {
                         (2.0 * std::f64::consts::PI * (freq * t - lags[f])).sin() > cut[f]
                     }),

@@ -71,6 +71,8 @@ pub struct TrajectoryRow {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct EpisodeRow {
     pub success: bool,
+    /// Success with a trot (absent in records made before gaits were).
+    pub trot_success: Option<bool>,
     pub roll_std: f64,
     pub roll_max: f64,
     pub pitch_std: f64,
@@ -106,6 +108,9 @@ impl Csv {
                     .enumerate()
                     .map(|(c, v)| match v {
                         _ if skip.get(c).copied().unwrap_or(false) => Ok(f64::NAN),
+                        // A missing value (the gait columns of an episode
+                        // too short to classify).
+                        "" => Ok(f64::NAN),
                         "true" => Ok(1.0),
                         "false" => Ok(0.0),
                         v => v
@@ -170,13 +175,15 @@ fn eval_rows(path: &Path) -> Result<Vec<EvalRow>> {
 }
 
 fn episode_rows(path: &Path) -> Result<Vec<EpisodeRow>> {
-    let csv = Csv::read(path, &["end"])?;
+    let csv = Csv::read(path, &["end", "gait"])?;
     let col = |name: &str| csv.required(name);
     let (success, roll_std, roll_max) = (col("success")?, col("roll_std")?, col("roll_max")?);
     let (roll_min, pitch_std) = (col("roll_min")?, col("pitch_std")?);
     let (pitch_max, pitch_min) = (col("pitch_max")?, col("pitch_min")?);
+    let trot = csv.optional("trot_success");
     csv.typed(|at| EpisodeRow {
         success: at(success) == 1.0,
+        trot_success: trot.map(|c| at(c) == 1.0),
         roll_std: at(roll_std),
         // The largest excursion either way, as the paper's "max".
         roll_max: at(roll_max).max(-at(roll_min)),
@@ -1073,6 +1080,7 @@ mod tests {
                 .iter()
                 .map(|&(success, r)| EpisodeRow {
                     success,
+                    trot_success: None,
                     roll_std: r,
                     roll_max: 3.0 * r,
                     pitch_std: 0.5 * r,

@@ -17,8 +17,8 @@ use serde::{Deserialize, Serialize};
 
 use super::config::{Algorithm, ExperimentConfig, Job};
 use super::evaluation::{
-    end_name, episodes_csv, es_start, evaluate_protocol, terms_csv, trajectory_csv, EvalSummary,
-    HeldOutSummary, END_REASONS, EPISODES_HEADER,
+    end_name, episodes_csv, es_start, evaluate_protocol, first_held_out_footfalls, terms_csv,
+    trajectory_csv, EvalSummary, HeldOutSummary, END_REASONS, EPISODES_HEADER,
 };
 use crate::env::rl_adapter::GaitVecEnv;
 use crate::env::{TrajectoryGenerator, OBS_DIM};
@@ -127,6 +127,8 @@ pub struct FinalRecord {
 pub const FINAL: &str = "final.json";
 /// Each held-out episode's reward terms (`evaluation::terms_csv`).
 pub const FINAL_TERMS: &str = "final_terms.csv";
+/// The first held-out episode's footfalls (`evaluation::footfalls_csv`).
+pub const FOOTFALLS: &str = "final_footfalls.csv";
 /// Wall time per session's stretch of training.
 const TIMING: &str = "timing.csv";
 
@@ -527,6 +529,18 @@ impl<'a> JobRun<'a> {
         .map_err(|err| ExperimentError::at(&dir.join("final_episodes.csv"), err))?;
         write_atomic(&dir.join(FINAL_TERMS), terms_csv(&e.episodes).as_bytes())
             .map_err(|err| ExperimentError::at(&dir.join(FINAL_TERMS), err))?;
+        let footfalls = {
+            let learner = self.learner.as_ref();
+            first_held_out_footfalls(
+                &cfg.evaluation,
+                &cfg.env,
+                &self.robot,
+                generator(&self.state.ftg),
+                &|o| Ok(act(learner, o)?),
+            )?
+        };
+        write_atomic(&dir.join(FOOTFALLS), footfalls.as_bytes())
+            .map_err(|err| ExperimentError::at(&dir.join(FOOTFALLS), err))?;
         let (summary, trajectory) = e.nominal.unwrap_or_default();
         write_atomic(
             &dir.join("final_trajectory.csv"),
@@ -644,7 +658,7 @@ fn write_logs(dir: &Path, state: &JobState, min_speed: f64) -> Result<()> {
     // Held-out columns first (the primary metric), then the nominal start's
     // under their old names.
     let mut eval = String::from(
-        "learner_steps,es_steps,total_env_steps,held_out_episodes,held_out_success_rate,held_out_return,held_out_length,held_out_speed,held_out_distance",
+        "learner_steps,es_steps,total_env_steps,held_out_episodes,held_out_success_rate,held_out_trot_success_rate,held_out_return,held_out_length,held_out_speed,held_out_distance",
     );
     for r in END_REASONS {
         eval.push_str(&format!(",ends_{r}"));
@@ -653,12 +667,14 @@ fn write_logs(dir: &Path, state: &JobState, min_speed: f64) -> Result<()> {
     for r in &state.eval_rows {
         let (h, s) = (&r.held_out, &r.summary);
         eval.push_str(&format!(
-            "{},{},{},{},{:.6},{:.6},{:.6},{:.6},{:.6}",
+            "{},{},{},{},{:.6},{},{:.6},{:.6},{:.6},{:.6}",
             r.learner_steps,
             r.es_steps,
             r.learner_steps + r.es_steps,
             h.episodes,
             h.success_rate,
+            h.trot_success_rate
+                .map_or(String::new(), |t| format!("{t:.6}")),
             h.mean_return,
             h.mean_length,
             h.mean_speed,
