@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The job queue of issue 26's blocks: runs the lines of a queue file
 # ("EXPERIMENT_FILE JOB_ID" each, '#' comments) two at a time, one thread
-# each, with a frozen binary, from the project directory. Every start and
+# each (counted over every queue running), with a frozen binary, from the
+# project directory. Every start and
 # end goes to jobs.log beside this script (UTC time, exit code). A job
 # already finished comes back from its experiment's archive in seconds; an
 # interrupted one resumes from its checkpoint under results/. Nice 19, so
@@ -25,7 +26,10 @@ run_one() {
 }
 mkdir -p results
 grep -v '^\s*#' "$queue" | grep -v '^\s*$' | while read -r file job; do
-  while [ "$(jobs -rp | wc -l)" -ge "$slots" ]; do wait -n; done
+  # Slots are counted over every queue's jobs (frozen binaries are named
+  # gaitlab-COMMIT), so a second queue waits for the first one's jobs.
+  while [ "$(pgrep -fc '/gaitlab-[0-9a-f]+ experiment ')" -ge "$slots" ]; do sleep 20; done
   run_one "$file" "$job" &
+  sleep 2
 done
 wait
