@@ -416,7 +416,7 @@ pub fn evaluate_from(
     Ok((summary, steps))
 }
 
-pub const EPISODES_HEADER: &str = "start,return,length,end,success,distance,speed,roll_std,roll_mean,roll_max,roll_min,pitch_std,pitch_mean,pitch_max,pitch_min,trot_success,gait,frequency,regularity,duty_FR,duty_FL,duty_RR,duty_RL,phase_FL,phase_RR,phase_RL,clearance_FR,clearance_FL,clearance_RR,clearance_RL,slip_FR,slip_FL,slip_RR,slip_RL,hind_drag";
+pub const EPISODES_HEADER: &str = "start,return,length,end,success,distance,speed,roll_std,roll_mean,roll_max,roll_min,pitch_std,pitch_mean,pitch_max,pitch_min,trot_success,gait,frequency,regularity,phase_consistency,duty_FR,duty_FL,duty_RR,duty_RL,phase_FL,phase_RR,phase_RL,clearance_FR,clearance_FL,clearance_RR,clearance_RL,slip_FR,slip_FL,slip_RR,slip_RL,hind_drag";
 /// The columns of `EPISODES_HEADER` written before episodes had gaits.
 pub const EPISODES_COLUMNS_BEFORE_GAITS: usize = 15;
 
@@ -424,7 +424,7 @@ pub const EPISODES_COLUMNS_BEFORE_GAITS: usize = 15;
 /// cells for a missing value, `none` for an episode too short to classify.
 fn gait_cells(g: Option<&GaitAnalysis>) -> String {
     let Some(g) = g else {
-        return format!("{NO_GAIT}{}", ",".repeat(18));
+        return format!("{NO_GAIT}{}", ",".repeat(19));
     };
     let num = |x: f64| {
         if x.is_finite() {
@@ -438,6 +438,7 @@ fn gait_cells(g: Option<&GaitAnalysis>) -> String {
         g.gait.name().to_string(),
         num(r.frequency),
         num(r.regularity),
+        num(r.phase_consistency),
     ];
     cells.extend(r.duty.iter().map(|&x| num(x)));
     cells.extend(r.phase[1..].iter().map(|&x| num(x)));
@@ -544,6 +545,51 @@ pub fn trajectory_csv(steps: &[EvalStep]) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn every_episode_row_has_a_cell_per_column_with_and_without_a_gait() {
+        let columns = EPISODES_HEADER.split(',').count();
+        let dt = 0.026;
+        // A trot (FR and RL together, FL and RR half a cycle later) and an
+        // episode too short to classify.
+        let samples: Vec<FootSample> = (0..600)
+            .map(|k| {
+                let down = (k / 5) % 2 == 0;
+                let contacts = [down, !down, !down, down];
+                FootSample {
+                    contacts,
+                    position: contacts.map(|c| [0.0, 0.0, if c { 0.02 } else { 0.08 }]),
+                }
+            })
+            .collect();
+        let gait = crate::gait::analyse(&samples, dt);
+        assert!(gait.is_some_and(|g| g.is_trot()), "{gait:?}");
+        let episodes = [
+            EvalSummary {
+                end: "time_limit".into(),
+                speed: 0.6,
+                gait,
+                ..Default::default()
+            },
+            EvalSummary::default(),
+        ];
+        let csv = episodes_csv(&episodes, 0.5);
+        let lines: Vec<&str> = csv.lines().collect();
+        assert_eq!(lines.len(), 3);
+        for l in &lines {
+            assert_eq!(l.split(',').count(), columns, "{l}");
+        }
+        let cell = |row: &str, name: &str| {
+            let i = EPISODES_HEADER.split(',').position(|h| h == name).unwrap();
+            row.split(',').nth(i).unwrap().to_string()
+        };
+        assert_eq!(cell(lines[1], "gait"), "trot");
+        assert_eq!(cell(lines[1], "trot_success"), "true");
+        assert_eq!(cell(lines[1], "phase_consistency"), "1.0000");
+        assert_eq!(cell(lines[1], "hind_drag"), "false");
+        assert_eq!(cell(lines[2], "gait"), NO_GAIT);
+        assert_eq!(cell(lines[2], "hind_drag"), "");
+    }
 
     #[test]
     fn held_out_starts_are_reproducible_and_not_the_es_starts() {

@@ -183,6 +183,11 @@ pub fn permutation_test(x: &[f64], y: &[f64], max_exact: usize, reps: usize, see
     }
 }
 
+/// The ways to split n values into groups of k and n - k, C(n, k).
+pub fn splits(n: usize, k: usize) -> f64 {
+    binomial(n, k)
+}
+
 fn binomial(n: usize, k: usize) -> f64 {
     (ln_factorial(n) - ln_factorial(k) - ln_factorial(n - k))
         .exp()

@@ -28,6 +28,8 @@ mod paper {
 
 /// A job's stored results.
 pub struct JobResults {
+    /// The job's directory.
+    pub dir: PathBuf,
     pub algorithm: String,
     pub seed: u64,
     pub record: FinalRecord,
@@ -51,6 +53,8 @@ pub struct EvalRow {
     pub total_env_steps: Option<f64>,
     /// Share of the held-out starts that succeed (absent in older runs).
     pub held_out_success_rate: Option<f64>,
+    /// Share that are trot successes (absent in runs before gaits).
+    pub held_out_trot_success_rate: Option<f64>,
 }
 
 /// One control step of final_trajectory.csv.
@@ -166,11 +170,13 @@ fn eval_rows(path: &Path) -> Result<Vec<EvalRow>> {
     let (steps, ret) = (csv.required("learner_steps")?, csv.required("return")?);
     let total = csv.optional("total_env_steps");
     let success = csv.optional("held_out_success_rate");
+    let trot = csv.optional("held_out_trot_success_rate");
     csv.typed(|at| EvalRow {
         learner_steps: at(steps),
         ret: at(ret),
         total_env_steps: total.map(at),
         held_out_success_rate: success.map(at),
+        held_out_trot_success_rate: trot.map(at).filter(|v| v.is_finite()),
     })
 }
 
@@ -277,6 +283,7 @@ pub fn load(dir: &Path) -> Result<Vec<JobResults>> {
             .transpose()?
             .unwrap_or_default();
         out.push(JobResults {
+            dir: sd.clone(),
             algorithm: record.algorithm.clone(),
             seed: record.seed,
             eval,
@@ -361,6 +368,50 @@ fn f(v: f64) -> String {
     }
 }
 
+/// Splits a permutation test enumerates; above, it draws this many at
+/// random (Monte Carlo) and the table says so. 10 seeds against 10 make
+/// C(20, 10) = 184 756 splits: exact.
+const EXACT_SPLITS: usize = 1_000_000;
+const PERMUTATION_DRAWS: usize = 20_000;
+
+/// A p-value as a cell: three decimals, or two significant digits below
+/// 0.001 (an exact test's smallest p is not 0).
+fn p_cell(p: f64) -> String {
+    if p < 0.001 {
+        format!("{p:.1e}")
+    } else {
+        format!("{p:.3}")
+    }
+}
+
+/// Two-sided permutation p-value of the difference of means, as a cell:
+/// exact when the splits can be enumerated, else marked "(MC)".
+fn permutation_cell(x: &[f64], y: &[f64]) -> String {
+    let p = stats::permutation_test(x, y, EXACT_SPLITS, PERMUTATION_DRAWS, 0);
+    if stats::splits(x.len() + y.len(), x.len()) <= EXACT_SPLITS as f64 {
+        p_cell(p)
+    } else {
+        format!("{} (MC)", p_cell(p))
+    }
+}
+
+/// Whether every job of an arm has its held-out episodes' gaits (records
+/// made before gaits were, and not rescored, have none).
+fn gaits_scored(g: &[&JobResults]) -> bool {
+    g.iter()
+        .all(|j| j.record.held_out.trot_success_rate.is_some())
+}
+
+/// A seed trots when at least half of its held-out starts are trot
+/// successes (`evaluation::trot_success`), as `success` for success.
+pub fn trots(j: &JobResults) -> bool {
+    has_held_out(j)
+        && j.record
+            .held_out
+            .trot_success_rate
+            .is_some_and(seed_succeeds)
+}
+
 fn interval(x: &[f64], stat: fn(&[f64]) -> f64) -> (f64, f64) {
     stats::bootstrap_interval(x, stat, BOOTSTRAP_REPS, 0)
 }
@@ -376,12 +427,16 @@ fn held_out_tables(by_alg: &BTreeMap<usize, Vec<&JobResults>>) -> (String, Strin
          that succeed, and a seed succeeds when that share is at least 1/2. Intervals are 95 %: \
          Wilson's for the share of seeds that succeed, percentile bootstrap over seeds (10 000 \
          resamples) for interquartile means (IQM, the 25 % trimmed mean; Agarwal et al. 2021). \
-         SD is the sample standard deviation over seeds.\n\n\
-         | algorithm | seeds | starts per seed | seeds succeeded [95 % CI] | success probability, mean (SD) | IQM [95 % CI] | held-out return, mean (SD) | IQM [95 % CI] | speed (m/s), mean (SD) | end reasons (all episodes) | nominal start succeeded |\n\
-         |---|---:|---:|---|---|---|---|---|---|---|---:|\n",
+         SD is the sample standard deviation over seeds; an arm of one seed is an observation, with \
+         no interval. A trot success is a success whose gait, from the episode's foot contacts, is a \
+         trot (`gaitlab::gait`: the diagonal pairs together, the pairs half a cycle apart, each foot \
+         within 0.125 cycle); a seed trots when at least half of its starts are trot successes. \
+         \"not scored\": records without gaits.\n\n\
+         | algorithm | seeds | starts per seed | seeds succeeded [95 % CI] | success probability, mean (SD) | IQM [95 % CI] | seeds trotting [95 % CI] | trot success probability, mean (SD) | held-out return, mean (SD) | IQM [95 % CI] | speed (m/s), mean (SD) | end reasons (all episodes) | nominal start succeeded |\n\
+         |---|---:|---:|---|---|---|---|---|---|---|---|---|---:|\n",
     );
     let mut csv = String::from(
-        "algorithm,seeds,starts,seeds_succeeded,seed_success_low,seed_success_high,success_mean,success_sd,success_iqm,success_iqm_low,success_iqm_high,return_mean,return_sd,return_iqm,return_iqm_low,return_iqm_high,speed_mean,speed_sd",
+        "algorithm,seeds,starts,seeds_succeeded,seed_success_low,seed_success_high,success_mean,success_sd,success_iqm,success_iqm_low,success_iqm_high,seeds_trotting,seed_trot_low,seed_trot_high,trot_success_mean,trot_success_sd,return_mean,return_sd,return_iqm,return_iqm_low,return_iqm_high,speed_mean,speed_sd",
     );
     for r in END_REASONS {
         csv.push_str(&format!(",ends_{r}"));
@@ -424,17 +479,55 @@ fn held_out_tables(by_alg: &BTreeMap<usize, Vec<&JobResults>>) -> (String, Strin
         let (pm, psd, piqm) = (stats::mean(&p), stats::sample_sd(&p), stats::iqm(&p));
         let (rm, rsd, riqm) = (stats::mean(&ret), stats::sample_sd(&ret), stats::iqm(&ret));
         let (sm, ssd) = (stats::mean(&speed), stats::sample_sd(&speed));
+        // One seed: the values, no interval or spread.
+        let one = n == 1;
+        let ci = |lo: f64, hi: f64, digits: usize| {
+            if one {
+                " (n = 1: no interval)".to_string()
+            } else {
+                format!(" [{lo:.digits$}, {hi:.digits$}]")
+            }
+        };
+        let sd = |v: f64, digits: usize| {
+            if one {
+                String::new()
+            } else {
+                format!(" ({v:.digits$})")
+            }
+        };
+        let (trot_md, trot_csv) = if gaits_scored(g) {
+            let kt = g.iter().filter(|j| trots(j)).count();
+            let (tlo, thi) = stats::wilson(kt, n, stats::Z95);
+            let t: Vec<f64> = g
+                .iter()
+                .filter_map(|j| j.record.held_out.trot_success_rate)
+                .collect();
+            let (tm, tsd) = (stats::mean(&t), stats::sample_sd(&t));
+            (
+                format!("{kt} of {n}{} | {tm:.3}{}", ci(tlo, thi, 2), sd(tsd, 3)),
+                format!("{kt},{tlo:.6},{thi:.6},{tm:.6},{tsd:.6}"),
+            )
+        } else {
+            ("not scored | not scored".to_string(), ",,,,".to_string())
+        };
         let _ = writeln!(
             md,
-            "| {alg} | {n} | {starts} | {k} of {n} [{lo:.2}, {hi:.2}] | {pm:.3} ({psd:.3}) | {piqm:.3} [{plo:.3}, {phi:.3}] | {rm:.1} ({rsd:.1}) | {riqm:.1} [{rlo:.1}, {rhi:.1}] | {sm:.3} ({ssd:.3}) | {} | {nominal} of {n} |",
+            "| {alg} | {n} | {starts} | {k} of {n}{} | {pm:.3}{} | {piqm:.3}{} | {trot_md} | {rm:.1}{} | {riqm:.1}{} | {sm:.3}{} | {} | {nominal} of {n} |",
+            ci(lo, hi, 2),
+            sd(psd, 3),
+            ci(plo, phi, 3),
+            sd(rsd, 1),
+            ci(rlo, rhi, 1),
+            sd(ssd, 3),
             ends_text.join(", "),
         );
         let _ = write!(
             csv,
-            "{alg},{n},{starts},{k},{lo:.6},{hi:.6},{pm:.6},{psd:.6},{piqm:.6},{plo:.6},{phi:.6},{rm:.6},{rsd:.6},{riqm:.6},{rlo:.6},{rhi:.6},{sm:.6},{ssd:.6}",
+            "{alg},{n},{starts},{k},{lo:.6},{hi:.6},{pm:.6},{psd:.6},{piqm:.6},{plo:.6},{phi:.6},{trot_csv},{rm:.6},{rsd:.6},{riqm:.6},{rlo:.6},{rhi:.6},{sm:.6},{ssd:.6}",
         );
-        for c in ends.values() {
-            let _ = write!(csv, ",{c}");
+        // In END_REASONS order, as the header names them.
+        for r in END_REASONS {
+            let _ = write!(csv, ",{}", ends[r]);
         }
         let _ = writeln!(csv, ",{nominal}");
     }
@@ -447,12 +540,14 @@ fn held_out_tables(by_alg: &BTreeMap<usize, Vec<&JobResults>>) -> (String, Strin
     md.push_str(
         "\n## Between arms\n\n\
          P(A > B): probability of improvement of A over B on the per-seed success probability \
-         (Mann-Whitney U / (n m); rliable). Fisher: two-sided exact test on seeds succeeded. \
-         Permutation: two-sided exact permutation test on the difference of means over seeds, of \
-         the success probability and of the held-out return. With a handful of seeds per arm these \
-         tests can detect only large effects.\n\n\
-         | A | B | P(A > B), success probability | Fisher p, seeds succeeded | permutation p, success probability | permutation p, held-out return |\n\
-         |---|---|---:|---:|---:|---:|\n",
+         (Mann-Whitney U / (n m); rliable). Fisher: two-sided exact test on seeds succeeded, and on \
+         seeds trotting. Permutation: two-sided permutation test on the difference of means over \
+         seeds, of the success probability and of the held-out return; exact (every split of the \
+         seeds enumerated) up to 10^6 splits, else 20 000 random splits, marked (MC). With a handful \
+         of seeds per arm these tests can detect only large effects; an arm of one seed is tested \
+         against nothing.\n\n\
+         | A | B | P(A > B), success probability | Fisher p, seeds succeeded | Fisher p, seeds trotting | permutation p, success probability | permutation p, held-out return |\n\
+         |---|---|---:|---:|---:|---:|---:|\n",
     );
     for (i, (a, ga)) in arms.iter().enumerate() {
         for (b, gb) in arms.iter().skip(i + 1) {
@@ -462,15 +557,31 @@ fn held_out_tables(by_alg: &BTreeMap<usize, Vec<&JobResults>>) -> (String, Strin
             let ret = |g: &Vec<&JobResults>| -> Vec<f64> {
                 g.iter().map(|j| j.record.held_out.mean_return).collect()
             };
+            if ga.len() < 2 || gb.len() < 2 {
+                let _ = writeln!(
+                    md,
+                    "| {a} | {b} | n = {} against n = {}: no test | | | | |",
+                    ga.len(),
+                    gb.len()
+                );
+                continue;
+            }
             let ka = ga.iter().filter(|j| success(j)).count();
             let kb = gb.iter().filter(|j| success(j)).count();
+            let trot_p = if gaits_scored(ga) && gaits_scored(gb) {
+                let ta = ga.iter().filter(|j| trots(j)).count();
+                let tb = gb.iter().filter(|j| trots(j)).count();
+                p_cell(stats::fisher_exact(ta, ga.len(), tb, gb.len()))
+            } else {
+                "not scored".into()
+            };
             let _ = writeln!(
                 md,
-                "| {a} | {b} | {:.3} | {:.3} | {:.3} | {:.3} |",
+                "| {a} | {b} | {:.3} | {} | {trot_p} | {} | {} |",
                 stats::probability_of_improvement(&score(ga), &score(gb)),
-                stats::fisher_exact(ka, ga.len(), kb, gb.len()),
-                stats::permutation_test(&score(ga), &score(gb), 20_000, 20_000, 0),
-                stats::permutation_test(&ret(ga), &ret(gb), 20_000, 20_000, 0),
+                p_cell(stats::fisher_exact(ka, ga.len(), kb, gb.len())),
+                permutation_cell(&score(ga), &score(gb)),
+                permutation_cell(&ret(ga), &ret(gb)),
             );
         }
     }
@@ -537,7 +648,8 @@ pub fn write_all(dir: &Path) -> Result<Vec<PathBuf>> {
         ("table1", table1(&jobs)),
         ("comparison", comparison(&by_alg)),
         ("heldout", held_out_tables(&by_alg)),
-        ("steadiness", steadiness(&by_alg)),
+        ("steadiness", steadiness(&by_alg, Outcome::Walk)),
+        ("steadiness_trot", steadiness(&by_alg, Outcome::Trot)),
         ("compute", compute(&by_alg)),
     ] {
         put(tdir.join(format!("{name}.md")), md)?;
@@ -621,11 +733,36 @@ fn table1(jobs: &[JobResults]) -> (String, String) {
     (md, csv)
 }
 
+/// Which outcome a table counts: success (a walk at the speed), or trot
+/// success (such a walk with a trot).
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Outcome {
+    Walk,
+    Trot,
+}
+
+impl Outcome {
+    fn seed(self, j: &JobResults) -> bool {
+        match self {
+            Outcome::Walk => success(j),
+            Outcome::Trot => trots(j),
+        }
+    }
+
+    fn episode(self, e: &EpisodeRow) -> bool {
+        match self {
+            Outcome::Walk => e.success,
+            Outcome::Trot => e.trot_success == Some(true),
+        }
+    }
+}
+
 /// The trot's steadiness: Table 1's roll and pitch on the held-out starts,
 /// with spread over seeds and tests between arms (Markdown, CSV). Only the
-/// seeds that succeed count, and of them only the episodes that succeed: a
-/// fall's roll says nothing of how steady a gait is.
-fn steadiness(by_alg: &BTreeMap<usize, Vec<&JobResults>>) -> (String, String) {
+/// seeds that succeed count (`Outcome::Walk`; or that trot,
+/// `Outcome::Trot`), and of them only the episodes that do: a fall's roll
+/// says nothing of how steady a gait is.
+fn steadiness(by_alg: &BTreeMap<usize, Vec<&JobResults>>, outcome: Outcome) -> (String, String) {
     type Stat = fn(&EpisodeRow) -> f64;
     const STATS: [(&str, Stat); 4] = [
         ("roll std", |e| e.roll_std),
@@ -633,20 +770,34 @@ fn steadiness(by_alg: &BTreeMap<usize, Vec<&JobResults>>) -> (String, String) {
         ("pitch std", |e| e.pitch_std),
         ("pitch max", |e| e.pitch_max),
     ];
-    let mut md = String::from(
-        "# The trot's steadiness: roll and pitch on the held-out starts (rad)\n\n\
+    let mut md = String::from(match outcome {
+        Outcome::Walk => {
+            "# The trot's steadiness: roll and pitch on the held-out starts (rad)\n\n\
          Table 1 of the paper, on every walking seed instead of one nominal episode. For each seed \
          that succeeds (at least half of its held-out starts succeed, as heldout.md), the median \
-         over its succeeded held-out episodes of each episode's roll and pitch standard deviation \
-         and largest excursion either way (max |angle|); then the mean over those seeds with a 95 % \
+         over its succeeded held-out episodes of each episode's roll and pitch standard deviation "
+        }
+        Outcome::Trot => {
+            "# The trot's steadiness, trots only: roll and pitch on the held-out starts (rad)\n\n\
+         Table 1 of the paper, on every trotting seed: as steadiness.md, but a seed counts when at \
+         least half of its held-out starts are trot successes (a success with a trot, as \
+         heldout.md), and of it only the trot successes. For each such seed, the median \
+         over those episodes of each episode's roll and pitch standard deviation "
+        }
+    });
+    md.push_str(
+        "and largest excursion either way (max |angle|); then the mean over those seeds with a 95 % \
          percentile-bootstrap interval (10 000 resamples). Between arms: two-sided exact \
          permutation test on the difference of the per-seed means, for arms with at least two \
-         walking seeds each. The paper's values: Table 1 for EEPPO (its std and the larger of \
+         such seeds each. The paper's values: Table 1 for EEPPO (its std and the larger of \
          its max and -min), sec. 2.3 for SAC (std and max).\n\n\
-         | algorithm | walking seeds | roll std [95 % CI] | roll max [95 % CI] | pitch std [95 % CI] | pitch max [95 % CI] | paper roll std / max | paper pitch std / max |\n\
+         | algorithm | seeds | roll std [95 % CI] | roll max [95 % CI] | pitch std [95 % CI] | pitch max [95 % CI] | paper roll std / max | paper pitch std / max |\n\
          |---|---:|---|---|---|---|---|---|\n",
     );
-    let mut csv = String::from("algorithm,walking_seeds");
+    let mut csv = String::from(match outcome {
+        Outcome::Walk => "algorithm,walking_seeds",
+        Outcome::Trot => "algorithm,trotting_seeds",
+    });
     for (name, _) in STATS {
         let key = name.replace(' ', "_");
         let _ = write!(csv, ",{key}_mean,{key}_low,{key}_high");
@@ -657,10 +808,16 @@ fn steadiness(by_alg: &BTreeMap<usize, Vec<&JobResults>>) -> (String, String) {
         let alg = group[0].algorithm.as_str();
         let per_seed: Vec<[f64; 4]> = group
             .iter()
-            .filter(|j| has_held_out(j) && success(j))
+            .filter(|j| has_held_out(j) && outcome.seed(j))
             .map(|j| {
                 STATS.map(|(_, stat)| {
-                    stats::median(j.episodes.iter().filter(|e| e.success).map(stat).collect())
+                    stats::median(
+                        j.episodes
+                            .iter()
+                            .filter(|e| outcome.episode(e))
+                            .map(stat)
+                            .collect(),
+                    )
                 })
             })
             .filter(|v| v.iter().all(|x| x.is_finite()))
@@ -692,6 +849,12 @@ fn steadiness(by_alg: &BTreeMap<usize, Vec<&JobResults>>) -> (String, String) {
                 continue;
             }
             let m = stats::mean(&v);
+            if v.len() == 1 {
+                // One seed is an observation: no interval.
+                let _ = write!(md, " {} (n = 1: no interval) |", f(m));
+                let _ = write!(csv, ",{m:.6},,");
+                continue;
+            }
             let (lo, hi) = interval(&v, stats::mean);
             let _ = write!(md, " {} [{}, {}] |", f(m), f(lo), f(hi));
             let _ = write!(csv, ",{m:.6},{lo:.6},{hi:.6}");
@@ -713,7 +876,7 @@ fn steadiness(by_alg: &BTreeMap<usize, Vec<&JobResults>>) -> (String, String) {
                 for k in 0..STATS.len() {
                     let x: Vec<f64> = va.iter().map(|s| s[k]).collect();
                     let y: Vec<f64> = vb.iter().map(|s| s[k]).collect();
-                    let p = stats::permutation_test(&x, &y, 20_000, 20_000, 0);
+                    let p = stats::permutation_test(&x, &y, EXACT_SPLITS, PERMUTATION_DRAWS, 0);
                     let _ = write!(md, " {p:.3} |");
                 }
                 md.push('\n');
@@ -962,6 +1125,36 @@ fn figures(by_alg: &BTreeMap<usize, Vec<&JobResults>>, fdir: &Path) -> Result<Ve
         save_panels(&fdir.join("held_out_success"), &success_panels, 2)?;
         written.push(fdir.join("held_out_success.svg"));
     }
+    // Trot success, for runs whose evaluations classified gaits (every
+    // arm's, or none is drawn).
+    let trot_panels = vec![
+        panel(
+            "held-out trot success (mean, 95 % bootstrap band)",
+            "learner steps",
+            "trot success probability",
+            |r| r.held_out_trot_success_rate,
+            |r| Some(r.learner_steps),
+        ),
+        panel(
+            "held-out trot success against all environment steps",
+            "environment steps, ES included",
+            "trot success probability",
+            |r| r.held_out_trot_success_rate,
+            |r| r.total_env_steps,
+        ),
+    ];
+    if trot_panels.iter().all(|p| p.lines.len() == by_alg.len()) {
+        save_panels(&fdir.join("held_out_trot_success"), &trot_panels, 2)?;
+        written.push(fdir.join("held_out_trot_success.svg"));
+    }
+    // A footfall diagram per job that recorded its footfalls.
+    for j in by_alg.values().flatten() {
+        if let Some(files) =
+            crate::results::footfalls::job_diagram(&j.dir, &j.algorithm, j.seed, fdir)?
+        {
+            written.extend(files.into_iter().take(1));
+        }
+    }
     // Final-policy trajectories: the first seed of each algorithm.
     let firsts: Vec<&JobResults> = by_alg.values().map(|g| g[0]).collect();
     let series = |value: fn(&TrajectoryRow) -> f64| -> Vec<Line> {
@@ -1059,6 +1252,7 @@ mod tests {
     fn job(algorithm: &str, seed: u64, episodes: &[(bool, f64)]) -> JobResults {
         let succeeded = episodes.iter().filter(|e| e.0).count();
         JobResults {
+            dir: PathBuf::new(),
             algorithm: algorithm.into(),
             seed,
             record: FinalRecord {
@@ -1108,7 +1302,7 @@ mod tests {
         for j in &jobs {
             by_alg.entry(order(&j.algorithm)).or_default().push(j);
         }
-        let (md, csv) = steadiness(&by_alg);
+        let (md, csv) = steadiness(&by_alg, Outcome::Walk);
         assert!(md.contains("| eeppo | 2 of 3 | 0.0300 ["), "{md}");
         assert!(md.contains("| sac | 2 of 2 | 0.1100 ["), "{md}");
         // roll max is 3x, pitch std 0.5x, pitch max 2x the roll std.

@@ -19,7 +19,10 @@ mod rhythm;
 
 pub use feet::{foot_motion, FootMotion, DRAG_CLEARANCE};
 pub use label::{Gait, TEMPLATE_TOLERANCE};
-pub use rhythm::{rhythm, Rhythm, FREQUENCY_RANGE, REGULARITY_MIN, STEPPING_DUTY_MAX};
+pub use rhythm::{
+    rhythm, Rhythm, CONSISTENCY_MIN, FREQUENCY_RANGE, REGULARITY_FLOOR, REGULARITY_MIN,
+    STEPPING_DUTY_MAX,
+};
 
 use serde::{Deserialize, Serialize};
 

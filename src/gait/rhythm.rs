@@ -12,7 +12,11 @@
 //! harmonic; the regularity is the measured share over that, averaged over
 //! feet and windows (1 for a clockwork gait, near 0 for random stepping).
 //! The phases are the circular means over the windows, and their
-//! consistency the mean resultant length (1: every window agrees).
+//! consistency the mean resultant length (1: every window agrees). A
+//! rhythm is periodic when its phases hold (consistency at least 0.7) over
+//! a regularity floor of 0.2; contact chatter (a foot touching down for
+//! one control step mid-swing) lowers the regularity of a steady gait
+//! without moving its phases.
 
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
@@ -26,10 +30,17 @@ pub const STEPPING_DUTY_MAX: f64 = 0.95;
 pub const STEPPING_DUTY_MIN: f64 = 0.02;
 /// Fewest lift-offs of a stepping foot.
 pub const STEPPING_SWINGS_MIN: usize = 2;
-/// Least regularity of a periodic gait; below it the gait is irregular.
-pub const REGULARITY_MIN: f64 = 0.5;
-/// Least phase consistency over the windows of a periodic gait.
+/// Least phase consistency over the windows of a periodic gait (the
+/// phases between the feet hold from window to window).
 pub const CONSISTENCY_MIN: f64 = 0.7;
+/// Least regularity of a periodic gait analysed in two windows or more:
+/// a floor under which no rhythm carries the contacts, however steady its
+/// phases (contact chatter, a stray touch, lowers regularity without
+/// moving the phases, so the phases decide).
+pub const REGULARITY_FLOOR: f64 = 0.2;
+/// Least regularity of a periodic gait analysed in one window (too short
+/// for the phases to be compared between windows).
+pub const REGULARITY_MIN: f64 = 0.5;
 /// Grid step of the frequency search, Hz.
 const GRID_HZ: f64 = 0.01;
 /// A window is at least this long, s, and holds at least `WINDOW_CYCLES`.
@@ -61,6 +72,8 @@ pub struct Rhythm {
     /// stepping feet's (null when fewer than two feet step).
     #[serde(with = "scalar_nan_as_null")]
     pub phase_consistency: f64,
+    /// Windows analysed (0 when no foot steps).
+    pub windows: usize,
 }
 
 impl Rhythm {
@@ -72,10 +85,15 @@ impl Rhythm {
             && self.duty[f] <= STEPPING_DUTY_MAX
     }
 
-    /// A periodic rhythm: regular and with phases that hold.
+    /// A periodic rhythm: with phases that hold from window to window and
+    /// a regularity above the floor; from one window, regular.
     pub fn is_periodic(&self) -> bool {
-        self.regularity >= REGULARITY_MIN
-            && (self.phase_consistency.is_nan() || self.phase_consistency >= CONSISTENCY_MIN)
+        if self.windows >= 2 {
+            self.regularity >= REGULARITY_FLOOR
+                && (self.phase_consistency.is_nan() || self.phase_consistency >= CONSISTENCY_MIN)
+        } else {
+            self.regularity >= REGULARITY_MIN
+        }
     }
 }
 
@@ -136,6 +154,7 @@ pub fn rhythm(contacts: &[[bool; 4]], dt: f64) -> Rhythm {
         swings,
         regularity: f64::NAN,
         phase_consistency: f64::NAN,
+        windows: 0,
     };
     let stepping: Vec<usize> = (0..4).filter(|&f| out.steps(f)).collect();
     if stepping.is_empty() || n < 4 {
@@ -150,6 +169,7 @@ pub fn rhythm(contacts: &[[bool; 4]], dt: f64) -> Rhythm {
     let window =
         ((WINDOW_S / dt).ceil() as usize).max((WINDOW_CYCLES / (frequency * dt)).ceil() as usize);
     let count = (n / window).max(1);
+    out.windows = count;
     let mut regularity = 0.0;
     // Per stepping foot: the sum of its unit phase vectors behind the
     // reference (FR when it steps, else the first stepping foot).

@@ -96,6 +96,28 @@ fn a_drifting_frequency_and_flickering_contacts_keep_the_label() {
 }
 
 #[test]
+fn a_trot_whose_hind_feet_chatter_is_still_a_trot() {
+    // RR and RL touch down for one control step in 15 % of their swing
+    // samples (as Bullet's stiff contacts do): the phases hold, so the gait
+    // stays a trot, up to 8 Hz.
+    let lags = Gait::Trot.template().unwrap();
+    for f in [1.0, 2.0, 4.0, 5.0, 8.0] {
+        let mut samples = episode(f, lags, [0.5; 4], 0.02, 0.0);
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        for k in 1..samples.len() - 1 {
+            for foot in [2, 3] {
+                let swing = !samples[k - 1].contacts[foot] && !samples[k + 1].contacts[foot];
+                if swing && rng.gen::<f64>() < 0.15 {
+                    samples[k].contacts[foot] = true;
+                }
+            }
+        }
+        let a = analyse(&samples, DT).unwrap();
+        assert_eq!(a.gait, Gait::Trot, "{f} Hz: {a:?}");
+    }
+}
+
+#[test]
 fn a_trot_with_the_pairs_a_quarter_cycle_off_is_not_a_trot() {
     // FL and RR 0.3 cycle behind FR instead of 0.5: no template fits.
     let a = analyse(&episode(3.0, [0.0, 0.3, 0.3, 0.0], [0.5; 4], 0.0, 0.0), DT).unwrap();

@@ -44,8 +44,27 @@ fn before_gaits(line: &str) -> String {
         .join(",")
 }
 
-/// `new` agrees with `old` on every key `old` has (recursively); the
-/// first difference otherwise, as a path.
+/// The keys of a final record that rescoring computes: the gaits and
+/// what follows from them (recomputed, never compared).
+const GAIT_KEYS: [&str; 3] = ["gait", "gaits", "trot_success_rate"];
+
+/// `value` without the `GAIT_KEYS`, at any depth.
+fn without_gaits(value: &serde_json::Value) -> serde_json::Value {
+    use serde_json::Value;
+    match value {
+        Value::Object(o) => Value::Object(
+            o.iter()
+                .filter(|(k, _)| !GAIT_KEYS.contains(&k.as_str()))
+                .map(|(k, v)| (k.clone(), without_gaits(v)))
+                .collect(),
+        ),
+        Value::Array(a) => Value::Array(a.iter().map(without_gaits).collect()),
+        v => v.clone(),
+    }
+}
+
+/// `new` agrees with `old` on every key `old` has (recursively; `old`
+/// without its gaits); the first difference otherwise, as a path.
 fn agrees(old: &serde_json::Value, new: &serde_json::Value, at: &str) -> Option<String> {
     use serde_json::Value;
     match (old, new) {
@@ -82,6 +101,7 @@ pub fn rescore_job(dir: &Path, threads: usize) -> Result<Rescored> {
     let old_text = std::fs::read_to_string(&final_path)
         .map_err(|err| ExperimentError::at(&final_path, err))?;
     let old: serde_json::Value = serde_json::from_str(&old_text)
+        .map(|v| without_gaits(&v))
         .map_err(|err| ExperimentError::file("final record", &final_path, err))?;
     let mut record: FinalRecord = serde_json::from_value(old.clone())
         .map_err(|err| ExperimentError::file("final record", &final_path, err))?;
