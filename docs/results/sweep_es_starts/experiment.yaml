@@ -21,6 +21,7 @@ eval_every: 50000
 checkpoint_every: 100000
 env:
   sim:
+    robot: assets/a1/robot.yaml
     urdf: assets/a1/a1.urdf
     engine:
       time_step: 0.002
@@ -155,7 +156,6 @@ ppo:
   normalize_rewards: true
   init_log_std: -0.5
   adam_eps: 0.00001
-  total_steps: 1000000
 sac:
   hidden:
   - 256
@@ -172,7 +172,6 @@ sac:
   updates_per_step: 1.0
   log_std_min: -20.0
   log_std_max: 2.0
-  total_steps: 1000000
 ftg:
   oscillator: sine
   amplitude: 0.2
