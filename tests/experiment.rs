@@ -895,6 +895,10 @@ fn sensitivity_repeats_the_final_evaluation_and_names_a_bad_variant() {
         )
         .unwrap();
         assert_eq!(row["success_rate"], record["held_out"]["success_rate"]);
+        assert_eq!(
+            row["trot_success_rate"],
+            record["held_out"]["trot_success_rate"]
+        );
         assert_eq!(row["mean_speed"], record["held_out"]["mean_speed"]);
         assert_eq!(row["end_reasons"], record["held_out"]["end_reasons"]);
         let icy: serde_json::Value = serde_json::from_str(
@@ -915,6 +919,25 @@ fn sensitivity_repeats_the_final_evaluation_and_names_a_bad_variant() {
     assert!(std::fs::read_to_string(exp.join("sensitivity/gait.md"))
         .unwrap()
         .contains("| sac |"));
+    // A record of the format before trot success is recomputed, not read
+    // as a record without trots.
+    let trained = exp.join("sensitivity/rows/sac_seed3_trained.json");
+    let fresh = std::fs::read_to_string(&trained).unwrap();
+    let mut old: serde_json::Value = serde_json::from_str(&fresh).unwrap();
+    old.as_object_mut().unwrap().remove("trot_success_rate");
+    old["gaits"] = serde_json::json!([{"duty": [0.5, 0.5, 0.5, 0.5], "phase": [0.0, 0.5, 0.5, 0.0],
+        "frequency": 2.0, "trot": true, "hind_drag": false}]);
+    std::fs::write(&trained, old.to_string()).unwrap();
+    let out = gaitlab()
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .arg("sensitivity")
+        .arg(&exp)
+        .arg("--file")
+        .arg(&variants)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(std::fs::read_to_string(&trained).unwrap(), fresh);
     // A variant that names a key the environment does not have.
     std::fs::write(
         &variants,

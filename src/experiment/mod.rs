@@ -6,7 +6,6 @@ pub mod checks;
 pub mod config;
 pub mod error;
 pub mod evaluation;
-pub mod gait;
 pub mod guard;
 pub mod render;
 pub mod report;

@@ -3,11 +3,14 @@
 //! they were trained in (another world profile, gravity, friction, solver
 //! iterations, start height, the termination rule). Each job meets the same
 //! held-out starts in every variant; per job and variant: success, speed,
-//! end reasons and the gait (`gait.rs`). Then which of the comparisons
+//! end reasons, trot success and the gait (`crate::gait`). Then which of
+//! the comparisons
 //! between arms keep their direction and significance in each variant.
 //!
 //! Resumable: one record per job and variant under `OUT/rows/`, written
-//! atomically; the tables are made from the records alone.
+//! atomically; the tables are made from the records alone. A record of an
+//! older format (before trot success) is recomputed, never read as one
+//! without trots.
 
 use super::error::{ExperimentError, Result};
 use std::collections::BTreeMap;
@@ -17,12 +20,12 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use super::evaluation::{
-    evaluate_from, held_out_starts, per_start, success, EvalSummary, END_REASONS,
+    evaluate_from, held_out_starts, per_start, success, trot_success, EvalSummary, END_REASONS,
 };
-use super::gait::{gait_metrics, GaitMetrics, FEET};
 use super::render::StoredJob;
 use super::stats::{self, fisher_exact, wilson};
 use crate::env::EnvConfig;
+use crate::gait::{GaitAnalysis, FEET};
 
 /// A sensitivity file.
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -66,11 +69,19 @@ pub struct Row {
     pub variant: String,
     pub episodes: usize,
     pub success_rate: f64,
+    /// Share of the starts that are trot successes (`trot_success`).
+    pub trot_success_rate: f64,
     pub mean_speed: f64,
     pub mean_length: f64,
     pub end_reasons: BTreeMap<String, usize>,
-    /// Episodes long enough for gait metrics, and their metrics.
-    pub gaits: Vec<GaitMetrics>,
+    /// The gaits of the episodes long enough to classify.
+    pub gaits: Vec<GaitAnalysis>,
+}
+
+/// A record under `rows/` in the current format, or None (missing, or of
+/// an older format: to be recomputed).
+fn read_row(path: &Path) -> Option<Row> {
+    serde_json::from_str(&std::fs::read_to_string(path).ok()?).ok()
 }
 
 impl SensitivityConfig {
@@ -157,32 +168,28 @@ fn run_one(job: &StoredJob, variant: &Variant, starts: usize, threads: usize) ->
     let env = variant_env(&job.cfg.env, variant)?;
     let protocol = &job.cfg.evaluation;
     let all = held_out_starts(&protocol.start, starts, protocol.seed);
-    let dt = env.sim.control_dt();
-    let results: Vec<(EvalSummary, Option<GaitMetrics>)> = per_start(&all, threads, |start| {
-        let (summary, steps) =
-            evaluate_from(&env, &job.a1, job.ftg.clone(), job.policy.as_ref(), start)?;
-        Ok((summary, gait_metrics(&steps, dt)))
+    let results: Vec<EvalSummary> = per_start(&all, threads, |start| {
+        evaluate_from(&env, &job.a1, job.ftg.clone(), job.policy.as_ref(), start).map(|r| r.0)
     })?;
     let n = results.len().max(1) as f64;
     let mut end_reasons: BTreeMap<String, usize> =
         END_REASONS.iter().map(|r| (r.to_string(), 0)).collect();
-    for (e, _) in &results {
+    for e in &results {
         *end_reasons.entry(e.end.clone()).or_default() += 1;
     }
+    let share =
+        |f: &dyn Fn(&EvalSummary) -> bool| results.iter().filter(|e| f(e)).count() as f64 / n;
     Ok(Row {
         algorithm: String::new(),
         seed: 0,
         variant: variant.name.clone(),
         episodes: results.len(),
-        success_rate: results
-            .iter()
-            .filter(|(e, _)| success(e, protocol.min_speed))
-            .count() as f64
-            / n,
-        mean_speed: results.iter().map(|(e, _)| e.speed).sum::<f64>() / n,
-        mean_length: results.iter().map(|(e, _)| e.length as f64).sum::<f64>() / n,
+        success_rate: share(&|e| success(e, protocol.min_speed)),
+        trot_success_rate: share(&|e| trot_success(e, protocol.min_speed)),
+        mean_speed: results.iter().map(|e| e.speed).sum::<f64>() / n,
+        mean_length: results.iter().map(|e| e.length as f64).sum::<f64>() / n,
         end_reasons,
-        gaits: results.iter().filter_map(|(_, g)| *g).collect(),
+        gaits: results.iter().filter_map(|e| e.gait).collect(),
     })
 }
 
@@ -227,7 +234,7 @@ pub fn run(run_dir: &Path, file: &Path, out: &Path) -> Result<Vec<PathBuf>> {
         for variant in &cfg.variants {
             let path = rows_dir.join(format!("{algorithm}_{seed_name}_{}.json", variant.name));
             bar.set_message(format!("{algorithm}/{seed_name} {}", variant.name));
-            if !path.is_file() {
+            if read_row(&path).is_none() {
                 if job.is_none() {
                     job = Some(StoredJob::load(dir)?);
                 }
@@ -301,9 +308,10 @@ pub fn write_tables(cfg: &SensitivityConfig, out: &Path) -> Result<Vec<PathBuf>>
             .collect()
     };
     let succeeded = |rs: &[&Row]| rs.iter().filter(|r| r.success_rate >= 0.5).count();
+    let trotted = |rs: &[&Row]| rs.iter().filter(|r| r.trot_success_rate >= 0.5).count();
 
     let mut csv = String::from(
-        "algorithm,seed,variant,episodes,success_rate,mean_speed,mean_length,gait_episodes,trot_share,hind_drag_share",
+        "algorithm,seed,variant,episodes,success_rate,trot_success_rate,mean_speed,mean_length,gait_episodes,trot_share,hind_drag_share",
     );
     for f in FEET {
         let _ = write!(csv, ",duty_{f}");
@@ -319,16 +327,17 @@ pub fn write_tables(cfg: &SensitivityConfig, out: &Path) -> Result<Vec<PathBuf>>
         let g = r.gaits.len().max(1) as f64;
         let _ = write!(
             csv,
-            "{},{},{},{},{:.4},{:.4},{:.1},{},{:.4},{:.4}",
+            "{},{},{},{},{:.4},{:.4},{:.4},{:.1},{},{:.4},{:.4}",
             r.algorithm,
             r.seed,
             r.variant,
             r.episodes,
             r.success_rate,
+            r.trot_success_rate,
             r.mean_speed,
             r.mean_length,
             r.gaits.len(),
-            r.gaits.iter().filter(|m| m.trot).count() as f64 / g,
+            r.gaits.iter().filter(|m| m.is_trot()).count() as f64 / g,
             r.gaits.iter().filter(|m| m.hind_drag).count() as f64 / g,
         );
         for f in 0..4 {
@@ -336,13 +345,13 @@ pub fn write_tables(cfg: &SensitivityConfig, out: &Path) -> Result<Vec<PathBuf>>
                 csv,
                 ",{}",
                 cell(
-                    stats::median(r.gaits.iter().map(|m| m.duty[f]).collect()),
+                    stats::median(r.gaits.iter().map(|m| m.rhythm.duty[f]).collect()),
                     4
                 )
             );
         }
         for f in 1..4 {
-            let p: Vec<f64> = r.gaits.iter().map(|m| m.phase[f]).collect();
+            let p: Vec<f64> = r.gaits.iter().map(|m| m.rhythm.phase[f]).collect();
             let _ = write!(csv, ",{}", cell(circular_mean(&p), 4));
         }
         for e in END_REASONS {
@@ -354,7 +363,8 @@ pub fn write_tables(cfg: &SensitivityConfig, out: &Path) -> Result<Vec<PathBuf>>
     let mut md = String::from(
         "# Sensitivity of the final policies (no retraining)\n\n\
          Each cell: seeds that succeed (at least half of their held-out starts reach the time limit at \
-         >= 0.5 m/s) of seeds, the Wilson 95 % interval of that share, and the mean success rate over seeds. \
+         >= 0.5 m/s) of seeds, the Wilson 95 % interval of that share, and the mean success rate over seeds; \
+         then, after \"trot\", the same for trot success (a success whose gait is a trot, `gaitlab::gait`). \
          The first variant is the world the policies were trained in.\n\n| variant |",
     );
     for a in &arms {
@@ -374,7 +384,13 @@ pub fn write_tables(cfg: &SensitivityConfig, out: &Path) -> Result<Vec<PathBuf>>
             let (k, n) = (succeeded(&rs), rs.len());
             let (lo, hi) = wilson(k, n, 1.96);
             let mean = rs.iter().map(|r| r.success_rate).sum::<f64>() / n as f64;
-            let _ = write!(md, " {k}/{n} [{lo:.2}, {hi:.2}] {mean:.2} |");
+            let kt = trotted(&rs);
+            let (tlo, thi) = wilson(kt, n, 1.96);
+            let tmean = rs.iter().map(|r| r.trot_success_rate).sum::<f64>() / n as f64;
+            let _ = write!(
+                md,
+                " {k}/{n} [{lo:.2}, {hi:.2}] {mean:.2}; trot {kt}/{n} [{tlo:.2}, {thi:.2}] {tmean:.2} |"
+            );
         }
         md.push('\n');
     }
@@ -434,18 +450,24 @@ pub fn write_tables(cfg: &SensitivityConfig, out: &Path) -> Result<Vec<PathBuf>>
     let reference = &cfg.variants[0].name;
     let mut gait = format!(
         "# Gait of the final policies ({reference}, held-out starts)\n\n\
-         From foot contacts after the first {} s of each held-out episode that lasts at least {} s more. \
-         A seed trots when at least half of its analysed episodes trot (diagonal pairs within {} cycle of \
-         together, the pairs half a cycle apart, every duty factor between 0.05 and {}); a hind foot drags \
-         when it is down at least {} of the time while another foot steps. Duty factors and phases: medians over seeds of each \
-         seed's median (duty) and circular mean (phase, cycles behind FR).\n\n\
-         | arm | seeds | seeds that trot | seeds dragging a hind foot | duty FR | duty FL | duty RR | duty RL | phase FL | phase RR | phase RL |\n\
-         |---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n",
-        super::gait::SETTLE_S,
-        super::gait::MIN_DURATION_S,
-        super::gait::TROT_TOLERANCE,
-        super::gait::DRAG_DUTY,
-        super::gait::DRAG_DUTY,
+         From the foot contacts of each held-out episode after its first {} s, when at least {} s \
+         more remain (`gaitlab::gait`: the stepping frequency searched over {}-{} Hz, each foot's duty \
+         factor and phase behind FR, a label from the phases within {} cycle of a template). A seed \
+         trots when at least half of its classified episodes are trots. A hind foot drags when it \
+         never leaves the ground while another foot steps, or its swings clear the ground by less \
+         than {} m (median); swing clearance: the median over a seed's episodes of each episode's \
+         median swing height above lift-off, m; stance slip: the same of the mean horizontal foot \
+         speed while down, m/s. Duty factors and phases: medians over seeds of each seed's median \
+         (duty) and circular mean (phase, cycles behind FR). Gaits: the classified episodes of all \
+         seeds by label.\n\n\
+         | arm | seeds | seeds that trot | seeds dragging a hind foot | gaits (episodes) | duty FR | duty FL | duty RR | duty RL | phase FL | phase RR | phase RL | clearance RR | clearance RL | slip RR | slip RL |\n\
+         |---|---:|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n",
+        crate::gait::SETTLE_S,
+        crate::gait::MIN_DURATION_S,
+        crate::gait::FREQUENCY_RANGE.0,
+        crate::gait::FREQUENCY_RANGE.1,
+        crate::gait::TEMPLATE_TOLERANCE,
+        crate::gait::DRAG_CLEARANCE,
     );
     for a in &arms {
         let rs: Vec<&Row> = find(a, reference)
@@ -453,33 +475,84 @@ pub fn write_tables(cfg: &SensitivityConfig, out: &Path) -> Result<Vec<PathBuf>>
             .filter(|r| !r.gaits.is_empty())
             .collect();
         let n_all = find(a, reference).len();
-        let share = |r: &Row, f: &dyn Fn(&GaitMetrics) -> bool| {
+        let share = |r: &Row, f: &dyn Fn(&GaitAnalysis) -> bool| {
             r.gaits.iter().filter(|m| f(m)).count() as f64 / r.gaits.len() as f64
         };
-        let trots = rs.iter().filter(|r| share(r, &|m| m.trot) >= 0.5).count();
+        let trots = rs
+            .iter()
+            .filter(|r| share(r, &|m| m.is_trot()) >= 0.5)
+            .count();
         let drags = rs
             .iter()
             .filter(|r| share(r, &|m| m.hind_drag) >= 0.5)
             .count();
+        let labels: Vec<String> = crate::gait::Gait::ALL
+            .iter()
+            .filter_map(|g| {
+                let k: usize = rs
+                    .iter()
+                    .map(|r| r.gaits.iter().filter(|m| m.gait == *g).count())
+                    .sum();
+                (k > 0).then(|| format!("{} {k}", g.name()))
+            })
+            .collect();
         let _ = write!(
             gait,
-            "| {a} | {} of {n_all} with gait data | {trots} | {drags} |",
-            rs.len()
+            "| {a} | {} of {n_all} with gait data | {trots} | {drags} | {} |",
+            rs.len(),
+            labels.join(", ")
         );
+        let per_seed_median = |value: &dyn Fn(&GaitAnalysis) -> f64| -> f64 {
+            stats::median(
+                rs.iter()
+                    .map(|r| {
+                        stats::median(
+                            r.gaits
+                                .iter()
+                                .map(value)
+                                .filter(|v| v.is_finite())
+                                .collect(),
+                        )
+                    })
+                    .filter(|v| v.is_finite())
+                    .collect(),
+            )
+        };
         for f in 0..4 {
-            let per_seed: Vec<f64> = rs
-                .iter()
-                .map(|r| stats::median(r.gaits.iter().map(|m| m.duty[f]).collect()))
-                .collect();
-            let _ = write!(gait, " {} |", cell(stats::median(per_seed), 2));
+            let _ = write!(
+                gait,
+                " {} |",
+                cell(per_seed_median(&|m| m.rhythm.duty[f]), 2)
+            );
         }
         for f in 1..4 {
             let per_seed: Vec<f64> = rs
                 .iter()
-                .map(|r| circular_mean(&r.gaits.iter().map(|m| m.phase[f]).collect::<Vec<_>>()))
+                .map(|r| {
+                    circular_mean(
+                        &r.gaits
+                            .iter()
+                            .map(|m| m.rhythm.phase[f])
+                            .collect::<Vec<_>>(),
+                    )
+                })
                 .collect();
             let m = circular_mean(&per_seed);
             let _ = write!(gait, " {} |", cell(m, 2));
+        }
+        for f in [2, 3] {
+            let _ = write!(
+                gait,
+                " {} |",
+                cell(per_seed_median(&|m| m.feet.swing_clearance[f]), 3)
+            );
+        }
+        for f in [2, 3] {
+            let _ = write!(
+                gait,
+                " {} |",
+                cell(per_seed_median(&|m| m.feet.stance_slip[f]), 3)
+            );
         }
         gait.push('\n');
     }
