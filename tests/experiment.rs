@@ -936,7 +936,11 @@ fn sensitivity_repeats_the_final_evaluation_and_names_a_bad_variant() {
         .arg(&variants)
         .output()
         .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     assert_eq!(std::fs::read_to_string(&trained).unwrap(), fresh);
     // A variant that names a key the environment does not have.
     std::fs::write(

@@ -1060,7 +1060,7 @@ fn comparison(by_alg: &BTreeMap<usize, Vec<&JobResults>>) -> (String, String) {
         );
     }
     md.push_str(
-        "\nThe paper's return (~3300) is on ETG-RL's x5 reward scale; compare it with `env.reward.scale: 5` runs, or divide by 5.\n",
+        "\nThe paper's return (~3300) is of the order of ETG-RL's reward x5 (`env.reward.kind: etg`, `scale: 5`), but above what that reward can give: at its 0.6 m/s cap a control step earns at most 1.02 (velocity 0.6, feet 0.12, posture 0.3; energy only subtracts), so a 600-step episode at most 3060. The paper's reward differs from ETG-RL's in a term or a scale it does not print; compare shapes and orders of magnitude, not the levels.\n",
     );
     (md, csv)
 }

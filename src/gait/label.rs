@@ -1,7 +1,8 @@
 //! The gait a rhythm makes. A periodic rhythm in which all four feet step
 //! is named by the template its phases lie closest to (each foot within
 //! `TEMPLATE_TOLERANCE` of the template's lag behind FR); a periodic one
-//! that matches none, or in which a foot does not step, is `other`.
+//! that matches none, in which a foot does not step, or whose feet step at
+//! different rates, is `other`.
 
 use serde::{Deserialize, Serialize};
 
@@ -29,7 +30,8 @@ pub enum Gait {
     /// Four beats, each hind foot followed by the other side's fore foot
     /// (LH, RF, RH, LF).
     WalkDiagonal,
-    /// Periodic, but no template (a gallop, a three-legged gait).
+    /// Periodic, but no template (a gallop, a three-legged gait, feet
+    /// stepping at different rates).
     Other,
     /// Stepping without a steady rhythm.
     Irregular,
@@ -97,7 +99,7 @@ impl Gait {
         if !r.is_periodic() {
             return Gait::Irregular;
         }
-        if stepping < 4 {
+        if stepping < 4 || !r.feet_share_frequency() {
             return Gait::Other;
         }
         Gait::ALL

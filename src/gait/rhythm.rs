@@ -48,6 +48,10 @@ const WINDOW_S: f64 = 2.0;
 const WINDOW_CYCLES: f64 = 3.0;
 /// How far a window's frequency may depart from the record's.
 const WINDOW_REFINE: f64 = 0.15;
+/// How far a stepping foot's own frequency may depart from the common one
+/// for the feet to share a rhythm (a pulse train's first harmonic is its
+/// strongest, so a foot's own peak is its stepping rate).
+pub const FOOT_FREQUENCY_TOLERANCE: f64 = 0.15;
 
 /// The rhythm of one record.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -74,6 +78,10 @@ pub struct Rhythm {
     pub phase_consistency: f64,
     /// Windows analysed (0 when no foot steps).
     pub windows: usize,
+    /// Each stepping foot's own stepping frequency, Hz (null for a foot
+    /// that does not step).
+    #[serde(with = "super::nan_as_null")]
+    pub foot_frequency: [f64; 4],
 }
 
 impl Rhythm {
@@ -83,6 +91,15 @@ impl Rhythm {
         self.swings[f] >= STEPPING_SWINGS_MIN
             && self.duty[f] >= STEPPING_DUTY_MIN
             && self.duty[f] <= STEPPING_DUTY_MAX
+    }
+
+    /// Whether every stepping foot steps at the common frequency (within
+    /// `FOOT_FREQUENCY_TOLERANCE`).
+    pub fn feet_share_frequency(&self) -> bool {
+        (0..4).filter(|&f| self.steps(f)).all(|f| {
+            (self.foot_frequency[f] - self.frequency).abs()
+                <= FOOT_FREQUENCY_TOLERANCE * self.frequency
+        })
     }
 
     /// A periodic rhythm: with phases that hold from window to window and
@@ -155,6 +172,7 @@ pub fn rhythm(contacts: &[[bool; 4]], dt: f64) -> Rhythm {
         regularity: f64::NAN,
         phase_consistency: f64::NAN,
         windows: 0,
+        foot_frequency: [f64::NAN; 4],
     };
     let stepping: Vec<usize> = (0..4).filter(|&f| out.steps(f)).collect();
     if stepping.is_empty() || n < 4 {
@@ -165,6 +183,9 @@ pub fn rhythm(contacts: &[[bool; 4]], dt: f64) -> Rhythm {
     let signals: Vec<Vec<f64>> = stepping.iter().map(|&f| zero_mean(&foot(f)).0).collect();
     let frequency = peak(&signals, dt, lo, hi);
     out.frequency = frequency;
+    for (&f, signal) in stepping.iter().zip(&signals) {
+        out.foot_frequency[f] = peak(std::slice::from_ref(signal), dt, lo, hi);
+    }
 
     let window =
         ((WINDOW_S / dt).ceil() as usize).max((WINDOW_CYCLES / (frequency * dt)).ceil() as usize);

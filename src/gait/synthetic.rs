@@ -118,6 +118,31 @@ fn a_trot_whose_hind_feet_chatter_is_still_a_trot() {
 }
 
 #[test]
+fn feet_stepping_at_different_rates_are_not_a_trot() {
+    // The fore feet at 2 Hz, the hind feet at 6 Hz, each pair in a trot's
+    // phases at its own rate: the 6 Hz harmonic of the fore feet must not
+    // make it one gait.
+    let fore = episode(2.0, [0.0, 0.5, 0.5, 0.0], [0.6; 4], 0.0, 0.0);
+    let hind = episode(6.0, [0.0, 0.5, 0.5, 0.0], [0.5; 4], 0.0, 0.0);
+    let samples: Vec<FootSample> = fore
+        .iter()
+        .zip(&hind)
+        .map(|(a, b)| {
+            let mut s = *a;
+            s.contacts[2] = b.contacts[2];
+            s.contacts[3] = b.contacts[3];
+            s.position[2] = b.position[2];
+            s.position[3] = b.position[3];
+            s
+        })
+        .collect();
+    let a = analyse(&samples, DT).unwrap();
+    assert_eq!(a.gait, Gait::Other, "{a:?}");
+    assert!((a.rhythm.foot_frequency[0] - 2.0).abs() < 0.05, "{a:?}");
+    assert!((a.rhythm.foot_frequency[2] - 6.0).abs() < 0.1, "{a:?}");
+}
+
+#[test]
 fn a_trot_with_the_pairs_a_quarter_cycle_off_is_not_a_trot() {
     // FL and RR 0.3 cycle behind FR instead of 0.5: no template fits.
     let a = analyse(&episode(3.0, [0.0, 0.3, 0.3, 0.0], [0.5; 4], 0.0, 0.0), DT).unwrap();
