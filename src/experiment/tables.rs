@@ -591,10 +591,10 @@ fn held_out_tables(by_alg: &BTreeMap<usize, Vec<&JobResults>>) -> (String, Strin
 /// An eval.csv column, when the row has it.
 type EvalColumn = fn(&EvalRow) -> Option<f64>;
 
-/// Mean over seeds with a bootstrap 95 % band, at the evaluations all seeds
-/// of the group have, of `value` against `x`; None unless every one of
-/// those rows has both.
-fn curve(group: &[&JobResults], value: EvalColumn, x: EvalColumn) -> Option<(Line, Band)> {
+/// Mean over seeds with a bootstrap 95 % band (none for one seed), at the
+/// evaluations all seeds of the group have, of `value` against `x`; None
+/// unless every one of those rows has both.
+fn curve(group: &[&JobResults], value: EvalColumn, x: EvalColumn) -> Option<(Line, Option<Band>)> {
     let n = group.iter().map(|j| j.eval.len()).min().unwrap_or(0);
     let has = |j: &&JobResults| {
         j.eval[..n]
@@ -613,15 +613,31 @@ fn curve(group: &[&JobResults], value: EvalColumn, x: EvalColumn) -> Option<(Lin
             (x, stats::mean(&v), lo, hi)
         })
         .collect();
+    let seeds = match group.len() {
+        1 => "1 seed".to_string(),
+        n => format!("{n} seeds"),
+    };
     Some((
         Line {
-            label: format!("{} ({} seeds)", group[0].algorithm, group.len()),
+            label: format!("{} ({seeds})", group[0].algorithm),
             points: pts.iter().map(|p| (p.0, p.1)).collect(),
         },
-        Band {
+        (group.len() > 1).then(|| Band {
             points: pts.iter().map(|p| (p.0, p.2, p.3)).collect(),
-        },
+        }),
     ))
+}
+
+/// What a curve figure's title says of its band: a 95 % bootstrap band
+/// over seeds, and which arms have none (one seed).
+fn band_note(by_alg: &BTreeMap<usize, Vec<&JobResults>>) -> &'static str {
+    if by_alg.values().all(|g| g.len() > 1) {
+        "mean, 95 % bootstrap band over seeds"
+    } else if by_alg.values().all(|g| g.len() == 1) {
+        "one seed: no band"
+    } else {
+        "mean, 95 % bootstrap band; none for one-seed arms"
+    }
 }
 
 /// Writes tables and figures; returns the files written.
@@ -1071,17 +1087,14 @@ fn figures(by_alg: &BTreeMap<usize, Vec<&JobResults>>, fdir: &Path) -> Result<Ve
     let mut written = Vec::new();
     std::fs::create_dir_all(fdir).map_err(|e| ExperimentError::at(fdir, e))?;
     let panel = |title: &str, x_label: &str, y_label: &str, value: EvalColumn, x: EvalColumn| {
-        let (lines, bands): (Vec<Line>, Vec<Option<Band>>) = by_alg
-            .values()
-            .filter_map(|g| curve(g, value, x))
-            .map(|(l, b)| (l, Some(b)))
-            .unzip();
+        let (lines, bands): (Vec<Line>, Vec<Option<Band>>) =
+            by_alg.values().filter_map(|g| curve(g, value, x)).unzip();
         let mut p = Panel::lines(title, x_label, y_label, lines);
         p.bands = bands;
         p
     };
     let fig3 = panel(
-        "Fig. 3: nominal-start return (mean, 95 % bootstrap band)",
+        &format!("Fig. 3: nominal-start return ({})", band_note(by_alg)),
         "learner steps",
         "episode return",
         |r| Some(r.ret),
@@ -1107,7 +1120,7 @@ fn figures(by_alg: &BTreeMap<usize, Vec<&JobResults>>, fdir: &Path) -> Result<Ve
     written.push(fdir.join("fig3_reward.svg"));
     let success_panels = vec![
         panel(
-            "held-out success (mean, 95 % bootstrap band)",
+            &format!("held-out success ({})", band_note(by_alg)),
             "learner steps",
             "success probability",
             |r| r.held_out_success_rate,
@@ -1129,7 +1142,7 @@ fn figures(by_alg: &BTreeMap<usize, Vec<&JobResults>>, fdir: &Path) -> Result<Ve
     // arm's, or none is drawn).
     let trot_panels = vec![
         panel(
-            "held-out trot success (mean, 95 % bootstrap band)",
+            &format!("held-out trot success ({})", band_note(by_alg)),
             "learner steps",
             "trot success probability",
             |r| r.held_out_trot_success_rate,
