@@ -1113,15 +1113,37 @@ fn the_report_is_one_self_contained_page_with_tables_figures_and_renders() {
         !html.contains("src=\"http") && !html.contains("href=\"http"),
         "nothing fetched"
     );
-    // Six figures, then a snapshot and a GIF per arm.
+    // Six figures, then a snapshot, a GIF and the footfalls per arm.
     let arms = ["eeppo", "ppo", "ppo_fixed_ftg"];
-    assert_eq!(images, 6 + 2 * arms.len());
+    assert_eq!(images, 6 + 3 * arms.len());
+    let stamp = |arm: &str| -> serde_json::Value {
+        serde_json::from_str(
+            &std::fs::read_to_string(exp.join(format!("figures/fig5_{arm}/render.json"))).unwrap(),
+        )
+        .unwrap()
+    };
     for arm in arms {
         assert!(exp
             .join(format!("figures/fig5_{arm}/snapshots.png"))
             .is_file());
-        assert!(html.contains(&format!("{arm} seed ")), "{arm} rendered");
+        // The render is of the seed its caption names.
+        let s = stamp(arm);
+        assert_eq!(s["algorithm"], arm);
+        let caption = format!("{arm} seed {}: ", s["seed"]);
+        assert!(html.contains(&caption), "{caption} in the page");
     }
+    // A render of another seed left in the directory (as the tables step
+    // leaves seed 1's) is redrawn, not captioned with the best seed's name.
+    let best = stamp("eeppo");
+    let mut other = best.clone();
+    other["seed"] = serde_json::json!(best["seed"].as_u64().unwrap() % 10 + 1);
+    std::fs::write(
+        exp.join("figures/fig5_eeppo/render.json"),
+        other.to_string(),
+    )
+    .unwrap();
+    let _ = report();
+    assert_eq!(stamp("eeppo"), best);
     assert!(
         html.matches("<table>").count() >= 4,
         "held-out, tests, Table 1, comparison"

@@ -184,11 +184,69 @@ pub fn evaluate_job(
     Ok(line)
 }
 
-/// Loads the policy, FTG and environment of a job and renders it.
+/// What a render shows, written beside it (`render.json`), so that a page
+/// that captions a render can check that it is the captioned job's.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct RenderStamp {
+    /// The arm (the job directory's parent's name) and the seed.
+    pub algorithm: String,
+    pub seed: u64,
+    /// FNV-1a 64 of the policy's weights, hex: which policy was drawn.
+    pub policy: String,
+}
+
+/// The file a render's stamp is written to.
+pub const RENDER_STAMP: &str = "render.json";
+
+impl RenderStamp {
+    /// The stamp of the job at `job_dir` (RUN_DIR/ALG/seedK) as it stands.
+    pub fn of_job(job_dir: &Path, ckpt: &Path) -> Result<Self> {
+        let name = |p: Option<&Path>| {
+            p.and_then(|p| p.file_name())
+                .map(|n| n.to_string_lossy().to_string())
+                .unwrap_or_default()
+        };
+        let seed_dir = name(Some(job_dir));
+        let seed = seed_dir
+            .strip_prefix("seed")
+            .and_then(|s| s.parse().ok())
+            .ok_or_else(|| {
+                ExperimentError::Invalid(format!(
+                    "{}: not a job directory (RUN_DIR/ALG/seedK)",
+                    job_dir.display()
+                ))
+            })?;
+        let weights = ckpt.join("weights.safetensors");
+        let bytes = std::fs::read(&weights).map_err(|e| ExperimentError::at(&weights, e))?;
+        let mut hash = crate::rl::checkpoint::Fnv1a64::default();
+        hash.update(&bytes);
+        Ok(Self {
+            algorithm: name(job_dir.parent()),
+            seed,
+            policy: hash.hex(),
+        })
+    }
+
+    /// The stamp of the render in `render_dir`, if it has one.
+    pub fn of_render(render_dir: &Path) -> Option<Self> {
+        let text = std::fs::read_to_string(render_dir.join(RENDER_STAMP)).ok()?;
+        serde_json::from_str(&text).ok()
+    }
+
+    /// How frames name what they show.
+    pub fn label(&self) -> String {
+        format!("{} seed {}", self.algorithm, self.seed)
+    }
+}
+
+/// Loads the policy, FTG and environment of a job and renders it; every
+/// frame and snapshot names the arm, the seed and the time, and
+/// `render.json` records which job and policy were drawn.
 pub fn render(path: &Path, out: Option<&Path>) -> Result<Vec<PathBuf>> {
     crate::plot::register_fonts();
     let job = StoredJob::load(path)?;
     let job_dir = job.dir();
+    let stamp = RenderStamp::of_job(&job_dir, &job.ckpt)?;
     let frames = record(&job.cfg.env, &job.a1, job.ftg.clone(), job.policy.as_ref())?;
     let out_dir = out
         .map(Path::to_path_buf)
@@ -212,7 +270,8 @@ pub fn render(path: &Path, out: Option<&Path>) -> Result<Vec<PathBuf>> {
             let camera =
                 View::ThreeQuarter.camera(follow(poses), heading(&frames, k, 20), h, scale);
             let title = format!(
-                "t = {:.2} s, x = {:.2} m",
+                "{}, t = {:.2} s, x = {:.2} m",
+                stamp.label(),
                 (k + 1) as f64 * dt,
                 poses[0].translation.x
             );
@@ -231,12 +290,21 @@ pub fn render(path: &Path, out: Option<&Path>) -> Result<Vec<PathBuf>> {
         let poses = &frames[k];
         for (area, view) in areas.iter().zip([View::Side, View::Rear, View::Top]) {
             let camera = view.camera(follow(poses), heading(&frames, k, 0), h, scale);
-            let title = format!("{}, t = {:.2} s", view.label(), (k + 1) as f64 * dt);
+            let title = format!(
+                "{}: {}, t = {:.2} s",
+                stamp.label(),
+                view.label(),
+                (k + 1) as f64 * dt
+            );
             scene::draw(area, &mesh, poses, &camera, &title)?;
         }
         root.present().map_err(|e| e.to_string())?;
     }
     crate::io::commit_temporary(&snap_tmp, &snap).map_err(|e| io_err(&snap, e))?;
+    let stamp_path = out_dir.join(RENDER_STAMP);
+    let json = serde_json::to_string_pretty(&stamp).map_err(ExperimentError::internal)?;
+    crate::io::write_atomic(&stamp_path, json.as_bytes())
+        .map_err(|e| ExperimentError::at(&stamp_path, e))?;
     Ok(vec![gif, snap])
 }
 

@@ -190,7 +190,8 @@ fn best_per_arm(jobs: &[JobResults]) -> Vec<&JobResults> {
 }
 
 /// Writes the page (default `DIR/index.html`), rendering the best seed of
-/// each arm first where `DIR/figures/fig5_ALG/` has no render yet.
+/// each arm first where `DIR/figures/fig5_ALG/` holds no render of that
+/// very job and policy (`render.json`).
 pub fn write(dir: &Path, out: Option<&Path>) -> Result<PathBuf> {
     let text = crate::io::read_yaml(&dir.join("experiment.yaml"), "experiment file")?;
     let cfg: ExperimentConfig = serde_yaml_ng::from_str(&text).map_err(|e| {
@@ -242,9 +243,14 @@ pub fn write(dir: &Path, out: Option<&Path>) -> Result<PathBuf> {
     for job in best_per_arm(&jobs) {
         let render = dir.join("figures").join(format!("fig5_{}", job.algorithm));
         let snapshots = render.join("snapshots.png");
-        if !snapshots.is_file() {
-            let job_dir = dir.join(&job.algorithm).join(format!("seed{}", job.seed));
-            if !job_dir.join(super::archive::POLICY).is_dir() {
+        let job_dir = dir.join(&job.algorithm).join(format!("seed{}", job.seed));
+        let policy = job_dir.join(super::archive::POLICY);
+        let current = policy.is_dir()
+            && snapshots.is_file()
+            && super::render::RenderStamp::of_render(&render)
+                == Some(super::render::RenderStamp::of_job(&job_dir, &policy)?);
+        if !current {
+            if !policy.is_dir() {
                 // Results stored before final policies were kept.
                 let _ = writeln!(
                     body,
@@ -281,6 +287,30 @@ pub fn write(dir: &Path, out: Option<&Path>) -> Result<PathBuf> {
                 body,
                 "<figure class=\"gif\">{}<figcaption>{}</figcaption></figure>",
                 image(&gif, &caption)?,
+                escape(&caption)
+            );
+        }
+        // Its footfalls (drawn here when `gaitlab tables` has not).
+        let footfalls = dir
+            .join("figures/footfalls")
+            .join(format!("{}_seed{}.png", job.algorithm, job.seed));
+        if !footfalls.is_file() {
+            crate::results::footfalls::job_diagram(
+                &job_dir,
+                &job.algorithm,
+                job.seed,
+                &dir.join("figures"),
+            )?;
+        }
+        if footfalls.is_file() {
+            let caption = format!(
+                "{} seed {}: footfalls of held-out start 0 (stance bars, 2 s)",
+                job.algorithm, job.seed
+            );
+            let _ = writeln!(
+                body,
+                "<figure>{}<figcaption>{}</figcaption></figure>",
+                image(&footfalls, &caption)?,
                 escape(&caption)
             );
         }
