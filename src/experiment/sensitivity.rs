@@ -364,8 +364,8 @@ pub fn write_tables(cfg: &SensitivityConfig, out: &Path) -> Result<Vec<PathBuf>>
         "# Sensitivity of the final policies (no retraining)\n\n\
          Each cell: seeds that succeed (at least half of their held-out starts reach the time limit at \
          >= 0.5 m/s) of seeds, the Wilson 95 % interval of that share, and the mean success rate over seeds; \
-         then, after \"trot\", the same for trot success (a success whose gait is a trot, `gaitlab::gait`). \
-         The first variant is the world the policies were trained in.\n\n| variant |",
+         then, after \"trot\", the same for trot success (a success whose gait is a trot, `gaitlab::gait`); \
+         an arm of one seed is an observation, without an interval. The first variant is the world the policies were trained in.\n\n| variant |",
     );
     for a in &arms {
         let _ = write!(md, " {a} |");
@@ -387,10 +387,15 @@ pub fn write_tables(cfg: &SensitivityConfig, out: &Path) -> Result<Vec<PathBuf>>
             let kt = trotted(&rs);
             let (tlo, thi) = wilson(kt, n, 1.96);
             let tmean = rs.iter().map(|r| r.trot_success_rate).sum::<f64>() / n as f64;
-            let _ = write!(
-                md,
-                " {k}/{n} [{lo:.2}, {hi:.2}] {mean:.2}; trot {kt}/{n} [{tlo:.2}, {thi:.2}] {tmean:.2} |"
-            );
+            if n == 1 {
+                // One seed is an observation: no interval.
+                let _ = write!(md, " {k}/1 {mean:.2}; trot {kt}/1 {tmean:.2} (n = 1) |");
+            } else {
+                let _ = write!(
+                    md,
+                    " {k}/{n} [{lo:.2}, {hi:.2}] {mean:.2}; trot {kt}/{n} [{tlo:.2}, {thi:.2}] {tmean:.2} |"
+                );
+            }
         }
         md.push('\n');
     }
