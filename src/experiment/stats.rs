@@ -183,6 +183,29 @@ pub fn permutation_test(x: &[f64], y: &[f64], max_exact: usize, reps: usize, see
     }
 }
 
+/// Two-sided exact sign-flip test of paired differences: the share of the
+/// 2^n sign assignments whose |mean| is at least the observed one (NaN
+/// for none, or more than 24 differences).
+pub fn sign_flip_test(d: &[f64]) -> f64 {
+    let n = d.len();
+    if n == 0 || n > 24 {
+        return f64::NAN;
+    }
+    let observed = mean(d).abs();
+    let mut count = 0usize;
+    for mask in 0..(1usize << n) {
+        let s: f64 = d
+            .iter()
+            .enumerate()
+            .map(|(i, x)| if mask >> i & 1 == 1 { -x } else { *x })
+            .sum();
+        if (s / n as f64).abs() >= observed * (1.0 - 1e-14) {
+            count += 1;
+        }
+    }
+    count as f64 / (1usize << n) as f64
+}
+
 /// The ways to split n values into groups of k and n - k, C(n, k).
 pub fn splits(n: usize, k: usize) -> f64 {
     binomial(n, k)
@@ -214,6 +237,23 @@ fn for_each_combination(n: usize, k: usize, f: &mut dyn FnMut(&[usize])) {
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn the_sign_flip_test_counts_every_assignment() {
+        // All ten of one sign: only they and their mirror are as extreme.
+        let d = [1.0, 2.0, 0.5, 3.0, 1.0, 1.0, 2.0, 0.1, 4.0, 1.0];
+        assert!((super::sign_flip_test(&d) - 2.0 / 1024.0).abs() < 1e-15);
+        // A symmetric set: every assignment is at least as extreme as 0.
+        assert_eq!(super::sign_flip_test(&[1.0, -1.0]), 1.0);
+        // One of three negative (1, 1, -1; mean 1/3): the assignments with
+        // |sum| >= 1 are all of them but none (sums -3..3 in odd steps).
+        assert_eq!(super::sign_flip_test(&[1.0, 1.0, -1.0]), 1.0);
+        // [3, 1, 1]: the sums are +-5, +-3 (twice each) and +-1; only +-5
+        // reach the observed 5: 2 of 8.
+        let p = super::sign_flip_test(&[3.0, 1.0, 1.0]);
+        assert!((p - 0.25).abs() < 1e-15, "{p}");
+        assert!(super::sign_flip_test(&[]).is_nan());
+    }
+
     use super::*;
 
     #[test]

@@ -671,6 +671,10 @@ pub fn write_all(dir: &Path) -> Result<Vec<PathBuf>> {
         put(tdir.join(format!("{name}.md")), md)?;
         put(tdir.join(format!("{name}.csv")), csv)?;
     }
+    if let Some((md, csv)) = crate::results::es_phases::tables(dir)? {
+        put(tdir.join("es_phases.md"), md)?;
+        put(tdir.join("es_phases.csv"), csv)?;
+    }
     written.extend(figures(&by_alg, &dir.join("figures"))?);
     Ok(written)
 }

@@ -1,12 +1,15 @@
 //! Readers of finished jobs, apart from the runner that makes them
 //! (issue 30's results wing; its first part).
 //!
+//! - `es_phases`: each ES phase against the same seed without ES (the
+//!   suspected mechanism, on the logs);
 //! - `footfalls`: a job's footfall diagram (stance bars of the four feet);
 //! - `rescore`: a finished job's final policy evaluated again under its own
 //!   protocol, its records completed with what later versions measure (the
 //!   gait of every held-out episode), after checking that the evaluation
 //!   reproduces every number already recorded.
 
+pub mod es_phases;
 pub mod footfalls;
 pub mod rescore;
 
