@@ -27,7 +27,9 @@ pub const PAIRS: [(&str, &str); 2] = [("eeppo", "ppo_fixed_ftg"), ("eeppo_reuse"
 /// One evaluation: learner steps, ES steps, held-out mean length.
 type Row = (u64, u64, f64);
 
-fn rows(path: &Path) -> Result<Vec<Row>> {
+/// The rows of an eval.csv; None for records older than the held-out
+/// protocol (no `held_out_length`).
+fn rows(path: &Path) -> Result<Option<Vec<Row>>> {
     let text = std::fs::read_to_string(path).map_err(|e| ExperimentError::at(path, e))?;
     let mut lines = text.lines();
     let header: Vec<&str> = lines.next().unwrap_or("").split(',').collect();
@@ -37,6 +39,9 @@ fn rows(path: &Path) -> Result<Vec<Row>> {
             .position(|h| *h == name)
             .ok_or_else(|| ExperimentError::at(path, format!("no column {name}")))
     };
+    if !header.contains(&"held_out_length") {
+        return Ok(None);
+    }
     let (s, e, l) = (
         col("learner_steps")?,
         col("es_steps")?,
@@ -54,7 +59,8 @@ fn rows(path: &Path) -> Result<Vec<Row>> {
                 get(l)?.parse().map_err(|_| bad())?,
             ))
         })
-        .collect()
+        .collect::<Result<Vec<Row>>>()
+        .map(Some)
 }
 
 /// One seed's comparison.
@@ -141,7 +147,10 @@ pub fn tables(run_dir: &Path) -> Result<Option<(String, String)>> {
             if !(ea.is_file() && eb.is_file() && finished(&ea) && finished(&eb)) {
                 continue;
             }
-            if let Some(s) = compare(&rows(&ea)?, &rows(&eb)?, seed) {
+            let (Some(ra), Some(rb)) = (rows(&ea)?, rows(&eb)?) else {
+                continue;
+            };
+            if let Some(s) = compare(&ra, &rb, seed) {
                 let _ = writeln!(
                     csv,
                     "{arm},{against},{},{},{:.4},{:.4},{:.4},{:.4}",
