@@ -1277,3 +1277,92 @@ fn the_last_es_phase_leaves_ppo_steps_before_the_final_evaluation() {
     );
     let _ = std::fs::remove_dir_all(&d);
 }
+
+/// Issue 26's mechanism test and remedies. The placebo (`es_schedule.apply:
+/// false`: the ES runs, PPO keeps the prior) learns exactly what the
+/// fixed-FTG arm learns, so the ES reaches PPO only through the generator;
+/// `es.method: random` adopts every iteration; `es.margin` adopts less
+/// often than plain `best`; `es_schedule.stop_at_success: 0` stops the ES
+/// after the first evaluation.
+#[test]
+fn the_es_reaches_ppo_only_through_the_generator_and_its_remedies_take() {
+    let d = temp("mechanism");
+    let run_one = |name: &str, alg: &str, extra_es: &str, extra_schedule: &str| -> PathBuf {
+        let file = d.join(format!("{name}.yaml"));
+        let text = tiny(&d.join("results"), 2048, 4096)
+            .replace("name: tiny", &format!("name: {name}"))
+            .replace("[eeppo, sac, eeppo_reuse]", &format!("[{alg}]"))
+            .replace(
+                "  episode_steps: 50\n",
+                &format!("  episode_steps: 50\n{extra_es}"),
+            )
+            .replace(
+                "  iterations: 1\n",
+                &format!("  iterations: 3\n{extra_schedule}"),
+            );
+        std::fs::write(&file, text).unwrap();
+        run(&file);
+        d.join(format!("results/{name}/{alg}/seed3"))
+    };
+    let read = |p: PathBuf| std::fs::read_to_string(p).unwrap();
+    let adopted = |job: &Path| -> Vec<bool> {
+        let es = read(job.join("es.csv"));
+        let mut lines = es.lines();
+        let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+        let col = header.iter().position(|h| *h == "adopted").unwrap();
+        lines
+            .map(|l| l.split(',').nth(col).unwrap() == "true")
+            .collect()
+    };
+    let fixed = run_one("fixed", "ppo_fixed_ftg", "", "");
+    let placebo = run_one("placebo", "eeppo", "", "  apply: false\n");
+    assert!(!adopted(&placebo).is_empty(), "the placebo's ES ran");
+    // Every learning number equal; only the ES's own step count differs.
+    let without_es_steps = |text: String| -> Vec<String> {
+        text.lines()
+            .map(|l| {
+                let mut c: Vec<&str> = l.split(',').collect();
+                c.remove(1);
+                c.join(",")
+            })
+            .collect()
+    };
+    assert_eq!(
+        without_es_steps(read(placebo.join("train.csv"))),
+        without_es_steps(read(fixed.join("train.csv")))
+    );
+    assert_eq!(
+        read(placebo.join("final_episodes.csv")),
+        read(fixed.join("final_episodes.csv"))
+    );
+    let best = adopted(&run_one("best", "eeppo", "", ""));
+    let random = adopted(&run_one("random", "eeppo", "  method: random\n", ""));
+    assert!(random.iter().all(|a| *a) && random.len() == best.len());
+    let strict = adopted(&run_one("strict", "eeppo", "  margin: 10.0\n", ""));
+    assert!(
+        strict.iter().filter(|a| **a).count() < best.iter().filter(|a| **a).count(),
+        "best {best:?}, margin 10 {strict:?}"
+    );
+    let stopped = adopted(&run_one("stopped", "eeppo", "", "  stop_at_success: 0.0\n"));
+    assert!(
+        stopped.len() < best.len(),
+        "{} of {}",
+        stopped.len(),
+        best.len()
+    );
+    // The placebo with an arm that feeds ES episodes to PPO is refused.
+    let file = d.join("bad.yaml");
+    std::fs::write(
+        &file,
+        tiny(&d.join("results"), 2048, 4096)
+            .replace("  iterations: 1\n", "  iterations: 1\n  apply: false\n"),
+    )
+    .unwrap();
+    let out = gaitlab().arg("experiment").arg(&file).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success() && err.contains("es_schedule.apply") && err.contains("eeppo_reuse"),
+        "{err}"
+    );
+    let _ = std::fs::remove_dir_all(&d);
+}

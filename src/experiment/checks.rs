@@ -20,6 +20,7 @@ pub fn es(c: &EsConfig) -> Result<(), String> {
     within("es.sigma", c.sigma, 0.0, 10.0)?;
     within("es.sigma_decay", c.sigma_decay, 0.0, 1.0)?;
     within("es.sigma_min", c.sigma_min, 0.0, 10.0)?;
+    within("es.margin", c.margin, 0.0, 10.0)?;
     within("es.pibb_h", c.pibb_h, 0.0, 1e3)
 }
 

@@ -153,16 +153,38 @@ pub struct EsSchedule {
     /// no end).
     #[serde(skip_serializing_if = "is_zero")]
     pub final_ppo_steps: u64,
+    /// Whether an ES phase's generator replaces the one PPO trains with
+    /// (true, the paper's). false is the placebo of issue 26's mechanism
+    /// test: the ES runs, scores and evolves as usual, with the current
+    /// policy, and PPO keeps the prior generator throughout.
+    #[serde(skip_serializing_if = "is_true")]
+    pub apply: bool,
+    /// No ES phase once the last held-out evaluation's success rate is at
+    /// least this (issue 26's remedy: stop moving the generator under a
+    /// policy that walks); absent: the ES runs to the end.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub stop_at_success: Option<f64>,
 }
 
 fn is_zero(v: &u64) -> bool {
     *v == 0
 }
 
+fn is_true(v: &bool) -> bool {
+    *v
+}
+
 impl EsSchedule {
-    /// Whether an ES phase may start at `steps` of a `total`-step job.
-    pub fn allows_phase_at(&self, steps: u64, total: u64) -> bool {
-        self.final_ppo_steps == 0 || steps.saturating_add(self.final_ppo_steps) <= total
+    /// Whether an ES phase may start at `steps` of a `total`-step job,
+    /// after an evaluation with held-out success `success` (None: none yet).
+    pub fn allows_phase_at(&self, steps: u64, total: u64, success: Option<f64>) -> bool {
+        let before_end =
+            self.final_ppo_steps == 0 || steps.saturating_add(self.final_ppo_steps) <= total;
+        let still_learning = match (self.stop_at_success, success) {
+            (Some(threshold), Some(s)) => s < threshold,
+            _ => true,
+        };
+        before_end && still_learning
     }
 }
 
@@ -173,6 +195,8 @@ impl Default for EsSchedule {
             iterations: 10,
             start_steps: 0,
             final_ppo_steps: 0,
+            apply: true,
+            stop_at_success: None,
         }
     }
 }
@@ -528,6 +552,22 @@ impl ExperimentConfig {
             return Err(ExperimentError::Invalid(
                 "es_schedule.every_steps must be >= 1".into(),
             ));
+        }
+        if let Some(t) = self.es_schedule.stop_at_success {
+            if !(0.0..=1.0).contains(&t) {
+                return Err(ExperimentError::Invalid(format!(
+                    "es_schedule.stop_at_success must be in [0, 1] (a held-out success rate), got {t}"
+                )));
+            }
+        }
+        if !self.es_schedule.apply {
+            if let Some(a) = self.algorithms.iter().find(|a| a.reuses_es_experience()) {
+                return Err(ExperimentError::Invalid(format!(
+                    "es_schedule.apply: false (the placebo) with {}: its ES episodes would be \
+                     rolled in a generator PPO never trains with; use a non-reuse arm",
+                    a.name()
+                )));
+            }
         }
         self.env.validate().map_err(|e| format!("env: {e}"))?;
         self.ftg.validate().map_err(|e| format!("ftg: {e}"))?;

@@ -401,7 +401,11 @@ impl<'a> JobRun<'a> {
             return Ok(());
         }
         state.next_es += cfg.es_schedule.every_steps;
-        if !cfg.es_schedule.allows_phase_at(steps, self.total_steps) {
+        let last_success = state.eval_rows.last().map(|r| r.held_out.success_rate);
+        if !cfg
+            .es_schedule
+            .allows_phase_at(steps, self.total_steps, last_success)
+        {
             return Ok(());
         }
         let reuse = algorithm.reuses_es_experience();
@@ -448,7 +452,10 @@ impl<'a> JobRun<'a> {
                         .flat_map(|t| t.iter().map(|v| v.abs()))
                         .fold(0.0, f64::max),
                 });
-                state.ftg = Some(ftg);
+                // The placebo (`es_schedule.apply: false`) keeps the prior.
+                if cfg.es_schedule.apply {
+                    state.ftg = Some(ftg);
+                }
                 winner = episode;
             }
         }

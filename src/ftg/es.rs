@@ -26,6 +26,11 @@ pub enum EsMethod {
     Best,
     /// PI^BB: theta += sum_k p_k eps_k, p_k ~ exp(h (F_k - F_min)/(F_max - F_min)).
     Pibb,
+    /// No selection: the first sample is adopted whatever it scores, so
+    /// the generator drifts as much as the ES moves it but at random (issue
+    /// 26's control for the non-stationarity: a moving generator without
+    /// the ES's choice). The samples are still scored and logged.
+    Random,
 }
 
 /// ES settings. Defaults: the paper's 50 samples an iteration; noise as
@@ -51,10 +56,19 @@ pub struct EsConfig {
     /// one keeps a candidate that only suits one start from being adopted.
     #[serde(default = "one")]
     pub starts: usize,
+    /// `best` adopts a sample only when it beats the current generator by
+    /// this share of the current score's magnitude (issue 26's remedy;
+    /// paper and ETG-RL: 0, any improvement).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub margin: f64,
 }
 
 fn one() -> usize {
     1
+}
+
+fn is_zero(v: &f64) -> bool {
+    *v == 0.0
 }
 
 impl Default for EsConfig {
@@ -69,6 +83,7 @@ impl Default for EsConfig {
             episode_steps: 600,
             threads: 2,
             starts: 1,
+            margin: 0.0,
         }
     }
 }
@@ -345,7 +360,7 @@ impl Es {
         let mut winner = Some(0);
         match self.config.method {
             EsMethod::Best => {
-                if best > current {
+                if best > current + self.config.margin * current.abs() {
                     for (t, d) in self.theta.iter_mut().zip(&eps[best_i]) {
                         t[0] += d[0];
                         t[1] += d[1];
@@ -353,6 +368,14 @@ impl Es {
                     adopted = true;
                     winner = Some(best_i + 1);
                 }
+            }
+            EsMethod::Random => {
+                for (t, d) in self.theta.iter_mut().zip(&eps[0]) {
+                    t[0] += d[0];
+                    t[1] += d[1];
+                }
+                adopted = true;
+                winner = Some(1);
             }
             EsMethod::Pibb => {
                 winner = None;
