@@ -866,19 +866,22 @@ fn sensitivity_repeats_the_final_evaluation_and_names_a_bad_variant() {
     )
     .unwrap();
     let exp = d.join("results/tiny");
-    let out = gaitlab()
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .arg("sensitivity")
-        .arg(&exp)
-        .arg("--file")
-        .arg(&variants)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let sensitivity = || {
+        let out = gaitlab()
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .arg("sensitivity")
+            .arg(&exp)
+            .arg("--file")
+            .arg(&variants)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    };
+    sensitivity();
     let csv = std::fs::read_to_string(exp.join("sensitivity/sensitivity.csv")).unwrap();
     assert_eq!(csv.lines().count(), 1 + 2 * 3, "{csv}");
     // `trained` is the job's own final held-out evaluation, episode for episode.
@@ -928,19 +931,7 @@ fn sensitivity_repeats_the_final_evaluation_and_names_a_bad_variant() {
     old["gaits"] = serde_json::json!([{"duty": [0.5, 0.5, 0.5, 0.5], "phase": [0.0, 0.5, 0.5, 0.0],
         "frequency": 2.0, "trot": true, "hind_drag": false}]);
     std::fs::write(&trained, old.to_string()).unwrap();
-    let out = gaitlab()
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .arg("sensitivity")
-        .arg(&exp)
-        .arg("--file")
-        .arg(&variants)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    sensitivity();
     assert_eq!(std::fs::read_to_string(&trained).unwrap(), fresh);
     // A variant that names a key the environment does not have.
     std::fs::write(

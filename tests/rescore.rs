@@ -107,13 +107,17 @@ fn a_record_the_policy_does_not_reproduce_is_refused_and_kept() {
     let doctored = lines.join("\n") + "\n";
     std::fs::write(job.join("final_episodes.csv"), &doctored).unwrap();
     let record = std::fs::read(job.join("final.json")).unwrap();
-    let out = gaitlab()
-        .arg("rescore")
-        .arg(d.join("results/tiny"))
-        .output()
-        .unwrap();
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert!(!out.status.success());
+    // Rescoring that fails: its message.
+    let refused = || {
+        let out = gaitlab()
+            .arg("rescore")
+            .arg(d.join("results/tiny"))
+            .output()
+            .unwrap();
+        assert!(!out.status.success());
+        String::from_utf8_lossy(&out.stderr).to_string()
+    };
+    let err = refused();
     assert!(
         err.contains("seed2")
             && err.contains("final_episodes.csv line 3")
@@ -127,7 +131,7 @@ fn a_record_the_policy_does_not_reproduce_is_refused_and_kept() {
     assert_eq!(std::fs::read(job.join("final.json")).unwrap(), record);
     assert!(!job.join("final_footfalls.csv").exists());
     // A changed final.json value is refused too, naming the key.
-    strip_gaits_episodes_only(&job, &episodes);
+    std::fs::write(job.join("final_episodes.csv"), &episodes).unwrap();
     let mut v: serde_json::Value = serde_json::from_slice(&record).unwrap();
     v["held_out"]["mean_speed"] = serde_json::json!(9.5);
     std::fs::write(
@@ -135,19 +139,7 @@ fn a_record_the_policy_does_not_reproduce_is_refused_and_kept() {
         serde_json::to_string_pretty(&v).unwrap(),
     )
     .unwrap();
-    let out = gaitlab()
-        .arg("rescore")
-        .arg(d.join("results/tiny"))
-        .output()
-        .unwrap();
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert!(
-        !out.status.success() && err.contains("final.json.held_out.mean_speed"),
-        "{err}"
-    );
+    let err = refused();
+    assert!(err.contains("final.json.held_out.mean_speed"), "{err}");
     let _ = std::fs::remove_dir_all(&d);
-}
-
-fn strip_gaits_episodes_only(job: &Path, episodes: &str) {
-    std::fs::write(job.join("final_episodes.csv"), episodes).unwrap();
 }

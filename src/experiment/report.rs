@@ -169,6 +169,18 @@ fn image(path: &Path, alt: &str) -> Result<String> {
     ))
 }
 
+/// Appends an embedded image with its caption (`attributes` on the
+/// figure element, e.g. ` class="gif"`).
+fn figure(body: &mut String, path: &Path, caption: &str, attributes: &str) -> Result<()> {
+    let _ = writeln!(
+        body,
+        "<figure{attributes}>{}<figcaption>{}</figcaption></figure>",
+        image(path, caption)?,
+        escape(caption)
+    );
+    Ok(())
+}
+
 /// The seed of each arm shown walking: the most held-out starts reached,
 /// then the farthest.
 fn best_per_arm(jobs: &[JobResults]) -> Vec<&JobResults> {
@@ -231,12 +243,7 @@ pub fn write(dir: &Path, out: Option<&Path>) -> Result<PathBuf> {
     for (stem, title) in FIGURES {
         let png = dir.join("figures").join(format!("{stem}.png"));
         if png.is_file() {
-            let _ = writeln!(
-                body,
-                "<figure>{}<figcaption>{}</figcaption></figure>",
-                image(&png, title)?,
-                escape(title)
-            );
+            figure(&mut body, &png, title, "")?;
         }
     }
     body.push_str("</section>\n<section><h2>The gait (Fig. 5)</h2>\n");
@@ -271,24 +278,14 @@ pub fn write(dir: &Path, out: Option<&Path>) -> Result<PathBuf> {
             h.episodes,
             h.mean_speed
         );
-        let _ = writeln!(
-            body,
-            "<figure>{}<figcaption>{}</figcaption></figure>",
-            image(&snapshots, &caption)?,
-            escape(&caption)
-        );
+        figure(&mut body, &snapshots, &caption, "")?;
         let gif = render.join("walk.gif");
         if gif.is_file() {
             let caption = format!(
                 "{} seed {} walking (nominal start)",
                 job.algorithm, job.seed
             );
-            let _ = writeln!(
-                body,
-                "<figure class=\"gif\">{}<figcaption>{}</figcaption></figure>",
-                image(&gif, &caption)?,
-                escape(&caption)
-            );
+            figure(&mut body, &gif, &caption, " class=\"gif\"")?;
         }
         // Its footfalls (drawn here when `gaitlab tables` has not).
         let footfalls = dir
@@ -307,12 +304,7 @@ pub fn write(dir: &Path, out: Option<&Path>) -> Result<PathBuf> {
                 "{} seed {}: footfalls of held-out start 0 (stance bars, 2 s)",
                 job.algorithm, job.seed
             );
-            let _ = writeln!(
-                body,
-                "<figure>{}<figcaption>{}</figcaption></figure>",
-                image(&footfalls, &caption)?,
-                escape(&caption)
-            );
+            figure(&mut body, &footfalls, &caption, "")?;
         }
     }
     body.push_str("</section>\n");
