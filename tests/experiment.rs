@@ -1357,3 +1357,45 @@ fn the_es_reaches_ppo_only_through_the_generator_and_its_remedies_take() {
     );
     let _ = std::fs::remove_dir_all(&d);
 }
+
+/// Off a terminal (here stderr is a pipe) a run prints plain progress
+/// lines, not nothing until the end: each job's first update, then one
+/// every 30 s, and its end with the held-out success.
+#[test]
+fn off_a_terminal_progress_is_printed_as_plain_lines() {
+    let d = temp("plain");
+    let file = d.join("tiny.yaml");
+    let text =
+        tiny(&d.join("results"), 1024, 4096).replace("[eeppo, sac, eeppo_reuse]", "[eeppo, sac]");
+    std::fs::write(&file, text).unwrap();
+    let out = gaitlab().arg("experiment").arg(&file).output().unwrap();
+    assert!(out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    for job in ["eeppo/seed3", "sac/seed3"] {
+        let lines: Vec<&str> = err
+            .lines()
+            .filter(|l| l.starts_with(&format!("{job}: ")))
+            .collect();
+        assert!(
+            lines
+                .iter()
+                .any(|l| l.contains("/1024 learner steps,") && l.contains("steps/s, ETA")),
+            "{job}: {err}"
+        );
+        assert!(
+            lines.last().is_some_and(|l| l.contains("done: held-out success")
+                && l.contains("trot success")),
+            "{job}: {err}"
+        );
+    }
+    // The ES's steps are shown for the job that has an ES only.
+    assert!(err
+        .lines()
+        .any(|l| l.starts_with("eeppo/seed3: ") && l.contains("ES steps")));
+    assert!(
+        !err.lines()
+            .any(|l| l.starts_with("sac/seed3: ") && l.contains("ES steps")),
+        "{err}"
+    );
+    let _ = std::fs::remove_dir_all(&d);
+}

@@ -24,6 +24,96 @@ fn bar(multi: &MultiProgress, job: &Job, total: u64) -> ProgressBar {
     b
 }
 
+/// Seconds between two plain progress lines of a job off a terminal.
+pub const PLAIN_EVERY_S: u64 = 30;
+
+/// A job's progress: its bar on a terminal; when stderr is not one (a log
+/// file, a Slurm task), where the bars draw nothing, a plain line on stderr
+/// at the first update, every `PLAIN_EVERY_S` seconds and at the end: the
+/// job, its learner steps, the steps per second of this process, the time
+/// left at that rate, and the bar's message (the training episodes, the
+/// last held-out evaluation).
+pub struct JobProgress {
+    bar: ProgressBar,
+    id: String,
+    total: u64,
+    plain: Option<Mutex<PlainState>>,
+}
+
+struct PlainState {
+    started: std::time::Instant,
+    first_steps: Option<u64>,
+    last_line: Option<std::time::Instant>,
+}
+
+impl JobProgress {
+    fn new(bar: ProgressBar, job: &Job, total: u64) -> Self {
+        use std::io::IsTerminal as _;
+        let plain = (!std::io::stderr().is_terminal()).then(|| {
+            Mutex::new(PlainState {
+                started: std::time::Instant::now(),
+                first_steps: None,
+                last_line: None,
+            })
+        });
+        Self {
+            bar,
+            id: job.id(),
+            total,
+            plain,
+        }
+    }
+
+    /// The plain line of a job off a terminal (nothing on one).
+    fn line(&self, text: &str) {
+        if self.plain.is_some() {
+            eprintln!("{}: {text}", self.id);
+        }
+    }
+
+    fn finish(&self, message: String) {
+        self.line(&message);
+        self.bar.finish_with_message(message);
+    }
+
+    fn abandon(&self, message: String) {
+        self.line(&message);
+        self.bar.abandon_with_message(message);
+    }
+}
+
+impl super::trainer::Progress for JobProgress {
+    fn update(&self, learner_steps: u64, message: String) {
+        if let Some(plain) = &self.plain {
+            let mut p = plain.lock().unwrap_or_else(|e| e.into_inner());
+            let now = std::time::Instant::now();
+            let first = *p.first_steps.get_or_insert(learner_steps);
+            let due = p
+                .last_line
+                .is_none_or(|t| now.duration_since(t).as_secs() >= PLAIN_EVERY_S);
+            if due {
+                p.last_line = Some(now);
+                let seconds = now.duration_since(p.started).as_secs_f64();
+                let rate = (learner_steps - first) as f64 / seconds.max(1e-9);
+                let eta = if rate > 0.0 {
+                    let left = self.total.saturating_sub(learner_steps) as f64 / rate;
+                    format!("{:.0} min", left / 60.0)
+                } else {
+                    "unknown".into()
+                };
+                eprintln!(
+                    "{}: {learner_steps}/{} learner steps, {rate:.0} steps/s, ETA {eta}; {}",
+                    self.id,
+                    self.total,
+                    message.split_whitespace().collect::<Vec<_>>().join(" ")
+                );
+            }
+        }
+        self.bar.set_position(learner_steps);
+        self.bar.set_message(message);
+    }
+}
+
 /// How `run_jobs` runs.
 #[derive(Debug, Clone, Default)]
 pub struct RunOptions {
@@ -92,7 +182,8 @@ pub fn run_jobs(
                 if i >= jobs.len() {
                     break;
                 }
-                let b = bar(&multi, &jobs[i], cfg.total_steps_for(jobs[i].algorithm));
+                let total = cfg.total_steps_for(jobs[i].algorithm);
+                let b = JobProgress::new(bar(&multi, &jobs[i], total), &jobs[i], total);
                 // Each job's learner splits its work on a pool of its own.
                 let r = rayon::ThreadPoolBuilder::new()
                     .num_threads(threads)
@@ -102,14 +193,17 @@ pub fn run_jobs(
                         pool.install(|| run_job(cfg, jobs[i], threads, options.restart, &b))
                     });
                 match &r {
-                    Ok(rec) => b.finish_with_message(format!(
-                        "done: eval return {:.1}, {:.2} m/s, {} steps{}",
-                        rec.evaluation.episode_return,
-                        rec.evaluation.speed,
-                        rec.evaluation.length,
-                        if rec.evaluation.fell { ", fell" } else { "" }
-                    )),
-                    Err(e) => b.abandon_with_message(format!("failed: {e}")),
+                    Ok(rec) => {
+                        let h = &rec.held_out;
+                        let trot = h
+                            .trot_success_rate
+                            .map_or(String::new(), |t| format!(", trot success {t:.2}"));
+                        b.finish(format!(
+                            "done: held-out success {:.2}{trot} of {} starts, {:.2} m/s, return {:.1}",
+                            h.success_rate, h.episodes, h.mean_speed, h.mean_return
+                        ))
+                    }
+                    Err(e) => b.abandon(format!("failed: {e}")),
                 }
                 results.lock().unwrap_or_else(|p| p.into_inner())[i] = Some(r);
             });

@@ -377,11 +377,25 @@ impl<'a> JobRun<'a> {
                     })
                     .collect(),
             };
+            // What the last held-out evaluation said, and the ES's steps for
+            // a job that has an ES.
+            let held_out = state.eval_rows.last().map_or(String::new(), |r| {
+                let trot = r
+                    .held_out
+                    .trot_success_rate
+                    .map_or(String::new(), |t| format!(", trot {t:.2}"));
+                format!("  held-out success {:.2}{trot}", r.held_out.success_rate)
+            });
+            let es = if state.es.is_some() {
+                format!("  ES steps {}", state.es_steps)
+            } else {
+                String::new()
+            };
             progress.update(
                 steps,
                 format!(
-                    "return {:8.1}  speed {:5.2} m/s  ES steps {}",
-                    row.mean_return, row.mean_speed, state.es_steps
+                    "return {:8.1}  speed {:5.2} m/s{es}{held_out}",
+                    row.mean_return, row.mean_speed
                 ),
             );
             state.train_rows.push(row);
