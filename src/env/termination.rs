@@ -1,7 +1,8 @@
 //! When an episode ends: the fall rules (ETG-RL's MonitorEnv.terminate),
 //! each a setting of `TerminationConfig`, and the reasons an episode ends.
-//! Adding a rule is a setting, an `EndReason` and a check in this file (and
-//! the reason's name in `experiment::evaluation::end_name`).
+//! Adding a rule is a setting, an `EndReason` (with its place in
+//! `EndReason::ALL` and its `name`) and a check, all in this file; every
+//! table and CSV takes the reasons from `EndReason::ALL`.
 
 use serde::{Deserialize, Serialize};
 
@@ -53,6 +54,30 @@ pub enum EndReason {
     Stuck,
     /// The 600-step limit: a truncation, not a termination.
     TimeLimit,
+}
+
+impl EndReason {
+    /// Every end reason, in table order.
+    pub const ALL: [EndReason; 6] = [
+        EndReason::Tilt,
+        EndReason::BaseTooLow,
+        EndReason::FootAboveBase,
+        EndReason::Yaw,
+        EndReason::Stuck,
+        EndReason::TimeLimit,
+    ];
+
+    /// The name written in tables and CSV files.
+    pub fn name(self) -> &'static str {
+        match self {
+            EndReason::Tilt => "tilt",
+            EndReason::BaseTooLow => "base_too_low",
+            EndReason::FootAboveBase => "foot_above_base",
+            EndReason::Yaw => "heading",
+            EndReason::Stuck => "stuck",
+            EndReason::TimeLimit => "time_limit",
+        }
+    }
 }
 
 /// The fall rules that look at one instant (ETG-RL's MonitorEnv.terminate

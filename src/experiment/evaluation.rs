@@ -113,28 +113,10 @@ pub fn seed_succeeds(success_rate: f64) -> bool {
     success_rate >= 0.5
 }
 
-/// The name of an end reason, as written in the tables and CSV files.
+/// The name of an episode's end (`EndReason::name`; "none": not ended).
 pub fn end_name(end: Option<EndReason>) -> &'static str {
-    match end {
-        Some(EndReason::Tilt) => "tilt",
-        Some(EndReason::BaseTooLow) => "base_too_low",
-        Some(EndReason::FootAboveBase) => "foot_above_base",
-        Some(EndReason::Yaw) => "heading",
-        Some(EndReason::Stuck) => "stuck",
-        Some(EndReason::TimeLimit) => "time_limit",
-        None => "none",
-    }
+    end.map_or("none", EndReason::name)
 }
-
-/// Every end reason, in table order.
-pub const END_REASONS: [&str; 6] = [
-    "tilt",
-    "base_too_low",
-    "foot_above_base",
-    "heading",
-    "stuck",
-    "time_limit",
-];
 
 /// The held-out evaluation of one policy.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
@@ -146,7 +128,7 @@ pub struct HeldOutSummary {
     pub mean_length: f64,
     pub mean_speed: f64,
     pub mean_distance: f64,
-    /// Episodes per end reason (`END_REASONS`).
+    /// Episodes per end reason (`EndReason::ALL`).
     pub end_reasons: BTreeMap<String, usize>,
     /// Share of the episodes that are trot successes (`trot_success`);
     /// absent in records made before gaits were classified.
@@ -162,8 +144,10 @@ impl HeldOutSummary {
     pub fn of(episodes: &[EvalSummary], seed: u64, min_speed: f64) -> Self {
         let n = episodes.len().max(1) as f64;
         let mean = |f: &dyn Fn(&EvalSummary) -> f64| episodes.iter().map(f).sum::<f64>() / n;
-        let mut end_reasons: BTreeMap<String, usize> =
-            END_REASONS.iter().map(|r| (r.to_string(), 0)).collect();
+        let mut end_reasons: BTreeMap<String, usize> = EndReason::ALL
+            .iter()
+            .map(|r| (r.name().to_string(), 0))
+            .collect();
         for e in episodes {
             *end_reasons.entry(e.end.clone()).or_default() += 1;
         }
@@ -200,7 +184,7 @@ pub struct EvalSummary {
     pub length: usize,
     /// Ended by a termination (any rule), not the time limit.
     pub fell: bool,
-    /// Why it ended (`END_REASONS`).
+    /// Why it ended (`EndReason::ALL`).
     #[serde(default)]
     pub end: String,
     pub distance: f64,

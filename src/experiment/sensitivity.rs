@@ -20,11 +20,11 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use super::evaluation::{
-    evaluate_from, held_out_starts, per_start, success, trot_success, EvalSummary, END_REASONS,
+    evaluate_from, held_out_starts, per_start, success, trot_success, EvalSummary,
 };
 use super::render::StoredJob;
 use super::stats::{self, fisher_exact, wilson};
-use crate::env::EnvConfig;
+use crate::env::{EndReason, EnvConfig};
 use crate::gait::{GaitAnalysis, FEET};
 
 /// A sensitivity file.
@@ -172,8 +172,10 @@ fn run_one(job: &StoredJob, variant: &Variant, starts: usize, threads: usize) ->
         evaluate_from(&env, &job.a1, job.ftg.clone(), job.policy.as_ref(), start).map(|r| r.0)
     })?;
     let n = results.len().max(1) as f64;
-    let mut end_reasons: BTreeMap<String, usize> =
-        END_REASONS.iter().map(|r| (r.to_string(), 0)).collect();
+    let mut end_reasons: BTreeMap<String, usize> = EndReason::ALL
+        .iter()
+        .map(|r| (r.name().to_string(), 0))
+        .collect();
     for e in &results {
         *end_reasons.entry(e.end.clone()).or_default() += 1;
     }
@@ -319,7 +321,7 @@ pub fn write_tables(cfg: &SensitivityConfig, out: &Path) -> Result<Vec<PathBuf>>
     for f in &FEET[1..] {
         let _ = write!(csv, ",phase_{f}");
     }
-    for r in END_REASONS {
+    for r in EndReason::ALL.map(EndReason::name) {
         let _ = write!(csv, ",ends_{r}");
     }
     csv.push('\n');
@@ -354,7 +356,7 @@ pub fn write_tables(cfg: &SensitivityConfig, out: &Path) -> Result<Vec<PathBuf>>
             let p: Vec<f64> = r.gaits.iter().map(|m| m.rhythm.phase[f]).collect();
             let _ = write!(csv, ",{}", cell(circular_mean(&p), 4));
         }
-        for e in END_REASONS {
+        for e in EndReason::ALL.map(EndReason::name) {
             let _ = write!(csv, ",{}", r.end_reasons.get(e).copied().unwrap_or(0));
         }
         csv.push('\n');

@@ -7,9 +7,10 @@ use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use super::evaluation::{seed_succeeds, END_REASONS};
+use super::evaluation::seed_succeeds;
 use super::stats;
 use super::trainer::{FinalRecord, FINAL};
+use crate::env::EndReason;
 use crate::io::write_atomic;
 use crate::plot::{save_panels, Band, Line, Panel};
 
@@ -438,7 +439,7 @@ fn held_out_tables(by_alg: &BTreeMap<usize, Vec<&JobResults>>) -> (String, Strin
     let mut csv = String::from(
         "algorithm,seeds,starts,seeds_succeeded,seed_success_low,seed_success_high,success_mean,success_sd,success_iqm,success_iqm_low,success_iqm_high,seeds_trotting,seed_trot_low,seed_trot_high,trot_success_mean,trot_success_sd,return_mean,return_sd,return_iqm,return_iqm_low,return_iqm_high,speed_mean,speed_sd",
     );
-    for r in END_REASONS {
+    for r in EndReason::ALL.map(EndReason::name) {
         csv.push_str(&format!(",ends_{r}"));
     }
     csv.push_str(",nominal_succeeded\n");
@@ -462,7 +463,8 @@ fn held_out_tables(by_alg: &BTreeMap<usize, Vec<&JobResults>>) -> (String, Strin
         let (plo, phi) = interval(&p, stats::iqm);
         let (rlo, rhi) = interval(&ret, stats::iqm);
         let starts = g[0].record.held_out.episodes;
-        let mut ends: BTreeMap<&str, usize> = END_REASONS.iter().map(|r| (*r, 0)).collect();
+        let mut ends: BTreeMap<&str, usize> =
+            EndReason::ALL.iter().map(|r| (r.name(), 0)).collect();
         for j in g {
             for (r, c) in &j.record.held_out.end_reasons {
                 if let Some(e) = ends.get_mut(r.as_str()) {
@@ -525,8 +527,8 @@ fn held_out_tables(by_alg: &BTreeMap<usize, Vec<&JobResults>>) -> (String, Strin
             csv,
             "{alg},{n},{starts},{k},{lo:.6},{hi:.6},{pm:.6},{psd:.6},{piqm:.6},{plo:.6},{phi:.6},{trot_csv},{rm:.6},{rsd:.6},{riqm:.6},{rlo:.6},{rhi:.6},{sm:.6},{ssd:.6}",
         );
-        // In END_REASONS order, as the header names them.
-        for r in END_REASONS {
+        // In `EndReason::ALL` order, as the header names them.
+        for r in EndReason::ALL.map(EndReason::name) {
             let _ = write!(csv, ",{}", ends[r]);
         }
         let _ = writeln!(csv, ",{nominal}");

@@ -17,11 +17,11 @@ use serde::{Deserialize, Serialize};
 
 use super::config::{Algorithm, ExperimentConfig, Job};
 use super::evaluation::{
-    end_name, episodes_csv, es_start, evaluate_protocol, first_held_out_footfalls, terms_csv,
-    trajectory_csv, EvalSummary, HeldOutSummary, END_REASONS, EPISODES_HEADER,
+    episodes_csv, es_start, evaluate_protocol, first_held_out_footfalls, terms_csv, trajectory_csv,
+    EvalSummary, HeldOutSummary, EPISODES_HEADER,
 };
 use crate::env::rl_adapter::GaitVecEnv;
-use crate::env::{TrajectoryGenerator, OBS_DIM};
+use crate::env::{EndReason, TrajectoryGenerator, OBS_DIM};
 use crate::ftg::es::Es;
 use crate::ftg::Ftg;
 use crate::io::write_atomic;
@@ -52,7 +52,7 @@ pub struct TrainRow {
     pub mean_return: f64,
     pub mean_speed: f64,
     pub falls: usize,
-    /// Training episodes per end reason (`END_REASONS`).
+    /// Training episodes per end reason (`EndReason::ALL`).
     #[serde(default)]
     pub ends: std::collections::BTreeMap<String, usize>,
 }
@@ -369,11 +369,11 @@ impl<'a> JobRun<'a> {
                 mean_return: eps.iter().map(|e| e.episode_return).sum::<f64>() / n,
                 mean_speed: eps.iter().map(|e| e.mean_speed).sum::<f64>() / n,
                 falls: eps.iter().filter(|e| e.fell).count(),
-                ends: END_REASONS
+                ends: EndReason::ALL
                     .iter()
                     .map(|r| {
-                        let n = eps.iter().filter(|e| end_name(Some(e.end)) == *r).count();
-                        (r.to_string(), n)
+                        let n = eps.iter().filter(|e| e.end == *r).count();
+                        (r.name().to_string(), n)
                     })
                     .collect(),
             };
@@ -681,7 +681,7 @@ fn write_logs(dir: &Path, state: &JobState, min_speed: f64) -> Result<()> {
     let mut eval = String::from(
         "learner_steps,es_steps,total_env_steps,held_out_episodes,held_out_success_rate,held_out_trot_success_rate,held_out_return,held_out_length,held_out_speed,held_out_distance",
     );
-    for r in END_REASONS {
+    for r in EndReason::ALL.map(EndReason::name) {
         eval.push_str(&format!(",ends_{r}"));
     }
     eval.push_str(",return,length,fell,distance,speed,roll_std,roll_mean,roll_max,roll_min,pitch_std,pitch_mean,pitch_max,pitch_min\n");
@@ -701,7 +701,7 @@ fn write_logs(dir: &Path, state: &JobState, min_speed: f64) -> Result<()> {
             h.mean_speed,
             h.mean_distance
         ));
-        for reason in END_REASONS {
+        for reason in EndReason::ALL.map(EndReason::name) {
             eval.push_str(&format!(
                 ",{}",
                 h.end_reasons.get(reason).copied().unwrap_or(0)
@@ -727,7 +727,7 @@ fn write_logs(dir: &Path, state: &JobState, min_speed: f64) -> Result<()> {
     write_atomic(&dir.join("eval.csv"), eval.as_bytes())
         .map_err(|e| ExperimentError::at(&dir.join("eval.csv"), e))?;
     let mut train = String::from("learner_steps,es_steps,episodes,mean_return,mean_speed,falls");
-    for r in END_REASONS {
+    for r in EndReason::ALL.map(EndReason::name) {
         train.push_str(&format!(",ends_{r}"));
     }
     train.push('\n');
@@ -736,7 +736,7 @@ fn write_logs(dir: &Path, state: &JobState, min_speed: f64) -> Result<()> {
             "{},{},{},{:.6},{:.6},{}",
             r.learner_steps, r.es_steps, r.episodes, r.mean_return, r.mean_speed, r.falls
         ));
-        for reason in END_REASONS {
+        for reason in EndReason::ALL.map(EndReason::name) {
             train.push_str(&format!(",{}", r.ends.get(reason).copied().unwrap_or(0)));
         }
         train.push('\n');

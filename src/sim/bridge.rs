@@ -2,7 +2,7 @@
 //!
 //! These plain structs are the whole interface: Rust fills them from the
 //! engine settings and the parsed URDF, C++ turns them into Bullet objects.
-//! Higher-level, documented types live in `engine.rs`, `model.rs`, `world.rs`.
+//! Higher-level, documented types live in `engine.rs`, `urdf.rs`, `world.rs`.
 
 #[cxx::bridge(namespace = "gaitlab")]
 pub mod ffi {
