@@ -1035,6 +1035,8 @@ fn a_job_never_resumes_or_reports_under_changed_settings() {
     // What only decides where jobs run may change.
     std::fs::write(&file, text.replace("parallel_jobs: 2", "parallel_jobs: 1")).unwrap();
     run(&file);
+    let experiment_yaml = d.join("results/tiny/experiment.yaml");
+    let settings = std::fs::read_to_string(&experiment_yaml).unwrap();
     // A setting that decides the numbers may not.
     let changed = text.replace("  update_epochs: 2", "  update_epochs: 3");
     std::fs::write(&file, &changed).unwrap();
@@ -1049,6 +1051,13 @@ fn a_job_never_resumes_or_reports_under_changed_settings() {
         std::fs::read_to_string(&final_json).unwrap(),
         before,
         "nothing lost"
+    );
+    // The refused run left the experiment's settings file as it was (readers
+    // of the finished job take its environment from there).
+    assert_eq!(
+        std::fs::read_to_string(&experiment_yaml).unwrap(),
+        settings,
+        "a refused run rewrote experiment.yaml"
     );
     // --restart runs it afresh under the new settings.
     let out = gaitlab()

@@ -155,6 +155,19 @@ pub fn changed_keys(stored: &serde_json::Value, now: &serde_json::Value) -> Vec<
 pub fn check_config(cfg: &ExperimentConfig, job: Job, dir: &Path) -> Result<()> {
     let now = effective_config(cfg, job)?;
     let path: PathBuf = dir.join(JOB_CONFIG);
+    if compare_config(cfg, job, dir)? {
+        return Ok(());
+    }
+    let text = serde_json::to_string_pretty(&now).map_err(ExperimentError::internal)?;
+    crate::io::write_atomic(&path, text.as_bytes()).map_err(|e| ExperimentError::at(&path, e))
+}
+
+/// The settings check of `check_config` without writing anything: Ok(true)
+/// when the job's stored settings are the experiment file's, Ok(false)
+/// when it has none yet, the error naming the changed keys otherwise.
+pub fn compare_config(cfg: &ExperimentConfig, job: Job, dir: &Path) -> Result<bool> {
+    let now = effective_config(cfg, job)?;
+    let path: PathBuf = dir.join(JOB_CONFIG);
     if path.is_file() {
         let text = std::fs::read_to_string(&path).map_err(|e| ExperimentError::at(&path, e))?;
         let stored: serde_json::Value =
@@ -170,10 +183,9 @@ pub fn check_config(cfg: &ExperimentConfig, job: Job, dir: &Path) -> Result<()> 
                 job.id()
             )));
         }
-        return Ok(());
+        return Ok(true);
     }
-    let text = serde_json::to_string_pretty(&now).map_err(ExperimentError::internal)?;
-    crate::io::write_atomic(&path, text.as_bytes()).map_err(|e| ExperimentError::at(&path, e))
+    Ok(false)
 }
 
 #[cfg(test)]

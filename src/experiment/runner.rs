@@ -167,6 +167,18 @@ pub fn run_jobs(
 ) -> Result<Vec<FinalRecord>> {
     let (workers, threads) = plan(cfg, jobs.len(), options.threads, available_cores());
     let dir = cfg.experiment_dir();
+    // Before experiment.yaml is rewritten with these settings (readers of
+    // finished jobs take their environment from it): a job that another
+    // process runs, or that ran with other settings, refuses the run here.
+    if !options.restart {
+        for job in jobs {
+            let job_dir = job.dir(&dir);
+            if job_dir.is_dir() {
+                drop(super::guard::lock(&job_dir)?);
+                super::guard::compare_config(cfg, *job, &job_dir)?;
+            }
+        }
+    }
     std::fs::create_dir_all(&dir).map_err(|e| ExperimentError::at(&dir, e))?;
     let resolved = serde_yaml_ng::to_string(cfg).map_err(ExperimentError::internal)?;
     crate::io::write_atomic(&dir.join("experiment.yaml"), resolved.as_bytes())
