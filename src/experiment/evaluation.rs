@@ -253,6 +253,20 @@ pub struct Evaluation {
     pub episodes: Vec<EvalSummary>,
     pub summary: HeldOutSummary,
     pub nominal: Option<(EvalSummary, Vec<EvalStep>)>,
+    /// The first held-out episode step by step (empty without held-out
+    /// starts): the episode a footfall diagram shows.
+    pub first_held_out: Vec<EvalStep>,
+}
+
+impl Evaluation {
+    /// `footfalls_csv` of the first held-out episode (of the nominal one
+    /// when the protocol has no held-out starts).
+    pub fn footfalls_csv(&self) -> String {
+        match (&self.first_held_out[..], &self.nominal) {
+            ([], Some((_, steps))) => footfalls_csv(steps),
+            (steps, _) => footfalls_csv(steps),
+        }
+    }
 }
 
 /// The protocol: `cfg.episodes` held-out starts of stream `cfg.seed`, and
@@ -266,9 +280,19 @@ pub fn evaluate_protocol(
     threads: usize,
 ) -> Result<Evaluation> {
     let starts = held_out_starts(&cfg.start, cfg.episodes, cfg.seed);
-    let episodes = per_start(&starts, threads, |start| {
-        evaluate_from(env_config, a1, generator.clone(), policy, start).map(|r| r.0)
-    })?;
+    let mut first_held_out = Vec::new();
+    let episodes: Vec<EvalSummary> = per_start(&starts, threads, |start| {
+        evaluate_from(env_config, a1, generator.clone(), policy, start)
+    })?
+    .into_iter()
+    .enumerate()
+    .map(|(i, (summary, steps))| {
+        if i == 0 {
+            first_held_out = steps;
+        }
+        summary
+    })
+    .collect();
     let nominal = if cfg.nominal {
         Some(evaluate_from(
             env_config,
@@ -284,6 +308,7 @@ pub fn evaluate_protocol(
         summary: HeldOutSummary::of(&episodes, cfg.seed, cfg.min_speed),
         episodes,
         nominal,
+        first_held_out,
     })
 }
 
@@ -408,7 +433,9 @@ pub const EPISODES_COLUMNS_BEFORE_GAITS: usize = 15;
 /// cells for a missing value, `none` for an episode too short to classify.
 fn gait_cells(g: Option<&GaitAnalysis>) -> String {
     let Some(g) = g else {
-        return format!("{NO_GAIT}{}", ",".repeat(19));
+        // The gait columns: those after the old ones and trot_success.
+        let columns = EPISODES_HEADER.split(',').count() - EPISODES_COLUMNS_BEFORE_GAITS - 1;
+        return format!("{NO_GAIT}{}", ",".repeat(columns - 1));
     };
     let num = |x: f64| {
         if x.is_finite() {
@@ -479,23 +506,6 @@ pub fn footfalls_csv(steps: &[EvalStep]) -> String {
         let _ = writeln!(out, "{:.6},{},{},{},{}", s.t, c[0], c[1], c[2], c[3]);
     }
     out
-}
-
-/// `footfalls_csv` of the protocol's first held-out start (the nominal
-/// start when the protocol has none), the episode a footfall diagram shows.
-pub fn first_held_out_footfalls(
-    cfg: &EvaluationConfig,
-    env_config: &EnvConfig,
-    robot: &Arc<Quadruped>,
-    generator: Option<Arc<dyn TrajectoryGenerator>>,
-    policy: EvalPolicy,
-) -> Result<String> {
-    let start = held_out_starts(&cfg.start, cfg.episodes, cfg.seed)
-        .first()
-        .copied()
-        .unwrap_or_else(Start::nominal);
-    let (_, steps) = evaluate_from(env_config, robot, generator, policy, &start)?;
-    Ok(footfalls_csv(&steps))
 }
 
 pub const TRAJECTORY_HEADER: &str =

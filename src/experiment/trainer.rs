@@ -17,8 +17,8 @@ use serde::{Deserialize, Serialize};
 
 use super::config::{Algorithm, ExperimentConfig, Job};
 use super::evaluation::{
-    episodes_csv, es_start, evaluate_protocol, first_held_out_footfalls, terms_csv, trajectory_csv,
-    EvalSummary, HeldOutSummary, EPISODES_HEADER,
+    episodes_csv, es_start, evaluate_protocol, terms_csv, trajectory_csv, EvalSummary,
+    HeldOutSummary, EPISODES_HEADER,
 };
 use crate::env::rl_adapter::GaitVecEnv;
 use crate::env::{EndReason, TrajectoryGenerator, OBS_DIM};
@@ -550,17 +550,7 @@ impl<'a> JobRun<'a> {
         .map_err(|err| ExperimentError::at(&dir.join("final_episodes.csv"), err))?;
         write_atomic(&dir.join(FINAL_TERMS), terms_csv(&e.episodes).as_bytes())
             .map_err(|err| ExperimentError::at(&dir.join(FINAL_TERMS), err))?;
-        let footfalls = {
-            let learner = self.learner.as_ref();
-            first_held_out_footfalls(
-                &cfg.evaluation,
-                &cfg.env,
-                &self.robot,
-                generator(&self.state.ftg),
-                &|o| Ok(act(learner, o)?),
-            )?
-        };
-        write_atomic(&dir.join(FOOTFALLS), footfalls.as_bytes())
+        write_atomic(&dir.join(FOOTFALLS), e.footfalls_csv().as_bytes())
             .map_err(|err| ExperimentError::at(&dir.join(FOOTFALLS), err))?;
         let (summary, trajectory) = e.nominal.unwrap_or_default();
         write_atomic(

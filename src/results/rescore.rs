@@ -15,7 +15,7 @@ use std::path::{Path, PathBuf};
 
 use crate::experiment::error::{ExperimentError, Result};
 use crate::experiment::evaluation::{
-    episodes_csv, evaluate_protocol, first_held_out_footfalls, EPISODES_COLUMNS_BEFORE_GAITS,
+    episodes_csv, evaluate_protocol, EPISODES_COLUMNS_BEFORE_GAITS,
 };
 use crate::experiment::render::StoredJob;
 use crate::experiment::tables::finished_job_dirs;
@@ -140,23 +140,15 @@ pub fn rescore_job(dir: &Path, threads: usize) -> Result<Rescored> {
             }
         }
     }
-    let footfalls = first_held_out_footfalls(
-        protocol,
-        &job.cfg.env,
-        &job.a1,
-        job.ftg.clone(),
-        job.policy.as_ref(),
-    )?;
+    let footfalls = e.footfalls_csv();
     let json = serde_json::to_string_pretty(&record).map_err(ExperimentError::internal)?;
     let mut changed = false;
-    for (path, text) in [
-        (final_path, json),
-        (dir.join(FOOTFALLS), footfalls),
-        (episodes_path, new_episodes),
-    ] {
-        if path.ends_with("final_episodes.csv") && old_episodes.is_none() {
-            continue;
-        }
+    // A record without final_episodes.csv (before the protocol) gets none.
+    let mut writes = vec![(final_path, json), (dir.join(FOOTFALLS), footfalls)];
+    if old_episodes.is_some() {
+        writes.push((episodes_path, new_episodes));
+    }
+    for (path, text) in writes {
         if std::fs::read_to_string(&path).ok().as_deref() != Some(text.as_str()) {
             write_atomic(&path, text.as_bytes()).map_err(|err| ExperimentError::at(&path, err))?;
             changed = true;
