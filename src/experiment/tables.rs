@@ -1124,44 +1124,38 @@ fn figures(by_alg: &BTreeMap<usize, Vec<&JobResults>>, fdir: &Path) -> Result<Ve
     let columns = panels.len();
     save_panels(&fdir.join("fig3_reward"), &panels, columns)?;
     written.push(fdir.join("fig3_reward.svg"));
-    let success_panels = vec![
-        panel(
-            &format!("held-out success ({})", band_note(by_alg)),
-            "learner steps",
-            "success probability",
-            |r| r.held_out_success_rate,
-            |r| Some(r.learner_steps),
-        ),
-        panel(
-            "held-out success against all environment steps",
-            "environment steps, ES included",
-            "success probability",
-            |r| r.held_out_success_rate,
-            |r| r.total_env_steps,
-        ),
-    ];
+    // A held-out column against learner steps and against every
+    // environment step, the ES's included.
+    let over_steps = |what: &str, y_label: &str, value: EvalColumn| {
+        vec![
+            panel(
+                &format!("{what} ({})", band_note(by_alg)),
+                "learner steps",
+                y_label,
+                value,
+                |r| Some(r.learner_steps),
+            ),
+            panel(
+                &format!("{what} against all environment steps"),
+                "environment steps, ES included",
+                y_label,
+                value,
+                |r| r.total_env_steps,
+            ),
+        ]
+    };
+    let success_panels = over_steps("held-out success", "success probability", |r| {
+        r.held_out_success_rate
+    });
     if success_panels.iter().all(|p| !p.lines.is_empty()) {
         save_panels(&fdir.join("held_out_success"), &success_panels, 2)?;
         written.push(fdir.join("held_out_success.svg"));
     }
     // Trot success, for runs whose evaluations classified gaits (every
     // arm's, or none is drawn).
-    let trot_panels = vec![
-        panel(
-            &format!("held-out trot success ({})", band_note(by_alg)),
-            "learner steps",
-            "trot success probability",
-            |r| r.held_out_trot_success_rate,
-            |r| Some(r.learner_steps),
-        ),
-        panel(
-            "held-out trot success against all environment steps",
-            "environment steps, ES included",
-            "trot success probability",
-            |r| r.held_out_trot_success_rate,
-            |r| r.total_env_steps,
-        ),
-    ];
+    let trot_panels = over_steps("held-out trot success", "trot success probability", |r| {
+        r.held_out_trot_success_rate
+    });
     if trot_panels.iter().all(|p| p.lines.len() == by_alg.len()) {
         save_panels(&fdir.join("held_out_trot_success"), &trot_panels, 2)?;
         written.push(fdir.join("held_out_trot_success.svg"));
