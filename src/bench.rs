@@ -456,7 +456,7 @@ pub fn bench_learners(
     }
     print!("{report}");
     if let Some(path) = out {
-        crate::io::write_atomic(path, report.as_bytes())
+        crate::io::write_user_path(path, report.as_bytes())
             .map_err(|e| format!("{}: {e}", path.display()))?;
     }
     Ok(())
@@ -659,7 +659,7 @@ pub fn bench_train(
     }
     print!("{report}");
     if let Some(path) = out {
-        crate::io::write_atomic(path, report.as_bytes())
+        crate::io::write_user_path(path, report.as_bytes())
             .map_err(|e| format!("{}: {e}", path.display()))?;
     }
     Ok(())
@@ -752,7 +752,7 @@ pub fn bench_scaling(
     ));
     print!("{report}");
     if let Some(path) = out {
-        crate::io::write_atomic(path, report.as_bytes())
+        crate::io::write_user_path(path, report.as_bytes())
             .map_err(|e| format!("{}: {e}", path.display()))?;
     }
     Ok(())
@@ -827,7 +827,7 @@ pub fn measure_memory(phase: &str, dir: &Path, rows: usize) -> Result<(), String
             )
             .map_err(|e| e.to_string())?;
             let tensors = std::collections::HashMap::from([("replay".to_string(), t)]);
-            std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+            crate::io::create_dir(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
             candle_core::safetensors::save(&tensors, dir.join("replay.safetensors"))
                 .map_err(|e| e.to_string())?;
         }
@@ -911,7 +911,7 @@ pub fn bench_memory(rows: usize, out: Option<&Path>) -> Result<(), String> {
     }
     print!("{report}");
     if let Some(out) = out {
-        crate::io::write_atomic(out, report.as_bytes())
+        crate::io::write_user_path(out, report.as_bytes())
             .map_err(|e| format!("{}: {e}", out.display()))?;
     }
     Ok(())

@@ -11,11 +11,38 @@ pub fn at_least(key: &str, v: usize, min: usize) -> Result<(), String> {
 /// A finite value in [lo, hi] (inclusive).
 pub fn within(key: &str, v: f64, lo: f64, hi: f64) -> Result<(), String> {
     if !(v.is_finite() && v >= lo && v <= hi) {
+        // The smallest positive f64 as a bound means "> 0".
+        let interval = if lo == f64::MIN_POSITIVE {
+            format!("(0, {}]", show(hi))
+        } else {
+            format!("[{}, {}]", show(lo), show(hi))
+        };
         return Err(format!(
-            "{key} must be a finite number in [{lo}, {hi}], got {v}"
+            "{key} must be a finite number in {interval}, got {}",
+            show(v)
         ));
     }
     Ok(())
+}
+
+/// A number as a person reads it: plain between 1e-4 and 1e6, else in
+/// exponent form (never the 310 digits of `{}` on 1e-308).
+pub fn show(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() || (1e-4..1e6).contains(&v.abs()) {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
+    }
+}
+
+/// At most `max` characters of a value echoed in a message (a 200 kB name
+/// is not repeated back in full).
+pub fn shorten(text: &str, max: usize) -> String {
+    if text.chars().count() <= max {
+        return text.to_string();
+    }
+    let head: String = text.chars().take(max).collect();
+    format!("{head}... ({} characters)", text.chars().count())
 }
 
 /// A positive value; infinity allowed where it means "no limit".

@@ -2,10 +2,17 @@
 //! so a reader (or a kill) never sees a half-written result; stale
 //! temporaries of a killed writer are found by their names and removed.
 //!
-//! What the rename replaces is only ever a regular file: a symlink is
-//! followed (the file it points to is replaced, the link stays), a device
-//! node or FIFO (`--out /dev/stdout`) is written through, a directory is
-//! refused.
+//! Two kinds of path are written:
+//! - files gaitlab names itself inside its own output directories (a job's
+//!   records, `tables/`, `figures/`, a checkpoint): [`write_atomic`] and
+//!   [`commit_temporary`] replace whatever entry has that name, a symlink
+//!   included, and never follow it. Results trees are committed and cloned,
+//!   git stores symlinks, and a cloned `tables/table1.md -> ~/.bashrc` must
+//!   not make `gaitlab tables` write there;
+//! - paths the user names (`--out`): [`write_user_path`] and
+//!   [`commit_user_path`] follow a symlink (the file it points to is
+//!   replaced, the link stays), write a device node or FIFO
+//!   (`--out /dev/stdout`) through, and refuse a directory.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -118,11 +125,48 @@ pub fn temporary_keeping_extension(path: &Path) -> std::io::Result<PathBuf> {
     )))
 }
 
-/// Reads `path`; a relative path that does not exist and names one of
+/// The largest URDF gaitlab reads (the A1's is 18 kB).
+pub const MAX_URDF_BYTES: u64 = 4 << 20;
+/// The largest results file (CSV, JSON) `gaitlab tables` and the readers
+/// of finished jobs read (a 1 M-step job's largest is about 1 MB).
+pub const MAX_RECORD_BYTES: u64 = 256 << 20;
+
+/// Reads `path` as UTF-8 text, at most `max_bytes` of it: a larger file (or
+/// a device such as `/dev/zero`) is an error instead of a read that lasts
+/// until memory runs out.
+pub fn read_bounded(path: &Path, max_bytes: u64) -> std::io::Result<String> {
+    use std::io::Read;
+    let mut bytes = Vec::new();
+    std::fs::File::open(path)?
+        .take(max_bytes + 1)
+        .read_to_end(&mut bytes)?;
+    if bytes.len() as u64 > max_bytes {
+        return Err(std::io::Error::other(format!(
+            "more than {max_bytes} bytes; at most {max_bytes} are read"
+        )));
+    }
+    String::from_utf8(bytes).map_err(|e| {
+        std::io::Error::new(
+            std::io::ErrorKind::InvalidData,
+            format!("not UTF-8 text ({e})"),
+        )
+    })
+}
+
+/// A results file of a finished job, bounded by [`MAX_RECORD_BYTES`].
+pub fn read_record(path: &Path) -> std::io::Result<String> {
+    read_bounded(path, MAX_RECORD_BYTES)
+}
+
+/// Reads `path` (at most `max_bytes`); a relative path that does not exist and names one of
 /// `bundled` (path, text) reads that embedded copy instead (the assets
 /// compiled into the binary, for gaitlab run from another directory).
-pub fn read_or_bundled(path: &Path, bundled: &[(&str, &str)]) -> std::io::Result<String> {
-    match std::fs::read_to_string(path) {
+pub fn read_or_bundled(
+    path: &Path,
+    bundled: &[(&str, &str)],
+    max_bytes: u64,
+) -> std::io::Result<String> {
+    match read_bounded(path, max_bytes) {
         Ok(text) => Ok(text),
         Err(e) => {
             let copy = bundled
@@ -136,6 +180,28 @@ pub fn read_or_bundled(path: &Path, bundled: &[(&str, &str)]) -> std::io::Result
     }
 }
 
+/// Creates the output directory `dir` (and its parents); a file or other
+/// entry already there is named as such, not as `File exists (os error 17)`.
+pub fn create_dir(dir: &Path) -> std::io::Result<()> {
+    std::fs::create_dir_all(dir).map_err(|e| {
+        let mut p = Some(dir);
+        while let Some(q) = p {
+            if std::fs::metadata(q).is_ok_and(|m| !m.is_dir()) {
+                let what = if q == dir {
+                    "it".to_string()
+                } else {
+                    q.display().to_string()
+                };
+                return std::io::Error::other(format!(
+                    "{what} exists and is not a directory (a directory of outputs is written here)"
+                ));
+            }
+            p = q.parent();
+        }
+        e
+    })
+}
+
 /// The directory `path` is in (`.` for a bare file name).
 pub fn parent_of(path: &Path) -> &Path {
     match path.parent() {
@@ -144,7 +210,71 @@ pub fn parent_of(path: &Path) -> &Path {
     }
 }
 
+/// Writes a file gaitlab names inside its own output directory: a
+/// temporary beside it, then a rename over the entry itself, so that a
+/// symlink (or any other entry) of that name is replaced, never followed.
+/// A directory of that name is refused.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    refuse_directory(path)?;
+    std::fs::create_dir_all(parent_of(path))?;
+    let tmp = temporary_for(path)?;
+    let written = create_new(&tmp).and_then(|mut f| {
+        f.write_all(bytes)?;
+        f.sync_all()
+    });
+    // A failed write (a full disk) leaves no temporary behind.
+    if let Err(e) = written.and_then(|_| std::fs::rename(&tmp, path)) {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(e);
+    }
+    Ok(())
+}
+
+/// Moves a finished temporary `tmp` (written beside `path` by a library
+/// that only writes to paths) over the entry `path`, with the rules of
+/// [`write_atomic`].
+pub fn commit_temporary(tmp: &Path, path: &Path) -> std::io::Result<()> {
+    refuse_directory(path)?;
+    if parent_of(tmp) == parent_of(path) {
+        return std::fs::rename(tmp, path);
+    }
+    let bytes = std::fs::read(tmp)?;
+    write_atomic(path, &bytes)?;
+    std::fs::remove_file(tmp)
+}
+
+fn refuse_directory(path: &Path) -> std::io::Result<()> {
+    // A results tree from elsewhere with `tables -> ~/.ssh` would have the
+    // files gaitlab names written there.
+    let parent = parent_of(path);
+    if std::fs::symlink_metadata(parent).is_ok_and(|m| m.file_type().is_symlink()) {
+        return Err(std::io::Error::other(format!(
+            "{} is a symbolic link; gaitlab writes the files it names only into real \
+             directories (a results tree from elsewhere could point it anywhere): replace \
+             the link by a directory",
+            parent.display()
+        )));
+    }
+    match std::fs::symlink_metadata(path) {
+        Ok(m) if m.is_dir() => Err(std::io::Error::other(format!(
+            "{} is a directory, not a file to write",
+            path.display()
+        ))),
+        _ => Ok(()),
+    }
+}
+
+/// Creates a temporary that did not exist (an entry planted under its name,
+/// a symlink too, is an error instead of a file written through).
+fn create_new(path: &Path) -> std::io::Result<std::fs::File> {
+    std::fs::OpenOptions::new()
+        .write(true)
+        .create_new(true)
+        .open(path)
+}
+
+/// Writes a path the user named (`--out`): see the module's documentation.
+pub fn write_user_path(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     match target(path)? {
         Target::Through(device) => {
             let mut f = std::fs::OpenOptions::new().write(true).open(&device)?;
@@ -154,27 +284,30 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
         Target::Atomic(path) => {
             std::fs::create_dir_all(parent_of(&path))?;
             let tmp = temporary_for(&path)?;
-            {
-                let mut f = std::fs::File::create(&tmp)?;
+            let written = create_new(&tmp).and_then(|mut f| {
                 f.write_all(bytes)?;
-                f.sync_all()?;
+                f.sync_all()
+            });
+            if let Err(e) = written.and_then(|_| std::fs::rename(&tmp, &path)) {
+                let _ = std::fs::remove_file(&tmp);
+                return Err(e);
             }
-            std::fs::rename(&tmp, &path)
+            Ok(())
         }
     }
 }
 
 /// Moves a finished temporary file `tmp` (written beside `path`, e.g. by a
-/// library that only writes to paths) to `path`, with the rules of
-/// [`write_atomic`].
-pub fn commit_temporary(tmp: &Path, path: &Path) -> std::io::Result<()> {
+/// library that only writes to paths) to the path the user named, with the
+/// rules of [`write_user_path`].
+pub fn commit_user_path(tmp: &Path, path: &Path) -> std::io::Result<()> {
     match target(path)? {
         Target::Atomic(dest) if parent_of(&dest) == parent_of(tmp) => std::fs::rename(tmp, &dest),
         // Elsewhere (a symlink into another directory) or a device: copy the
         // bytes with the same rules, then drop the temporary.
         _ => {
             let bytes = std::fs::read(tmp)?;
-            write_atomic(path, &bytes)?;
+            write_user_path(path, &bytes)?;
             std::fs::remove_file(tmp)
         }
     }
@@ -227,6 +360,43 @@ pub fn remove_stale_temporaries(dir: &Path) -> std::io::Result<Vec<PathBuf>> {
     Ok(removed)
 }
 
+/// How old a temporary in a directory without a lock (an experiment's own
+/// files, `tables/`, `figures/`) must be to count as a dead writer's: its
+/// writes take seconds, and a writer on another machine of a shared file
+/// system may be alive whatever this machine's process table says.
+pub const STALE_TEMPORARY_AGE: std::time::Duration = std::time::Duration::from_secs(600);
+
+/// Removes the temporaries directly in `dir` (files only) last modified at
+/// least [`STALE_TEMPORARY_AGE`] ago: those of a writer killed, or stopped
+/// by a full disk, on an earlier run. Returns what was removed.
+pub fn remove_old_temporaries(dir: &Path) -> std::io::Result<Vec<PathBuf>> {
+    let mut removed = Vec::new();
+    let entries = match std::fs::read_dir(dir) {
+        Ok(e) => e,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(removed),
+        Err(e) => return Err(e),
+    };
+    let now = std::time::SystemTime::now();
+    for entry in entries {
+        let entry = entry?;
+        if !is_temporary_name(&entry.file_name().to_string_lossy()) {
+            continue;
+        }
+        let meta = entry.metadata()?;
+        let age = meta
+            .modified()
+            .ok()
+            .and_then(|m| now.duration_since(m).ok())
+            .unwrap_or_default();
+        if meta.is_file() && age >= STALE_TEMPORARY_AGE {
+            std::fs::remove_file(entry.path())?;
+            removed.push(entry.path());
+        }
+    }
+    removed.sort();
+    Ok(removed)
+}
+
 /// The largest YAML file gaitlab reads (its own are a few kB).
 pub const MAX_YAML_BYTES: u64 = 1 << 20;
 /// The deepest nesting of flow collections (`[`, `{`) or of block
@@ -261,15 +431,40 @@ pub fn read_yaml(path: &Path, what: &str) -> Result<String, String> {
     Ok(text)
 }
 
-/// Nesting of flow brackets outside quotes and comments, and the number of
-/// distinct indentation levels open at once.
+/// Nesting of flow brackets outside quoted scalars, comments and block
+/// scalars, and the number of distinct indentation levels open at once, as
+/// YAML reads them: `#` starts a comment only at a line's start or after
+/// white space; a quote starts a quoted scalar only where a scalar can
+/// start (after white space, `[`, `{`, `,`, `:`, `-`, `?` or at a line's
+/// start), and quoted scalars may span lines (`\"` escapes in double
+/// quotes, `''` in single); a `|` or `>` value opens a block scalar whose
+/// lines are text. Where this reading is unsure it counts a bracket rather
+/// than skipping it, so a file it passes is never deeper than it says.
 pub fn check_yaml_depth(text: &str) -> Result<(), String> {
     let mut flow = 0usize;
     let mut indents: Vec<usize> = Vec::new();
+    let mut quote: Option<char> = None;
+    // A block scalar: the indentation of the line that opened it, and that
+    // of its content once its first non-empty line is seen.
+    let mut block: Option<(usize, Option<usize>)> = None;
     for (n, line) in text.lines().enumerate() {
+        let indent = line.len() - line.trim_start_matches(' ').len();
+        let blank = line.trim().is_empty();
+        if let Some((opener, content)) = block {
+            if blank {
+                continue;
+            }
+            match content {
+                None if indent > opener => {
+                    block = Some((opener, Some(indent)));
+                    continue;
+                }
+                Some(c) if indent >= c => continue,
+                _ => block = None,
+            }
+        }
         let body = line.trim_start_matches([' ', '-']);
-        if flow == 0 && !body.is_empty() && !body.starts_with('#') {
-            let indent = line.len() - line.trim_start().len();
+        if flow == 0 && quote.is_none() && !body.is_empty() && !body.starts_with('#') {
             while indents.last().is_some_and(|&i| i > indent) {
                 indents.pop();
             }
@@ -283,23 +478,83 @@ pub fn check_yaml_depth(text: &str) -> Result<(), String> {
                 ));
             }
         }
-        let mut quote: Option<char> = None;
-        for c in line.chars() {
-            match (quote, c) {
-                (None, '#') => break,
-                (None, '"' | '\'') => quote = Some(c),
-                (Some(q), c) if c == q => quote = None,
-                (None, '[' | '{') => {
-                    flow += 1;
-                    if flow > MAX_YAML_DEPTH {
-                        return Err(format!(
-                            "line {}: brackets nested more than {MAX_YAML_DEPTH} deep",
-                            n + 1
-                        ));
+        // `- - - x` nests block sequences on one line.
+        let dashes = line
+            .trim_start()
+            .as_bytes()
+            .chunks(2)
+            .take_while(|c| c.len() == 2 && c[0] == b'-' && c[1] == b' ')
+            .count();
+        if indents.len() + dashes > MAX_YAML_DEPTH {
+            return Err(format!(
+                "line {}: nested more than {MAX_YAML_DEPTH} levels deep",
+                n + 1
+            ));
+        }
+        let chars: Vec<char> = line.chars().collect();
+        let mut prev = ' '; // the character before, outside quotes
+        let mut i = 0;
+        let mut last_token_start = None; // where the value after the last `: `/`- ` starts
+        while i < chars.len() {
+            let c = chars[i];
+            match quote {
+                Some('"') => {
+                    if c == '\\' {
+                        i += 1;
+                    } else if c == '"' {
+                        quote = None;
+                        prev = c;
                     }
                 }
-                (None, ']' | '}') => flow = flow.saturating_sub(1),
-                _ => {}
+                Some(_) => {
+                    if c == '\'' {
+                        if chars.get(i + 1) == Some(&'\'') {
+                            i += 1;
+                        } else {
+                            quote = None;
+                            prev = c;
+                        }
+                    }
+                }
+                None => {
+                    let at_scalar_start = prev.is_whitespace() || "[{,:-?".contains(prev);
+                    match c {
+                        '#' if prev.is_whitespace() => break,
+                        '"' | '\'' if at_scalar_start => quote = Some(c),
+                        '[' | '{' => {
+                            flow += 1;
+                            if flow > MAX_YAML_DEPTH {
+                                return Err(format!(
+                                    "line {}: brackets nested more than {MAX_YAML_DEPTH} deep",
+                                    n + 1
+                                ));
+                            }
+                        }
+                        ']' | '}' => flow = flow.saturating_sub(1),
+                        _ => {}
+                    }
+                    if (c == ':' || c == '-') && chars.get(i + 1).is_none_or(|x| x.is_whitespace())
+                    {
+                        last_token_start = Some(i + 1);
+                    }
+                    if quote.is_none() {
+                        prev = c;
+                    }
+                }
+            }
+            i += 1;
+        }
+        // A block scalar opens when a whole value (or line) is `|` or `>`
+        // with its indicators, outside flow collections and quotes.
+        if flow == 0 && quote.is_none() {
+            let value: String = chars[last_token_start.unwrap_or(0)..].iter().collect();
+            let value = value.split(" #").next().unwrap_or("").trim();
+            if value.starts_with(['|', '>'])
+                && value[1..]
+                    .chars()
+                    .all(|c| c.is_ascii_digit() || c == '+' || c == '-')
+            {
+                block = Some((indent, None));
             }
         }
     }
@@ -360,13 +615,47 @@ mod tests {
     }
 
     #[test]
-    fn a_symlink_is_kept_and_its_target_written() {
+    fn a_file_gaitlab_names_replaces_a_symlink_of_that_name_instead_of_following_it() {
+        let dir = scratch("owned");
+        let outside = dir.join("outside.txt");
+        std::fs::write(&outside, "precious").unwrap();
+        std::fs::create_dir_all(dir.join("tables")).unwrap();
+        let link = dir.join("tables/table1.md");
+        std::os::unix::fs::symlink(&outside, &link).unwrap();
+        write_atomic(&link, b"| table |").unwrap();
+        assert_eq!(std::fs::read_to_string(&outside).unwrap(), "precious");
+        let meta = std::fs::symlink_metadata(&link).unwrap();
+        assert!(meta.file_type().is_file(), "the link became a file");
+        assert_eq!(std::fs::read_to_string(&link).unwrap(), "| table |");
+        // The same through a library's temporary, and a link to a device.
+        std::os::unix::fs::symlink("/dev/null", dir.join("tables/fig.png")).unwrap();
+        let tmp = dir.join("tables/.fig.tmp1_0.png");
+        std::fs::write(&tmp, "png").unwrap();
+        commit_temporary(&tmp, &dir.join("tables/fig.png")).unwrap();
+        assert_eq!(
+            std::fs::read_to_string(dir.join("tables/fig.png")).unwrap(),
+            "png"
+        );
+        assert!(write_atomic(&dir.join("tables"), b"x")
+            .unwrap_err()
+            .to_string()
+            .contains("is a directory"));
+        // A linked directory is not written into.
+        std::fs::create_dir_all(dir.join("elsewhere")).unwrap();
+        std::os::unix::fs::symlink(dir.join("elsewhere"), dir.join("figures")).unwrap();
+        let err = write_atomic(&dir.join("figures/a.svg"), b"x").unwrap_err();
+        assert!(err.to_string().contains("is a symbolic link"), "{err}");
+        assert!(!dir.join("elsewhere/a.svg").exists());
+    }
+
+    #[test]
+    fn a_symlink_the_user_names_is_kept_and_its_target_written() {
         let dir = scratch("symlink");
         let real = dir.join("real.csv");
         std::fs::write(&real, "old").unwrap();
         let link = dir.join("link.csv");
         std::os::unix::fs::symlink("real.csv", &link).unwrap();
-        write_atomic(&link, b"new").unwrap();
+        write_user_path(&link, b"new").unwrap();
         assert!(std::fs::symlink_metadata(&link)
             .unwrap()
             .file_type()
@@ -375,7 +664,7 @@ mod tests {
         // A dangling link: the file it names is created.
         let dangling = dir.join("dangling.csv");
         std::os::unix::fs::symlink("later.csv", &dangling).unwrap();
-        write_atomic(&dangling, b"x").unwrap();
+        write_user_path(&dangling, b"x").unwrap();
         assert_eq!(std::fs::read_to_string(dir.join("later.csv")).unwrap(), "x");
         assert!(std::fs::symlink_metadata(&dangling)
             .unwrap()
@@ -384,13 +673,13 @@ mod tests {
     }
 
     #[test]
-    fn a_device_is_written_through_and_a_directory_refused() {
-        write_atomic(Path::new("/dev/null"), b"bytes").unwrap();
+    fn a_device_the_user_names_is_written_through_and_a_directory_refused() {
+        write_user_path(Path::new("/dev/null"), b"bytes").unwrap();
         use std::os::unix::fs::FileTypeExt;
         let kind = std::fs::metadata("/dev/null").unwrap().file_type();
         assert!(kind.is_char_device(), "/dev/null is still a device");
         let dir = scratch("dir");
-        let err = write_atomic(&dir, b"x").unwrap_err().to_string();
+        let err = write_user_path(&dir, b"x").unwrap_err().to_string();
         assert!(err.contains("is a directory"), "{err}");
         assert_eq!(
             target(Path::new("/dev/null")).unwrap(),

@@ -95,15 +95,15 @@ enum Command {
     /// residual): writes the best FTG (YAML), the ES log and a plot of the
     /// four foot trajectories in the body xOz plane.
     Ftg {
-        #[arg(long, default_value_t = 10)]
+        #[arg(long, default_value_t = 10, value_parser = at_least_one)]
         iterations: usize,
         /// Samples per iteration (the paper: 50).
-        #[arg(long, default_value_t = 50)]
+        #[arg(long, default_value_t = 50, value_parser = at_least_one)]
         population: usize,
         /// Control steps per evaluation episode (the paper: 600).
-        #[arg(long, default_value_t = 600)]
+        #[arg(long, default_value_t = 600, value_parser = at_least_one)]
         episode_steps: usize,
-        #[arg(long, default_value_t = 2)]
+        #[arg(long, default_value_t = 2, value_parser = at_least_one)]
         threads: usize,
         #[arg(long, default_value_t = 0)]
         seed: u64,
@@ -172,8 +172,9 @@ enum Command {
     Evaluate {
         /// A job directory: RUN_DIR/ALG/seedK.
         job: PathBuf,
-        /// Number of starts [default: the experiment's evaluation.episodes].
-        #[arg(long)]
+        /// Number of starts, 1 to 1000 (1000 take about an hour on 2 cores)
+        /// [default: the experiment's evaluation.episodes].
+        #[arg(long, value_parser = evaluation_starts)]
         starts: Option<usize>,
         /// Seed of the start stream [default: the experiment's
         /// evaluation.seed, the starts its own evaluation used].
@@ -191,6 +192,14 @@ enum Command {
     Rescore {
         /// An experiment's results directory (RUN_DIR, jobs RUN_DIR/ALG/seedK).
         run_dir: PathBuf,
+    },
+    /// Checks a results tree: every run directory under DIR, each job's
+    /// final policy against its manifest and its arm's learner, its stored
+    /// settings and robot files against experiment.yaml and the files on
+    /// disk. Prints what is inconsistent and exits 1 if anything is.
+    Verify {
+        /// A run directory (RUN_DIR) or a directory of them (docs/results).
+        dir: PathBuf,
     },
     /// Benchmarks.
     Bench {
@@ -309,6 +318,26 @@ enum BenchWhat {
     },
 }
 
+/// `gaitlab evaluate --starts`: 1 to 1000.
+fn evaluation_starts(text: &str) -> Result<usize, String> {
+    match text.parse::<usize>() {
+        Ok(n) if (1..=1000).contains(&n) => Ok(n),
+        Ok(n) => Err(format!(
+            "{n} is not in 1..=1000 (1000 starts take about an hour on 2 cores)"
+        )),
+        Err(e) => Err(e.to_string()),
+    }
+}
+
+/// A count of at least 1 (clap's ranges are for u64; these are usize).
+fn at_least_one(text: &str) -> Result<usize, String> {
+    match text.parse::<usize>() {
+        Ok(0) => Err("must be at least 1".into()),
+        Ok(n) => Ok(n),
+        Err(e) => Err(e.to_string()),
+    }
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
@@ -416,6 +445,16 @@ fn main() -> ExitCode {
         } => gaitlab::experiment::render::evaluate_job(&job, starts, seed, out.as_deref())
             .map(|line| println!("{line}"))
             .map_err(String::from),
+        Command::Verify { dir } => match gaitlab::results::verify::verify_tree(&dir) {
+            Ok(report) => {
+                print!("{}", report.text());
+                if report.inconsistent() > 0 {
+                    return ExitCode::FAILURE;
+                }
+                Ok(())
+            }
+            Err(e) => Err(e.to_string()),
+        },
         Command::Rescore { run_dir } => {
             let threads = gaitlab::experiment::runner::available_cores();
             gaitlab::results::rescore_run(&run_dir, threads, &mut |r| {
@@ -425,7 +464,12 @@ fn main() -> ExitCode {
                         format!("trot success {t:.2} of {} held-out starts", r.episodes)
                     });
                 let what = if r.changed { "rescored" } else { "unchanged" };
-                eprintln!("{what} {}: {trot}", r.job.display());
+                let sealed = if r.sealed {
+                    "; final_policy sealed"
+                } else {
+                    ""
+                };
+                eprintln!("{what} {}: {trot}{sealed}", r.job.display());
             })
             .map(|_| ())
             .map_err(String::from)

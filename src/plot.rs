@@ -251,7 +251,7 @@ pub fn save_panels(stem: &Path, panels: &[Panel], cols: usize) -> PlotResult {
     let rows = panels.len().div_ceil(cols).max(1);
     let size = (520 * cols as u32, 360 * rows as u32);
     if let Some(dir) = stem.parent() {
-        std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+        crate::io::create_dir(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     }
     // Written to temporary names, then renamed: never a half-written figure.
     let svg = stem.with_extension("svg");

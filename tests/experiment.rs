@@ -318,20 +318,37 @@ fn a_killed_run_resumes_to_the_same_results() {
         );
         std::thread::sleep(Duration::from_millis(5));
     }
-    // A second process on the same job is refused, naming the first.
-    let second = gaitlab()
+    // A second process on the same job waits for it, naming the first.
+    let mut second = gaitlab()
         .arg("experiment")
         .arg(&killed)
         .args(["--job", "eeppo/seed3"])
-        .output()
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
         .unwrap();
-    let err = String::from_utf8_lossy(&second.stderr);
-    assert!(
-        !second.status.success()
-            && err.contains("another process")
-            && err.contains(&format!("pid {}", child.id())),
-        "{err}"
-    );
+    let (tx, rx) = std::sync::mpsc::channel();
+    let stderr = second.stderr.take().unwrap();
+    std::thread::spawn(move || {
+        use std::io::BufRead;
+        for line in std::io::BufReader::new(stderr)
+            .lines()
+            .map_while(Result::ok)
+        {
+            let _ = tx.send(line);
+        }
+    });
+    let holder = format!("pid {}", child.id());
+    let waiting = loop {
+        match rx.recv_timeout(Duration::from_secs(60)) {
+            Ok(line) if line.contains("waiting: another process runs it") => break line,
+            Ok(_) => {}
+            Err(e) => panic!("the second process never said it waits: {e}"),
+        }
+    };
+    assert!(waiting.contains(&holder), "{waiting}");
+    second.kill().unwrap();
+    second.wait().unwrap();
     child.kill().unwrap(); // SIGKILL
     child.wait().unwrap();
     assert!(

@@ -7,60 +7,13 @@
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::{Path, PathBuf};
 
-use rand::{Rng, SeedableRng};
-use rand_chacha::ChaCha8Rng;
+mod common;
+use common::{copy_dir, mutations};
 
 const ROOT: &str = env!("CARGO_MANIFEST_DIR");
 
 fn temp(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("gaitlab-fuzz-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-/// `n` damaged copies of `original`, of five kinds in turn.
-fn mutations(original: &[u8], n: usize, seed: u64) -> Vec<Vec<u8>> {
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    (0..n)
-        .map(|k| {
-            let mut b = original.to_vec();
-            let len = b.len().max(1);
-            match k % 5 {
-                0 => b.truncate(rng.gen_range(0..len)),
-                1 => {
-                    for _ in 0..rng.gen_range(1..8) {
-                        let i = rng.gen_range(0..len).min(b.len().saturating_sub(1));
-                        if !b.is_empty() {
-                            b[i] ^= 1 << rng.gen_range(0..8);
-                        }
-                    }
-                }
-                2 => {
-                    // A span replaced by printable garbage.
-                    let i = rng.gen_range(0..len).min(b.len());
-                    let j = (i + rng.gen_range(1..64)).min(b.len());
-                    let junk: Vec<u8> = (i..j).map(|_| rng.gen_range(b' '..=b'~')).collect();
-                    b.splice(i..j, junk);
-                }
-                3 => {
-                    // A span repeated elsewhere (duplicated keys, elements).
-                    let i = rng.gen_range(0..len).min(b.len());
-                    let j = (i + rng.gen_range(1..200)).min(b.len());
-                    let span = b[i..j].to_vec();
-                    let at = rng.gen_range(0..=b.len());
-                    b.splice(at..at, span);
-                }
-                _ => {
-                    // Arbitrary bytes, not UTF-8.
-                    let at = rng.gen_range(0..=b.len());
-                    let junk: Vec<u8> = (0..rng.gen_range(1..32)).map(|_| rng.gen()).collect();
-                    b.splice(at..at, junk);
-                }
-            }
-            b
-        })
-        .collect()
+    common::scratch("fuzz", tag)
 }
 
 /// Runs `read` on every mutation of `original` written to `path`; fails
@@ -77,7 +30,16 @@ fn no_panic(
     let dir = path.parent().unwrap().to_string_lossy().to_string();
     for (k, bytes) in mutations(original, n, seed).into_iter().enumerate() {
         std::fs::write(path, &bytes).unwrap();
-        match catch_unwind(AssertUnwindSafe(|| read(path))) {
+        let start = std::time::Instant::now();
+        let result = catch_unwind(AssertUnwindSafe(|| read(path)));
+        // Not a speed target: a read that takes this long is a hang (the
+        // 200 k-deep YAML of issue 31 parsed for 109 s).
+        assert!(
+            start.elapsed() < std::time::Duration::from_secs(20),
+            "{name}, mutation {k}: read for {:?}",
+            start.elapsed()
+        );
+        match result {
             Ok(Ok(())) => {}
             Ok(Err(e)) => assert!(
                 e.contains(&name) || (dir.ends_with("final_policy") && e.contains(&dir)),
@@ -135,6 +97,23 @@ fn damaged_yaml_files_never_panic() {
 }
 
 #[test]
+fn damaged_targets_files_never_panic() {
+    let d = temp("targets");
+    let rows: Vec<[f64; 12]> = (0..50)
+        .map(|i| std::array::from_fn(|j| 0.1 * ((i * 12 + j) as f64).sin()))
+        .collect();
+    let path = d.join("targets.csv");
+    gaitlab::robot::scenario::write_targets_csv(&path, &rows).unwrap();
+    let original = std::fs::read(&path).unwrap();
+    no_panic(&path, &original, 150, 7, &|p| {
+        gaitlab::robot::scenario::read_targets_csv(p)
+            .map(|_| ())
+            .map_err(|e| e.to_string())
+    });
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
 fn damaged_urdf_files_never_panic() {
     let d = temp("urdf");
     let original = std::fs::read(Path::new(ROOT).join("assets/a1/a1.urdf")).unwrap();
@@ -144,18 +123,6 @@ fn damaged_urdf_files_never_panic() {
             .map_err(|e| e.to_string())
     });
     let _ = std::fs::remove_dir_all(&d);
-}
-
-fn copy_dir(from: &Path, to: &Path) {
-    std::fs::create_dir_all(to).unwrap();
-    for e in std::fs::read_dir(from).unwrap() {
-        let e = e.unwrap();
-        if e.file_type().unwrap().is_dir() {
-            copy_dir(&e.path(), &to.join(e.file_name()));
-        } else {
-            std::fs::copy(e.path(), to.join(e.file_name())).unwrap();
-        }
-    }
 }
 
 #[test]
@@ -187,14 +154,15 @@ fn damaged_results_and_policies_never_panic() {
         std::fs::write(&path, &original).unwrap();
     }
     // The final policy: its state.json and its tensors (as an older
-    // checkpoint without a manifest, so that the parsers see the damage).
+    // checkpoint without a manifest, loadable only as `gaitlab rescore`
+    // loads one, so that the parsers see the damage).
     let policy = job.join("final_policy");
     let _ = std::fs::remove_file(policy.join("manifest.json"));
     for (i, file) in ["state.json", "weights.safetensors"].iter().enumerate() {
         let path = policy.join(file);
         let original = std::fs::read(&path).unwrap();
         no_panic(&path, &original, 60, 20 + i as u64, &|_| {
-            gaitlab::rl::learner::load(&policy, 8)
+            gaitlab::rl::checkpoint::allowing_unsealed(|| gaitlab::rl::learner::load(&policy, 8))
                 .map(|_| ())
                 .map_err(|e| e.to_string())
         });

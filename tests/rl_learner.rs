@@ -101,12 +101,17 @@ fn check_round_trip(
         trained.act(&observations[0]).unwrap()
     );
 
-    // Checkpoints from before the "learner" key are read by their tensors;
-    // a learner gaitlab does not have is named.
+    // Checkpoints from before the "learner" key (and so before manifests:
+    // loadable as `gaitlab rescore` loads them, to seal them) are read by
+    // their tensors; a learner gaitlab does not have is named.
     set_state_key(&full, "learner", None);
-    assert_eq!(learner::load(&full, 1).unwrap().0.kind(), kind);
-    set_state_key(&full, "learner", Some("td3".into()));
+    let unsealed =
+        |dir: &Path| gaitlab::rl::checkpoint::allowing_unsealed(|| learner::load(dir, 1));
     let err = learner::load(&full, 1).err().unwrap().to_string();
+    assert!(err.contains("no manifest.json"), "{err}");
+    assert_eq!(unsealed(&full).unwrap().0.kind(), kind);
+    set_state_key(&full, "learner", Some("td3".into()));
+    let err = unsealed(&full).err().unwrap().to_string();
     assert!(
         err.contains("'td3'")
             && err.contains("ppo, sac")

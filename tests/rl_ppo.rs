@@ -167,9 +167,14 @@ fn resume_continues_exactly() {
         err.to_string().contains("corrupt"),
         "the manifest catches the edit: {err}"
     );
-    // As an older checkpoint, without a manifest: the tensor is named.
+    // Without a manifest it does not load at all; as an older checkpoint
+    // (loaded as `gaitlab rescore` does), the missing tensor is named.
     std::fs::remove_file(dir.join("manifest.json")).unwrap();
     let err = Ppo::load(&dir, 4).err().unwrap();
+    assert!(err.to_string().contains("no manifest.json"), "{err}");
+    let err = gaitlab::rl::checkpoint::allowing_unsealed(|| Ppo::load(&dir, 4))
+        .err()
+        .unwrap();
     assert!(err.to_string().contains("critic.0.weight"), "{err}");
     let _ = std::fs::remove_dir_all(&dir);
 }

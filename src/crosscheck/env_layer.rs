@@ -161,7 +161,7 @@ fn run_gaitlab(
             emit(&env, episode, step, false, 0.0, none);
         }
     }
-    crate::io::write_atomic(out, (rows.join("\n") + "\n").as_bytes())
+    crate::io::write_user_path(out, (rows.join("\n") + "\n").as_bytes())
         .map_err(|e| format!("{}: {e}", out.display()))
 }
 
@@ -370,7 +370,7 @@ pub fn run(
     dir: &Path,
     pybullet: &Pybullet,
 ) -> Result<Vec<EnvLayerSummary>, String> {
-    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    crate::io::create_dir(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     let ftg = etgrl_ftg()?;
     let etg: PathBuf = dir.join("etg_weights.json");
     crate::io::write_atomic(&etg, etg_weights_json(&ftg).as_bytes())

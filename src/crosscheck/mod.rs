@@ -556,7 +556,7 @@ pub fn run(
     dir: &Path,
     pybullet: &Pybullet,
 ) -> Result<Vec<ComparisonResult>, String> {
-    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    crate::io::create_dir(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     let mut cache: std::collections::HashMap<String, Trajectory> = Default::default();
     let progress = indicatif::ProgressBar::new((comparisons.len() * scenarios.len()) as u64);
     progress.set_style(

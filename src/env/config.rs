@@ -188,6 +188,7 @@ impl EnvConfig {
                 return Err(format!("{name} must be finite and >= 0, got {v}"));
             }
         }
+        self.reward.validate()?;
         if let Some(noise) = &self.training_starts {
             noise.validate().map_err(|e| format!("training_{e}"))?;
             if self.initial_joint_noise > 0.0 {

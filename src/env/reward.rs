@@ -51,6 +51,36 @@ pub struct RewardConfig {
     pub scale: f64,
 }
 
+/// The largest reward weight (or scale) accepted in magnitude: the paper's
+/// are 0.1-1 (ETG-RL's scale 5); 1e6 times that is a typo, and 1e300
+/// overflows a return to infinity.
+pub const MAX_REWARD_WEIGHT: f64 = 1e6;
+
+impl RewardConfig {
+    /// Every weight, the desired speed and the scale finite and at most
+    /// `MAX_REWARD_WEIGHT` in magnitude.
+    pub fn validate(&self) -> Result<(), String> {
+        for (name, v) in [
+            ("base_velocity", self.base_velocity),
+            ("feet_velocity", self.feet_velocity),
+            ("posture", self.posture),
+            ("collision", self.collision),
+            ("lost_contact", self.lost_contact),
+            ("energy", self.energy),
+            ("termination", self.termination),
+            ("desired_speed", self.desired_speed),
+            ("scale", self.scale),
+        ] {
+            if !(v.is_finite() && v.abs() <= MAX_REWARD_WEIGHT) {
+                return Err(format!(
+                    "reward.{name} must be finite and at most {MAX_REWARD_WEIGHT:e} in magnitude, got {v}"
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
 impl Default for RewardConfig {
     fn default() -> Self {
         Self {

@@ -201,6 +201,12 @@ impl Default for EsSchedule {
     }
 }
 
+/// The longest experiment name (a directory name; Linux allows 255 bytes).
+pub const MAX_NAME_BYTES: usize = 128;
+
+/// The smallest `checkpoint_every` accepted (learner steps).
+pub const MIN_CHECKPOINT_EVERY: u64 = 256;
+
 /// An experiment file: its settings, and a section of hyperparameters for
 /// each registered learner (`ppo:`, `sac:`; complete, defaults filled in,
 /// written back where the learner sections always stood, after `env`).
@@ -481,7 +487,13 @@ impl ExperimentConfig {
         {
             return Err(ExperimentError::Invalid(format!(
                 "name '{}' must be a plain directory name",
-                self.name
+                crate::check::shorten(&self.name, 80)
+            )));
+        }
+        if self.name.len() > MAX_NAME_BYTES {
+            return Err(ExperimentError::Invalid(format!(
+                "name '{}' must be at most {MAX_NAME_BYTES} bytes (it names a directory)",
+                crate::check::shorten(&self.name, 80)
             )));
         }
         if self.algorithms.is_empty() || self.seeds.is_empty() {
@@ -497,6 +509,25 @@ impl ExperimentConfig {
             if v == 0 {
                 return Err(ExperimentError::Invalid(format!("{key} must be > 0")));
             }
+        }
+        for a in &self.algorithms {
+            let budget = self.total_steps_for(*a);
+            if self.eval_every > budget {
+                return Err(ExperimentError::Invalid(format!(
+                    "eval_every ({}) is more than {}'s budget ({budget} steps): the job would \
+                     train to the end with no held-out evaluation and no learning curve",
+                    self.eval_every,
+                    a.name()
+                )));
+            }
+        }
+        if self.checkpoint_every < MIN_CHECKPOINT_EVERY {
+            return Err(ExperimentError::Invalid(format!(
+                "checkpoint_every must be >= {MIN_CHECKPOINT_EVERY} learner steps, got {}: each \
+                 checkpoint writes the networks, optimiser and (SAC) replay buffer, megabytes \
+                 each time",
+                self.checkpoint_every
+            )));
         }
         for (a, v) in &self.budgets {
             if *v == 0 {

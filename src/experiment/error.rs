@@ -24,6 +24,9 @@ pub enum ExperimentError {
     /// job and what is accepted.
     #[error("{0}")]
     Invalid(String),
+    /// A job directory whose lock another process holds.
+    #[error("{}: the job is being run by another process ({holder}); wait for it or stop it", dir.display())]
+    Held { dir: PathBuf, holder: String },
     /// A learner that cannot go on (diverged, a checkpoint it cannot read).
     #[error(transparent)]
     Learner(#[from] RlError),

@@ -34,11 +34,10 @@ pub fn lock(dir: &Path) -> Result<JobLock> {
         Ok(()) => {}
         Err(std::fs::TryLockError::WouldBlock) => {
             let holder = std::fs::read_to_string(&path).unwrap_or_default();
-            return Err(ExperimentError::Invalid(format!(
-                "{}: the job is being run by another process ({}); wait for it or stop it",
-                dir.display(),
-                holder.trim()
-            )));
+            return Err(ExperimentError::Held {
+                dir: dir.to_path_buf(),
+                holder: crate::check::shorten(holder.trim(), 200),
+            });
         }
         Err(std::fs::TryLockError::Error(e)) => {
             return Err(ExperimentError::Invalid(format!(
@@ -52,6 +51,24 @@ pub fn lock(dir: &Path) -> Result<JobLock> {
         .and_then(|_| write!(file, "pid {} on {}", std::process::id(), host.trim()))
         .map_err(|e| ExperimentError::at(&path, e))?;
     Ok(JobLock { _file: file })
+}
+
+/// Takes the job directory's lock, waiting while another process holds
+/// it; `waiting` hears, once, who holds it.
+pub fn lock_waiting(dir: &Path, waiting: &dyn Fn(&str)) -> Result<JobLock> {
+    let mut told = false;
+    loop {
+        match lock(dir) {
+            Err(ExperimentError::Held { holder, .. }) => {
+                if !told {
+                    waiting(&holder);
+                    told = true;
+                }
+                std::thread::sleep(std::time::Duration::from_millis(500));
+            }
+            other => return other,
+        }
+    }
 }
 
 /// The settings that decide a job's numbers: the experiment file without
@@ -79,6 +96,7 @@ pub fn effective_config(cfg: &ExperimentConfig, job: Job) -> Result<serde_json::
     if let Some(es) = map.get_mut("es").and_then(|e| e.as_object_mut()) {
         es.remove("threads");
     }
+    map.insert(ROBOT_FILES.into(), robot_files(&cfg.env.sim)?);
     map.insert("algorithm".into(), job.algorithm.name().into());
     map.insert("seed".into(), job.seed.into());
     map.insert(
@@ -86,6 +104,57 @@ pub fn effective_config(cfg: &ExperimentConfig, job: Job) -> Result<serde_json::
         cfg.total_steps_for(job.algorithm).into(),
     );
     Ok(value)
+}
+
+/// The key of a job's effective config that holds its robot files'
+/// checksums (jobs started before 2026-12-18 have none).
+pub const ROBOT_FILES: &str = "robot_files";
+
+/// The robot spec and URDF a setup loads, each with its path and FNV-1a 64
+/// checksum: an edited link mass or gain is a changed setting like any
+/// other. Bundled copies (gaitlab run from another directory) hash as the
+/// files they are copies of.
+pub fn robot_files(sim: &crate::robot::SimSetup) -> Result<serde_json::Value> {
+    let digest = |path: &Path, bundled: &[(&str, &str)]| -> Result<serde_json::Value> {
+        let text = crate::io::read_or_bundled(path, bundled, crate::io::MAX_URDF_BYTES)
+            .map_err(|e| ExperimentError::at(path, e))?;
+        let mut hash = crate::rl::checkpoint::Fnv1a64::default();
+        hash.update(text.as_bytes());
+        Ok(serde_json::json!({"path": path.display().to_string(), "fnv1a64": hash.hex()}))
+    };
+    Ok(serde_json::json!({
+        "robot": digest(&sim.robot, &crate::robot::spec::BUNDLED_SPECS)?,
+        "urdf": digest(&sim.urdf, &crate::sim::urdf::BUNDLED_URDFS)?,
+    }))
+}
+
+/// Reads a job directory's stored effective config (`None`: the job has
+/// none, as jobs before 2026-12-16 have not).
+pub fn stored_config(dir: &Path) -> Result<Option<serde_json::Value>> {
+    let path = dir.join(JOB_CONFIG);
+    let text = match std::fs::read_to_string(&path) {
+        Ok(t) => t,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+        Err(e) => return Err(ExperimentError::at(&path, e)),
+    };
+    serde_json::from_str(&text)
+        .map(Some)
+        .map_err(|e| ExperimentError::at(&path, e))
+}
+
+/// The changes between a job's stored config and `now` that can change
+/// its numbers (robot checksums only where the job recorded them).
+pub fn relevant_changes(
+    stored: &serde_json::Value,
+    now: &serde_json::Value,
+    job: Job,
+) -> Vec<String> {
+    let has_robot_files = stored.get(ROBOT_FILES).is_some();
+    changed_keys(stored, now)
+        .into_iter()
+        .filter(|change| has_robot_files || !change.starts_with(ROBOT_FILES))
+        .filter(|change| decides_numbers_of(change, job))
+        .collect()
 }
 
 /// Flattens JSON to dotted paths and leaf values.
@@ -150,6 +219,28 @@ pub fn changed_keys(stored: &serde_json::Value, now: &serde_json::Value) -> Vec<
         .collect()
 }
 
+/// Whether the changed dotted key at the start of `change` can change
+/// `job`'s numbers: another learner's section (`sac.*` for EEPPO), and the
+/// ES's and the generator's sections for an arm without them, cannot. The
+/// stored config keeps every section (as the job was started), so that a
+/// check reads them all; only these are compared.
+pub fn decides_numbers_of(change: &str, job: Job) -> bool {
+    let section = change.split(['.', ':']).next().unwrap_or("");
+    let learner = job.algorithm.learner().kind;
+    if section != learner
+        && crate::rl::learner::LEARNERS
+            .iter()
+            .any(|r| r.kind == section)
+    {
+        return false;
+    }
+    match section {
+        "es" | "es_schedule" => job.algorithm.uses_es(),
+        "ftg" => job.algorithm.uses_ftg(),
+        _ => true,
+    }
+}
+
 /// Checks the job directory's stored effective config against `cfg` (and
 /// writes it when the directory has none yet).
 pub fn check_config(cfg: &ExperimentConfig, job: Job, dir: &Path) -> Result<()> {
@@ -167,23 +258,31 @@ pub fn check_config(cfg: &ExperimentConfig, job: Job, dir: &Path) -> Result<()> 
 /// when it has none yet, the error naming the changed keys otherwise.
 pub fn compare_config(cfg: &ExperimentConfig, job: Job, dir: &Path) -> Result<bool> {
     let now = effective_config(cfg, job)?;
-    let path: PathBuf = dir.join(JOB_CONFIG);
-    if path.is_file() {
-        let text = std::fs::read_to_string(&path).map_err(|e| ExperimentError::at(&path, e))?;
-        let stored: serde_json::Value =
-            serde_json::from_str(&text).map_err(|e| ExperimentError::at(&path, e))?;
-        let changed = changed_keys(&stored, &now);
+    if let Some(stored) = stored_config(dir)? {
+        let changed = relevant_changes(&stored, &now, job);
         if !changed.is_empty() {
             return Err(ExperimentError::Invalid(format!(
                 "{}: the job ran with other settings than the experiment file gives now ({}); \
-                 restore them, or start the job afresh with `gaitlab experiment FILE --job {} --restart` \
-                 (its results so far are deleted)",
+                 restore them, or start this job alone afresh with `gaitlab experiment FILE --job {} --restart` \
+                 (its results so far are deleted; other jobs are kept)",
                 dir.display(),
                 changed.join("; "),
                 job.id()
             )));
         }
         return Ok(true);
+    }
+    // A checkpoint without the settings it ran with would resume with
+    // whatever the experiment file says now.
+    let checkpoint = dir.join("checkpoint");
+    if checkpoint.exists() {
+        return Err(ExperimentError::Invalid(format!(
+            "{}: the job has a checkpoint but no {JOB_CONFIG}, so nothing shows which settings \
+             it ran with; start it afresh with `gaitlab experiment FILE --job {} --restart` \
+             (its results so far are deleted)",
+            dir.display(),
+            job.id()
+        )));
     }
     Ok(false)
 }

@@ -70,8 +70,8 @@ pub fn load_policy(ckpt: &Path, num_envs: usize) -> Result<(BoxedPolicy, serde_j
     Ok((policy, extra))
 }
 
-/// The experiment file and final checkpoint of a job directory (or of the
-/// checkpoint itself).
+/// The experiment file and final checkpoint of a job directory (or of a
+/// checkpoint in one: `final_policy`, or an unfinished job's `checkpoint`).
 fn job_files(path: &Path) -> Result<(PathBuf, ExperimentConfig)> {
     if !path.is_dir() {
         return Err(ExperimentError::Invalid(format!(
@@ -79,27 +79,95 @@ fn job_files(path: &Path) -> Result<(PathBuf, ExperimentConfig)> {
             path.display()
         )));
     }
+    let is_checkpoint = |p: &Path| p.join(crate::rl::checkpoint::STATE).is_file();
     let ckpt = if path.join("final_policy").is_dir() {
         path.join("final_policy")
-    } else if path.is_dir() && path.join("final.json").exists() {
+    } else if path.join("final.json").exists() {
         return Err(ExperimentError::Invalid(format!(
             "{}: the job has no final_policy",
             path.display()
         )));
-    } else {
+    } else if path.join("checkpoint").is_dir() {
+        return Err(ExperimentError::Invalid(format!(
+            "{}: the job has not finished (no final_policy); to act with its latest training \
+             checkpoint, give {}",
+            path.display(),
+            path.join("checkpoint").display()
+        )));
+    } else if is_checkpoint(path) {
         path.to_path_buf()
+    } else {
+        return Err(ExperimentError::Invalid(format!(
+            "{}: not a job directory (RUN_DIR/ALG/seedK: no final_policy or checkpoint in it) \
+             or a checkpoint (no state.json)",
+            path.display()
+        )));
     };
-    let job_dir = ckpt
+    let job_dir = crate::io::parent_of(&ckpt).to_path_buf();
+    let run_dir = job_dir
         .parent()
-        .ok_or_else(|| ExperimentError::Invalid("checkpoint has no parent directory".into()))?
-        .to_path_buf();
-    let exp_file = job_dir.join("../../experiment.yaml");
+        .and_then(Path::parent)
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let exp_file = run_dir.join("experiment.yaml");
     let text = crate::io::read_yaml(&exp_file, "experiment file").map_err(|e| {
         format!("{e} (this takes a job directory of an experiment, RUN_DIR/ALG/seedK)")
     })?;
     let cfg: ExperimentConfig = serde_yaml_ng::from_str(&text)
         .map_err(|e| ExperimentError::file("experiment file", &exp_file, e))?;
+    check_stored(&job_dir, &ckpt, &cfg)?;
     Ok((ckpt, cfg))
+}
+
+/// Whether a finished job may be acted with under `cfg`: its policy is of
+/// its arm's learner, and, where the job recorded them, the settings that
+/// decide its numbers and the robot files it ran with are the ones
+/// `cfg` gives now.
+fn check_stored(job_dir: &Path, ckpt: &Path, cfg: &ExperimentConfig) -> Result<()> {
+    let arm = job_dir
+        .parent()
+        .and_then(Path::file_name)
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let seed = job_dir.file_name().and_then(|n| {
+        n.to_string_lossy()
+            .strip_prefix("seed")?
+            .parse::<u64>()
+            .ok()
+    });
+    let (Some(algorithm), Some(seed)) = (super::config::Algorithm::named(&arm), seed) else {
+        return Err(ExperimentError::Invalid(format!(
+            "{}: not a job directory (RUN_DIR/ALG/seedK, with ALG an arm gaitlab has)",
+            job_dir.display()
+        )));
+    };
+    let job = super::config::Job { algorithm, seed };
+    let learner = crate::rl::checkpoint::learner_of(ckpt)?;
+    if learner != algorithm.learner().kind {
+        return Err(ExperimentError::Invalid(format!(
+            "{}: a {learner} policy, but the job is {} (a {} arm); the job directory holds \
+             another job's policy",
+            ckpt.display(),
+            job.id(),
+            algorithm.learner().kind
+        )));
+    }
+    if let Some(stored) = super::guard::stored_config(job_dir)? {
+        let changed = super::guard::relevant_changes(
+            &stored,
+            &super::guard::effective_config(cfg, job)?,
+            job,
+        );
+        if !changed.is_empty() {
+            return Err(ExperimentError::Invalid(format!(
+                "{}: the job ran with other settings or robot files than its experiment.yaml \
+                 and the robot's files give now ({}); restore them to act with its policy",
+                job_dir.display(),
+                changed.join("; ")
+            )));
+        }
+    }
+    Ok(())
 }
 
 /// A finished job as stored: its experiment, final checkpoint, robot,
@@ -169,7 +237,7 @@ pub fn evaluate_job(
             protocol.seed, protocol.episodes
         ))
     });
-    std::fs::create_dir_all(&out_dir).map_err(|e| ExperimentError::at(&out_dir, e))?;
+    crate::io::create_dir(&out_dir).map_err(|e| ExperimentError::at(&out_dir, e))?;
     crate::io::write_atomic(
         &out_dir.join("episodes.csv"),
         episodes_csv(&e.episodes, protocol.min_speed).as_bytes(),
@@ -251,7 +319,7 @@ pub fn render(path: &Path, out: Option<&Path>) -> Result<Vec<PathBuf>> {
     let out_dir = out
         .map(Path::to_path_buf)
         .unwrap_or_else(|| job_dir.join("render"));
-    std::fs::create_dir_all(&out_dir).map_err(|e| ExperimentError::at(&out_dir, e))?;
+    crate::io::create_dir(&out_dir).map_err(|e| ExperimentError::at(&out_dir, e))?;
     let mesh = RobotMesh::new(&job.a1.model);
     let scale = camera_scale(&job.a1);
     let dt = job.cfg.env.sim.control_dt();

@@ -235,7 +235,7 @@ pub fn write(dir: &Path, out: Option<&Path>) -> Result<PathBuf> {
     // Each file's own heading (`# ...`) titles its section.
     for file in TABLES {
         let path = dir.join(file);
-        if let Ok(md) = std::fs::read_to_string(&path) {
+        if let Ok(md) = crate::io::read_record(&path) {
             let _ = writeln!(body, "<section>\n{}</section>", markdown(&md, 1));
         }
     }
@@ -324,11 +324,14 @@ pub fn write(dir: &Path, out: Option<&Path>) -> Result<PathBuf> {
          }});\n</script>\n</body></html>\n",
         title = escape(&cfg.name)
     );
-    let out = out
-        .map(Path::to_path_buf)
-        .unwrap_or_else(|| dir.join("index.html"));
-    crate::io::write_atomic(&out, page.as_bytes()).map_err(|e| ExperimentError::at(&out, e))?;
-    Ok(out)
+    let written = match out {
+        Some(out) => crate::io::write_user_path(out, page.as_bytes()).map(|_| out.to_path_buf()),
+        None => {
+            let own = dir.join("index.html");
+            crate::io::write_atomic(&own, page.as_bytes()).map(|_| own)
+        }
+    };
+    written.map_err(|e| ExperimentError::at(out.unwrap_or(&dir.join("index.html")), e))
 }
 
 #[cfg(test)]

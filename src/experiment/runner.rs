@@ -71,6 +71,12 @@ impl JobProgress {
         }
     }
 
+    /// A message on the bar and, off a terminal, a plain line.
+    fn message(&self, text: &str) {
+        self.line(text);
+        self.bar.set_message(text.to_string());
+    }
+
     fn finish(&self, message: String) {
         self.line(&message);
         self.bar.finish_with_message(message);
@@ -174,12 +180,24 @@ pub fn run_jobs(
         for job in jobs {
             let job_dir = job.dir(&dir);
             if job_dir.is_dir() {
-                drop(super::guard::lock(&job_dir)?);
+                // A job another process runs is waited for below; its
+                // settings are checked all the same.
+                match super::guard::lock(&job_dir) {
+                    // Under the lock: a checkpoint temporary a killed run
+                    // left is freed before anything new is written (on a
+                    // full disk, it is what lets the run resume).
+                    Ok(_lock) => super::trainer::recover_job_dir(&job_dir)?,
+                    Err(ExperimentError::Held { .. }) => {}
+                    Err(e) => return Err(e),
+                }
                 super::guard::compare_config(cfg, *job, &job_dir)?;
             }
         }
     }
     std::fs::create_dir_all(&dir).map_err(|e| ExperimentError::at(&dir, e))?;
+    for own in [dir.clone(), dir.join("tables"), dir.join("figures")] {
+        crate::io::remove_old_temporaries(&own).map_err(|e| ExperimentError::at(&own, e))?;
+    }
     let resolved = serde_yaml_ng::to_string(cfg).map_err(ExperimentError::internal)?;
     crate::io::write_atomic(&dir.join("experiment.yaml"), resolved.as_bytes())
         .map_err(|e| ExperimentError::at(&dir.join("experiment.yaml"), e))?;
@@ -187,23 +205,62 @@ pub fn run_jobs(
     let next = AtomicUsize::new(0);
     let results: Mutex<Vec<Option<Result<FinalRecord>>>> =
         Mutex::new((0..jobs.len()).map(|_| None).collect());
+    // Jobs another process holds (a second `gaitlab experiment` on the same
+    // directory) go last, and are waited for: each is then finished, and
+    // its record joins the tables.
+    let deferred: Mutex<std::collections::VecDeque<usize>> = Mutex::new(Default::default());
+    let take = || -> Option<(usize, bool)> {
+        loop {
+            let i = next.fetch_add(1, Ordering::SeqCst);
+            if i >= jobs.len() {
+                break;
+            }
+            let job_dir = jobs[i].dir(&dir);
+            if job_dir.is_dir()
+                && matches!(
+                    super::guard::lock(&job_dir),
+                    Err(ExperimentError::Held { .. })
+                )
+            {
+                deferred
+                    .lock()
+                    .unwrap_or_else(|p| p.into_inner())
+                    .push_back(i);
+                continue;
+            }
+            return Some((i, false));
+        }
+        let i = deferred
+            .lock()
+            .unwrap_or_else(|p| p.into_inner())
+            .pop_front()?;
+        Some((i, true))
+    };
     std::thread::scope(|scope| {
         for _ in 0..workers {
-            scope.spawn(|| loop {
-                let i = next.fetch_add(1, Ordering::SeqCst);
-                if i >= jobs.len() {
-                    break;
-                }
+            scope.spawn(|| {
+                while let Some((i, held)) = take() {
                 let total = cfg.total_steps_for(jobs[i].algorithm);
                 let b = JobProgress::new(bar(&multi, &jobs[i], total), &jobs[i], total);
                 // Each job's learner splits its work on a pool of its own.
+                let run = || loop {
+                    if held {
+                        let job_dir = jobs[i].dir(&dir);
+                        let waited = super::guard::lock_waiting(&job_dir, &|holder| {
+                            b.message(&format!("waiting: another process runs it ({holder})"))
+                        });
+                        drop(waited?);
+                    }
+                    match run_job(cfg, jobs[i], threads, options.restart, &b) {
+                        Err(ExperimentError::Held { .. }) if held => continue,
+                        other => return other,
+                    }
+                };
                 let r = rayon::ThreadPoolBuilder::new()
                     .num_threads(threads)
                     .build()
                     .map_err(|e| ExperimentError::Invalid(format!("thread pool: {e}")))
-                    .and_then(|pool| {
-                        pool.install(|| run_job(cfg, jobs[i], threads, options.restart, &b))
-                    });
+                    .and_then(|pool| pool.install(run));
                 match &r {
                     Ok(rec) => {
                         let h = &rec.held_out;
@@ -218,6 +275,7 @@ pub fn run_jobs(
                     Err(e) => b.abandon(format!("failed: {e}")),
                 }
                 results.lock().unwrap_or_else(|p| p.into_inner())[i] = Some(r);
+                }
             });
         }
     });

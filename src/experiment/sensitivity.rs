@@ -81,7 +81,7 @@ pub struct Row {
 /// A record under `rows/` in the current format, or None (missing, or of
 /// an older format: to be recomputed).
 fn read_row(path: &Path) -> Option<Row> {
-    serde_json::from_str(&std::fs::read_to_string(path).ok()?).ok()
+    serde_json::from_str(&crate::io::read_record(path).ok()?).ok()
 }
 
 impl SensitivityConfig {
@@ -268,7 +268,7 @@ fn read_rows(out: &Path) -> Result<Vec<Row>> {
     paths
         .iter()
         .map(|p| {
-            let text = std::fs::read_to_string(p).map_err(|e| ExperimentError::at(p, e))?;
+            let text = crate::io::read_record(p).map_err(|e| ExperimentError::at(p, e))?;
             serde_json::from_str(&text).map_err(|e| ExperimentError::at(p, e))
         })
         .collect()

@@ -97,7 +97,7 @@ struct Csv {
 
 impl Csv {
     fn read(path: &Path, text: &[&str]) -> Result<Self> {
-        let content = std::fs::read_to_string(path).map_err(|e| ExperimentError::at(path, e))?;
+        let content = crate::io::read_record(path).map_err(|e| ExperimentError::at(path, e))?;
         let mut lines = content.lines();
         let header: Vec<String> = lines
             .next()
@@ -118,9 +118,20 @@ impl Csv {
                         "" => Ok(f64::NAN),
                         "true" => Ok(1.0),
                         "false" => Ok(0.0),
-                        v => v
-                            .parse::<f64>()
-                            .map_err(|e| ExperimentError::at(path, format!("line {}: {e}", i + 2))),
+                        v => match v.parse::<f64>() {
+                            Ok(x) if x.is_finite() => Ok(x),
+                            Ok(x) => Err(ExperimentError::at(
+                                path,
+                                format!(
+                                    "line {}, column '{}': {x} (a record holds finite numbers)",
+                                    i + 2,
+                                    header.get(c).map_or("?", |h| h.as_str())
+                                ),
+                            )),
+                            Err(e) => {
+                                Err(ExperimentError::at(path, format!("line {}: {e}", i + 2)))
+                            }
+                        },
                     })
                     .collect()
             })
@@ -260,7 +271,7 @@ pub fn finished_job_dirs(dir: &Path) -> Result<Vec<PathBuf>> {
 /// Every finished job under an experiment directory, sorted by algorithm
 /// and seed.
 pub fn load(dir: &Path) -> Result<Vec<JobResults>> {
-    let episode_steps = std::fs::read_to_string(dir.join("experiment.yaml"))
+    let episode_steps = crate::io::read_record(&dir.join("experiment.yaml"))
         .ok()
         .and_then(|t| serde_yaml_ng::from_str::<super::ExperimentConfig>(&t).ok())
         .map(|c| c.env.episode_steps)
@@ -268,11 +279,39 @@ pub fn load(dir: &Path) -> Result<Vec<JobResults>> {
     let mut out = Vec::new();
     for sd in finished_job_dirs(dir)? {
         let final_path = sd.join(FINAL);
-        let text = std::fs::read_to_string(&final_path)
-            .map_err(|e| ExperimentError::at(&final_path, e))?;
+        let text =
+            crate::io::read_record(&final_path).map_err(|e| ExperimentError::at(&final_path, e))?;
         let record: FinalRecord =
             serde_json::from_str(&text).map_err(|e| ExperimentError::at(&final_path, e))?;
-        let eval = eval_rows(&sd.join("eval.csv"))?;
+        // A job directory copied under another name would count twice.
+        let named = (
+            sd.parent()
+                .and_then(Path::file_name)
+                .map(|n| n.to_string_lossy().into_owned()),
+            sd.file_name().map(|n| n.to_string_lossy().into_owned()),
+        );
+        let recorded = (
+            Some(record.algorithm.clone()),
+            Some(format!("seed{}", record.seed)),
+        );
+        if named != recorded {
+            return Err(ExperimentError::at(
+                &final_path,
+                format!(
+                    "the record of {}/seed{}, in the directory of another job; a job directory \
+                     copied or renamed would count as another seed (move it back, or delete it)",
+                    record.algorithm, record.seed
+                ),
+            ));
+        }
+        let eval_path = sd.join("eval.csv");
+        let eval = eval_rows(&eval_path)?;
+        if eval.is_empty() {
+            return Err(ExperimentError::at(
+                &eval_path,
+                "no evaluation rows, though the job has finished: its record is incomplete",
+            ));
+        }
         let trajectory = trajectory_rows(&sd.join("final_trajectory.csv"))?;
         // Files that records older than the protocol (or than timing) lack.
         let optional = |name: &str| Some(sd.join(name)).filter(|p| p.exists());
@@ -296,6 +335,21 @@ pub fn load(dir: &Path) -> Result<Vec<JobResults>> {
         });
     }
     out.sort_by_key(|j| (order(&j.algorithm), j.seed));
+    // An arm's seeds share a budget and a schedule: curves of different
+    // lengths are records of different runs.
+    for pair in out.windows(2) {
+        let (a, b) = (&pair[0], &pair[1]);
+        if a.algorithm == b.algorithm && a.eval.len() != b.eval.len() {
+            return Err(ExperimentError::Invalid(format!(
+                "{} has {} evaluation rows and {} has {}: the seeds of one arm must share a \
+                 budget and an evaluation schedule",
+                a.dir.join("eval.csv").display(),
+                a.eval.len(),
+                b.dir.join("eval.csv").display(),
+                b.eval.len()
+            )));
+        }
+    }
     Ok(out)
 }
 
@@ -644,10 +698,23 @@ fn band_note(by_alg: &BTreeMap<usize, Vec<&JobResults>>) -> &'static str {
 
 /// Writes tables and figures; returns the files written.
 pub fn write_all(dir: &Path) -> Result<Vec<PathBuf>> {
+    if dir.join(FINAL).is_file() || dir.join("checkpoint").is_dir() {
+        let run_dir = dir
+            .parent()
+            .and_then(Path::parent)
+            .unwrap_or(Path::new(".."));
+        return Err(ExperimentError::Invalid(format!(
+            "{}: a job directory (RUN_DIR/ALG/seedK); tables are written for a whole \
+             experiment: give its run directory, {}",
+            dir.display(),
+            run_dir.display()
+        )));
+    }
     let jobs = load(dir)?;
     if jobs.is_empty() {
         return Err(ExperimentError::Invalid(format!(
-            "{}: no finished jobs (final.json) yet",
+            "{}: no finished jobs (final.json) yet, or not an experiment's run directory \
+             (RUN_DIR, holding ALG/seedK job directories)",
             dir.display()
         )));
     }
@@ -684,8 +751,9 @@ pub fn write_all(dir: &Path) -> Result<Vec<PathBuf>> {
 /// (a) Table 1: roll and pitch of the final EEPPO policy (markdown, CSV).
 fn table1(jobs: &[JobResults]) -> (String, String) {
     let eeppo: Vec<&JobResults> = jobs.iter().filter(|j| j.algorithm == "eeppo").collect();
-    let mut md = String::from(
-        "# Table 1: roll and pitch over a 600-step evaluation of the final EEPPO policy (rad)\n\n",
+    let steps = jobs.first().map_or(600, |j| j.episode_steps);
+    let mut md = format!(
+        "# Table 1: roll and pitch over a {steps}-step evaluation of the final EEPPO policy (rad)\n\n",
     );
     let mut csv = String::from("row,seed,std,mean,max,min\n");
     md.push_str("| | seed | std | mean | max | min |\n|---|---:|---:|---:|---:|---:|\n");

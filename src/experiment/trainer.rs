@@ -762,7 +762,7 @@ fn write_logs(dir: &Path, state: &JobState, min_speed: f64) -> Result<()> {
 /// its two renames is put back in place (the newest complete copy), and
 /// the temporaries of unfinished writes are removed. Runs under the job's
 /// lock, so no live writer owns them.
-fn recover_job_dir(dir: &Path) -> Result<()> {
+pub(crate) fn recover_job_dir(dir: &Path) -> Result<()> {
     if !dir.is_dir() {
         return Ok(());
     }

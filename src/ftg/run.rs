@@ -88,7 +88,7 @@ pub fn run_ftg_es(
         bar.inc(1);
     }
     bar.finish_and_clear();
-    std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
+    crate::io::create_dir(out).map_err(|e| format!("{}: {e}", out.display()))?;
     crate::io::write_atomic(&out.join("ftg.yaml"), current.to_yaml()?.as_bytes())
         .map_err(|e| e.to_string())?;
     crate::io::write_atomic(&out.join("es.csv"), csv.as_bytes()).map_err(|e| e.to_string())?;

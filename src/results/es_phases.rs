@@ -30,7 +30,7 @@ type Row = (u64, u64, f64);
 /// The rows of an eval.csv; None for records older than the held-out
 /// protocol (no `held_out_length`).
 fn rows(path: &Path) -> Result<Option<Vec<Row>>> {
-    let text = std::fs::read_to_string(path).map_err(|e| ExperimentError::at(path, e))?;
+    let text = crate::io::read_record(path).map_err(|e| ExperimentError::at(path, e))?;
     let mut lines = text.lines();
     let header: Vec<&str> = lines.next().unwrap_or("").split(',').collect();
     let col = |name: &str| {

@@ -27,7 +27,7 @@ pub struct Footfalls {
 impl Footfalls {
     /// Reads `final_footfalls.csv` (`evaluation::footfalls_csv`).
     pub fn read(path: &Path) -> Result<Self> {
-        let text = std::fs::read_to_string(path).map_err(|e| ExperimentError::at(path, e))?;
+        let text = crate::io::read_record(path).map_err(|e| ExperimentError::at(path, e))?;
         let mut lines = text.lines();
         if lines.next() != Some("t,FR,FL,RR,RL") {
             return Err(ExperimentError::at(path, "header is not t,FR,FL,RR,RL"));
@@ -95,7 +95,7 @@ impl Footfalls {
 /// The gait cells of a job's first held-out episode: label, frequency (Hz)
 /// and whether it is a trot success; None in records without gaits.
 pub fn first_episode_gait(episodes_csv: &Path) -> Option<(String, String, bool)> {
-    let text = std::fs::read_to_string(episodes_csv).ok()?;
+    let text = crate::io::read_record(episodes_csv).ok()?;
     let mut lines = text.lines();
     let header: Vec<&str> = lines.next()?.split(',').collect();
     let row: Vec<&str> = lines.next()?.split(',').collect();

@@ -7,10 +7,13 @@
 //! - `rescore`: a finished job's final policy evaluated again under its own
 //!   protocol, its records completed with what later versions measure (the
 //!   gait of every held-out episode), after checking that the evaluation
-//!   reproduces every number already recorded.
+//!   reproduces every number already recorded;
+//! - `verify`: a results tree's integrity (manifests, settings and robot
+//!   files against each job's `job_config.json`).
 
 pub mod es_phases;
 pub mod footfalls;
 pub mod rescore;
+pub mod verify;
 
 pub use rescore::{rescore_run, Rescored};

@@ -9,7 +9,9 @@
 //! the job recorded: each episode's columns of the old `final_episodes.csv`
 //! and the old `final.json`, byte for byte as written. A mismatch is an
 //! error naming the job and the first differing value, and the job's files
-//! stay as they were.
+//! stay as they were. A final policy written before checkpoints had
+//! manifests (2026-12-16) is sealed once it reproduces them: its
+//! `manifest.json` is written, and it loads everywhere else from then on.
 
 use std::path::{Path, PathBuf};
 
@@ -34,6 +36,9 @@ pub struct Rescored {
     pub trot_success_rate: Option<f64>,
     /// Whether any file changed (false: the records already had gaits).
     pub changed: bool,
+    /// Whether its final policy, written before checkpoints had manifests,
+    /// was sealed (its manifest written) because it reproduced the records.
+    pub sealed: bool,
 }
 
 /// The cells of `line` before the gait columns.
@@ -87,7 +92,9 @@ fn mismatch(job: &Path, what: String) -> ExperimentError {
 
 /// Rescores one finished job (see the module's documentation).
 pub fn rescore_job(dir: &Path, threads: usize) -> Result<Rescored> {
-    let job = StoredJob::load(dir)?;
+    // A final policy from before manifests loads here only: it is sealed
+    // below once its re-evaluation reproduces every recorded value.
+    let job = crate::rl::checkpoint::allowing_unsealed(|| StoredJob::load(dir))?;
     let protocol = &job.cfg.evaluation;
     let e = evaluate_protocol(
         protocol,
@@ -98,8 +105,8 @@ pub fn rescore_job(dir: &Path, threads: usize) -> Result<Rescored> {
         threads,
     )?;
     let final_path = dir.join(FINAL);
-    let old_text = std::fs::read_to_string(&final_path)
-        .map_err(|err| ExperimentError::at(&final_path, err))?;
+    let old_text =
+        crate::io::read_record(&final_path).map_err(|err| ExperimentError::at(&final_path, err))?;
     let old: serde_json::Value = serde_json::from_str(&old_text)
         .map(|v| without_gaits(&v))
         .map_err(|err| ExperimentError::file("final record", &final_path, err))?;
@@ -117,7 +124,7 @@ pub fn rescore_job(dir: &Path, threads: usize) -> Result<Rescored> {
     }
     let episodes_path = dir.join("final_episodes.csv");
     let new_episodes = episodes_csv(&e.episodes, protocol.min_speed);
-    let old_episodes = std::fs::read_to_string(&episodes_path).ok();
+    let old_episodes = crate::io::read_record(&episodes_path).ok();
     if let Some(old) = &old_episodes {
         let (o, n): (Vec<&str>, Vec<&str>) =
             (old.lines().collect(), new_episodes.lines().collect());
@@ -149,12 +156,18 @@ pub fn rescore_job(dir: &Path, threads: usize) -> Result<Rescored> {
         writes.push((episodes_path, new_episodes));
     }
     for (path, text) in writes {
-        if std::fs::read_to_string(&path).ok().as_deref() != Some(text.as_str()) {
+        if crate::io::read_record(&path).ok().as_deref() != Some(text.as_str()) {
             write_atomic(&path, text.as_bytes()).map_err(|err| ExperimentError::at(&path, err))?;
             changed = true;
         }
     }
+    let policy = dir.join("final_policy");
+    let sealed = !crate::rl::checkpoint::verify(&policy)?;
+    if sealed {
+        crate::rl::checkpoint::seal(&policy)?;
+    }
     Ok(Rescored {
+        sealed,
         job: dir.to_path_buf(),
         episodes: e.episodes.len(),
         trot_success_rate: e

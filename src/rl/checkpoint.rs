@@ -69,7 +69,8 @@ pub fn saved_learner(dir: &Path) -> R<Option<String>> {
 
 /// The file that lists every other file of a checkpoint with its length
 /// and FNV-1a 64 checksum; written last, so a checkpoint with a manifest
-/// is complete. Checkpoints without one (before 2026-12-16) load unchecked.
+/// is complete. Checkpoints without one (before 2026-12-16) do not load,
+/// except in `gaitlab rescore`, which seals them ([`seal`]).
 pub const MANIFEST: &str = "manifest.json";
 
 /// FNV-1a, 64 bits, over bytes: cheap, streamable, and enough to catch
@@ -226,13 +227,7 @@ pub fn save_with(
         let file = format!("{}.f32", array.name);
         record(&file, write_raw(&tmp.join(&file), array.data)?);
     }
-    let manifest = serde_json::json!({"format": 1, "files": files});
-    let manifest_path = tmp.join(MANIFEST);
-    crate::io::write_atomic(
-        &manifest_path,
-        &serde_json::to_vec_pretty(&manifest).map_err(|e| RlError::checkpoint(dir, e))?,
-    )
-    .map_err(|e| RlError::checkpoint(&manifest_path, e))?;
+    write_manifest(&tmp, files)?;
     sync_dir(&tmp);
     let old: PathBuf = parent.join(format!(
         ".{}.old{}",
@@ -249,7 +244,8 @@ pub fn save_with(
 }
 
 /// Checks every file the manifest of `dir` lists against its length and
-/// checksum; `Ok(false)` if there is no manifest (an older checkpoint).
+/// checksum; `Ok(false)` if there is no manifest (a checkpoint written
+/// before 2026-12-16). A manifest must list the weights and the state.
 pub fn verify(dir: &Path) -> R<bool> {
     let path = dir.join(MANIFEST);
     let text = match std::fs::read_to_string(&path) {
@@ -263,7 +259,21 @@ pub fn verify(dir: &Path) -> R<bool> {
         .get("files")
         .and_then(|f| f.as_object())
         .ok_or_else(|| RlError::checkpoint(&path, "no 'files' table"))?;
+    for required in [WEIGHTS, STATE] {
+        if !files.contains_key(required) {
+            return Err(RlError::checkpoint(
+                &path,
+                format!("lists no {required}; the checkpoint cannot be trusted (delete it, or rerun with --restart)"),
+            ));
+        }
+    }
     for (file, want) in files {
+        if file.contains('/') || file.starts_with('.') {
+            return Err(RlError::checkpoint(
+                &path,
+                format!("names a file outside the checkpoint: {file:?}"),
+            ));
+        }
         let (bytes, hash) = digest_file(&dir.join(file))?;
         let want_bytes = want.get("bytes").and_then(|b| b.as_u64());
         let want_hash = want.get("fnv1a64").and_then(|h| h.as_str());
@@ -278,7 +288,80 @@ pub fn verify(dir: &Path) -> R<bool> {
             ));
         }
     }
+    // Every data file is listed: an unlisted one would load unchecked.
+    for entry in std::fs::read_dir(dir).map_err(|e| RlError::checkpoint(dir, e))? {
+        let name = entry.map_err(|e| RlError::checkpoint(dir, e))?.file_name();
+        let name = name.to_string_lossy();
+        if name != MANIFEST && !files.contains_key(name.as_ref()) {
+            return Err(RlError::checkpoint(
+                &dir.join(name.as_ref()),
+                "is not in the checkpoint's manifest; the checkpoint cannot be trusted (delete it, or rerun with --restart)",
+            ));
+        }
+    }
     Ok(true)
+}
+
+thread_local! {
+    static UNSEALED_ALLOWED: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+/// Runs `f` with checkpoints without a manifest loadable on this thread:
+/// only `gaitlab rescore`, which seals a final policy (writes its manifest)
+/// after its re-evaluation reproduces the job's records.
+pub fn allowing_unsealed<T>(f: impl FnOnce() -> T) -> T {
+    UNSEALED_ALLOWED.with(|a| a.set(true));
+    let out = f();
+    UNSEALED_ALLOWED.with(|a| a.set(false));
+    out
+}
+
+/// Verifies `dir` and refuses one without a manifest (outside
+/// [`allowing_unsealed`]).
+fn verify_sealed(dir: &Path) -> R<()> {
+    if verify(dir)? || UNSEALED_ALLOWED.with(|a| a.get()) {
+        return Ok(());
+    }
+    Err(RlError::checkpoint(
+        dir,
+        format!(
+            "no {MANIFEST}, so nothing can show that its weights and state are the ones \
+             written; a final policy from before manifests (2026-12-16) is sealed by \
+             `gaitlab rescore RUN_DIR` once it reproduces its job's records; a training \
+             checkpoint: rerun the job with --restart"
+        ),
+    ))
+}
+
+/// Writes the manifest of a checkpoint that has none, over the files it
+/// has (the caller has shown they are right: [`allowing_unsealed`]).
+pub fn seal(dir: &Path) -> R<()> {
+    if dir.join(MANIFEST).exists() {
+        return Err(RlError::checkpoint(dir, "already has a manifest"));
+    }
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .map_err(|e| RlError::checkpoint(dir, e))?
+        .map(|e| e.map(|e| e.file_name().to_string_lossy().into_owned()))
+        .collect::<Result<_, _>>()
+        .map_err(|e| RlError::checkpoint(dir, e))?;
+    names.sort();
+    let mut files = serde_json::Map::new();
+    for name in names {
+        let (bytes, hash) = digest_file(&dir.join(&name))?;
+        files.insert(name, serde_json::json!({"bytes": bytes, "fnv1a64": hash}));
+    }
+    write_manifest(dir, files)?;
+    verify(dir).map(|_| ())
+}
+
+fn write_manifest(dir: &Path, files: serde_json::Map<String, serde_json::Value>) -> R<()> {
+    let manifest = serde_json::json!({"format": 1, "files": files});
+    let manifest_path = dir.join(MANIFEST);
+    crate::io::write_atomic(
+        &manifest_path,
+        &serde_json::to_vec_pretty(&manifest).map_err(|e| RlError::checkpoint(dir, e))?,
+    )
+    .map_err(|e| RlError::checkpoint(&manifest_path, e))
 }
 
 /// After a crash inside [`save_with`]'s two renames: if `dir` is missing
@@ -321,7 +404,7 @@ pub fn recover(dir: &Path) -> R<Option<PathBuf>> {
 }
 
 pub fn load(dir: &Path) -> R<(HashMap<String, Tensor>, serde_json::Value)> {
-    verify(dir)?;
+    verify_sealed(dir)?;
     let weights = dir.join(WEIGHTS);
     let tensors = candle_core::safetensors::load(&weights, &Device::Cpu)
         .map_err(|e| RlError::checkpoint(&weights, e))?;

@@ -304,6 +304,17 @@ impl SimSetup {
                 self.control_latency
             ));
         }
+        for (name, gains) in [("kp", &self.motor.kp), ("kd", &self.motor.kd)] {
+            if let Some((i, g)) = gains
+                .iter()
+                .enumerate()
+                .find(|(_, g)| !(g.is_finite() && **g >= 0.0))
+            {
+                return Err(format!(
+                    "motor.{name}[{i}] must be finite and >= 0, got {g}"
+                ));
+            }
+        }
         if self.motor.torque_limit.is_nan() || self.motor.torque_limit <= 0.0 {
             return Err(format!(
                 "motor.torque_limit must be > 0, got {}",
@@ -342,9 +353,21 @@ impl Quadruped {
     /// (`setup.urdf`).
     /// Errors name the spec as well as the URDF, joint or link at fault.
     pub fn load(setup: &SimSetup) -> Result<Self, SimError> {
-        Self::new(RobotSpec::from_file(&setup.robot)?, &setup.urdf).map_err(|e| SimError::Invalid {
-            what: format!("robot spec {}", setup.robot.display()),
-            message: e.to_string(),
+        // Errors of the URDF name the URDF (already in their message), and
+        // the spec too where the URDF is the spec's own or does not fit it;
+        // a URDF given instead of the spec's (`--urdf`) is named alone.
+        let spec = RobotSpec::from_file(&setup.robot)?;
+        let the_specs_urdf = spec.urdf == setup.urdf;
+        Self::new(spec, &setup.urdf).map_err(|e| match e {
+            SimError::MissingJoint { .. } | SimError::MissingLink { .. } => SimError::Invalid {
+                what: format!("robot spec {}", setup.robot.display()),
+                message: e.to_string(),
+            },
+            e if the_specs_urdf => SimError::Invalid {
+                what: format!("robot spec {}", setup.robot.display()),
+                message: e.to_string(),
+            },
+            other => other,
         })
     }
 

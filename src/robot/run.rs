@@ -82,7 +82,7 @@ pub fn trajectory_csv(states: &[RobotState]) -> String {
 }
 
 pub fn write_trajectory_csv(path: &Path, states: &[RobotState]) -> std::io::Result<()> {
-    crate::io::write_atomic(path, trajectory_csv(states).as_bytes())
+    crate::io::write_user_path(path, trajectory_csv(states).as_bytes())
 }
 
 /// The one-line summary `gaitlab sim` prints.

@@ -84,6 +84,11 @@ pub fn smooth_random(pose: &[f64; 12], steps: usize, control_dt: f64, seed: u64)
         .collect()
 }
 
+/// The most control steps a targets CSV may hold.
+pub const MAX_TARGET_ROWS: usize = 100_000;
+/// The largest targets CSV read.
+pub const MAX_TARGETS_BYTES: u64 = 64 << 20;
+
 /// Reads a targets CSV: one row per control step, 12 numbers in motor order.
 /// A first row that is not numeric is taken as a header.
 pub fn read_targets_csv(path: &Path) -> Result<Vec<[f64; 12]>, SimError> {
@@ -91,9 +96,16 @@ pub fn read_targets_csv(path: &Path) -> Result<Vec<[f64; 12]>, SimError> {
         what: format!("targets file {}", path.display()),
         message,
     };
-    let text = std::fs::read_to_string(path).map_err(|e| invalid(e.to_string()))?;
+    let text =
+        crate::io::read_bounded(path, MAX_TARGETS_BYTES).map_err(|e| invalid(e.to_string()))?;
     let mut rows = Vec::new();
     for (i, line) in text.lines().enumerate() {
+        if rows.len() == MAX_TARGET_ROWS {
+            return Err(invalid(format!(
+                "more than {MAX_TARGET_ROWS} rows (control steps, {:.0} min of robot time at 26 ms); split it",
+                MAX_TARGET_ROWS as f64 * 0.026 / 60.0
+            )));
+        }
         let line = line.trim();
         if line.is_empty() {
             continue;
@@ -139,5 +151,5 @@ pub fn write_targets_csv(path: &Path, rows: &[[f64; 12]]) -> std::io::Result<()>
         out.push_str(&cells.join(","));
         out.push('\n');
     }
-    crate::io::write_atomic(path, out.as_bytes())
+    crate::io::write_user_path(path, out.as_bytes())
 }

@@ -56,11 +56,15 @@ impl RobotSpec {
     /// from the working directory is read from the binary.
     pub fn from_file(path: &Path) -> Result<Self, SimError> {
         let what = format!("robot spec {}", path.display());
-        let text =
-            crate::io::read_or_bundled(path, &BUNDLED_SPECS).map_err(|e| SimError::Invalid {
+        let text = crate::io::read_or_bundled(path, &BUNDLED_SPECS, crate::io::MAX_YAML_BYTES)
+            .map_err(|e| SimError::Invalid {
                 what: what.clone(),
                 message: e.to_string(),
             })?;
+        crate::io::check_yaml_depth(&text).map_err(|message| SimError::Invalid {
+            what: what.clone(),
+            message,
+        })?;
         Self::from_yaml(&text, &what)
     }
 

@@ -89,6 +89,9 @@ impl Default for EngineSettings {
     }
 }
 
+/// The longest physics step accepted, s (Bullet's default: 1/240).
+pub const MAX_TIME_STEP: f64 = 0.1;
+
 impl EngineSettings {
     pub(crate) fn to_ffi(&self) -> ffi::EngineSettings {
         ffi::EngineSettings {
@@ -113,9 +116,12 @@ impl EngineSettings {
 
     /// Checks values that would make Bullet misbehave rather than fail.
     pub fn validate(&self) -> Result<(), String> {
-        if !(self.time_step.is_finite() && self.time_step > 0.0) {
+        // Bullet's default is 1/240 s; a step of 0.1 s or more is no longer
+        // a simulation of a legged robot (its contacts and PD blow up).
+        if !(self.time_step.is_finite() && self.time_step > 0.0 && self.time_step <= MAX_TIME_STEP)
+        {
             return Err(format!(
-                "engine.time_step must be > 0, got {}",
+                "engine.time_step must be in (0, {MAX_TIME_STEP}] s, got {}",
                 self.time_step
             ));
         }

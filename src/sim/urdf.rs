@@ -85,15 +85,40 @@ fn shape_of(path: &Path, link: &str, c: &urdf_rs::Collision) -> Result<ShapeDesc
             return Err(element_err(
                 path,
                 format!("link '{link}' <collision>"),
-                format!("mesh '{filename}' is not supported; use box, sphere, cylinder or capsule"),
+                format!(
+                    "mesh '{}' is not supported; use box, sphere, cylinder or capsule",
+                    crate::check::shorten(filename, 120)
+                ),
             ))
         }
     };
+    let used = if kind == ShapeKind::Box {
+        3
+    } else if kind == ShapeKind::Sphere {
+        1
+    } else {
+        2
+    };
+    if size[..used].iter().any(|v| !(v.is_finite() && *v > 0.0)) {
+        return Err(element_err(
+            path,
+            format!("link '{link}' <collision><geometry>"),
+            format!("sizes must be finite and > 0, got {:?}", &size[..used]),
+        ));
+    }
+    let (xyz, rpy) = (c.origin.xyz.0, c.origin.rpy.0);
+    if xyz.iter().chain(&rpy).any(|v| !v.is_finite()) {
+        return Err(element_err(
+            path,
+            format!("link '{link}' <collision><origin>"),
+            format!("xyz and rpy must be finite, got {xyz:?} {rpy:?}"),
+        ));
+    }
     Ok(ShapeDesc {
         kind,
         size,
-        xyz: c.origin.xyz.0,
-        rpy: c.origin.rpy.0,
+        xyz,
+        rpy,
     })
 }
 
@@ -219,11 +244,33 @@ fn inertial_of(
     } else {
         (1.0, [0.0; 3], [0.0; 3], [1.0, 0.0, 0.0, 1.0, 0.0, 1.0])
     };
-    if !(mass.is_finite() && mass >= 0.0) {
+    // Bullet makes a link of mass 0 static: a quadruped with a massless
+    // base or leg link floats, frozen, instead of failing.
+    if !(mass.is_finite() && mass > 0.0) {
         return Err(element_err(
             path,
             format!("link '{}' <inertial><mass>", link.name),
-            format!("mass must be finite and >= 0, got {mass}"),
+            format!(
+                "mass must be finite and > 0 (Bullet makes a link of mass 0 static), got {mass}"
+            ),
+        ));
+    }
+    let diagonal = [inertia[0], inertia[3], inertia[5]];
+    if inertia.iter().any(|v| !v.is_finite()) || diagonal.iter().any(|v| *v < 0.0) {
+        return Err(element_err(
+            path,
+            format!("link '{}' <inertial><inertia>", link.name),
+            format!(
+                "the inertia must be finite with ixx, iyy, izz >= 0, got ixx {} ixy {} ixz {} iyy {} iyz {} izz {}",
+                inertia[0], inertia[1], inertia[2], inertia[3], inertia[4], inertia[5]
+            ),
+        ));
+    }
+    if xyz.iter().chain(&rpy).any(|v| !v.is_finite()) {
+        return Err(element_err(
+            path,
+            format!("link '{}' <inertial><origin>", link.name),
+            format!("xyz and rpy must be finite, got {xyz:?} {rpy:?}"),
         ));
     }
     Ok((mass, xyz, rpy, inertia))
@@ -269,12 +316,11 @@ impl RobotModel {
     /// `BUNDLED_URDFS`). Errors name the file and the element.
     pub fn from_urdf(path: impl AsRef<Path>) -> Result<Self, SimError> {
         let path = path.as_ref();
-        let text = crate::io::read_or_bundled(path, &BUNDLED_URDFS).map_err(|source| {
-            SimError::UrdfRead {
+        let text = crate::io::read_or_bundled(path, &BUNDLED_URDFS, crate::io::MAX_URDF_BYTES)
+            .map_err(|source| SimError::UrdfRead {
                 path: path.to_path_buf(),
                 source,
-            }
-        })?;
+            })?;
         Self::from_urdf_str(&text, path)
     }
 

@@ -1,0 +1,74 @@
+//! What the integration tests share: scratch directories, damaged copies
+//! of a file, and a directory copy.
+
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+/// A fresh scratch directory for one test (`kind`: the test file's, `tag`:
+/// the test's).
+pub fn scratch(kind: &str, tag: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("gaitlab-{kind}-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// `n` damaged copies of `original`, of five kinds in turn.
+pub fn mutations(original: &[u8], n: usize, seed: u64) -> Vec<Vec<u8>> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    (0..n)
+        .map(|k| {
+            let mut b = original.to_vec();
+            let len = b.len().max(1);
+            match k % 5 {
+                0 => b.truncate(rng.gen_range(0..len)),
+                1 => {
+                    for _ in 0..rng.gen_range(1..8) {
+                        let i = rng.gen_range(0..len).min(b.len().saturating_sub(1));
+                        if !b.is_empty() {
+                            b[i] ^= 1 << rng.gen_range(0..8);
+                        }
+                    }
+                }
+                2 => {
+                    // A span replaced by printable garbage.
+                    let i = rng.gen_range(0..len).min(b.len());
+                    let j = (i + rng.gen_range(1..64)).min(b.len());
+                    let junk: Vec<u8> = (i..j).map(|_| rng.gen_range(b' '..=b'~')).collect();
+                    b.splice(i..j, junk);
+                }
+                3 => {
+                    // A span repeated elsewhere (duplicated keys, elements).
+                    let i = rng.gen_range(0..len).min(b.len());
+                    let j = (i + rng.gen_range(1..200)).min(b.len());
+                    let span = b[i..j].to_vec();
+                    let at = rng.gen_range(0..=b.len());
+                    b.splice(at..at, span);
+                }
+                _ => {
+                    // Arbitrary bytes, not UTF-8.
+                    let at = rng.gen_range(0..=b.len());
+                    let junk: Vec<u8> = (0..rng.gen_range(1..32)).map(|_| rng.gen()).collect();
+                    b.splice(at..at, junk);
+                }
+            }
+            b
+        })
+        .collect()
+}
+
+pub fn copy_dir(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for e in std::fs::read_dir(from).unwrap() {
+        let e = e.unwrap();
+        if e.file_type().unwrap().is_dir() {
+            copy_dir(&e.path(), &to.join(e.file_name()));
+        } else {
+            std::fs::copy(e.path(), to.join(e.file_name())).unwrap();
+        }
+    }
+}
