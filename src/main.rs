@@ -410,7 +410,7 @@ fn main() -> ExitCode {
         ),
         Command::Sensitivity { run_dir, file, out } => {
             let out = out.unwrap_or_else(|| run_dir.join("sensitivity"));
-            gaitlab::experiment::sensitivity::run(&run_dir, &file, &out)
+            gaitlab::results::sensitivity::run(&run_dir, &file, &out)
                 .map(|files| {
                     for f in files {
                         println!("wrote {}", f.display());
@@ -418,18 +418,18 @@ fn main() -> ExitCode {
                 })
                 .map_err(String::from)
         }
-        Command::Tables { dir } => gaitlab::experiment::tables::write_all(&dir)
+        Command::Tables { dir } => gaitlab::results::tables::write_all(&dir)
             .map(|files| {
                 for f in files {
                     println!("wrote {}", f.display());
                 }
             })
             .map_err(String::from),
-        Command::Report { dir, out } => gaitlab::experiment::report::write(&dir, out.as_deref())
+        Command::Report { dir, out } => gaitlab::results::report::write(&dir, out.as_deref())
             .map(|f| println!("wrote {}", f.display()))
             .map_err(String::from),
         Command::Render { checkpoint, out } => {
-            gaitlab::experiment::render::render(&checkpoint, out.as_deref())
+            gaitlab::results::render::render(&checkpoint, out.as_deref())
                 .map(|files| {
                     for f in files {
                         println!("wrote {}", f.display());
@@ -442,7 +442,7 @@ fn main() -> ExitCode {
             starts,
             seed,
             out,
-        } => gaitlab::experiment::render::evaluate_job(&job, starts, seed, out.as_deref())
+        } => gaitlab::results::render::evaluate_job(&job, starts, seed, out.as_deref())
             .map(|line| println!("{line}"))
             .map_err(String::from),
         Command::Verify { dir } => match gaitlab::results::verify::verify_tree(&dir) {
@@ -603,7 +603,7 @@ fn cmd_experiment(
     runner::run_jobs(&cfg, &jobs, &options)?;
     if job.is_none() {
         let dir = cfg.experiment_dir();
-        for f in gaitlab::experiment::tables::write_all(&dir)? {
+        for f in gaitlab::results::tables::write_all(&dir)? {
             println!("wrote {}", f.display());
         }
         // Fig. 5: the first seed of each algorithm, walking.
@@ -613,7 +613,7 @@ fn cmd_experiment(
                 seed: cfg.seeds[0],
             };
             let out = dir.join("figures").join(format!("fig5_{}", alg.name()));
-            for f in gaitlab::experiment::render::render(&job.dir(&dir), Some(&out))? {
+            for f in gaitlab::results::render::render(&job.dir(&dir), Some(&out))? {
                 println!("wrote {}", f.display());
             }
         }

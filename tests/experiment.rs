@@ -1180,7 +1180,8 @@ fn the_report_is_one_self_contained_page_with_tables_figures_and_renders() {
 
 #[test]
 fn errors_say_by_their_kind_what_failed() {
-    use gaitlab::experiment::{tables, ExperimentConfig, ExperimentError};
+    use gaitlab::experiment::{ExperimentConfig, ExperimentError};
+    use gaitlab::results::tables;
     let d = temp("typed");
     // A setting out of range: the file, and the key in the detail.
     let file = d.join("bad.yaml");
@@ -1206,7 +1207,7 @@ fn errors_say_by_their_kind_what_failed() {
         Ok(_) => panic!("results from a directory that is not there"),
     }
     // A checkpoint no learner wrote: the learner layer's own error.
-    match gaitlab::experiment::render::load_policy(&d.join("no_checkpoint"), 1) {
+    match gaitlab::results::render::load_policy(&d.join("no_checkpoint"), 1) {
         Err(ExperimentError::Learner(_)) => {}
         Err(other) => panic!("{other:?}"),
         Ok(_) => panic!("loaded a checkpoint that is not there"),

@@ -59,8 +59,8 @@ fn no_panic(
 
 #[test]
 fn damaged_yaml_files_never_panic() {
-    use gaitlab::experiment::sensitivity::SensitivityConfig;
     use gaitlab::experiment::ExperimentConfig;
+    use gaitlab::results::sensitivity::SensitivityConfig;
     let d = temp("yaml");
     for (file, seed) in [("experiments/smoke.yaml", 1), ("experiments/sweep.yaml", 2)] {
         let original = std::fs::read(Path::new(ROOT).join(file)).unwrap();
@@ -147,7 +147,7 @@ fn damaged_results_and_policies_never_panic() {
         let path = job.join(file);
         let original = std::fs::read(&path).unwrap();
         no_panic(&path, &original, 40, 10 + i as u64, &|_| {
-            gaitlab::experiment::tables::load(&d)
+            gaitlab::results::tables::load(&d)
                 .map(|_| ())
                 .map_err(String::from)
         });

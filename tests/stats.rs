@@ -4,7 +4,7 @@
 
 use std::process::Command;
 
-use gaitlab::experiment::stats;
+use gaitlab::results::stats;
 use serde_json::{json, Value};
 
 #[test]

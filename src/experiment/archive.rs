@@ -9,32 +9,15 @@ use super::error::{ExperimentError, Result};
 use std::path::Path;
 
 use super::config::{ExperimentConfig, Job};
-use super::trainer::{JobState, FINAL};
-
-/// The files of a finished job that the archive keeps.
-pub const FILES: [&str; 12] = [
-    FINAL,
-    super::trainer::FOOTFALLS,
-    super::guard::JOB_CONFIG,
-    "eval.csv",
-    "eval_episodes.csv",
-    "train.csv",
-    "timing.csv",
-    "final_episodes.csv",
-    super::trainer::FINAL_TERMS,
-    "final_trajectory.csv",
-    "ftg.yaml",
-    "es.csv",
-];
-/// The compact final policy's directory.
-pub const POLICY: &str = "final_policy";
+use super::job_dir::{ARCHIVED, FINAL, POLICY};
+use super::trainer::JobState;
 
 /// Copies the archived files of a job; its final policy is written in the
 /// compact form whatever form it has (`num_envs` as the job's).
 fn copy_job(from: &Path, to: &Path, num_envs: usize) -> Result<()> {
     let err = |p: &Path, e: std::io::Error| format!("{}: {e}", p.display());
     std::fs::create_dir_all(to).map_err(|e| err(to, e))?;
-    for f in FILES {
+    for f in ARCHIVED {
         let src = from.join(f);
         if src.is_file() {
             std::fs::copy(&src, to.join(f)).map_err(|e| err(&src, e))?;
@@ -75,10 +58,15 @@ pub fn store(cfg: &ExperimentConfig, job: Job, replace: bool) -> Result<()> {
     }
     let from = job.dir(&cfg.experiment_dir());
     copy_job_atomic(&from, &job.dir(archive), cfg.num_envs)?;
-    let resolved = cfg.experiment_dir().join("experiment.yaml");
+    let resolved = cfg
+        .experiment_dir()
+        .join(crate::experiment::job_dir::EXPERIMENT_FILE);
     let text = std::fs::read(&resolved).map_err(|e| ExperimentError::at(&resolved, e))?;
-    crate::io::write_atomic(&archive.join("experiment.yaml"), &text)
-        .map_err(|e| ExperimentError::at(archive, e))
+    crate::io::write_atomic(
+        &archive.join(crate::experiment::job_dir::EXPERIMENT_FILE),
+        &text,
+    )
+    .map_err(|e| ExperimentError::at(archive, e))
 }
 
 /// Before a job runs: if the archive holds it finished, restore it into
@@ -108,7 +96,7 @@ pub fn restore(cfg: &ExperimentConfig, job: Job) -> Result<bool> {
             std::fs::remove_file(&dst).map_err(|e| ExperimentError::at(&dst, e))?;
         }
     }
-    for f in FILES.iter().rev() {
+    for f in ARCHIVED.iter().rev() {
         if from.join(f).is_file() {
             copy(&from.join(f), &to.join(f))?;
         }

@@ -640,9 +640,9 @@ impl Job {
     }
 
     pub fn dir(&self, experiment_dir: &Path) -> PathBuf {
-        experiment_dir
-            .join(self.algorithm.name())
-            .join(format!("seed{}", self.seed))
+        super::job_dir::JobDir::of(experiment_dir, *self)
+            .path()
+            .to_path_buf()
     }
 }
 

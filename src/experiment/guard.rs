@@ -9,8 +9,7 @@ use std::path::{Path, PathBuf};
 
 use super::config::{ExperimentConfig, Job};
 
-/// The file holding a job's effective configuration.
-pub const JOB_CONFIG: &str = "job_config.json";
+pub use super::job_dir::JOB_CONFIG;
 const LOCK: &str = ".lock";
 
 /// A held lock on a job directory; released when dropped (or when the
@@ -274,7 +273,7 @@ pub fn compare_config(cfg: &ExperimentConfig, job: Job, dir: &Path) -> Result<bo
     }
     // A checkpoint without the settings it ran with would resume with
     // whatever the experiment file says now.
-    let checkpoint = dir.join("checkpoint");
+    let checkpoint = dir.join(super::job_dir::CHECKPOINT);
     if checkpoint.exists() {
         return Err(ExperimentError::Invalid(format!(
             "{}: the job has a checkpoint but no {JOB_CONFIG}, so nothing shows which settings \

@@ -1,5 +1,6 @@
-//! Experiments: configuration, the job runner, evaluation, tables, figures
-//! and renders.
+//! Experiments: configuration, the job runner, the trainer, evaluation,
+//! the job directory's guard and archive. What reads finished jobs (tables,
+//! figures, report, renders, sensitivity, statistics) is `crate::results`.
 
 pub mod archive;
 pub mod checks;
@@ -7,13 +8,8 @@ pub mod config;
 pub mod error;
 pub mod evaluation;
 pub mod guard;
-pub mod render;
-pub mod report;
+pub mod job_dir;
 pub mod runner;
-pub mod scene;
-pub mod sensitivity;
-pub mod stats;
-pub mod tables;
 pub mod trainer;
 
 pub use config::{Algorithm, ExperimentConfig, Job};

@@ -10,7 +10,8 @@ use std::sync::Mutex;
 use indicatif::{MultiProgress, ProgressBar, ProgressStyle};
 
 use super::config::{ExperimentConfig, Job};
-use super::trainer::{run_job, FinalRecord};
+use super::job_dir::FinalRecord;
+use super::trainer::run_job;
 
 fn bar(multi: &MultiProgress, job: &Job, total: u64) -> ProgressBar {
     let b = multi.add(ProgressBar::new(total));
@@ -199,8 +200,11 @@ pub fn run_jobs(
         crate::io::remove_old_temporaries(&own).map_err(|e| ExperimentError::at(&own, e))?;
     }
     let resolved = serde_yaml_ng::to_string(cfg).map_err(ExperimentError::internal)?;
-    crate::io::write_atomic(&dir.join("experiment.yaml"), resolved.as_bytes())
-        .map_err(|e| ExperimentError::at(&dir.join("experiment.yaml"), e))?;
+    crate::io::write_atomic(
+        &dir.join(crate::experiment::job_dir::EXPERIMENT_FILE),
+        resolved.as_bytes(),
+    )
+    .map_err(|e| ExperimentError::at(&dir.join(crate::experiment::job_dir::EXPERIMENT_FILE), e))?;
     let multi = MultiProgress::new();
     let next = AtomicUsize::new(0);
     let results: Mutex<Vec<Option<Result<FinalRecord>>>> =

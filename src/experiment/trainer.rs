@@ -9,6 +9,7 @@
 //! computes exactly what the uninterrupted run computes.
 
 use super::error::{ExperimentError, Result};
+use super::job_dir::{FinalRecord, FINAL, FINAL_TERMS, FOOTFALLS, TIMING};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Instant;
@@ -106,31 +107,6 @@ impl JobState {
         }
     }
 }
-
-/// The final record of a finished job: its presence marks the job done.
-#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
-pub struct FinalRecord {
-    pub algorithm: String,
-    pub seed: u64,
-    pub learner_steps: u64,
-    pub es_steps: u64,
-    /// ES transitions that joined PPO updates (eeppo_reuse; 0 otherwise).
-    #[serde(default)]
-    pub es_steps_reused: u64,
-    /// The final held-out evaluation (the primary result).
-    #[serde(default)]
-    pub held_out: HeldOutSummary,
-    /// The final nominal-start episode (secondary: Table 1, the figures).
-    pub evaluation: EvalSummary,
-}
-
-pub const FINAL: &str = "final.json";
-/// Each held-out episode's reward terms (`evaluation::terms_csv`).
-pub const FINAL_TERMS: &str = "final_terms.csv";
-/// The first held-out episode's footfalls (`evaluation::footfalls_csv`).
-pub const FOOTFALLS: &str = "final_footfalls.csv";
-/// Wall time per session's stretch of training.
-const TIMING: &str = "timing.csv";
 
 /// Seed of the environments after checkpoint `boundary`.
 fn boundary_seed(seed: u64, boundary: u64) -> u64 {
@@ -544,26 +520,30 @@ impl<'a> JobRun<'a> {
         let e = self.evaluate_now()?;
         write_logs(&dir, &self.state, cfg.evaluation.min_speed)?;
         write_atomic(
-            &dir.join("final_episodes.csv"),
+            &dir.join(crate::experiment::job_dir::FINAL_EPISODES),
             episodes_csv(&e.episodes, cfg.evaluation.min_speed).as_bytes(),
         )
-        .map_err(|err| ExperimentError::at(&dir.join("final_episodes.csv"), err))?;
+        .map_err(|err| {
+            ExperimentError::at(&dir.join(crate::experiment::job_dir::FINAL_EPISODES), err)
+        })?;
         write_atomic(&dir.join(FINAL_TERMS), terms_csv(&e.episodes).as_bytes())
             .map_err(|err| ExperimentError::at(&dir.join(FINAL_TERMS), err))?;
         write_atomic(&dir.join(FOOTFALLS), e.footfalls_csv().as_bytes())
             .map_err(|err| ExperimentError::at(&dir.join(FOOTFALLS), err))?;
         let (summary, trajectory) = e.nominal.unwrap_or_default();
         write_atomic(
-            &dir.join("final_trajectory.csv"),
+            &dir.join(crate::experiment::job_dir::FINAL_TRAJECTORY),
             trajectory_csv(&trajectory).as_bytes(),
         )
-        .map_err(|e| ExperimentError::at(&dir.join("final_trajectory.csv"), e))?;
+        .map_err(|e| {
+            ExperimentError::at(&dir.join(crate::experiment::job_dir::FINAL_TRAJECTORY), e)
+        })?;
         if let Some(ftg) = &self.state.ftg {
             write_atomic(&dir.join("ftg.yaml"), ftg.to_yaml()?.as_bytes())
                 .map_err(|e| ExperimentError::at(&dir.join("ftg.yaml"), e))?;
         }
         self.learner.save_policy(
-            &dir.join(super::archive::POLICY),
+            &dir.join(super::job_dir::POLICY),
             serde_json::to_value(self.state.compact()).map_err(ExperimentError::internal)?,
         )?;
         self.record_time()?;
@@ -664,8 +644,11 @@ fn write_logs(dir: &Path, state: &JobState, min_speed: f64) -> Result<()> {
             episodes.push_str(&format!("{},{line}\n", r.learner_steps));
         }
     }
-    write_atomic(&dir.join("eval_episodes.csv"), episodes.as_bytes())
-        .map_err(|e| ExperimentError::at(&dir.join("eval_episodes.csv"), e))?;
+    write_atomic(
+        &dir.join(crate::experiment::job_dir::EVAL_EPISODES),
+        episodes.as_bytes(),
+    )
+    .map_err(|e| ExperimentError::at(&dir.join(crate::experiment::job_dir::EVAL_EPISODES), e))?;
     // Held-out columns first (the primary metric), then the nominal start's
     // under their old names.
     let mut eval = String::from(
@@ -714,8 +697,8 @@ fn write_logs(dir: &Path, state: &JobState, min_speed: f64) -> Result<()> {
             s.pitch_min
         ));
     }
-    write_atomic(&dir.join("eval.csv"), eval.as_bytes())
-        .map_err(|e| ExperimentError::at(&dir.join("eval.csv"), e))?;
+    write_atomic(&dir.join(crate::experiment::job_dir::EVAL), eval.as_bytes())
+        .map_err(|e| ExperimentError::at(&dir.join(crate::experiment::job_dir::EVAL), e))?;
     let mut train = String::from("learner_steps,es_steps,episodes,mean_return,mean_speed,falls");
     for r in EndReason::ALL.map(EndReason::name) {
         train.push_str(&format!(",ends_{r}"));
@@ -731,8 +714,11 @@ fn write_logs(dir: &Path, state: &JobState, min_speed: f64) -> Result<()> {
         }
         train.push('\n');
     }
-    write_atomic(&dir.join("train.csv"), train.as_bytes())
-        .map_err(|e| ExperimentError::at(&dir.join("train.csv"), e))?;
+    write_atomic(
+        &dir.join(crate::experiment::job_dir::TRAIN),
+        train.as_bytes(),
+    )
+    .map_err(|e| ExperimentError::at(&dir.join(crate::experiment::job_dir::TRAIN), e))?;
     if !state.es_rows.is_empty() {
         let mut es = String::from(
             "learner_steps,iteration,current,best_sample,mean_sample,adopted,sigma,env_steps,max_offset\n",
@@ -751,8 +737,8 @@ fn write_logs(dir: &Path, state: &JobState, min_speed: f64) -> Result<()> {
                 r.max_offset
             ));
         }
-        write_atomic(&dir.join("es.csv"), es.as_bytes())
-            .map_err(|e| ExperimentError::at(&dir.join("es.csv"), e))?;
+        write_atomic(&dir.join(crate::experiment::job_dir::ES_LOG), es.as_bytes())
+            .map_err(|e| ExperimentError::at(&dir.join(crate::experiment::job_dir::ES_LOG), e))?;
     }
     Ok(())
 }
@@ -766,7 +752,7 @@ pub(crate) fn recover_job_dir(dir: &Path) -> Result<()> {
     if !dir.is_dir() {
         return Ok(());
     }
-    for ckpt in [checkpoint_dir(dir), dir.join(super::archive::POLICY)] {
+    for ckpt in [checkpoint_dir(dir), dir.join(super::job_dir::POLICY)] {
         if let Some(from) = crate::rl::checkpoint::recover(&ckpt)? {
             // On stderr, beside the progress bars: a user should know.
             eprintln!(
@@ -781,5 +767,5 @@ pub(crate) fn recover_job_dir(dir: &Path) -> Result<()> {
 }
 
 pub fn checkpoint_dir(job_dir: &Path) -> PathBuf {
-    job_dir.join("checkpoint")
+    job_dir.join(crate::experiment::job_dir::CHECKPOINT)
 }

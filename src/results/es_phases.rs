@@ -19,7 +19,7 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use crate::experiment::error::{ExperimentError, Result};
-use crate::experiment::stats;
+use crate::results::stats;
 
 /// The ES arms and the arm each is set against.
 pub const PAIRS: [(&str, &str); 2] = [("eeppo", "ppo_fixed_ftg"), ("eeppo_reuse", "ppo_fixed_ftg")];
@@ -143,7 +143,10 @@ pub fn tables(run_dir: &Path) -> Result<Option<(String, String)>> {
                 a.join(format!("seed{seed}/eval.csv")),
                 b.join(format!("seed{seed}/eval.csv")),
             );
-            let finished = |p: &Path| p.with_file_name("final.json").is_file();
+            let finished = |p: &Path| {
+                p.with_file_name(crate::experiment::job_dir::FINAL)
+                    .is_file()
+            };
             if !(ea.is_file() && eb.is_file() && finished(&ea) && finished(&eb)) {
                 continue;
             }

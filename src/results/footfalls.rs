@@ -199,29 +199,30 @@ pub fn job_diagram(
     seed: u64,
     fdir: &Path,
 ) -> Result<Option<Vec<PathBuf>>> {
-    let path = job_dir.join(crate::experiment::trainer::FOOTFALLS);
+    let path = job_dir.join(crate::experiment::job_dir::FOOTFALLS);
     if !path.is_file() {
         return Ok(None);
     }
     let footfalls = Footfalls::read(&path)?;
     let (a, b) = footfalls.window();
     let title = format!("{alg} seed {seed}: footfalls of held-out start 0, t = {a:.1}-{b:.1} s");
-    let caption = match first_episode_gait(&job_dir.join("final_episodes.csv")) {
-        Some((gait, hz, trot)) => format!(
-            "time (s); bars: stance. Whole episode: {gait}{}, {}",
-            if hz.is_empty() {
-                String::new()
-            } else {
-                format!(" at {hz} Hz")
-            },
-            if trot {
-                "a trot success"
-            } else {
-                "not a trot success"
-            }
-        ),
-        None => "time (s); bars: stance".to_string(),
-    };
+    let caption =
+        match first_episode_gait(&job_dir.join(crate::experiment::job_dir::FINAL_EPISODES)) {
+            Some((gait, hz, trot)) => format!(
+                "time (s); bars: stance. Whole episode: {gait}{}, {}",
+                if hz.is_empty() {
+                    String::new()
+                } else {
+                    format!(" at {hz} Hz")
+                },
+                if trot {
+                    "a trot success"
+                } else {
+                    "not a trot success"
+                }
+            ),
+            None => "time (s); bars: stance".to_string(),
+        };
     let stem = fdir.join("footfalls").join(format!("{alg}_seed{seed}"));
     draw(&stem, &footfalls, &title, &caption).map(Some)
 }

@@ -13,7 +13,13 @@
 
 pub mod es_phases;
 pub mod footfalls;
+pub mod render;
+pub mod report;
 pub mod rescore;
+pub mod scene;
+pub mod sensitivity;
+pub mod stats;
+pub mod tables;
 pub mod verify;
 
 pub use rescore::{rescore_run, Rescored};

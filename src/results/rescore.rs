@@ -19,12 +19,9 @@ use crate::experiment::error::{ExperimentError, Result};
 use crate::experiment::evaluation::{
     episodes_csv, evaluate_protocol, EPISODES_COLUMNS_BEFORE_GAITS,
 };
-use crate::experiment::render::StoredJob;
-use crate::experiment::tables::finished_job_dirs;
-use crate::experiment::trainer::{FinalRecord, FINAL};
+use crate::experiment::job_dir::{finished_job_dirs, FinalRecord, FINAL, FOOTFALLS};
 use crate::io::write_atomic;
-
-use crate::experiment::trainer::FOOTFALLS;
+use crate::results::render::StoredJob;
 
 /// What rescoring did to one job.
 #[derive(Debug, Clone, PartialEq)]
@@ -122,7 +119,7 @@ pub fn rescore_job(dir: &Path, threads: usize) -> Result<Rescored> {
     if let Some(diff) = agrees(&old, &new, "final.json") {
         return Err(mismatch(dir, diff));
     }
-    let episodes_path = dir.join("final_episodes.csv");
+    let episodes_path = dir.join(crate::experiment::job_dir::FINAL_EPISODES);
     let new_episodes = episodes_csv(&e.episodes, protocol.min_speed);
     let old_episodes = crate::io::read_record(&episodes_path).ok();
     if let Some(old) = &old_episodes {
@@ -161,7 +158,7 @@ pub fn rescore_job(dir: &Path, threads: usize) -> Result<Rescored> {
             changed = true;
         }
     }
-    let policy = dir.join("final_policy");
+    let policy = dir.join(crate::experiment::job_dir::POLICY);
     let sealed = !crate::rl::checkpoint::verify(&policy)?;
     if sealed {
         crate::rl::checkpoint::seal(&policy)?;
@@ -187,7 +184,7 @@ pub fn rescore_run(
 ) -> Result<Vec<Rescored>> {
     let jobs: Vec<PathBuf> = finished_job_dirs(run_dir)?
         .into_iter()
-        .filter(|j| j.join("final_policy").is_dir())
+        .filter(|j| j.join(crate::experiment::job_dir::POLICY).is_dir())
         .collect();
     if jobs.is_empty() {
         return Err(ExperimentError::Invalid(format!(

@@ -17,10 +17,10 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::experiment::config::{Algorithm, ExperimentConfig, Job};
+use crate::experiment::config::{Algorithm, ExperimentConfig};
 use crate::experiment::error::{ExperimentError, Result};
 use crate::experiment::guard;
-use crate::experiment::trainer::{FinalRecord, FINAL};
+use crate::experiment::job_dir::{FinalRecord, JobDir, FINAL};
 use crate::rl::checkpoint;
 
 /// What was found about one job.
@@ -115,7 +115,10 @@ fn sorted_dirs(dir: &Path) -> Result<Vec<PathBuf>> {
 }
 
 fn find_runs(dir: &Path, out: &mut Vec<PathBuf>) -> Result<()> {
-    if dir.join("experiment.yaml").is_file() {
+    if dir
+        .join(crate::experiment::job_dir::EXPERIMENT_FILE)
+        .is_file()
+    {
         out.push(dir.to_path_buf());
         return Ok(());
     }
@@ -127,7 +130,7 @@ fn find_runs(dir: &Path, out: &mut Vec<PathBuf>) -> Result<()> {
 
 /// The jobs of one run directory.
 pub fn verify_run(run: &Path) -> Result<Vec<JobReport>> {
-    let exp_file = run.join("experiment.yaml");
+    let exp_file = run.join(crate::experiment::job_dir::EXPERIMENT_FILE);
     let text = crate::io::read_yaml(&exp_file, "experiment file")?;
     let cfg: Option<ExperimentConfig> = serde_yaml_ng::from_str(&text).ok();
     let mut out = Vec::new();
@@ -172,17 +175,16 @@ fn verify_job(
         unrecorded: Vec::new(),
     };
     let mut problem = |p: String| report.problems.push(p);
-    let algorithm = Algorithm::named(arm);
-    let seed = seed_name
-        .strip_prefix("seed")
-        .and_then(|s| s.parse::<u64>().ok());
-    let (Some(algorithm), Some(seed)) = (algorithm, seed) else {
-        problem(format!(
-            "not a job directory gaitlab writes (ALG/seedK with ALG an arm gaitlab has): {arm}/{seed_name}"
-        ));
-        return report;
+    let job = match JobDir::parse(dir) {
+        Ok((_, job)) => job,
+        Err(_) => {
+            problem(format!(
+                "not a job directory gaitlab writes (ALG/seedK with ALG an arm gaitlab has): {arm}/{seed_name}"
+            ));
+            return report;
+        }
     };
-    let job = Job { algorithm, seed };
+    let (algorithm, seed) = (job.algorithm, job.seed);
     let final_path = dir.join(FINAL);
     if final_path.is_file() {
         match crate::io::read_record(&final_path)
@@ -196,12 +198,12 @@ fn verify_job(
             )),
             Err(e) => problem(format!("final.json: {e}")),
         }
-        let policy = dir.join("final_policy");
+        let policy = dir.join(crate::experiment::job_dir::POLICY);
         if policy.is_dir() {
             check_policy(&policy, algorithm, &mut problem);
         }
     } else {
-        let ckpt = dir.join("checkpoint");
+        let ckpt = dir.join(crate::experiment::job_dir::CHECKPOINT);
         if ckpt.is_dir() {
             check_policy(&ckpt, algorithm, &mut problem);
         }

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Reference values for gaitlab's statistics (src/experiment/stats.rs), from
+"""Reference values for gaitlab's statistics (src/results/stats.rs), from
 scipy and rliable as installed from the package index. Reads a JSON file of
 fixed inputs, prints a JSON object of results.
 

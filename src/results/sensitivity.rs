@@ -12,19 +12,19 @@
 //! older format (before trot success) is recomputed, never read as one
 //! without trots.
 
-use super::error::{ExperimentError, Result};
+use crate::experiment::error::{ExperimentError, Result};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use super::evaluation::{
-    evaluate_from, held_out_starts, per_start, success, trot_success, EvalSummary,
-};
 use super::render::StoredJob;
 use super::stats::{self, fisher_exact, wilson};
 use crate::env::{EndReason, EnvConfig};
+use crate::experiment::evaluation::{
+    evaluate_from, held_out_starts, per_start, success, trot_success, EvalSummary,
+};
 use crate::gait::{GaitAnalysis, FEET};
 
 /// A sensitivity file.
@@ -157,9 +157,9 @@ pub fn variant_env(base: &EnvConfig, variant: &Variant) -> Result<EnvConfig> {
 
 /// Finished jobs with a final policy under a run directory, sorted.
 fn job_dirs(run_dir: &Path) -> Result<Vec<PathBuf>> {
-    Ok(super::tables::finished_job_dirs(run_dir)?
+    Ok(crate::experiment::job_dir::finished_job_dirs(run_dir)?
         .into_iter()
-        .filter(|job| job.join("final_policy").is_dir())
+        .filter(|job| job.join(crate::experiment::job_dir::POLICY).is_dir())
         .collect())
 }
 
@@ -208,7 +208,7 @@ pub fn run(run_dir: &Path, file: &Path, out: &Path) -> Result<Vec<PathBuf>> {
     }
     let rows_dir = out.join("rows");
     std::fs::create_dir_all(&rows_dir).map_err(|e| ExperimentError::at(&rows_dir, e))?;
-    let threads = super::runner::available_cores();
+    let threads = crate::experiment::runner::available_cores();
     let bar = indicatif::ProgressBar::new((jobs.len() * cfg.variants.len()) as u64);
     bar.set_style(
         indicatif::ProgressStyle::with_template(
@@ -309,8 +309,13 @@ pub fn write_tables(cfg: &SensitivityConfig, out: &Path) -> Result<Vec<PathBuf>>
             .filter(|r| r.algorithm == arm && r.variant == variant)
             .collect()
     };
-    let succeeded = |rs: &[&Row]| rs.iter().filter(|r| r.success_rate >= 0.5).count();
-    let trotted = |rs: &[&Row]| rs.iter().filter(|r| r.trot_success_rate >= 0.5).count();
+    use crate::experiment::evaluation::seed_succeeds;
+    let succeeded = |rs: &[&Row]| rs.iter().filter(|r| seed_succeeds(r.success_rate)).count();
+    let trotted = |rs: &[&Row]| {
+        rs.iter()
+            .filter(|r| seed_succeeds(r.trot_success_rate))
+            .count()
+    };
 
     let mut csv = String::from(
         "algorithm,seed,variant,episodes,success_rate,trot_success_rate,mean_speed,mean_length,gait_episodes,trot_share,hind_drag_share",

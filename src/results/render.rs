@@ -3,16 +3,16 @@
 //! snapshots (Fig. 5), drawn in 3-D from the URDF's collision shapes at the
 //! link poses of one re-simulated episode (`scene`).
 
-use super::error::{ExperimentError, Result};
+use crate::experiment::error::{ExperimentError, Result};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use plotters::prelude::*;
 
-use super::config::ExperimentConfig;
 use super::scene::{self, link_poses, Poses, RobotMesh, View};
-use super::trainer::JobState;
 use crate::env::{GaitEnv, TrajectoryGenerator, OBS_DIM};
+use crate::experiment::config::ExperimentConfig;
+use crate::experiment::trainer::JobState;
 use crate::robot::Quadruped;
 
 pub(crate) type BoxedPolicy = Box<dyn Fn(&[f64; OBS_DIM]) -> Result<[f64; 12]> + Send + Sync>;
@@ -23,7 +23,7 @@ fn record(
     env_cfg: &crate::env::EnvConfig,
     a1: &Arc<Quadruped>,
     ftg: Option<Arc<dyn TrajectoryGenerator>>,
-    policy: super::evaluation::EvalPolicy,
+    policy: crate::experiment::evaluation::EvalPolicy,
 ) -> Result<Vec<Poses>> {
     let mut env = GaitEnv::new(env_cfg.clone(), a1.clone(), 0, 0).map_err(|e| e.to_string())?;
     env.set_generator(ftg);
@@ -65,8 +65,9 @@ fn heading(frames: &[Poses], k: usize, half: usize) -> f64 {
 /// with it.
 pub fn load_policy(ckpt: &Path, num_envs: usize) -> Result<(BoxedPolicy, serde_json::Value)> {
     let (learner, extra) = crate::rl::learner::load(ckpt, num_envs)?;
-    let policy: BoxedPolicy =
-        Box::new(move |o: &[f64; OBS_DIM]| Ok(super::trainer::act(learner.as_ref(), o)?));
+    let policy: BoxedPolicy = Box::new(move |o: &[f64; OBS_DIM]| {
+        Ok(crate::experiment::trainer::act(learner.as_ref(), o)?)
+    });
     Ok((policy, extra))
 }
 
@@ -80,19 +81,19 @@ fn job_files(path: &Path) -> Result<(PathBuf, ExperimentConfig)> {
         )));
     }
     let is_checkpoint = |p: &Path| p.join(crate::rl::checkpoint::STATE).is_file();
-    let ckpt = if path.join("final_policy").is_dir() {
-        path.join("final_policy")
-    } else if path.join("final.json").exists() {
+    let ckpt = if path.join(crate::experiment::job_dir::POLICY).is_dir() {
+        path.join(crate::experiment::job_dir::POLICY)
+    } else if path.join(crate::experiment::job_dir::FINAL).exists() {
         return Err(ExperimentError::Invalid(format!(
             "{}: the job has no final_policy",
             path.display()
         )));
-    } else if path.join("checkpoint").is_dir() {
+    } else if path.join(crate::experiment::job_dir::CHECKPOINT).is_dir() {
         return Err(ExperimentError::Invalid(format!(
             "{}: the job has not finished (no final_policy); to act with its latest training \
              checkpoint, give {}",
             path.display(),
-            path.join("checkpoint").display()
+            path.join(crate::experiment::job_dir::CHECKPOINT).display()
         )));
     } else if is_checkpoint(path) {
         path.to_path_buf()
@@ -109,7 +110,7 @@ fn job_files(path: &Path) -> Result<(PathBuf, ExperimentConfig)> {
         .and_then(Path::parent)
         .filter(|p| !p.as_os_str().is_empty())
         .unwrap_or(Path::new("."));
-    let exp_file = run_dir.join("experiment.yaml");
+    let exp_file = run_dir.join(crate::experiment::job_dir::EXPERIMENT_FILE);
     let text = crate::io::read_yaml(&exp_file, "experiment file").map_err(|e| {
         format!("{e} (this takes a job directory of an experiment, RUN_DIR/ALG/seedK)")
     })?;
@@ -124,24 +125,8 @@ fn job_files(path: &Path) -> Result<(PathBuf, ExperimentConfig)> {
 /// decide its numbers and the robot files it ran with are the ones
 /// `cfg` gives now.
 fn check_stored(job_dir: &Path, ckpt: &Path, cfg: &ExperimentConfig) -> Result<()> {
-    let arm = job_dir
-        .parent()
-        .and_then(Path::file_name)
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let seed = job_dir.file_name().and_then(|n| {
-        n.to_string_lossy()
-            .strip_prefix("seed")?
-            .parse::<u64>()
-            .ok()
-    });
-    let (Some(algorithm), Some(seed)) = (super::config::Algorithm::named(&arm), seed) else {
-        return Err(ExperimentError::Invalid(format!(
-            "{}: not a job directory (RUN_DIR/ALG/seedK, with ALG an arm gaitlab has)",
-            job_dir.display()
-        )));
-    };
-    let job = super::config::Job { algorithm, seed };
+    let (_, job) = crate::experiment::job_dir::JobDir::parse(job_dir)?;
+    let algorithm = job.algorithm;
     let learner = crate::rl::checkpoint::learner_of(ckpt)?;
     if learner != algorithm.learner().kind {
         return Err(ExperimentError::Invalid(format!(
@@ -152,10 +137,10 @@ fn check_stored(job_dir: &Path, ckpt: &Path, cfg: &ExperimentConfig) -> Result<(
             algorithm.learner().kind
         )));
     }
-    if let Some(stored) = super::guard::stored_config(job_dir)? {
-        let changed = super::guard::relevant_changes(
+    if let Some(stored) = crate::experiment::guard::stored_config(job_dir)? {
+        let changed = crate::experiment::guard::relevant_changes(
             &stored,
-            &super::guard::effective_config(cfg, job)?,
+            &crate::experiment::guard::effective_config(cfg, job)?,
             job,
         );
         if !changed.is_empty() {
@@ -214,7 +199,7 @@ pub fn evaluate_job(
     seed: Option<u64>,
     out: Option<&Path>,
 ) -> Result<String> {
-    use super::evaluation::{episodes_csv, evaluate_protocol};
+    use crate::experiment::evaluation::{episodes_csv, evaluate_protocol};
     let job = StoredJob::load(path)?;
     let mut protocol = job.cfg.evaluation.clone();
     protocol.episodes = starts.unwrap_or(protocol.episodes);

@@ -4,7 +4,7 @@
 //! drawn far to near (painter's algorithm; the shapes are convex, so back
 //! faces are culled and what remains sorts well enough at this scale).
 
-use super::error::{ExperimentError, Result};
+use crate::experiment::error::{ExperimentError, Result};
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use plotters::coord::Shift;
 use plotters::prelude::*;

@@ -2,15 +2,15 @@
 //! alone (whatever jobs exist), as Markdown, CSV, SVG and PNG. Running it
 //! twice gives identical files.
 
-use super::error::{ExperimentError, Result};
+use crate::experiment::error::{ExperimentError, Result};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use super::evaluation::seed_succeeds;
 use super::stats;
-use super::trainer::{FinalRecord, FINAL};
 use crate::env::EndReason;
+use crate::experiment::evaluation::seed_succeeds;
+use crate::experiment::job_dir::{finished_job_dirs, FinalRecord, FINAL};
 use crate::io::write_atomic;
 use crate::plot::{save_panels, Band, Line, Panel};
 
@@ -42,6 +42,8 @@ pub struct JobResults {
     /// Wall-clock seconds the job trained (timing.csv; None without it).
     pub wall_seconds: Option<f64>,
     pub episode_steps: usize,
+    /// The experiment's `evaluation.min_speed`.
+    pub min_speed: f64,
 }
 
 /// One evaluation of eval.csv, as the tables and figures read it.
@@ -244,38 +246,17 @@ fn trajectory_rows(path: &Path) -> Result<Vec<TrajectoryRow>> {
     })
 }
 
-/// The directories of the finished jobs (`ALG/seedK/final.json`) under an
-/// experiment directory, sorted by algorithm and seed directory name.
-pub fn finished_job_dirs(dir: &Path) -> Result<Vec<PathBuf>> {
-    let sorted = |d: &Path| -> Result<Vec<PathBuf>> {
-        let mut v: Vec<PathBuf> = std::fs::read_dir(d)
-            .map_err(|e| ExperimentError::file("results directory", d, e))?
-            .filter_map(|e| e.ok().map(|e| e.path()))
-            .filter(|p| p.is_dir())
-            .collect();
-        v.sort();
-        Ok(v)
-    };
-    let mut out = Vec::new();
-    for alg in sorted(dir)? {
-        // Unfinished jobs are merged when they finish.
-        out.extend(
-            sorted(&alg)?
-                .into_iter()
-                .filter(|job| job.join(FINAL).is_file()),
-        );
-    }
-    Ok(out)
-}
-
 /// Every finished job under an experiment directory, sorted by algorithm
 /// and seed.
 pub fn load(dir: &Path) -> Result<Vec<JobResults>> {
-    let episode_steps = crate::io::read_record(&dir.join("experiment.yaml"))
+    let settings = crate::io::read_record(&dir.join(crate::experiment::job_dir::EXPERIMENT_FILE))
         .ok()
-        .and_then(|t| serde_yaml_ng::from_str::<super::ExperimentConfig>(&t).ok())
-        .map(|c| c.env.episode_steps)
-        .unwrap_or(600);
+        .and_then(|t| serde_yaml_ng::from_str::<crate::experiment::ExperimentConfig>(&t).ok());
+    let episode_steps = settings.as_ref().map_or(600, |c| c.env.episode_steps);
+    let min_speed = settings.as_ref().map_or(
+        crate::experiment::evaluation::EvaluationConfig::default().min_speed,
+        |c| c.evaluation.min_speed,
+    );
     let mut out = Vec::new();
     for sd in finished_job_dirs(dir)? {
         let final_path = sd.join(FINAL);
@@ -283,6 +264,15 @@ pub fn load(dir: &Path) -> Result<Vec<JobResults>> {
             crate::io::read_record(&final_path).map_err(|e| ExperimentError::at(&final_path, e))?;
         let record: FinalRecord =
             serde_json::from_str(&text).map_err(|e| ExperimentError::at(&final_path, e))?;
+        if crate::experiment::Algorithm::named(&record.algorithm).is_none() {
+            return Err(ExperimentError::at(
+                &final_path,
+                format!(
+                    "the record of an arm gaitlab does not have: '{}'",
+                    record.algorithm
+                ),
+            ));
+        }
         // A job directory copied under another name would count twice.
         let named = (
             sd.parent()
@@ -304,7 +294,7 @@ pub fn load(dir: &Path) -> Result<Vec<JobResults>> {
                 ),
             ));
         }
-        let eval_path = sd.join("eval.csv");
+        let eval_path = sd.join(crate::experiment::job_dir::EVAL);
         let eval = eval_rows(&eval_path)?;
         if eval.is_empty() {
             return Err(ExperimentError::at(
@@ -312,13 +302,13 @@ pub fn load(dir: &Path) -> Result<Vec<JobResults>> {
                 "no evaluation rows, though the job has finished: its record is incomplete",
             ));
         }
-        let trajectory = trajectory_rows(&sd.join("final_trajectory.csv"))?;
+        let trajectory = trajectory_rows(&sd.join(crate::experiment::job_dir::FINAL_TRAJECTORY))?;
         // Files that records older than the protocol (or than timing) lack.
         let optional = |name: &str| Some(sd.join(name)).filter(|p| p.exists());
-        let wall_seconds = optional("timing.csv")
+        let wall_seconds = optional(crate::experiment::job_dir::TIMING)
             .map(|p| wall_seconds(&p))
             .transpose()?;
-        let episodes = optional("final_episodes.csv")
+        let episodes = optional(crate::experiment::job_dir::FINAL_EPISODES)
             .map(|p| episode_rows(&p))
             .transpose()?
             .unwrap_or_default();
@@ -332,6 +322,7 @@ pub fn load(dir: &Path) -> Result<Vec<JobResults>> {
             wall_seconds,
             record,
             episode_steps,
+            min_speed,
         });
     }
     out.sort_by_key(|j| (order(&j.algorithm), j.seed));
@@ -343,9 +334,9 @@ pub fn load(dir: &Path) -> Result<Vec<JobResults>> {
             return Err(ExperimentError::Invalid(format!(
                 "{} has {} evaluation rows and {} has {}: the seeds of one arm must share a \
                  budget and an evaluation schedule",
-                a.dir.join("eval.csv").display(),
+                a.dir.join(crate::experiment::job_dir::EVAL).display(),
                 a.eval.len(),
-                b.dir.join("eval.csv").display(),
+                b.dir.join(crate::experiment::job_dir::EVAL).display(),
                 b.eval.len()
             )));
         }
@@ -353,18 +344,29 @@ pub fn load(dir: &Path) -> Result<Vec<JobResults>> {
     Ok(out)
 }
 
+/// The rows' order: the paper's arms first, as the tables have always
+/// listed them, then every other arm in the registry's order
+/// (`Algorithm::all`), one rank per arm, so that no two arms share a row.
+/// `load` admits only arms gaitlab has.
 fn order(alg: &str) -> usize {
-    [
+    const PAPER_ORDER: [&str; 6] = [
         "eeppo",
         "eeppo_reuse",
         "sac",
         "ppo",
         "ppo_fixed_ftg",
         "sac_etg",
-    ]
-    .iter()
-    .position(|a| *a == alg)
-    .unwrap_or(99)
+    ];
+    PAPER_ORDER
+        .iter()
+        .position(|a| *a == alg)
+        .or_else(|| {
+            crate::experiment::Algorithm::all()
+                .iter()
+                .position(|a| a.name() == alg)
+                .map(|i| PAPER_ORDER.len() + i)
+        })
+        .unwrap_or(usize::MAX)
 }
 
 /// Mean and sample standard deviation (n - 1).
@@ -392,10 +394,12 @@ pub fn success(j: &JobResults) -> bool {
     nominal_success(j)
 }
 
-/// The nominal start walks the whole episode without a fall at >= 0.5 m/s.
+/// The nominal start walks the whole episode without a fall at at least
+/// the experiment's `evaluation.min_speed` (records older than the end
+/// reasons have no `end`, so it is read from the fall and the length).
 pub fn nominal_success(j: &JobResults) -> bool {
     let e = &j.record.evaluation;
-    !e.fell && e.length >= j.episode_steps && e.speed >= 0.5
+    !e.fell && e.length >= j.episode_steps && e.speed >= j.min_speed
 }
 
 /// Learner steps of the first evaluation reaching 90 % of the run's best
@@ -698,7 +702,7 @@ fn band_note(by_alg: &BTreeMap<usize, Vec<&JobResults>>) -> &'static str {
 
 /// Writes tables and figures; returns the files written.
 pub fn write_all(dir: &Path) -> Result<Vec<PathBuf>> {
-    if dir.join(FINAL).is_file() || dir.join("checkpoint").is_dir() {
+    if dir.join(FINAL).is_file() || dir.join(crate::experiment::job_dir::CHECKPOINT).is_dir() {
         let run_dir = dir
             .parent()
             .and_then(Path::parent)
@@ -1364,6 +1368,7 @@ mod tests {
                 .collect(),
             wall_seconds: Some(60.0 * seed as f64),
             episode_steps: 600,
+            min_speed: 0.5,
         }
     }
 

@@ -5,12 +5,12 @@
 //! page counts the images that decoded (`data-images` on `<body>`), which
 //! `tests/report/check.sh` reads back from a headless chromium.
 
-use super::error::{ExperimentError, Result};
+use crate::experiment::error::{ExperimentError, Result};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use super::tables::{self, JobResults};
-use super::ExperimentConfig;
+use crate::experiment::ExperimentConfig;
 
 /// The figures `gaitlab tables` writes, in the order the page shows them.
 const FIGURES: [(&str, &str); 6] = [
@@ -205,11 +205,15 @@ fn best_per_arm(jobs: &[JobResults]) -> Vec<&JobResults> {
 /// each arm first where `DIR/figures/fig5_ALG/` holds no render of that
 /// very job and policy (`render.json`).
 pub fn write(dir: &Path, out: Option<&Path>) -> Result<PathBuf> {
-    let text = crate::io::read_yaml(&dir.join("experiment.yaml"), "experiment file")?;
+    let text = crate::io::read_yaml(
+        &dir.join(crate::experiment::job_dir::EXPERIMENT_FILE),
+        "experiment file",
+    )?;
     let cfg: ExperimentConfig = serde_yaml_ng::from_str(&text).map_err(|e| {
         format!(
             "experiment file {}: {e}",
-            dir.join("experiment.yaml").display()
+            dir.join(crate::experiment::job_dir::EXPERIMENT_FILE)
+                .display()
         )
     })?;
     let jobs = tables::load(dir)?;
@@ -251,7 +255,7 @@ pub fn write(dir: &Path, out: Option<&Path>) -> Result<PathBuf> {
         let render = dir.join("figures").join(format!("fig5_{}", job.algorithm));
         let snapshots = render.join("snapshots.png");
         let job_dir = dir.join(&job.algorithm).join(format!("seed{}", job.seed));
-        let policy = job_dir.join(super::archive::POLICY);
+        let policy = job_dir.join(crate::experiment::job_dir::POLICY);
         let current = policy.is_dir()
             && snapshots.is_file()
             && super::render::RenderStamp::of_render(&render)
