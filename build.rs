@@ -8,7 +8,36 @@ const INSTALL_HINT: &str = "gaitlab needs Bullet built in double precision: \
 install the Debian packages `libbullet-dev pkg-config` \
 (sudo apt-get install -y libbullet-dev pkg-config)";
 
+/// The commit the binary is built from, and whether tracked files differed
+/// from it then (`GAITLAB_COMMIT`, `GAITLAB_DIRTY`; "unknown" outside a git
+/// checkout). Rerun when HEAD moves, not at every edit: the dirty flag is
+/// the tree's at the build that last ran this script.
+fn provenance() {
+    let git = |args: &[&str]| {
+        std::process::Command::new("git")
+            .args(args)
+            .output()
+            .ok()
+            .filter(|o| o.status.success())
+            .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())
+    };
+    let commit = git(&["rev-parse", "HEAD"]).unwrap_or_else(|| "unknown".into());
+    let dirty = git(&["status", "--porcelain", "--untracked-files=no"])
+        .map_or("unknown".to_string(), |s| (!s.is_empty()).to_string());
+    println!("cargo:rustc-env=GAITLAB_COMMIT={commit}");
+    println!("cargo:rustc-env=GAITLAB_DIRTY={dirty}");
+    if let Some(head) = git(&["rev-parse", "--git-path", "HEAD"]) {
+        println!("cargo:rerun-if-changed={head}");
+        if let Some(r) = git(&["symbolic-ref", "-q", "HEAD"]) {
+            if let Some(path) = git(&["rev-parse", "--git-path", &r]) {
+                println!("cargo:rerun-if-changed={path}");
+            }
+        }
+    }
+}
+
 fn main() {
+    provenance();
     println!("cargo:rerun-if-changed=cpp/bullet_world.h");
     println!("cargo:rerun-if-changed=cpp/bullet_world.cc");
     println!("cargo:rerun-if-changed=src/sim/bridge.rs");

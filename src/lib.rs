@@ -10,6 +10,7 @@ pub mod ftg;
 pub mod gait;
 pub mod io;
 pub mod plot;
+pub mod provenance;
 pub mod results;
 pub mod rl;
 pub mod robot;

@@ -12,7 +12,7 @@ use gaitlab::robot::{QuadrupedSim, SimSetup};
 #[derive(Parser)]
 #[command(
     name = "gaitlab",
-    version,
+    version = gaitlab::provenance::VERSION,
     about = "Quadruped gait learning reproduction on Bullet"
 )]
 struct Cli {

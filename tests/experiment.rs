@@ -64,6 +64,30 @@ fn a_tiny_experiment_writes_every_output() {
     std::fs::write(&file, text).unwrap();
     run(&file);
     let exp = d.join("results/tiny");
+    // Provenance: the commit the binary was built from, in --version, in
+    // the experiment file's header and in every final record.
+    let commit = env!("GAITLAB_COMMIT");
+    let version = gaitlab().arg("--version").output().unwrap();
+    assert!(String::from_utf8_lossy(&version.stdout).contains(commit));
+    let settings = std::fs::read_to_string(exp.join("experiment.yaml")).unwrap();
+    let header = settings.lines().next().unwrap();
+    assert!(
+        header.starts_with("# gaitlab ") && header.contains(commit) && header.contains("threads"),
+        "{header}"
+    );
+    for job in ["eeppo/seed3", "sac/seed3"] {
+        let record: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(exp.join(job).join("final.json")).unwrap(),
+        )
+        .unwrap();
+        let p = &record["provenance"];
+        assert_eq!(p["commit"], commit, "{job}: {p}");
+        assert!(
+            p["binary_fnv1a64"].as_str().is_some_and(|h| h.len() == 16),
+            "{p}"
+        );
+        assert!(p["threads"].as_u64().is_some_and(|t| t >= 1), "{p}");
+    }
     for job in ["eeppo/seed3", "sac/seed3", "eeppo_reuse/seed3"] {
         for f in COMPARED.iter().chain(&["timing.csv"]) {
             assert!(exp.join(job).join(f).is_file(), "{job}/{f}");
@@ -383,6 +407,30 @@ fn a_killed_run_resumes_to_the_same_results() {
             let b = std::fs::read_to_string(d.join("b/tiny").join(job).join(f)).unwrap();
             assert_eq!(a, b, "{job}/{f} after kill and resume");
         }
+        // The live metrics too: what the killed run appended after its last
+        // checkpoint was cut back and written again, the same (all but the
+        // wall clock's steps per second).
+        let events = |run: &str| -> Vec<(i64, Vec<(String, f32)>)> {
+            let path = d
+                .join(run)
+                .join("tiny")
+                .join(job)
+                .join(gaitlab::experiment::events::EVENTS);
+            gaitlab::experiment::events::decode(&std::fs::read(path).unwrap())
+                .unwrap()
+                .into_iter()
+                .map(|e| {
+                    let kept = e
+                        .values
+                        .into_iter()
+                        .filter(|(t, _)| t != "time/steps_per_second");
+                    (e.step, kept.collect())
+                })
+                .collect()
+        };
+        let (a, b) = (events("a"), events("b"));
+        assert!(a.len() > 4, "{job}: {} events", a.len());
+        assert_eq!(a, b, "{job}: the event file after kill and resume");
     }
     let _ = std::fs::remove_dir_all(&d);
 }
@@ -846,11 +894,27 @@ fn same_results_on_one_thread_per_job_and_on_two() {
         );
         dirs.push(results.join("tiny"));
     }
+    // The numbers, that is: final.json's provenance names the threads.
+    let numbers = |path: &Path| {
+        let text = std::fs::read_to_string(path).unwrap();
+        match serde_json::from_str::<serde_json::Value>(&text) {
+            Ok(mut v) if path.ends_with("final.json") => {
+                let threads = v["provenance"]["threads"].take();
+                assert!(
+                    threads.is_u64(),
+                    "{}: no provenance.threads",
+                    path.display()
+                );
+                v.to_string()
+            }
+            _ => text,
+        }
+    };
     for job in ["eeppo/seed3", "sac/seed3"] {
         for f in COMPARED {
             assert_eq!(
-                std::fs::read_to_string(dirs[0].join(job).join(f)).unwrap(),
-                std::fs::read_to_string(dirs[1].join(job).join(f)).unwrap(),
+                numbers(&dirs[0].join(job).join(f)),
+                numbers(&dirs[1].join(job).join(f)),
                 "{job}/{f}: 1 thread against 2"
             );
         }
@@ -1424,5 +1488,57 @@ fn off_a_terminal_progress_is_printed_as_plain_lines() {
             .any(|l| l.starts_with("sac/seed3: ") && l.contains("ES steps")),
         "{err}"
     );
+    // The metrics went to each job's event file as they happened, and
+    // TensorBoard's own reader reads what gaitlab's decoder reads.
+    for (job, learner_tags) in [
+        (
+            "eeppo/seed3",
+            &[
+                "ppo/approx_kl",
+                "ppo/clip_fraction",
+                "ppo/entropy",
+                "ppo/policy_std",
+            ][..],
+        ),
+        (
+            "sac/seed3",
+            &["sac/critic_loss", "sac/actor_loss", "sac/alpha"][..],
+        ),
+    ] {
+        let dir = d.join("results/tiny").join(job);
+        let ours = gaitlab::experiment::events::decode(
+            &std::fs::read(dir.join(gaitlab::experiment::events::EVENTS)).unwrap(),
+        )
+        .unwrap();
+        let out = Command::new("python3")
+            .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/tensorboard/read.py"))
+            .arg(&dir)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let theirs: std::collections::BTreeMap<String, Vec<(i64, f32)>> =
+            serde_json::from_slice(&out.stdout).unwrap();
+        let mut expected: std::collections::BTreeMap<String, Vec<(i64, f32)>> = Default::default();
+        for e in &ours {
+            for (tag, v) in &e.values {
+                expected.entry(tag.clone()).or_default().push((e.step, *v));
+            }
+        }
+        assert_eq!(theirs, expected, "{job}");
+        for tag in learner_tags.iter().chain(&[
+            "train/episode_return",
+            "time/steps_per_second",
+            "eval/held_out_success",
+        ]) {
+            assert!(
+                theirs.get(*tag).is_some_and(|v| !v.is_empty()),
+                "{job}: no {tag} in {theirs:?}"
+            );
+        }
+    }
     let _ = std::fs::remove_dir_all(&d);
 }

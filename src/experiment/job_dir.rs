@@ -74,6 +74,11 @@ pub struct FinalRecord {
     pub held_out: HeldOutSummary,
     /// The final nominal-start episode (secondary: Table 1, the figures).
     pub evaluation: EvalSummary,
+    /// What made the record: gaitlab's version and commit, the binary, the
+    /// host's CPU and the job's threads (records before 2026-12-18 have
+    /// none).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub provenance: Option<crate::provenance::Provenance>,
 }
 
 /// A job's directory.

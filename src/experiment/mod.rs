@@ -7,6 +7,7 @@ pub mod checks;
 pub mod config;
 pub mod error;
 pub mod evaluation;
+pub mod events;
 pub mod guard;
 pub mod job_dir;
 pub mod runner;

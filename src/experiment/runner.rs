@@ -199,7 +199,13 @@ pub fn run_jobs(
     for own in [dir.clone(), dir.join("tables"), dir.join("figures")] {
         crate::io::remove_old_temporaries(&own).map_err(|e| ExperimentError::at(&own, e))?;
     }
-    let resolved = serde_yaml_ng::to_string(cfg).map_err(ExperimentError::internal)?;
+    // The settings, headed by what ran them (a comment: the file reads
+    // back as the same settings).
+    let resolved = format!(
+        "# {}\n{}",
+        crate::provenance::Provenance::current(threads).line(),
+        serde_yaml_ng::to_string(cfg).map_err(ExperimentError::internal)?
+    );
     crate::io::write_atomic(
         &dir.join(crate::experiment::job_dir::EXPERIMENT_FILE),
         resolved.as_bytes(),

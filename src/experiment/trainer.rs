@@ -9,6 +9,7 @@
 //! computes exactly what the uninterrupted run computes.
 
 use super::error::{ExperimentError, Result};
+use super::events::EventWriter;
 use super::job_dir::{FinalRecord, FINAL, FINAL_TERMS, FOOTFALLS, TIMING};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -76,6 +77,15 @@ pub struct JobState {
     /// One row per ES iteration (es.csv; jobs before 2026-12-16 have none).
     #[serde(default)]
     pub es_rows: Vec<EsRow>,
+    /// The length of the event file (`events::EVENTS`) at this checkpoint:
+    /// a resumed job cuts it back to this (jobs before 2026-12-18, and
+    /// compact final policies, have 0).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub events_bytes: u64,
+}
+
+fn is_zero(v: &u64) -> bool {
+    *v == 0
 }
 
 /// One ES iteration as logged: what the candidates scored against the
@@ -103,6 +113,7 @@ impl JobState {
             eval_rows: Vec::new(),
             train_rows: Vec::new(),
             es_rows: Vec::new(),
+            events_bytes: 0,
             ..self.clone()
         }
     }
@@ -264,6 +275,12 @@ struct JobRun<'a> {
     timing: String,
     log_every: u64,
     next_log: u64,
+    /// The live metrics (TensorBoard's format).
+    events: EventWriter,
+    /// What the learner measured at its last update.
+    metrics: crate::rl::learner::Metrics,
+    /// Learner steps and time at the last log point (steps per second).
+    last_log: (u64, Instant),
 }
 
 impl<'a> JobRun<'a> {
@@ -296,6 +313,8 @@ impl<'a> JobRun<'a> {
             .unwrap_or_else(|_| "learner_steps,es_steps,wall_seconds_this_session\n".into());
         let log_every = (cfg.eval_every / 4).max(1);
         let next_log = learner.steps() + log_every;
+        let events = EventWriter::open(&dir, state.events_bytes)?;
+        let last_log = (learner.steps(), Instant::now());
         Ok(Self {
             cfg,
             job,
@@ -311,6 +330,9 @@ impl<'a> JobRun<'a> {
             timing,
             log_every,
             next_log,
+            events,
+            metrics: Vec::new(),
+            last_log,
         })
     }
 
@@ -331,7 +353,7 @@ impl<'a> JobRun<'a> {
     /// that no finished episode is pending across a boundary (a resumed run
     /// would not see it).
     fn collect(&mut self, progress: &dyn Progress) -> Result<()> {
-        self.learner.advance(&mut self.env)?;
+        self.metrics = self.learner.advance(&mut self.env)?;
         let steps = self.learner.steps();
         let state = &mut self.state;
         if steps >= self.next_log || steps >= self.total_steps || steps >= state.next_checkpoint {
@@ -374,6 +396,21 @@ impl<'a> JobRun<'a> {
                     row.mean_return, row.mean_speed
                 ),
             );
+            let (then, at) = self.last_log;
+            let rate = (steps - then) as f64 / at.elapsed().as_secs_f64().max(1e-9);
+            self.last_log = (steps, Instant::now());
+            let mut scalars: Vec<(&str, f64)> = self.metrics.clone();
+            scalars.extend([
+                ("train/episode_return", row.mean_return),
+                ("train/episode_speed", row.mean_speed),
+                ("train/episodes", row.episodes as f64),
+                ("train/falls", row.falls as f64),
+                ("time/steps_per_second", rate),
+            ]);
+            if state.es.is_some() {
+                scalars.push(("es/steps", state.es_steps as f64));
+            }
+            self.events.scalars(steps, &scalars)?;
             state.train_rows.push(row);
         }
         Ok(())
@@ -468,6 +505,16 @@ impl<'a> JobRun<'a> {
         }
         self.state.next_eval += self.cfg.eval_every;
         let e = self.evaluate_now()?;
+        let h = &e.summary;
+        let mut scalars = vec![
+            ("eval/held_out_success", h.success_rate),
+            ("eval/held_out_return", h.mean_return),
+            ("eval/held_out_speed", h.mean_speed),
+        ];
+        if let Some(t) = h.trot_success_rate {
+            scalars.push(("eval/held_out_trot_success", t));
+        }
+        self.events.scalars(steps, &scalars)?;
         self.state.eval_rows.push(EvalRow {
             learner_steps: steps,
             es_steps: self.state.es_steps,
@@ -488,6 +535,7 @@ impl<'a> JobRun<'a> {
         }
         self.state.next_checkpoint += self.cfg.checkpoint_every;
         self.state.boundary += 1;
+        self.state.events_bytes = self.events.len();
         self.learner.save(
             &checkpoint_dir(&self.dir),
             serde_json::to_value(&self.state).map_err(ExperimentError::internal)?,
@@ -555,6 +603,7 @@ impl<'a> JobRun<'a> {
             es_steps_reused: self.state.es_steps_reused,
             held_out: e.summary,
             evaluation: summary,
+            provenance: Some(crate::provenance::Provenance::current(self.threads)),
         };
         let json = serde_json::to_string_pretty(&record).map_err(ExperimentError::internal)?;
         write_atomic(&dir.join(FINAL), json.as_bytes())
@@ -590,6 +639,7 @@ fn start(cfg: &ExperimentConfig, job: Job) -> Result<(Box<dyn Learner>, JobState
         eval_rows: Vec::new(),
         train_rows: Vec::new(),
         es_rows: Vec::new(),
+        events_bytes: 0,
     };
     Ok((learner, state))
 }

@@ -312,6 +312,20 @@ pub fn write(dir: &Path, out: Option<&Path>) -> Result<PathBuf> {
         }
     }
     body.push_str("</section>\n");
+    // What made the results (the experiment file's header, if it has one)
+    // and this page.
+    let made_by = text
+        .lines()
+        .next()
+        .and_then(|l| l.strip_prefix("# gaitlab "))
+        .map_or("not recorded (runs before 2026-12-18)".to_string(), |l| {
+            format!("gaitlab {l}")
+        });
+    body.push_str(&format!(
+        "<footer><p class=\"provenance\">Results last run by {}. Page written by gaitlab {}.</p></footer>\n",
+        escape(&made_by),
+        escape(crate::provenance::VERSION)
+    ));
     let page = format!(
         "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n<title>{title} - gaitlab</title>\n\
          <style>\nbody{{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;color:#222}}\n\

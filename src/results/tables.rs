@@ -1352,6 +1352,7 @@ mod tests {
                     ..HeldOutSummary::default()
                 },
                 evaluation: Default::default(),
+                provenance: None,
             },
             eval: Vec::new(),
             trajectory: Vec::new(),

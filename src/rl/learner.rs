@@ -14,6 +14,10 @@ use super::ppo::ExternalEpisode;
 use super::vec_env::VecEnvironment;
 use super::{RlError, R};
 
+/// A learner's scalars after one `advance`, each as (tag, value); the tag
+/// names the quantity once, for every log that shows it (`ppo/approx_kl`).
+pub type Metrics = Vec<(&'static str, f64)>;
+
 /// What the runner needs of a learner.
 pub trait Learner: Send + Sync {
     /// The name written into its checkpoints and looked up in `LEARNERS`.
@@ -22,8 +26,9 @@ pub trait Learner: Send + Sync {
     fn steps(&self) -> u64;
     /// (Re)starts the environments of a run from `seed`.
     fn begin(&mut self, env: &mut dyn VecEnvironment, seed: u64) -> R<()>;
-    /// One unit of collection and update: a PPO iteration, a SAC step.
-    fn advance(&mut self, env: &mut dyn VecEnvironment) -> R<()>;
+    /// One unit of collection and update: a PPO iteration, a SAC step;
+    /// returns what the update measured (empty before any update).
+    fn advance(&mut self, env: &mut dyn VecEnvironment) -> R<Metrics>;
     /// The deterministic action (the mean, squashed where the learner
     /// squashes) for a raw observation.
     fn act(&self, obs: &[f32]) -> R<Vec<f32>>;

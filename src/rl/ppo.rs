@@ -149,11 +149,22 @@ impl Learner for Ppo {
     fn begin(&mut self, env: &mut dyn VecEnvironment, seed: u64) -> R<()> {
         Ppo::begin(self, env, seed)
     }
-    fn advance(&mut self, env: &mut dyn VecEnvironment) -> R<()> {
+    fn advance(&mut self, env: &mut dyn VecEnvironment) -> R<super::learner::Metrics> {
         if self.policy_only {
             return Err(self.unsupported("training a compact final policy"));
         }
-        self.iterate(env).map(|_| ())
+        let stats = self.iterate(env)?;
+        let log_std = self.log_std();
+        let std = log_std.iter().map(|&l| (l as f64).exp()).sum::<f64>() / log_std.len().max(1) as f64;
+        Ok(vec![
+            ("ppo/policy_loss", stats.policy_loss),
+            ("ppo/value_loss", stats.value_loss),
+            ("ppo/entropy", stats.entropy),
+            ("ppo/approx_kl", stats.approx_kl),
+            ("ppo/clip_fraction", stats.clip_fraction),
+            ("ppo/learning_rate", stats.learning_rate),
+            ("ppo/policy_std", std),
+        ])
     }
     fn act(&self, obs: &[f32]) -> R<Vec<f32>> {
         self.act_deterministic(obs)

@@ -120,11 +120,19 @@ impl Learner for Sac {
     fn begin(&mut self, env: &mut dyn VecEnvironment, seed: u64) -> R<()> {
         Sac::begin(self, env, seed)
     }
-    fn advance(&mut self, env: &mut dyn VecEnvironment) -> R<()> {
+    fn advance(&mut self, env: &mut dyn VecEnvironment) -> R<super::learner::Metrics> {
         if self.policy_only {
             return Err(self.unsupported("training a compact final policy"));
         }
-        self.step(env).map(|_| ())
+        let stats = self.step(env)?;
+        if stats.global_step < self.config.learning_starts {
+            return Ok(Vec::new());
+        }
+        Ok(vec![
+            ("sac/critic_loss", stats.critic_loss),
+            ("sac/actor_loss", stats.actor_loss),
+            ("sac/alpha", stats.alpha),
+        ])
     }
     fn act(&self, obs: &[f32]) -> R<Vec<f32>> {
         self.act_deterministic(obs)
