@@ -112,7 +112,15 @@ fn palette(i: usize) -> RGBColor {
     C[i % C.len()]
 }
 
-fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, panel: &Panel) -> PlotResult {
+/// Draws one panel. `raster`: the bitmap backend, whose wide polylines
+/// spike at sharp turns (plotters issue 549); there each line is drawn as
+/// four one-pixel lines a pixel apart (a two-pixel brush), which has no
+/// spikes.
+fn draw_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    panel: &Panel,
+    raster: bool,
+) -> PlotResult {
     let map_y = |y: f64| {
         if panel.log_y {
             y.max(panel.floor).log10()
@@ -200,13 +208,31 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, panel: &Panel) 
                 .map_err(|e| err(e.to_string()))?;
         }
     }
+    // One pixel in data units, for the raster brush.
+    let (plot_w, plot_h) = chart.plotting_area().dim_in_pixel();
+    let px = (x1.max(x0 + 1e-9) - x0) / plot_w.max(1) as f64;
+    let py = (y1 + pad - (y0 - pad)) / plot_h.max(1) as f64;
+    let brush: &[(f64, f64)] = if raster {
+        &[(0.0, 0.0), (1.0, 0.0), (0.0, 1.0), (1.0, 1.0)]
+    } else {
+        &[(0.0, 0.0)]
+    };
     for (i, line) in panel.lines.iter().enumerate() {
-        chart
-            .draw_series(LineSeries::new(
-                line.points.iter().map(|&(x, y)| (x, map_y(y))),
-                palette(i).stroke_width(2),
-            ))
-            .map_err(|e| err(e.to_string()))?;
+        for &(dx, dy) in brush {
+            let style = if raster {
+                palette(i).stroke_width(1)
+            } else {
+                palette(i).stroke_width(2)
+            };
+            chart
+                .draw_series(LineSeries::new(
+                    line.points
+                        .iter()
+                        .map(|&(x, y)| (x + dx * px, map_y(y) - dy * py)),
+                    style,
+                ))
+                .map_err(|e| err(e.to_string()))?;
+        }
     }
     for (i, line) in panel.lines.iter().enumerate() {
         let (x, y) = (
@@ -234,12 +260,13 @@ fn draw_grid<DB: DrawingBackend>(
     root: DrawingArea<DB, Shift>,
     panels: &[Panel],
     cols: usize,
+    raster: bool,
 ) -> PlotResult {
     root.fill(&WHITE).map_err(|e| e.to_string())?;
     let rows = panels.len().div_ceil(cols);
     let areas = root.split_evenly((rows, cols));
     for (panel, area) in panels.iter().zip(areas.iter()) {
-        draw_panel(area, panel)?;
+        draw_panel(area, panel, raster)?;
     }
     root.present().map_err(|e| e.to_string())
 }
@@ -263,11 +290,13 @@ pub fn save_panels(stem: &Path, panels: &[Panel], cols: usize) -> PlotResult {
         SVGBackend::new(&svg_tmp, size).into_drawing_area(),
         panels,
         cols,
+        false,
     )?;
     draw_grid(
         BitMapBackend::new(&png_tmp, size).into_drawing_area(),
         panels,
         cols,
+        true,
     )?;
     crate::io::commit_temporary(&svg_tmp, &svg).map_err(|e| io_err(&svg, e))?;
     crate::io::commit_temporary(&png_tmp, &png).map_err(|e| io_err(&png, e))?;
@@ -276,7 +305,86 @@ pub fn save_panels(stem: &Path, panels: &[Panel], cols: usize) -> PlotResult {
 
 #[cfg(test)]
 mod tests {
-    use super::tick;
+    use super::*;
+
+    /// The rows and columns (top, bottom, left, right) where the SVG draws
+    /// the first line's polyline, in pixels.
+    fn svg_extent(svg: &str) -> (f64, f64, f64, f64) {
+        let colour = {
+            let RGBColor(r, g, b) = palette(0);
+            format!("#{r:02X}{g:02X}{b:02X}")
+        };
+        let mut e = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+        for poly in svg.split("<polyline").skip(1) {
+            let tag = &poly[..poly.find("/>").unwrap()];
+            if !tag.to_uppercase().contains(&colour) {
+                continue;
+            }
+            let points = tag
+                .split("points=\"")
+                .nth(1)
+                .unwrap()
+                .split('"')
+                .next()
+                .unwrap();
+            for p in points.split_whitespace() {
+                let (x, y) = p.split_once(',').unwrap();
+                let (x, y): (f64, f64) = (x.parse().unwrap(), y.parse().unwrap());
+                e = (e.0.min(y), e.1.max(y), e.2.min(x), e.3.max(x));
+            }
+        }
+        e
+    }
+
+    #[test]
+    fn the_png_draws_the_lines_only_where_the_svg_does() {
+        // A zigzag with sharp turns: plotters' bitmap backend strokes wide
+        // polylines with spikes there (plotters issue 549).
+        let points: Vec<(f64, f64)> = (0..600)
+            .map(|i| {
+                (
+                    i as f64 * 0.026,
+                    (i as f64 * 2.7).sin() * (1.0 + (i % 7) as f64),
+                )
+            })
+            .collect();
+        let panel = Panel::lines(
+            "zigzag",
+            "x",
+            "y",
+            vec![Line {
+                label: "data".into(),
+                points,
+            }],
+        );
+        let dir = std::env::temp_dir().join(format!("gaitlab-plot-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        save_panels(&dir.join("fig"), &[panel], 1).unwrap();
+        let svg = std::fs::read_to_string(dir.join("fig.svg")).unwrap();
+        let (top, bottom, left, right) = svg_extent(&svg);
+        assert!(top < bottom && left < right, "no polyline found");
+        let png = image::open(dir.join("fig.png")).unwrap().to_rgb8();
+        let RGBColor(r, g, b) = palette(0);
+        // The legend's sample sits in a strip below the chart.
+        let legend_top = png.height() - 24;
+        let mut outside = Vec::new();
+        for (x, y, p) in png.enumerate_pixels() {
+            if p.0 == [r, g, b] && y < legend_top {
+                let (x, y) = (x as f64, y as f64);
+                // Half the stroke width and a pixel of rounding.
+                if y < top - 2.0 || y > bottom + 2.0 || x < left - 2.0 || x > right + 2.0 {
+                    outside.push((x, y));
+                }
+            }
+        }
+        assert!(
+            outside.is_empty(),
+            "{} pixels of the line drawn outside its extent {top}..{bottom} x {left}..{right}, e.g. {:?}",
+            outside.len(),
+            &outside[..outside.len().min(5)]
+        );
+        let _ = std::fs::remove_dir_all(&dir);
+    }
 
     #[test]
     fn ticks_print_the_digits_they_need() {
