@@ -585,10 +585,23 @@ fn cmd_experiment(
         if kind != "slurm" {
             return Err(format!("--emit {kind}: only `slurm` is supported"));
         }
-        let path = cfg.experiment_dir().join(format!("{}.slurm", cfg.name));
-        gaitlab::io::write_atomic(&path, runner::slurm_script(&cfg, file).as_bytes())
-            .map_err(|e| e.to_string())?;
-        println!("wrote {}", path.display());
+        // Slurm opens --output before the script runs: the directory first.
+        let logs = cfg.experiment_dir().join("slurm");
+        gaitlab::io::create_dir(&logs).map_err(|e| format!("{}: {e}", logs.display()))?;
+        for (path, text) in [
+            (
+                cfg.experiment_dir().join(format!("{}.slurm", cfg.name)),
+                runner::slurm_script(&cfg, file),
+            ),
+            (
+                cfg.experiment_dir()
+                    .join(format!("{}.tables.slurm", cfg.name)),
+                runner::slurm_tables_script(&cfg),
+            ),
+        ] {
+            gaitlab::io::write_atomic(&path, text.as_bytes()).map_err(|e| e.to_string())?;
+            println!("wrote {}", path.display());
+        }
         return Ok(());
     }
     let jobs = match job {
@@ -600,7 +613,14 @@ fn cmd_experiment(
     }
     runner::check_memory(&cfg, &jobs, &options)
         .map_err(|e| format!("experiment file {}: {e}", file.display()))?;
-    runner::run_jobs(&cfg, &jobs, &options)?;
+    runner::stop_on_signals().map_err(|e| format!("cannot install the stop signals: {e}"))?;
+    match runner::run_jobs(&cfg, &jobs, &options) {
+        Err(gaitlab::experiment::ExperimentError::Stopped(why)) => {
+            eprintln!("gaitlab: stopped on a signal at a checkpoint ({why}); rerun to resume");
+            std::process::exit(gaitlab::experiment::error::STOPPED_EXIT_CODE.into());
+        }
+        other => other?,
+    };
     if job.is_none() {
         let dir = cfg.experiment_dir();
         for f in gaitlab::results::tables::write_all(&dir)? {

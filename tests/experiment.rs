@@ -598,6 +598,25 @@ fn list_job_and_slurm() {
             && script.contains("./target/release/gaitlab")
             && !script.contains("cargo run")
     );
+    // Per-task logs (their directory made at emit time), a pre-timeout
+    // signal, memory and time planned from the estimate and the measured
+    // rates, and the tables after every task.
+    let results = d.join("results/tiny");
+    let r = results.display();
+    for line in [
+        format!("#SBATCH --output={r}/slurm/%A_%a.out"),
+        format!("#SBATCH --error={r}/slurm/%A_%a.err"),
+        "#SBATCH --signal=B:USR1@".to_string(),
+        "#SBATCH --mem=".to_string(),
+        "#SBATCH --time=".to_string(),
+        "scontrol requeue".to_string(),
+        format!("sbatch --dependency=afterok:$jid {r}/tiny.tables.slurm"),
+    ] {
+        assert!(script.contains(&line), "no {line} in {script}");
+    }
+    assert!(results.join("slurm").is_dir());
+    let tables = std::fs::read_to_string(results.join("tiny.tables.slurm")).unwrap();
+    assert!(tables.contains(&format!("tables {r}")) && tables.contains(&format!("report {r}")));
     // An array task as Slurm runs it: the script under bash with its task id.
     let task = Command::new("bash")
         .arg(d.join("results/tiny/tiny.slurm"))
@@ -1539,6 +1558,100 @@ fn off_a_terminal_progress_is_printed_as_plain_lines() {
                 "{job}: no {tag} in {theirs:?}"
             );
         }
+    }
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn a_task_signalled_before_its_time_limit_checkpoints_requeues_and_resumes_exactly() {
+    // The Slurm script as an array task runs it (bash, its task id, a
+    // stand-in `scontrol` that records what it is asked), Slurm's
+    // pre-timeout SIGUSR1 sent to the batch shell.
+    let d = temp("preempt");
+    let text = tiny(&d.join("results"), 4096, 512).replace("[eeppo, sac, eeppo_reuse]", "[eeppo]");
+    let file = d.join("tiny.yaml");
+    std::fs::write(&file, &text).unwrap();
+    let straight = d.join("straight.yaml");
+    std::fs::write(&straight, text.replace("name: tiny", "name: straight")).unwrap();
+    // On one thread, as the task runs (the provenance names the threads).
+    let out = gaitlab()
+        .arg("experiment")
+        .arg(&straight)
+        .args(["--threads", "1"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(gaitlab()
+        .arg("experiment")
+        .arg(&file)
+        .args(["--emit", "slurm"])
+        .output()
+        .unwrap()
+        .status
+        .success());
+    let bin = d.join("bin");
+    std::fs::create_dir_all(&bin).unwrap();
+    let record = d.join("scontrol.log");
+    std::fs::write(
+        bin.join("scontrol"),
+        format!("#!/bin/sh\necho \"$@\" >> {}\n", record.display()),
+    )
+    .unwrap();
+    use std::os::unix::fs::PermissionsExt;
+    std::fs::set_permissions(bin.join("scontrol"), std::fs::Permissions::from_mode(0o755)).unwrap();
+    let task = || {
+        Command::new("bash")
+            .arg(d.join("results/tiny/tiny.slurm"))
+            .env("SLURM_ARRAY_TASK_ID", "0")
+            .env("SLURM_JOB_ID", "4242")
+            .env("GAITLAB", env!("CARGO_BIN_EXE_gaitlab"))
+            .env(
+                "PATH",
+                format!("{}:{}", bin.display(), std::env::var("PATH").unwrap()),
+            )
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap()
+    };
+    let job = d.join("results/tiny/eeppo/seed3");
+    let child = task();
+    let start = Instant::now();
+    while !job.join("train.csv").exists() && !job.join(".lock").exists() {
+        assert!(
+            start.elapsed() < Duration::from_secs(120),
+            "the job never started"
+        );
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    let signalled = Command::new("kill")
+        .args(["-USR1", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(signalled.success());
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    assert!(err.contains("stopped at a checkpoint"), "{err}");
+    assert_eq!(std::fs::read_to_string(&record).unwrap(), "requeue 4242\n");
+    assert!(job.join("checkpoint/state.json").is_file(), "a checkpoint");
+    assert!(!job.join("final.json").exists(), "stopped before the end");
+    // The requeued task resumes and finishes with the numbers of the run
+    // never stopped.
+    let out = task().wait_with_output().unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    for f in COMPARED {
+        let a = std::fs::read_to_string(d.join("results/straight/eeppo/seed3").join(f)).unwrap();
+        let b = std::fs::read_to_string(job.join(f)).unwrap();
+        assert_eq!(a, b, "{f} after the signal, the requeue and the resume");
     }
     let _ = std::fs::remove_dir_all(&d);
 }

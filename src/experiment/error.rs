@@ -5,6 +5,10 @@ use std::path::{Path, PathBuf};
 
 use crate::rl::RlError;
 
+/// The exit code of a run stopped on a signal at its checkpoints (BSD's
+/// EX_TEMPFAIL: try again), which the Slurm script requeues on.
+pub const STOPPED_EXIT_CODE: u8 = 75;
+
 #[derive(Debug, thiserror::Error)]
 pub enum ExperimentError {
     /// A file or directory that could not be read, written, listed or
@@ -24,6 +28,12 @@ pub enum ExperimentError {
     /// job and what is accepted.
     #[error("{0}")]
     Invalid(String),
+    /// The run was asked to stop (SIGUSR1 or SIGTERM: a cluster's
+    /// pre-timeout or preemption signal) and each job stopped at its next
+    /// checkpoint; rerunning resumes them, with the numbers of a run never
+    /// stopped. The process exits with [`STOPPED_EXIT_CODE`].
+    #[error("stopped on a signal at a checkpoint ({0}); rerun to resume")]
+    Stopped(String),
     /// A job directory whose lock another process holds.
     #[error("{}: the job is being run by another process ({holder}); wait for it or stop it", dir.display())]
     Held { dir: PathBuf, holder: String },

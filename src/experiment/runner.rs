@@ -220,6 +220,9 @@ pub fn run_jobs(
     // its record joins the tables.
     let deferred: Mutex<std::collections::VecDeque<usize>> = Mutex::new(Default::default());
     let take = || -> Option<(usize, bool)> {
+        if stop_requested() {
+            return None;
+        }
         loop {
             let i = next.fetch_add(1, Ordering::SeqCst);
             if i >= jobs.len() {
@@ -298,14 +301,40 @@ pub fn run_jobs(
         match r {
             Some(Ok(rec)) => out.push(rec),
             Some(Err(e)) => errors.push(format!("{}: {e}", job.id())),
+            None if stop_requested() => errors.push(format!(
+                "{}: stopped on a signal before it started",
+                job.id()
+            )),
             None => errors.push(format!("{}: did not run", job.id())),
         }
     }
     if errors.is_empty() {
         Ok(out)
+    } else if stop_requested() && errors.iter().all(|e| e.contains("stopped on a signal")) {
+        Err(ExperimentError::Stopped(errors.join("; ")))
     } else {
         Err(ExperimentError::Jobs(errors))
     }
+}
+
+static STOP: std::sync::OnceLock<std::sync::Arc<std::sync::atomic::AtomicBool>> =
+    std::sync::OnceLock::new();
+
+/// Makes SIGUSR1 and SIGTERM ask the run to stop: each job then runs on to
+/// its next scheduled checkpoint, writes it and stops (the Slurm script's
+/// `--signal` comes that long before the time limit).
+pub fn stop_on_signals() -> std::io::Result<()> {
+    let flag = STOP.get_or_init(Default::default);
+    for signal in [signal_hook::consts::SIGUSR1, signal_hook::consts::SIGTERM] {
+        signal_hook::flag::register(signal, flag.clone())?;
+    }
+    Ok(())
+}
+
+/// Whether a signal asked the run to stop.
+pub fn stop_requested() -> bool {
+    STOP.get()
+        .is_some_and(|f| f.load(std::sync::atomic::Ordering::SeqCst))
 }
 
 /// Finds a job by its id (`algorithm/seedK`) or its index in `--list`.
@@ -324,31 +353,124 @@ pub fn find_job(cfg: &ExperimentConfig, id: &str) -> Result<Job> {
     })
 }
 
+/// What the Slurm script plans each task for: memory, time and the lead
+/// of the pre-timeout signal.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SlurmPlan {
+    /// MiB: the largest job's estimate (`checks::job_bytes`) x 1.5.
+    pub mem_mib: u64,
+    /// Seconds: the longest job at its learner's slowest measured rate
+    /// (`Registration::steps_per_second`) x 1.5, plus 10 minutes.
+    pub time_s: u64,
+    /// Seconds before the limit that Slurm signals the task: one
+    /// checkpoint interval at the slowest rate x 1.5, plus 2 minutes, so
+    /// that every job reaches its next checkpoint before the kill.
+    pub signal_lead_s: u64,
+}
+
+pub fn slurm_plan(cfg: &ExperimentConfig) -> SlurmPlan {
+    let jobs = cfg.jobs();
+    let rate = |j: &Job| j.algorithm.learner().steps_per_second.max(1.0);
+    let mem = jobs
+        .iter()
+        .map(|j| super::checks::job_bytes(cfg, j.algorithm))
+        .max()
+        .unwrap_or(0);
+    let longest = jobs
+        .iter()
+        .map(|j| cfg.total_steps_for(j.algorithm) as f64 / rate(j))
+        .fold(0.0, f64::max);
+    let interval = jobs
+        .iter()
+        .map(|j| cfg.checkpoint_every as f64 / rate(j))
+        .fold(0.0, f64::max);
+    SlurmPlan {
+        mem_mib: (mem as f64 * 1.5 / (1u64 << 20) as f64).ceil() as u64,
+        time_s: (longest * 1.5) as u64 + 600,
+        signal_lead_s: (interval * 1.5) as u64 + 120,
+    }
+}
+
+fn hms(s: u64) -> String {
+    format!("{}:{:02}:{:02}", s / 3600, s / 60 % 60, s % 60)
+}
+
 /// A SLURM job-array script: one array task per job, each running the
 /// built binary (cargo's lock would serialise `cargo run` in every task).
+/// Slurm signals each task `--signal` ahead of its time limit; the job then
+/// runs on to its next checkpoint, writes it and exits 75, and the task
+/// requeues itself, to resume from there with the numbers of a run never
+/// stopped.
 pub fn slurm_script(cfg: &ExperimentConfig, file: &Path) -> String {
     let n = cfg.jobs().len();
+    let plan = slurm_plan(cfg);
+    let dir = cfg.experiment_dir();
     format!(
         "#!/bin/bash\n\
          # gaitlab experiment {file}: {n} jobs (see `gaitlab experiment {file} --list`).\n\
          # Submit from the project directory after `cargo build --release`\n\
-         # (or set GAITLAB to an installed gaitlab).\n\
+         # (or set GAITLAB to an installed gaitlab), the tables after every task:\n\
+         #   jid=$(sbatch --parsable {dir}/{name}.slurm)\n\
+         #   sbatch --dependency=afterok:$jid {dir}/{name}.tables.slurm\n\
+         # --mem: the largest job's estimate x 1.5; --time: the longest job at its\n\
+         # learner's slowest measured rate x 1.5 + 10 min; --signal: a checkpoint\n\
+         # interval at that rate x 1.5 + 2 min before the limit.\n\
          #SBATCH --job-name=gaitlab-{name}\n\
          #SBATCH --array=0-{last}\n\
          #SBATCH --cpus-per-task=1\n\
-         #SBATCH --mem=4G\n\
-         #SBATCH --time=48:00:00\n\
+         #SBATCH --mem={mem}M\n\
+         #SBATCH --time={time}\n\
+         #SBATCH --signal=B:USR1@{lead}\n\
+         #SBATCH --output={dir}/slurm/%A_%a.out\n\
+         #SBATCH --error={dir}/slurm/%A_%a.err\n\
          #SBATCH --requeue\n\
-         set -euo pipefail\n\
+         set -uo pipefail\n\
          GAITLAB=${{GAITLAB:-./target/release/gaitlab}}\n\
          [ -x \"$GAITLAB\" ] || {{ echo \"$GAITLAB not found: run cargo build --release first\" >&2; exit 1; }}\n\
          # Each task runs one job; a requeued task resumes from its checkpoint.\n\
-         \"$GAITLAB\" experiment {file} --job \"$SLURM_ARRAY_TASK_ID\"\n\
-         # When all tasks are done: \"$GAITLAB\" tables {dir}\n",
+         \"$GAITLAB\" experiment {file} --job \"$SLURM_ARRAY_TASK_ID\" --threads 1 &\n\
+         pid=$!\n\
+         # Slurm's pre-timeout signal reaches this shell (B:): pass it on.\n\
+         trap 'kill -USR1 $pid 2>/dev/null' USR1\n\
+         wait $pid; rc=$?\n\
+         while [ $rc -gt 128 ] && kill -0 $pid 2>/dev/null; do wait $pid; rc=$?; done\n\
+         if [ $rc -eq {stopped} ]; then\n\
+         \x20 echo \"gaitlab stopped at a checkpoint; requeueing task $SLURM_ARRAY_TASK_ID\" >&2\n\
+         \x20 scontrol requeue \"$SLURM_JOB_ID\"\n\
+         \x20 exit 0\n\
+         fi\n\
+         exit $rc\n",
         file = file.display(),
         name = cfg.name,
         last = n.saturating_sub(1),
-        dir = cfg.experiment_dir().display(),
+        dir = dir.display(),
+        mem = plan.mem_mib,
+        time = hms(plan.time_s),
+        lead = plan.signal_lead_s,
+        stopped = super::error::STOPPED_EXIT_CODE,
+    )
+}
+
+/// The job that writes the tables and the report once every array task
+/// has succeeded (`sbatch --dependency=afterok:JOBID`).
+pub fn slurm_tables_script(cfg: &ExperimentConfig) -> String {
+    let dir = cfg.experiment_dir();
+    format!(
+        "#!/bin/bash\n\
+         # The tables and report of {name}, after every task of {name}.slurm:\n\
+         #   sbatch --dependency=afterok:JOBID {dir}/{name}.tables.slurm\n\
+         #SBATCH --job-name=gaitlab-{name}-tables\n\
+         #SBATCH --cpus-per-task=1\n\
+         #SBATCH --mem=2G\n\
+         #SBATCH --time=1:00:00\n\
+         #SBATCH --output={dir}/slurm/tables_%j.out\n\
+         #SBATCH --error={dir}/slurm/tables_%j.err\n\
+         set -euo pipefail\n\
+         GAITLAB=${{GAITLAB:-./target/release/gaitlab}}\n\
+         \"$GAITLAB\" tables {dir}\n\
+         \"$GAITLAB\" report {dir}\n",
+        name = cfg.name,
+        dir = dir.display(),
     )
 }
 

@@ -221,7 +221,15 @@ pub fn run_job(
         run.collect(progress)?;
         run.es_phase()?;
         run.evaluate_phase()?;
-        run.checkpoint_phase()?;
+        // Asked to stop: at the next scheduled checkpoint, so that the
+        // resumed job's numbers are an uninterrupted one's.
+        if run.checkpoint_phase()? && super::runner::stop_requested() {
+            return Err(ExperimentError::Stopped(format!(
+                "{} at {} learner steps",
+                job.id(),
+                run.learner.steps()
+            )));
+        }
     }
     let record = run.finish()?;
     super::archive::store(cfg, job, restart)?;
@@ -528,10 +536,10 @@ impl<'a> JobRun<'a> {
     /// Checkpoint: when due (and not at the end), the learner and the job
     /// state, the logs, the timing; then the environments restart from the
     /// boundary's seed.
-    fn checkpoint_phase(&mut self) -> Result<()> {
+    fn checkpoint_phase(&mut self) -> Result<bool> {
         let steps = self.learner.steps();
         if steps < self.state.next_checkpoint || steps >= self.total_steps {
-            return Ok(());
+            return Ok(false);
         }
         self.state.next_checkpoint += self.cfg.checkpoint_every;
         self.state.boundary += 1;
@@ -546,7 +554,7 @@ impl<'a> JobRun<'a> {
             &mut self.env,
             boundary_seed(self.job.seed, self.state.boundary),
         )?;
-        Ok(())
+        Ok(true)
     }
 
     fn record_time(&mut self) -> Result<()> {

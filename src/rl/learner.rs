@@ -97,6 +97,9 @@ pub struct Registration {
     /// The section's key that sets most of that memory, named when a job
     /// does not fit (empty when none does).
     pub memory_key: &'static str,
+    /// Learner steps per second on one core, the slowest measured: what
+    /// the Slurm script's `--time` and `--signal` lead are planned from.
+    pub steps_per_second: f64,
     /// Reads its checkpoints (`num_envs` is the environment count a
     /// resumed run uses).
     pub load: fn(&Path, usize) -> R<Loaded>,

@@ -213,6 +213,9 @@ pub const REGISTRATION: Registration = Registration {
         rollout + 16 * nets
     },
     memory_key: "",
+    // The slowest of docs/results/sweep's 40 PPO-family jobs (compute.md):
+    // 1 003 520 learner steps in 35.0 min on one core.
+    steps_per_second: 478.0,
     load: |dir, n| Ppo::load(dir, n).map(|(l, e)| (Box::new(l) as Box<dyn Learner>, e)),
 };
 

@@ -176,6 +176,9 @@ pub const REGISTRATION: Registration = Registration {
         buffer + 16 * (actor + 2 * critics)
     },
     memory_key: "sac.buffer_size",
+    // The slowest of docs/results/sweep's 6 SAC-family jobs (compute.md):
+    // 400 000 learner steps in 125.9 min on one core.
+    steps_per_second: 53.0,
     load: |dir, n| Sac::load(dir, n).map(|(l, e)| (Box::new(l) as Box<dyn Learner>, e)),
 };
 
