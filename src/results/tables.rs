@@ -374,6 +374,9 @@ fn mean_std(v: &[f64]) -> (f64, f64) {
     (stats::mean(v), stats::sample_sd(v))
 }
 
+/// Below this many seeds a bootstrap interval is marked as such.
+const SMALL_N: usize = 5;
+
 /// Bootstrap resamples behind every interval of the tables and figures.
 const BOOTSTRAP_REPS: usize = 10_000;
 
@@ -487,7 +490,9 @@ fn held_out_tables(by_alg: &BTreeMap<usize, Vec<&JobResults>>) -> (String, Strin
          Wilson's for the share of seeds that succeed, percentile bootstrap over seeds (10 000 \
          resamples) for interquartile means (IQM, the 25 % trimmed mean; Agarwal et al. 2021). \
          SD is the sample standard deviation over seeds; an arm of one seed is an observation, with \
-         no interval. A trot success is a success whose gait, from the episode's foot contacts, is a \
+         no interval; a bootstrap interval over 2 to 4 seeds is marked (n < 5): it has at most \
+         C(2n - 1, n) distinct resamples (35 for 4 seeds) and covers poorly, so read it as the range of \
+         the resampled IQM, not as a 95 % interval. A trot success is a success whose gait, from the episode's foot contacts, is a \
          trot (`gaitlab::gait`: the diagonal pairs together, the pairs half a cycle apart, each foot \
          within 0.125 cycle); a seed trots when at least half of its starts are trot successes. \
          \"not scored\": records without gaits.\n\n\
@@ -548,6 +553,15 @@ fn held_out_tables(by_alg: &BTreeMap<usize, Vec<&JobResults>>) -> (String, Strin
                 format!(" [{lo:.digits$}, {hi:.digits$}]")
             }
         };
+        // A bootstrap over fewer than 5 seeds has at most C(2n-1, n)
+        // distinct resamples (35 for n = 4): marked, not read as 95 %.
+        let boot = |lo: f64, hi: f64, digits: usize| {
+            if n > 1 && n < SMALL_N {
+                format!("{} (n < {SMALL_N})", ci(lo, hi, digits))
+            } else {
+                ci(lo, hi, digits)
+            }
+        };
         let sd = |v: f64, digits: usize| {
             if one {
                 String::new()
@@ -575,9 +589,9 @@ fn held_out_tables(by_alg: &BTreeMap<usize, Vec<&JobResults>>) -> (String, Strin
             "| {alg} | {n} | {starts} | {k} of {n}{} | {pm:.3}{} | {piqm:.3}{} | {trot_md} | {rm:.1}{} | {riqm:.1}{} | {sm:.3}{} | {} | {nominal} of {n} |",
             ci(lo, hi, 2),
             sd(psd, 3),
-            ci(plo, phi, 3),
+            boot(plo, phi, 3),
             sd(rsd, 1),
-            ci(rlo, rhi, 1),
+            boot(rlo, rhi, 1),
             sd(ssd, 3),
             ends_text.join(", "),
         );
@@ -691,10 +705,17 @@ fn curve(group: &[&JobResults], value: EvalColumn, x: EvalColumn) -> Option<(Lin
 /// What a curve figure's title says of its band: a 95 % bootstrap band
 /// over seeds, and which arms have none (one seed).
 fn band_note(by_alg: &BTreeMap<usize, Vec<&JobResults>>) -> &'static str {
-    if by_alg.values().all(|g| g.len() > 1) {
-        "mean, 95 % bootstrap band over seeds"
-    } else if by_alg.values().all(|g| g.len() == 1) {
+    let few = by_alg.values().any(|g| (2..SMALL_N).contains(&g.len()));
+    if by_alg.values().all(|g| g.len() == 1) {
         "one seed: no band"
+    } else if by_alg.values().all(|g| g.len() > 1) {
+        if few {
+            "mean, bootstrap band over seeds (under 5 seeds: a range, not 95 %)"
+        } else {
+            "mean, 95 % bootstrap band over seeds"
+        }
+    } else if few {
+        "mean, bootstrap band (under 5 seeds: a range, not 95 %); none for one-seed arms"
     } else {
         "mean, 95 % bootstrap band; none for one-seed arms"
     }
@@ -1049,7 +1070,7 @@ fn compute(by_alg: &BTreeMap<usize, Vec<&JobResults>>) -> (String, String) {
 fn comparison(by_alg: &BTreeMap<usize, Vec<&JobResults>>) -> (String, String) {
     let mut md = String::from(
         "# Algorithms compared: the final policy from the nominal start (a secondary metric; the held-out \
-         evaluation is in heldout.md), mean +- sample SD over seeds\n\n\
+         evaluation is in heldout.md), mean +- sample SD over seeds (an arm of one seed: its value)\n\n\
          Steps to convergence: learner steps of the first evaluation reaching 90 % of the run's best \
          nominal evaluation return. Roll and pitch: std, max and min over the episode, as the paper's \
          Table 1 gives them (its SAC figures are std and max). Seeds succeeded: as heldout.md (at least \
@@ -1086,9 +1107,9 @@ fn comparison(by_alg: &BTreeMap<usize, Vec<&JobResults>>) -> (String, String) {
         let es = col(&|j| j.record.es_steps as f64).0;
         let (p_ret, p_conv, p_speed, p_roll, p_pitch) = match alg.as_str() {
             "eeppo" => (
-                f(paper::EEPPO_RETURN),
+                format!("{}", paper::EEPPO_RETURN),
                 format!("{:.0}", paper::EEPPO_CONVERGENCE),
-                f(paper::EEPPO_SPEED),
+                format!("{}", paper::EEPPO_SPEED),
                 format!(
                     "{} / {} / {}",
                     f(paper::TABLE1_ROLL[0]),
@@ -1103,7 +1124,7 @@ fn comparison(by_alg: &BTreeMap<usize, Vec<&JobResults>>) -> (String, String) {
                 ),
             ),
             "sac" => (
-                f(paper::SAC_RETURN),
+                format!("{}", paper::SAC_RETURN),
                 format!("{:.0}", paper::SAC_CONVERGENCE),
                 "-".into(),
                 format!("{} / {} / -", f(paper::SAC_ROLL[0]), f(paper::SAC_ROLL[1])),
@@ -1115,15 +1136,21 @@ fn comparison(by_alg: &BTreeMap<usize, Vec<&JobResults>>) -> (String, String) {
             ),
             _ => ("-".into(), "-".into(), "-".into(), "-".into(), "-".into()),
         };
+        // One seed is an observation: no spread to print.
+        let spread = |mean: String, sd: String| {
+            if group.len() == 1 {
+                mean
+            } else {
+                format!("{mean} +- {sd}")
+            }
+        };
         let _ = writeln!(
             md,
-            "| {alg} | {} | {:.1} +- {:.1} | {p_ret} | {} | {p_conv} | {} +- {} | {p_speed} | {} | {} | {} | {} | {} | {} | {p_roll} | {p_pitch} | {} of {} | {:.0} |",
+            "| {alg} | {} | {} | {p_ret} | {} | {p_conv} | {} | {p_speed} | {} | {} | {} | {} | {} | {} | {p_roll} | {p_pitch} | {} of {} | {:.0} |",
             group.len(),
-            ret.0,
-            ret.1,
+            spread(format!("{:.1}", ret.0), format!("{:.1}", ret.1)),
             if conv.is_finite() { format!("{conv:.0}") } else { "n/a".into() },
-            f(speed.0),
-            f(speed.1),
+            spread(f(speed.0), f(speed.1)),
             f(rs),
             f(rmax),
             f(rmin),
