@@ -153,7 +153,7 @@ enum Command {
     /// per arm and variant, and which comparisons survive.
     Sensitivity {
         run_dir: PathBuf,
-        #[arg(long, default_value = "experiments/sensitivity.yaml")]
+        #[arg(long, default_value = gaitlab::results::sensitivity::DEFAULT_FILE)]
         file: PathBuf,
         /// Default: RUN_DIR/sensitivity.
         #[arg(long)]

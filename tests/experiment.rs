@@ -748,6 +748,19 @@ fn runs_from_any_directory() {
         err.contains("b2.yaml") && err.contains("assets/b2/robot.yaml"),
         "{err}"
     );
+    // The default sensitivity file is bundled: from elsewhere, the error is
+    // the run directory's, not a missing experiments/sensitivity.yaml.
+    let out = gaitlab()
+        .current_dir(&d)
+        .args(["sensitivity", "no_such_run"])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success());
+    assert!(
+        err.contains("no_such_run") && !err.contains("sensitivity file"),
+        "{err}"
+    );
     // --out to a device is written through (not replaced by a file), and to
     // a symlink writes the file it points to, keeping the link.
     let (ok, out) = stand(&["--steps", "3", "--out", "/dev/stdout"]);

@@ -12,6 +12,11 @@
 //! older format (before trot success) is recomputed, never read as one
 //! without trots.
 
+/// The sensitivity file `gaitlab sensitivity` reads by default.
+pub const DEFAULT_FILE: &str = "experiments/sensitivity.yaml";
+/// Its text, embedded.
+const BUNDLED_DEFAULT: &str = include_str!("../../experiments/sensitivity.yaml");
+
 use crate::experiment::error::{ExperimentError, Result};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -86,7 +91,12 @@ fn read_row(path: &Path) -> Option<Row> {
 
 impl SensitivityConfig {
     pub fn from_file(path: &Path) -> Result<Self> {
-        let text = crate::io::read_yaml(path, "sensitivity file")?;
+        // The default file is embedded too, for gaitlab run from elsewhere.
+        let text = if path == Path::new(DEFAULT_FILE) && !path.exists() {
+            BUNDLED_DEFAULT.to_string()
+        } else {
+            crate::io::read_yaml(path, "sensitivity file")?
+        };
         let cfg: Self = serde_yaml_ng::from_str(&text)
             .map_err(|e| ExperimentError::file("sensitivity file", path, e))?;
         if cfg.starts == 0 || cfg.variants.is_empty() {
@@ -408,10 +418,8 @@ pub fn write_tables(cfg: &SensitivityConfig, out: &Path) -> Result<Vec<PathBuf>>
     }
     md.push_str("\nVariants:\n\n");
     for v in &cfg.variants {
-        let overlay = serde_yaml_ng::to_string(&v.env)
-            .unwrap_or_default()
-            .trim()
-            .replace('\n', "; ");
+        // In flow style, one line (JSON is YAML).
+        let overlay = serde_json::to_string(&v.env).unwrap_or_default();
         let _ = writeln!(md, "- `{}`: {} (`env: {}`)", v.name, v.about, overlay);
     }
     if !cfg.comparisons.is_empty() {
