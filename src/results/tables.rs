@@ -702,6 +702,69 @@ fn curve(group: &[&JobResults], value: EvalColumn, x: EvalColumn) -> Option<(Lin
     ))
 }
 
+/// The performance profile (Agarwal et al. 2021, rliable) of the final
+/// held-out success probability: for tau from 0 to 1, the share of an
+/// arm's seeds at or above tau, with a bootstrap band over seeds; None
+/// when no arm has a held-out evaluation.
+fn performance_profile(by_alg: &BTreeMap<usize, Vec<&JobResults>>) -> Option<Panel> {
+    let taus: Vec<f64> = (0..=20).map(|k| k as f64 / 20.0).collect();
+    let mut lines = Vec::new();
+    let mut bands = Vec::new();
+    for g in by_alg.values() {
+        let scores: Vec<f64> = g
+            .iter()
+            .filter(|j| has_held_out(j))
+            .map(|j| j.record.held_out.success_rate)
+            .collect();
+        if scores.is_empty() {
+            continue;
+        }
+        let at = |tau: f64| -> Vec<f64> {
+            scores
+                .iter()
+                .map(|&s| if s >= tau { 1.0 } else { 0.0 })
+                .collect()
+        };
+        let n = scores.len();
+        lines.push(Line {
+            label: format!(
+                "{} ({n} seed{})",
+                g[0].algorithm,
+                if n == 1 { "" } else { "s" }
+            ),
+            points: taus.iter().map(|&t| (t, stats::mean(&at(t)))).collect(),
+        });
+        bands.push((n > 1).then(|| {
+            Band {
+                points: taus
+                    .iter()
+                    .map(|&t| {
+                        let (lo, hi) = interval(&at(t), stats::mean);
+                        (t, lo, hi)
+                    })
+                    .collect(),
+            }
+        }));
+    }
+    if lines.is_empty() {
+        return None;
+    }
+    let few = by_alg.values().any(|g| (2..SMALL_N).contains(&g.len()));
+    let band = if few {
+        "band: bootstrap; under 5 seeds, a range"
+    } else {
+        "band: 95 % bootstrap over seeds"
+    };
+    let mut panel = Panel::lines(
+        "Performance profile: held-out success",
+        &format!("tau, held-out success probability ({band})"),
+        "share of seeds >= tau",
+        lines,
+    );
+    panel.bands = bands;
+    Some(panel)
+}
+
 /// What a curve figure's title says of its band: a 95 % bootstrap band
 /// over seeds, and which arms have none (one seed).
 fn band_note(by_alg: &BTreeMap<usize, Vec<&JobResults>>) -> &'static str {
@@ -1250,6 +1313,12 @@ fn figures(by_alg: &BTreeMap<usize, Vec<&JobResults>>, fdir: &Path) -> Result<Ve
         save_panels(&fdir.join("held_out_success"), &success_panels, 2)?;
         written.push(fdir.join("held_out_success.svg"));
     }
+    // rliable's performance profile of the held-out success: per arm, the
+    // share of seeds whose success probability is at least tau.
+    if let Some(panel) = performance_profile(by_alg) {
+        save_panels(&fdir.join("performance_profile"), &[panel], 1)?;
+        written.push(fdir.join("performance_profile.svg"));
+    }
     // Trot success, for runs whose evaluations classified gaits (every
     // arm's, or none is drawn).
     let trot_panels = over_steps("held-out trot success", "trot success probability", |r| {
@@ -1281,7 +1350,7 @@ fn figures(by_alg: &BTreeMap<usize, Vec<&JobResults>>, fdir: &Path) -> Result<Ve
     save_panels(
         &fdir.join("fig4_x_displacement"),
         &[Panel::lines(
-            "Fig. 4: base x displacement, final policy",
+            "Fig. 4: base x displacement, final policy (each arm's first seed)",
             "time (s)",
             "x (m)",
             series(|r| r.x),
@@ -1292,13 +1361,13 @@ fn figures(by_alg: &BTreeMap<usize, Vec<&JobResults>>, fdir: &Path) -> Result<Ve
         &fdir.join("fig6_roll_pitch"),
         &[
             Panel::lines(
-                "Fig. 6: roll, final policy",
+                "Fig. 6: roll, final policy (each arm's first seed)",
                 "time (s)",
                 "roll (rad)",
                 series(|r| r.roll),
             ),
             Panel::lines(
-                "Fig. 6: pitch, final policy",
+                "Fig. 6: pitch, final policy (each arm's first seed)",
                 "time (s)",
                 "pitch (rad)",
                 series(|r| r.pitch),
@@ -1310,13 +1379,13 @@ fn figures(by_alg: &BTreeMap<usize, Vec<&JobResults>>, fdir: &Path) -> Result<Ve
         &fdir.join("fig7_rates"),
         &[
             Panel::lines(
-                "Fig. 7: roll rate",
+                "Fig. 7: roll rate (each arm's first seed)",
                 "time (s)",
                 "rad/s",
                 series(|r| r.roll_rate),
             ),
             Panel::lines(
-                "Fig. 7: pitch rate",
+                "Fig. 7: pitch rate (each arm's first seed)",
                 "time (s)",
                 "rad/s",
                 series(|r| r.pitch_rate),
@@ -1329,7 +1398,7 @@ fn figures(by_alg: &BTreeMap<usize, Vec<&JobResults>>, fdir: &Path) -> Result<Ve
         .enumerate()
         .map(|(foot, leg)| {
             Panel::lines(
-                &format!("Fig. 8: {leg} foot in the body xOz plane"),
+                &format!("Fig. 8: {leg} foot, body xOz plane (each arm's first seed)"),
                 "x (m)",
                 "z (m)",
                 firsts
@@ -1398,6 +1467,28 @@ mod tests {
             episode_steps: 600,
             min_speed: 0.5,
         }
+    }
+
+    #[test]
+    fn the_performance_profile_is_the_share_of_seeds_at_or_above_each_tau() {
+        // Seeds at held-out success 1/3, 2/3 and 1 (3 starts each).
+        let jobs = [
+            job("eeppo", 1, &[(true, 0.1), (false, 0.1), (false, 0.1)]),
+            job("eeppo", 2, &[(true, 0.1), (true, 0.1), (false, 0.1)]),
+            job("eeppo", 3, &[(true, 0.1), (true, 0.1), (true, 0.1)]),
+        ];
+        let mut by_alg: BTreeMap<usize, Vec<&JobResults>> = BTreeMap::new();
+        by_alg.entry(0).or_default().extend(jobs.iter());
+        let panel = performance_profile(&by_alg).unwrap();
+        let line = &panel.lines[0].points;
+        let at = |tau: f64| line.iter().find(|p| (p.0 - tau).abs() < 1e-9).unwrap().1;
+        assert_eq!(at(0.0), 1.0);
+        assert_eq!(at(0.3), 1.0);
+        assert!((at(0.5) - 2.0 / 3.0).abs() < 1e-12);
+        assert!((at(0.7) - 1.0 / 3.0).abs() < 1e-12);
+        assert_eq!(at(1.0), 1.0 / 3.0);
+        assert!(line.windows(2).all(|w| w[1].1 <= w[0].1), "non-increasing");
+        assert!(panel.x_label.contains("under 5 seeds"), "{}", panel.x_label);
     }
 
     #[test]
