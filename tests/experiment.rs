@@ -607,6 +607,8 @@ fn list_job_and_slurm() {
         format!("#SBATCH --output={r}/slurm/%A_%a.out"),
         format!("#SBATCH --error={r}/slurm/%A_%a.err"),
         "#SBATCH --signal=B:USR1@".to_string(),
+        // A requeued task appends to its logs (Slurm truncates by default).
+        "#SBATCH --open-mode=append".to_string(),
         "#SBATCH --mem=".to_string(),
         "#SBATCH --time=".to_string(),
         "scontrol requeue".to_string(),

@@ -423,6 +423,7 @@ pub fn slurm_script(cfg: &ExperimentConfig, file: &Path) -> String {
          #SBATCH --signal=B:USR1@{lead}\n\
          #SBATCH --output={dir}/slurm/%A_%a.out\n\
          #SBATCH --error={dir}/slurm/%A_%a.err\n\
+         #SBATCH --open-mode=append\n\
          #SBATCH --requeue\n\
          set -uo pipefail\n\
          GAITLAB=${{GAITLAB:-./target/release/gaitlab}}\n\
