@@ -1228,9 +1228,16 @@ fn the_report_is_one_self_contained_page_with_tables_figures_and_renders() {
         !html.contains("src=\"http") && !html.contains("href=\"http"),
         "nothing fetched"
     );
-    // Six figures, then a snapshot, a GIF and the footfalls per arm.
+    // Seven figures (the performance profile among them), then a
+    // snapshot, a GIF and the footfalls per arm; the page ends with its
+    // provenance.
     let arms = ["eeppo", "ppo", "ppo_fixed_ftg"];
-    assert_eq!(images, 6 + 3 * arms.len());
+    assert_eq!(images, 7 + 3 * arms.len());
+    assert!(html.contains("Performance profile"));
+    assert!(
+        html.contains(&format!("commit {}", env!("GAITLAB_COMMIT"))),
+        "the page names the commit"
+    );
     let stamp = |arm: &str| -> serde_json::Value {
         serde_json::from_str(
             &std::fs::read_to_string(exp.join(format!("figures/fig5_{arm}/render.json"))).unwrap(),

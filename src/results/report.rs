@@ -13,10 +13,14 @@ use super::tables::{self, JobResults};
 use crate::experiment::ExperimentConfig;
 
 /// The figures `gaitlab tables` writes, in the order the page shows them.
-const FIGURES: [(&str, &str); 6] = [
+const FIGURES: [(&str, &str); 7] = [
     (
         "held_out_success",
-        "Held-out success per arm (Wilson 95 % interval)",
+        "Held-out success per arm over training: the mean over seeds, with the bootstrap band its title describes",
+    ),
+    (
+        "performance_profile",
+        "Performance profile: the share of each arm's seeds whose final held-out success is at least tau",
     ),
     ("fig3_reward", "Fig. 3: episode return over training"),
     ("fig4_x_displacement", "Fig. 4: forward displacement"),
