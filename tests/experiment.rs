@@ -1228,11 +1228,12 @@ fn the_report_is_one_self_contained_page_with_tables_figures_and_renders() {
         !html.contains("src=\"http") && !html.contains("href=\"http"),
         "nothing fetched"
     );
-    // Seven figures (the performance profile among them), then a
+    // Eight figures (rliable's performance profile and interval estimates
+    // among them), then a
     // snapshot, a GIF and the footfalls per arm; the page ends with its
     // provenance.
     let arms = ["eeppo", "ppo", "ppo_fixed_ftg"];
-    assert_eq!(images, 7 + 3 * arms.len());
+    assert_eq!(images, 8 + 3 * arms.len());
     assert!(html.contains("Performance profile"));
     assert!(
         html.contains(&format!("commit {}", env!("GAITLAB_COMMIT"))),

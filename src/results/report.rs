@@ -13,7 +13,7 @@ use super::tables::{self, JobResults};
 use crate::experiment::ExperimentConfig;
 
 /// The figures `gaitlab tables` writes, in the order the page shows them.
-const FIGURES: [(&str, &str); 7] = [
+const FIGURES: [(&str, &str); 8] = [
     (
         "held_out_success",
         "Held-out success per arm over training: the mean over seeds, with the bootstrap band its title describes",
@@ -21,6 +21,10 @@ const FIGURES: [(&str, &str); 7] = [
     (
         "performance_profile",
         "Performance profile: the share of each arm's seeds whose final held-out success is at least tau",
+    ),
+    (
+        "interval_estimates",
+        "Interval estimates: the IQM and the mean of each arm's final held-out success, with bootstrap intervals over seeds",
     ),
     ("fig3_reward", "Fig. 3: episode return over training"),
     ("fig4_x_displacement", "Fig. 4: forward displacement"),

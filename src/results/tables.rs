@@ -765,6 +765,64 @@ fn performance_profile(by_alg: &BTreeMap<usize, Vec<&JobResults>>) -> Option<Pan
     Some(panel)
 }
 
+/// The IQM and the mean of each arm's final held-out success probability
+/// over seeds (Agarwal et al. 2021's interval estimates): per arm, at x =
+/// its rank, a tick at the estimate and a bar over its bootstrap interval
+/// (none for one seed); None when no arm has a held-out evaluation.
+fn interval_estimates(by_alg: &BTreeMap<usize, Vec<&JobResults>>) -> Option<Vec<Panel>> {
+    let arms: Vec<(&str, Vec<f64>)> = by_alg
+        .values()
+        .map(|g| {
+            let scores: Vec<f64> = g
+                .iter()
+                .filter(|j| has_held_out(j))
+                .map(|j| j.record.held_out.success_rate)
+                .collect();
+            (g[0].algorithm.as_str(), scores)
+        })
+        .filter(|(_, s)| !s.is_empty())
+        .collect();
+    if arms.is_empty() {
+        return None;
+    }
+    let few = arms.iter().any(|(_, s)| (2..SMALL_N).contains(&s.len()));
+    let band = if few {
+        "bars: bootstrap; under 5 seeds, a range"
+    } else {
+        "bars: 95 % bootstrap over seeds"
+    };
+    let panel = |name: &str, stat: fn(&[f64]) -> f64| {
+        let lines = arms
+            .iter()
+            .enumerate()
+            .map(|(k, (arm, scores))| {
+                let x = k as f64;
+                let est = stat(scores);
+                let (lo, hi) = if scores.len() > 1 {
+                    interval(scores, stat)
+                } else {
+                    (est, est)
+                };
+                Line {
+                    label: format!(
+                        "{arm} ({} seed{})",
+                        scores.len(),
+                        if scores.len() == 1 { "" } else { "s" }
+                    ),
+                    points: vec![(x - 0.25, est), (x + 0.25, est), (x, est), (x, lo), (x, hi)],
+                }
+            })
+            .collect();
+        Panel::lines(
+            &format!("{name} of the final held-out success"),
+            &format!("arm, in the legend's order ({band})"),
+            "success probability",
+            lines,
+        )
+    };
+    Some(vec![panel("IQM", stats::iqm), panel("Mean", stats::mean)])
+}
+
 /// What a curve figure's title says of its band: a 95 % bootstrap band
 /// over seeds, and which arms have none (one seed).
 fn band_note(by_alg: &BTreeMap<usize, Vec<&JobResults>>) -> &'static str {
@@ -1319,6 +1377,12 @@ fn figures(by_alg: &BTreeMap<usize, Vec<&JobResults>>, fdir: &Path) -> Result<Ve
         save_panels(&fdir.join("performance_profile"), &[panel], 1)?;
         written.push(fdir.join("performance_profile.svg"));
     }
+    // rliable's interval estimates: the IQM and the mean of the final
+    // held-out success per arm, each with its bootstrap interval.
+    if let Some(panels) = interval_estimates(by_alg) {
+        save_panels(&fdir.join("interval_estimates"), &panels, 2)?;
+        written.push(fdir.join("interval_estimates.svg"));
+    }
     // Trot success, for runs whose evaluations classified gaits (every
     // arm's, or none is drawn).
     let trot_panels = over_steps("held-out trot success", "trot success probability", |r| {
@@ -1489,6 +1553,27 @@ mod tests {
         assert_eq!(at(1.0), 1.0 / 3.0);
         assert!(line.windows(2).all(|w| w[1].1 <= w[0].1), "non-increasing");
         assert!(panel.x_label.contains("under 5 seeds"), "{}", panel.x_label);
+    }
+
+    #[test]
+    fn interval_estimates_mark_each_arms_iqm_and_mean_over_its_interval() {
+        let jobs = [
+            job("eeppo", 1, &[(true, 0.1), (false, 0.1), (false, 0.1)]),
+            job("eeppo", 2, &[(true, 0.1), (true, 0.1), (false, 0.1)]),
+            job("sac", 1, &[(true, 0.1), (true, 0.1), (true, 0.1)]),
+        ];
+        let mut by_alg: BTreeMap<usize, Vec<&JobResults>> = BTreeMap::new();
+        by_alg.entry(0).or_default().extend(&jobs[..2]);
+        by_alg.entry(2).or_default().push(&jobs[2]);
+        let panels = interval_estimates(&by_alg).unwrap();
+        let mean = &panels[1].lines;
+        // EEPPO: mean 1/2 at x = 0, its bar inside [1/3, 2/3]; SAC's one
+        // seed at x = 1 with no bar.
+        assert!((mean[0].points[0].1 - 0.5).abs() < 1e-12 && mean[0].points[2].0 == 0.0);
+        let (lo, hi) = (mean[0].points[3].1, mean[0].points[4].1);
+        assert!(lo >= 1.0 / 3.0 - 1e-12 && hi <= 2.0 / 3.0 + 1e-12 && lo < hi);
+        assert!(mean[1].points.iter().all(|p| p.1 == 1.0) && mean[1].points[2].0 == 1.0);
+        assert!(panels[0].x_label.contains("under 5 seeds"));
     }
 
     #[test]
