@@ -1,6 +1,7 @@
 //! Benchmarks printed by `gaitlab bench`: each prints its figures and the
 //! ratio against a baseline measured in the same run.
 
+use crate::robot::MOTORS;
 use std::path::Path;
 use std::process::Command;
 use std::time::Instant;
@@ -14,7 +15,7 @@ use crate::sim::SimError;
 /// best run is the one least disturbed by the rest of the machine).
 fn control_steps_per_s(
     setup: &SimSetup,
-    rows: &[[f64; 12]],
+    rows: &[[f64; MOTORS]],
     repeats: usize,
 ) -> Result<f64, SimError> {
     let mut best: f64 = 0.0;

@@ -3,6 +3,7 @@
 //! env`), driven by the same policy actions and ETG weights, resetting at
 //! the same moments; observation, reward and done compared row by row.
 
+use crate::robot::MOTORS;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::Arc;
@@ -35,7 +36,7 @@ const SINGLE_PRECISION_ULPS: f64 = 4.0;
 #[derive(Debug, Clone)]
 pub struct EnvScenario {
     pub name: &'static str,
-    pub actions: Vec<[f64; 12]>,
+    pub actions: Vec<[f64; MOTORS]>,
     pub episode_steps: usize,
 }
 
@@ -126,7 +127,7 @@ fn run_gaitlab(
                     step: usize,
                     done: bool,
                     reward: f64,
-                    targets: [f64; 12]| {
+                    targets: [f64; MOTORS]| {
         let s = env.state();
         let mut v = vec![
             episode as f64,

@@ -1,6 +1,7 @@
 //! The gait environment's configuration: the paper's values by default, each
 //! with its source.
 
+use crate::robot::MOTORS;
 use serde::{Deserialize, Serialize};
 
 use crate::robot::SimSetup;
@@ -81,7 +82,7 @@ impl StartNoise {
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct Start {
     /// Added to the default pose, motor order, rad.
-    pub joint_offsets: [f64; 12],
+    pub joint_offsets: [f64; MOTORS],
     pub yaw: f64,
     /// Base linear and angular velocity, world frame.
     pub base_velocity: [f64; 6],

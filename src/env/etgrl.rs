@@ -25,6 +25,7 @@
 //! - the stuck rule looks at the N (ETG: 10) base positions before this
 //!   step, padded with the reset position, from step N on.
 
+use crate::robot::MOTORS;
 use nalgebra::{UnitQuaternion, Vector3};
 
 use super::config::Normalization;
@@ -52,7 +53,7 @@ fn map_to_minus_pi_pi(a: f64) -> f64 {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct EtgrlView {
     /// Delayed, mapped joint angles.
-    pub q: [f64; 12],
+    pub q: [f64; MOTORS],
     /// Delayed roll, pitch, yaw.
     pub rpy: [f64; 3],
     /// Delayed base rates, base frame.
@@ -133,7 +134,7 @@ pub struct EtgrlMemory {
     /// IMUSensor: the reset reading of roll, pitch, yaw.
     first_rpy: [f64; 3],
     /// MotorAngleAccSensor: last delayed angles.
-    last_q: [f64; 12],
+    last_q: [f64; MOTORS],
     /// RewardShaping: the base and feet of the last step (the reset's at
     /// the first policy step), and the last 10 base positions, newest first.
     pub last_basepose: [f64; 3],
@@ -166,10 +167,10 @@ impl EtgrlMemory {
         &mut self,
         state: &RobotState,
         view: &EtgrlView,
-        ftg: &[f64; 12],
+        ftg: &[f64; MOTORS],
         control_dt: f64,
         mode: Normalization,
-        pose: &[f64; 12],
+        pose: &[f64; MOTORS],
     ) -> [f64; OBS_DIM] {
         let mut out = [0.0; OBS_DIM];
         let base = state.base.position;

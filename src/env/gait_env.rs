@@ -1,5 +1,6 @@
 //! `GaitEnv`: the paper's MDP on one A1 world (sec. 1.2-1.3, 2.1).
 
+use crate::robot::MOTORS;
 use std::sync::Arc;
 
 use rand::{Rng, SeedableRng};
@@ -16,7 +17,7 @@ use crate::sim::SimError;
 /// A source of the 12-D joint-offset signal at time t since reset (the FTG).
 pub trait TrajectoryGenerator: Send + Sync {
     /// Joint offsets from the robot's standing pose at time t.
-    fn joint_offsets(&self, t: f64, robot: &Quadruped) -> [f64; 12];
+    fn joint_offsets(&self, t: f64, robot: &Quadruped) -> [f64; MOTORS];
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -64,7 +65,7 @@ pub struct GaitEnv {
     rng: ChaCha8Rng,
     step_count: usize,
     state: RobotState,
-    ftg: [f64; 12],
+    ftg: [f64; MOTORS],
     base_history: Vec<[f64; 3]>,
     collisions: usize,
     /// The etgrl layer's sensor and reward memory, and its last observation.
@@ -137,7 +138,7 @@ impl GaitEnv {
     }
 
     /// The current FTG joint offsets (zero without a generator).
-    pub fn ftg_signal(&self) -> [f64; 12] {
+    pub fn ftg_signal(&self) -> [f64; MOTORS] {
         self.ftg
     }
 
@@ -203,7 +204,7 @@ impl GaitEnv {
     /// Back to the origin from a given start (held-out evaluations, the ES).
     pub fn reset_from(&mut self, start: &Start) -> Result<[f64; OBS_DIM], EnvError> {
         let pose = self.sim.quadruped.default_pose();
-        let q: [f64; 12] = std::array::from_fn(|i| pose[i] + start.joint_offsets[i]);
+        let q: [f64; MOTORS] = std::array::from_fn(|i| pose[i] + start.joint_offsets[i]);
         self.step_count = 0;
         let etgrl = self.config.layer == EnvLayer::Etgrl;
         // MetaGym's soft reset keeps Bullet's contact manifolds.
@@ -255,7 +256,7 @@ impl GaitEnv {
     /// clip(action, -1, 1) x residual bound.
     /// (etgrl: default pose + (residual + FTG offset), MetaGym's order of
     /// additions.)
-    pub fn targets(&self, action: &[f64; 12]) -> [f64; 12] {
+    pub fn targets(&self, action: &[f64; MOTORS]) -> [f64; MOTORS] {
         let bound = self.config.residual_bound;
         let pose = self.sim.quadruped.default_pose();
         std::array::from_fn(|i| {
@@ -267,7 +268,7 @@ impl GaitEnv {
         })
     }
 
-    fn check_action(&self, action: &[f64]) -> Result<[f64; 12], EnvError> {
+    fn check_action(&self, action: &[f64]) -> Result<[f64; MOTORS], EnvError> {
         if action.len() != 12 {
             return Err(EnvError::ActionLength {
                 env: self.index,

@@ -13,6 +13,7 @@
 //! The FTG slice uses ETG-RL's own mean and std of its trajectory signal
 //! (MetaGym ObservationWrapper.ETG_mean / ETG_std).
 
+use crate::robot::MOTORS;
 use nalgebra::{Quaternion, UnitQuaternion, Vector3};
 
 use super::config::Normalization;
@@ -27,7 +28,7 @@ pub const JOINT_ANGLES: std::ops::Range<usize> = 13..25;
 pub const JOINT_VELOCITIES: std::ops::Range<usize> = 25..37;
 pub const FTG_SIGNAL: std::ops::Range<usize> = 37..49;
 
-const ETG_FTG_MEAN: [f64; 12] = [
+const ETG_FTG_MEAN: [f64; MOTORS] = [
     2.1505982e-02,
     3.6674485e-02,
     -6.0444288e-02,
@@ -41,7 +42,7 @@ const ETG_FTG_MEAN: [f64; 12] = [
     1.1628972e-02,
     -3.2163858e-02,
 ];
-const ETG_FTG_STD: [f64; 12] = [
+const ETG_FTG_STD: [f64; MOTORS] = [
     4.5967497e-02,
     2.0340437e-01,
     3.7410179e-01,
@@ -66,9 +67,9 @@ pub fn base_rotation(state: &RobotState) -> UnitQuaternion<f64> {
 /// `pose` is the robot's standing pose (the ETG scaling's joint-angle mean).
 pub fn observe(
     state: &RobotState,
-    ftg: &[f64; 12],
+    ftg: &[f64; MOTORS],
     mode: Normalization,
-    pose: &[f64; 12],
+    pose: &[f64; MOTORS],
     out: &mut [f64; OBS_DIM],
 ) {
     let yaw = state.rpy[2];
@@ -92,7 +93,7 @@ pub fn observe(
 
 /// ETG-RL's scaling in place (MetaGym's sensors with `normal=1` and the
 /// ObservationWrapper's ETG mean and std), joint angles about `pose`.
-pub fn normalize_etg(out: &mut [f64; OBS_DIM], pose: &[f64; 12]) {
+pub fn normalize_etg(out: &mut [f64; OBS_DIM], pose: &[f64; MOTORS]) {
     out[VELOCITY].iter_mut().for_each(|x| *x /= 0.1);
     out[RPY].iter_mut().for_each(|x| *x /= 0.1);
     out[RATES].iter_mut().for_each(|x| *x /= 0.5);

@@ -2,6 +2,7 @@
 //! rebuilds every world from a seed (so that a resumed run equals an
 //! uninterrupted one: nothing of a world's history survives a reset).
 
+use crate::robot::MOTORS;
 use std::sync::Arc;
 
 use super::config::EnvConfig;
@@ -74,7 +75,7 @@ impl VecEnvironment for GaitVecEnv {
                 self.n
             ));
         }
-        let acts: Vec<[f64; 12]> = actions
+        let acts: Vec<[f64; MOTORS]> = actions
             .chunks_exact(12)
             .map(|c| std::array::from_fn(|j| c[j] as f64))
             .collect();

@@ -2,6 +2,7 @@
 //! statistics. Each environment owns its world and RNG, so results do not
 //! depend on the thread count.
 
+use crate::robot::MOTORS;
 use std::sync::{mpsc, Arc, Mutex, MutexGuard};
 
 use super::config::EnvConfig;
@@ -52,7 +53,7 @@ type Chunk = Arc<Mutex<Vec<GaitEnv>>>;
 /// (Threads live as long as the VecEnv: spawning per step costs more than
 /// it saves, and Bullet's profiler numbers every new thread.)
 struct Worker {
-    jobs: mpsc::Sender<Vec<[f64; 12]>>,
+    jobs: mpsc::Sender<Vec<[f64; MOTORS]>>,
     results: mpsc::Receiver<Vec<Result<Outcome, EnvError>>>,
     handle: Option<std::thread::JoinHandle<()>>,
 }
@@ -175,7 +176,7 @@ impl VecEnv {
     }
 
     /// Steps every environment with its action (row i of `actions`).
-    pub fn step(&mut self, actions: &[[f64; 12]]) -> Result<VecStep, EnvError> {
+    pub fn step(&mut self, actions: &[[f64; MOTORS]]) -> Result<VecStep, EnvError> {
         if actions.len() != self.n {
             return Err(EnvError::Config(format!(
                 "{} actions for {} environments",
@@ -237,7 +238,7 @@ impl VecEnv {
 }
 
 fn spawn_worker(chunk: Chunk) -> Worker {
-    let (jobs, job_rx) = mpsc::channel::<Vec<[f64; 12]>>();
+    let (jobs, job_rx) = mpsc::channel::<Vec<[f64; MOTORS]>>();
     let (result_tx, results) = mpsc::channel();
     let handle = std::thread::spawn(move || {
         while let Ok(actions) = job_rx.recv() {
@@ -267,7 +268,7 @@ struct Outcome {
     ended: Option<Ended>,
 }
 
-fn step_all(envs: &mut [GaitEnv], actions: &[[f64; 12]]) -> Vec<Result<Outcome, EnvError>> {
+fn step_all(envs: &mut [GaitEnv], actions: &[[f64; MOTORS]]) -> Vec<Result<Outcome, EnvError>> {
     envs.iter_mut()
         .zip(actions)
         .map(|(env, a)| {

@@ -11,6 +11,7 @@
 //! starts succeed (`seed_succeeds`).
 
 use super::error::{ExperimentError, Result};
+use crate::robot::MOTORS;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::sync::Arc;
@@ -235,7 +236,7 @@ fn stats(v: &[f64]) -> (f64, f64, f64, f64) {
 }
 
 /// A deterministic policy; an error (a network failure) ends the evaluation.
-pub type EvalPolicy<'a> = &'a (dyn Fn(&[f64; OBS_DIM]) -> Result<[f64; 12]> + Sync);
+pub type EvalPolicy<'a> = &'a (dyn Fn(&[f64; OBS_DIM]) -> Result<[f64; MOTORS]> + Sync);
 
 /// Runs the evaluation episode from the nominal start.
 pub fn evaluate_policy(

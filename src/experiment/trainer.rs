@@ -11,6 +11,7 @@
 use super::error::{ExperimentError, Result};
 use super::events::EventWriter;
 use super::job_dir::{FinalRecord, FINAL, FINAL_TERMS, FOOTFALLS, TIMING};
+use crate::robot::MOTORS;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Instant;
@@ -138,7 +139,7 @@ impl Progress for indicatif::ProgressBar {
 
 /// The deterministic action of `learner` for an env observation (a
 /// policy the layers below call back, so its error is their string).
-pub fn act(learner: &dyn Learner, obs: &[f64; OBS_DIM]) -> Result<[f64; 12], String> {
+pub fn act(learner: &dyn Learner, obs: &[f64; OBS_DIM]) -> Result<[f64; MOTORS], String> {
     let a = learner
         .act(&obs.map(|x| x as f32))
         .map_err(|e| format!("policy network: {e}"))?;
@@ -151,7 +152,7 @@ fn sample(
     learner: &dyn Learner,
     obs: &[f64; OBS_DIM],
     rng: &mut rand_chacha::ChaCha8Rng,
-) -> Result<[f64; 12], String> {
+) -> Result<[f64; MOTORS], String> {
     let a = learner
         .sample(&obs.map(|x| x as f32), rng)
         .map_err(|e| format!("policy network: {e}"))?;

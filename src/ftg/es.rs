@@ -7,6 +7,7 @@
 //! Every evaluation runs in a freshly built world, so a score depends only on
 //! the trajectory, the policy and the seed, never on which thread ran it.
 
+use crate::robot::MOTORS;
 use std::sync::{Arc, Mutex};
 
 use rand::SeedableRng;
@@ -93,10 +94,10 @@ impl Default for EsConfig {
 /// deterministic one ignores it); an error (a network failure) ends the ES
 /// phase.
 pub type Policy<'a> =
-    &'a (dyn Fn(&[f64; OBS_DIM], &mut ChaCha8Rng) -> Result<[f64; 12], String> + Sync);
+    &'a (dyn Fn(&[f64; OBS_DIM], &mut ChaCha8Rng) -> Result<[f64; MOTORS], String> + Sync);
 
 /// The zero residual: the FTG alone.
-pub fn zero_policy(_: &[f64; OBS_DIM], _: &mut ChaCha8Rng) -> Result<[f64; 12], String> {
+pub fn zero_policy(_: &[f64; OBS_DIM], _: &mut ChaCha8Rng) -> Result<[f64; MOTORS], String> {
     Ok([0.0; 12])
 }
 
@@ -104,7 +105,7 @@ pub fn zero_policy(_: &[f64; OBS_DIM], _: &mut ChaCha8Rng) -> Result<[f64; 12], 
 #[derive(Debug, Clone, Default)]
 pub struct EsEpisode {
     pub obs: Vec<[f64; OBS_DIM]>,
-    pub actions: Vec<[f64; 12]>,
+    pub actions: Vec<[f64; MOTORS]>,
     pub rewards: Vec<f64>,
     pub terminated: bool,
     pub final_obs: Vec<f64>,

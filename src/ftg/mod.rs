@@ -6,6 +6,7 @@
 pub mod es;
 pub mod run;
 
+use crate::robot::MOTORS;
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
@@ -221,7 +222,7 @@ pub struct Ftg {
 /// clamp a target.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FtgOutput {
-    pub joint_offsets: [f64; 12],
+    pub joint_offsets: [f64; MOTORS],
     pub foot_targets: [[f64; 3]; 4],
     pub clamped: bool,
 }
@@ -393,7 +394,7 @@ impl Ftg {
 }
 
 impl TrajectoryGenerator for Ftg {
-    fn joint_offsets(&self, t: f64, robot: &Quadruped) -> [f64; 12] {
+    fn joint_offsets(&self, t: f64, robot: &Quadruped) -> [f64; MOTORS] {
         self.output(t, robot).joint_offsets
     }
 }

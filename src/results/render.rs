@@ -4,6 +4,7 @@
 //! link poses of one re-simulated episode (`scene`).
 
 use crate::experiment::error::{ExperimentError, Result};
+use crate::robot::MOTORS;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
@@ -15,7 +16,7 @@ use crate::experiment::config::ExperimentConfig;
 use crate::experiment::trainer::JobState;
 use crate::robot::Quadruped;
 
-pub(crate) type BoxedPolicy = Box<dyn Fn(&[f64; OBS_DIM]) -> Result<[f64; 12]> + Send + Sync>;
+pub(crate) type BoxedPolicy = Box<dyn Fn(&[f64; OBS_DIM]) -> Result<[f64; MOTORS]> + Send + Sync>;
 
 /// Records the link poses of every control step of one episode (from the
 /// environment's first start, as `final_trajectory.csv`).

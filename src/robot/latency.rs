@@ -3,6 +3,7 @@
 //! "true observation"; what a sensor reads is that record `latency` seconds
 //! ago, linearly blended between the two substeps around it.
 
+use super::spec::MOTORS;
 use std::collections::VecDeque;
 
 /// One substep's record (motion_imitation's GetTrueObservation): joint
@@ -11,9 +12,9 @@ use std::collections::VecDeque;
 /// base frame.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct SubstepObservation {
-    pub q: [f64; 12],
-    pub qd: [f64; 12],
-    pub tau: [f64; 12],
+    pub q: [f64; MOTORS],
+    pub qd: [f64; MOTORS],
+    pub tau: [f64; MOTORS],
     pub orientation: [f64; 4],
     pub body_rates: [f64; 3],
 }

@@ -1,6 +1,7 @@
 //! The PD motor, applied every simulation substep as the paper's code does
 //! (pybullet's own motors disabled): tau = kp (q* - q) - kd qdot, clipped.
 
+use super::spec::MOTORS;
 use serde::{Deserialize, Serialize};
 
 /// PD gains per motor (motor order FR, FL, RR, RL x abduction, hip, knee).
@@ -8,9 +9,9 @@ use serde::{Deserialize, Serialize};
 #[serde(deny_unknown_fields, default)]
 pub struct PdConfig {
     /// Position gain, N m/rad. ETG-RL: 80 on all joints (motion_imitation: 100).
-    pub kp: [f64; 12],
+    pub kp: [f64; MOTORS],
     /// Velocity gain, N m s/rad. ETG-RL: 1 (abduction), 2 (hip), 2 (knee).
-    pub kd: [f64; 12],
+    pub kd: [f64; MOTORS],
     /// Torque limit, N m. ETG-RL: 33.5 (motion_imitation: none).
     pub torque_limit: f64,
 }
@@ -27,7 +28,12 @@ impl Default for PdConfig {
 
 impl PdConfig {
     /// Torques for targets `q_target` at joint state (`q`, `qd`).
-    pub fn torques(&self, q_target: &[f64; 12], q: &[f64; 12], qd: &[f64; 12]) -> [f64; 12] {
+    pub fn torques(
+        &self,
+        q_target: &[f64; MOTORS],
+        q: &[f64; MOTORS],
+        qd: &[f64; MOTORS],
+    ) -> [f64; MOTORS] {
         std::array::from_fn(|i| {
             let tau = self.kp[i] * (q_target[i] - q[i]) - self.kd[i] * qd[i];
             tau.clamp(-self.torque_limit, self.torque_limit)

@@ -62,7 +62,7 @@ pub struct SimSetup {
     /// resetBasePositionAndOrientation to COM (0, 0, 0.28)).
     pub start_frame: StartFrame,
     /// Initial joint angles, motor order; the spec's default pose by default.
-    pub initial_pose: [f64; 12],
+    pub initial_pose: [f64; MOTORS],
     /// Base speed (m/s) above which the state is declared blown up (not a
     /// fall: the physics itself failed); a non-finite state or |z| > 1 km is
     /// always a blow-up.
@@ -427,10 +427,10 @@ pub struct RobotState {
     /// Roll, pitch, yaw of the base (extrinsic x-y-z, as pybullet's
     /// getEulerFromQuaternion).
     pub rpy: [f64; 3],
-    pub q: [f64; 12],
-    pub qd: [f64; 12],
+    pub q: [f64; MOTORS],
+    pub qd: [f64; MOTORS],
     /// Torque applied in the last substep.
-    pub tau: [f64; 12],
+    pub tau: [f64; MOTORS],
     pub foot_contact: [bool; 4],
     /// Foot (toe frame) positions in the world frame.
     pub foot_position: [[f64; 3]; 4],
@@ -468,9 +468,9 @@ pub struct QuadrupedSim {
     world: World,
     ground: BodyId,
     robot: BodyId,
-    q_dof: [f64; 12],
-    qd_dof: [f64; 12],
-    last_tau: [f64; 12],
+    q_dof: [f64; MOTORS],
+    qd_dof: [f64; MOTORS],
+    last_tau: [f64; MOTORS],
     /// Substep records for observation latency (the etgrl env layer);
     /// `None` until `record_history` turns it on.
     history: Option<ObservationHistory>,
@@ -554,7 +554,7 @@ impl QuadrupedSim {
     }
 
     /// Sets joint angles and velocities (motor order).
-    pub fn set_joints(&mut self, q: &[f64; 12], qd: &[f64; 12]) -> Result<(), SimError> {
+    pub fn set_joints(&mut self, q: &[f64; MOTORS], qd: &[f64; MOTORS]) -> Result<(), SimError> {
         let mut q_dof = [0.0; 12];
         let mut qd_dof = [0.0; 12];
         for (m, &d) in self.quadruped.motor_dofs.iter().enumerate() {
@@ -567,7 +567,7 @@ impl QuadrupedSim {
     /// Puts the robot back at the origin: base COM at (0, 0, base_height) with
     /// identity orientation and zero velocity, joints at `q`, still; cached
     /// contacts are dropped, so an episode does not depend on the last one.
-    pub fn reset(&mut self, q: &[f64; 12]) -> Result<(), SimError> {
+    pub fn reset(&mut self, q: &[f64; MOTORS]) -> Result<(), SimError> {
         self.reset_with(q, true)
     }
 
@@ -577,7 +577,7 @@ impl QuadrupedSim {
     /// from the last episode's contacts. The history, when recorded, starts
     /// again from the reset state (motion_imitation clears it and records
     /// once; the torque it records is the last one applied).
-    pub fn reset_with(&mut self, q: &[f64; 12], clear_contacts: bool) -> Result<(), SimError> {
+    pub fn reset_with(&mut self, q: &[f64; MOTORS], clear_contacts: bool) -> Result<(), SimError> {
         self.reset_to(q, 0.0, [0.0; 6], clear_contacts)
     }
 
@@ -585,7 +585,7 @@ impl QuadrupedSim {
     /// z and moving at `velocity` (linear, angular; world frame).
     pub fn reset_to(
         &mut self,
-        q: &[f64; 12],
+        q: &[f64; MOTORS],
         yaw: f64,
         velocity: [f64; 6],
         clear_contacts: bool,
@@ -641,7 +641,7 @@ impl QuadrupedSim {
     }
 
     /// Joint angles and velocities in motor order.
-    pub fn joints(&mut self) -> Result<([f64; 12], [f64; 12]), SimError> {
+    pub fn joints(&mut self) -> Result<([f64; MOTORS], [f64; MOTORS]), SimError> {
         self.world
             .joint_state(self.robot, &mut self.q_dof, &mut self.qd_dof)?;
         let q = std::array::from_fn(|m| self.q_dof[self.quadruped.motor_dofs[m]]);
@@ -650,7 +650,7 @@ impl QuadrupedSim {
     }
 
     /// Applies torques (motor order) and takes one simulation substep.
-    pub fn substep_torques(&mut self, tau: &[f64; 12]) -> Result<(), SimError> {
+    pub fn substep_torques(&mut self, tau: &[f64; MOTORS]) -> Result<(), SimError> {
         let mut tau_dof = [0.0; 12];
         for (m, &d) in self.quadruped.motor_dofs.iter().enumerate() {
             tau_dof[d] = tau[m];
@@ -671,7 +671,7 @@ impl QuadrupedSim {
     /// every substep. Non-finite targets and a blown-up state are errors.
     /// Returns the motor energy of the step, sum over substeps and joints of
     /// |tau . qdot| dt (J), with qdot the velocity the PD saw.
-    pub fn control_step(&mut self, targets: &[f64; 12]) -> Result<f64, SimError> {
+    pub fn control_step(&mut self, targets: &[f64; MOTORS]) -> Result<f64, SimError> {
         if targets.iter().any(|t| !t.is_finite()) {
             return Err(SimError::NonFinite {
                 what: "joint target".into(),

@@ -2,6 +2,7 @@
 //! named scenarios and replay from CSV. One row per control step, 12 targets
 //! in motor order.
 
+use super::spec::MOTORS;
 use std::path::Path;
 
 use rand::{Rng, SeedableRng};
@@ -13,7 +14,7 @@ use crate::sim::SimError;
 #[derive(Debug, Clone, PartialEq)]
 pub enum Drive {
     /// PD toward one target row per control step.
-    Targets(Vec<[f64; 12]>),
+    Targets(Vec<[f64; MOTORS]>),
     /// Zero torque for this many control steps (the robot collapses).
     Limp(usize),
 }
@@ -28,14 +29,19 @@ impl Drive {
 }
 
 /// Hold `pose` (the robot's standing pose).
-pub fn stand(pose: &[f64; 12], steps: usize) -> Vec<[f64; 12]> {
+pub fn stand(pose: &[f64; MOTORS], steps: usize) -> Vec<[f64; MOTORS]> {
     vec![*pose; steps]
 }
 
 /// An open-loop diagonal trot (FR+RL, then FL+RR): the hip pitch swings by
 /// `hip_amplitude` about the standing `pose` and the knee folds by up to
 /// `knee_lift` during the swing half (thigh moving forward).
-pub fn trot(pose: &[f64; 12], steps: usize, control_dt: f64, period: f64) -> Vec<[f64; 12]> {
+pub fn trot(
+    pose: &[f64; MOTORS],
+    steps: usize,
+    control_dt: f64,
+    period: f64,
+) -> Vec<[f64; MOTORS]> {
     let hip_amplitude = 0.25;
     let knee_lift = 0.5;
     let leg_phase = [0.0, std::f64::consts::PI, std::f64::consts::PI, 0.0];
@@ -56,7 +62,12 @@ pub fn trot(pose: &[f64; 12], steps: usize, control_dt: f64, period: f64) -> Vec
 /// A smooth random target sequence: per joint, a sum of three sinusoids with
 /// seeded amplitudes, frequencies (0.3-2 Hz) and phases around the standing
 /// `pose`.
-pub fn smooth_random(pose: &[f64; 12], steps: usize, control_dt: f64, seed: u64) -> Vec<[f64; 12]> {
+pub fn smooth_random(
+    pose: &[f64; MOTORS],
+    steps: usize,
+    control_dt: f64,
+    seed: u64,
+) -> Vec<[f64; MOTORS]> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let amplitude = [0.15, 0.25, 0.3];
     let waves: Vec<[(f64, f64, f64); 3]> = (0..12)
@@ -91,7 +102,7 @@ pub const MAX_TARGETS_BYTES: u64 = 64 << 20;
 
 /// Reads a targets CSV: one row per control step, 12 numbers in motor order.
 /// A first row that is not numeric is taken as a header.
-pub fn read_targets_csv(path: &Path) -> Result<Vec<[f64; 12]>, SimError> {
+pub fn read_targets_csv(path: &Path) -> Result<Vec<[f64; MOTORS]>, SimError> {
     let invalid = |message: String| SimError::Invalid {
         what: format!("targets file {}", path.display()),
         message,
@@ -137,7 +148,7 @@ pub fn read_targets_csv(path: &Path) -> Result<Vec<[f64; 12]>, SimError> {
 
 /// Writes targets in the format `read_targets_csv` reads; the header names
 /// the columns by leg and role (motor order), for any quadruped.
-pub fn write_targets_csv(path: &Path, rows: &[[f64; 12]]) -> std::io::Result<()> {
+pub fn write_targets_csv(path: &Path, rows: &[[f64; MOTORS]]) -> std::io::Result<()> {
     let mut header = Vec::new();
     for leg in ["FR", "FL", "RR", "RL"] {
         for joint in ["abduction", "hip", "knee"] {
