@@ -216,13 +216,18 @@ pub fn parent_of(path: &Path) -> &Path {
 /// A directory of that name is refused.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     refuse_directory(path)?;
+    replace_via_temporary(path, bytes)
+}
+
+/// Writes `bytes` to a new temporary beside `path` and renames it over
+/// `path`; a failed write (a full disk) leaves no temporary behind.
+fn replace_via_temporary(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     std::fs::create_dir_all(parent_of(path))?;
     let tmp = temporary_for(path)?;
     let written = create_new(&tmp).and_then(|mut f| {
         f.write_all(bytes)?;
         f.sync_all()
     });
-    // A failed write (a full disk) leaves no temporary behind.
     if let Err(e) = written.and_then(|_| std::fs::rename(&tmp, path)) {
         let _ = std::fs::remove_file(&tmp);
         return Err(e);
@@ -281,19 +286,7 @@ pub fn write_user_path(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
             f.write_all(bytes)?;
             f.flush()
         }
-        Target::Atomic(path) => {
-            std::fs::create_dir_all(parent_of(&path))?;
-            let tmp = temporary_for(&path)?;
-            let written = create_new(&tmp).and_then(|mut f| {
-                f.write_all(bytes)?;
-                f.sync_all()
-            });
-            if let Err(e) = written.and_then(|_| std::fs::rename(&tmp, &path)) {
-                let _ = std::fs::remove_file(&tmp);
-                return Err(e);
-            }
-            Ok(())
-        }
+        Target::Atomic(path) => replace_via_temporary(&path, bytes),
     }
 }
 
@@ -336,28 +329,7 @@ fn is_bare_temporary_name(name: &str) -> bool {
 /// and directories); the caller must own `dir` (hold its lock), since a
 /// live writer's temporary looks the same. Returns what was removed.
 pub fn remove_stale_temporaries(dir: &Path) -> std::io::Result<Vec<PathBuf>> {
-    let mut removed = Vec::new();
-    let entries = match std::fs::read_dir(dir) {
-        Ok(e) => e,
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(removed),
-        Err(e) => return Err(e),
-    };
-    for entry in entries {
-        let entry = entry?;
-        let name = entry.file_name();
-        if !is_temporary_name(&name.to_string_lossy()) {
-            continue;
-        }
-        let path = entry.path();
-        if entry.file_type()?.is_dir() {
-            std::fs::remove_dir_all(&path)?;
-        } else {
-            std::fs::remove_file(&path)?;
-        }
-        removed.push(path);
-    }
-    removed.sort();
-    Ok(removed)
+    remove_temporaries_where(dir, |_| Ok(true))
 }
 
 /// How old a temporary in a directory without a lock (an experiment's own
@@ -370,28 +342,42 @@ pub const STALE_TEMPORARY_AGE: std::time::Duration = std::time::Duration::from_s
 /// least [`STALE_TEMPORARY_AGE`] ago: those of a writer killed, or stopped
 /// by a full disk, on an earlier run. Returns what was removed.
 pub fn remove_old_temporaries(dir: &Path) -> std::io::Result<Vec<PathBuf>> {
-    let mut removed = Vec::new();
-    let entries = match std::fs::read_dir(dir) {
-        Ok(e) => e,
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(removed),
-        Err(e) => return Err(e),
-    };
     let now = std::time::SystemTime::now();
-    for entry in entries {
-        let entry = entry?;
-        if !is_temporary_name(&entry.file_name().to_string_lossy()) {
-            continue;
-        }
+    remove_temporaries_where(dir, |entry| {
         let meta = entry.metadata()?;
         let age = meta
             .modified()
             .ok()
             .and_then(|m| now.duration_since(m).ok())
             .unwrap_or_default();
-        if meta.is_file() && age >= STALE_TEMPORARY_AGE {
-            std::fs::remove_file(entry.path())?;
-            removed.push(entry.path());
+        Ok(meta.is_file() && age >= STALE_TEMPORARY_AGE)
+    })
+}
+
+/// Removes each temporary directly in `dir` (by [`is_temporary_name`])
+/// that `remove` accepts, files and directories; sorted, what was removed.
+fn remove_temporaries_where(
+    dir: &Path,
+    remove: impl Fn(&std::fs::DirEntry) -> std::io::Result<bool>,
+) -> std::io::Result<Vec<PathBuf>> {
+    let mut removed = Vec::new();
+    let entries = match std::fs::read_dir(dir) {
+        Ok(e) => e,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(removed),
+        Err(e) => return Err(e),
+    };
+    for entry in entries {
+        let entry = entry?;
+        if !is_temporary_name(&entry.file_name().to_string_lossy()) || !remove(&entry)? {
+            continue;
         }
+        let path = entry.path();
+        if entry.file_type()?.is_dir() {
+            std::fs::remove_dir_all(&path)?;
+        } else {
+            std::fs::remove_file(&path)?;
+        }
+        removed.push(path);
     }
     removed.sort();
     Ok(removed)
