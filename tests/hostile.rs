@@ -8,7 +8,7 @@ use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
 mod common;
-use common::{copy_dir, mutations};
+use common::{copy_dir, line_edits, mutations};
 
 const ROOT: &str = env!("CARGO_MANIFEST_DIR");
 
@@ -70,17 +70,17 @@ fn kq(d: &Path, algorithms: &str) -> PathBuf {
         )
         .unwrap();
     }
+    // Paths relative to `d` (every run here starts in it): the file's
+    // bytes, and so what a seeded mutation of them hits, do not depend on
+    // where the checkout is.
     let text = format!(
-        "name: kq\nresults: {}\nalgorithms: [{algorithms}]\nseeds: [0]\ntotal_steps: 512\nnum_envs: 2\n\
+        "name: kq\nresults: results\nalgorithms: [{algorithms}]\nseeds: [0]\ntotal_steps: 512\nnum_envs: 2\n\
          parallel_jobs: 1\neval_every: 512\ncheckpoint_every: 512\n\
-         env:\n  episode_steps: 100\n  sim:\n    profile: metagym\n    robot: {}\n    urdf: {}\n\
+         env:\n  episode_steps: 100\n  sim:\n    profile: metagym\n    robot: kq_robot.yaml\n    urdf: kq_a1.urdf\n\
          ppo:\n  hidden: [16, 16]\n  num_steps: 64\n  minibatch_size: 64\n  update_epochs: 1\n\
          sac:\n  hidden: [16, 16]\n  learning_starts: 200\n  batch_size: 32\n  buffer_size: 2000\n  updates_per_step: 0.25\n\
          es:\n  population: 2\n  episode_steps: 20\nes_schedule:\n  every_steps: 512\n  iterations: 1\n\
-         evaluation:\n  episodes: 2\n",
-        d.join("results").display(),
-        d.join("kq_robot.yaml").display(),
-        d.join("kq_a1.urdf").display(),
+         evaluation:\n  episodes: 2\n"
     );
     let file = d.join("kq.yaml");
     std::fs::write(&file, text).unwrap();
@@ -544,10 +544,11 @@ fn the_committed_results_pass_their_integrity_check() {
 
 #[test]
 fn a_damaged_experiment_file_is_refused_or_changes_nothing_already_computed() {
-    // Issue 31's property: a finished experiment rerun from a damaged copy
-    // of its file gives a clear error, or exits 0 with every finished job's
-    // record as it was and the tree consistent (`gaitlab verify`); never a
-    // panic or a hang (each run under a deadline).
+    // Issue 31's property: a finished experiment rerun from a damaged or
+    // hand-edited copy of its file (40 byte-level damages, 20 line edits)
+    // gives a clear error, or exits 0 with every finished job's record as
+    // it was and the tree consistent (`gaitlab verify`); never a panic or a
+    // hang (each run under a deadline).
     let d = temp("property");
     let file = kq(&d, "eeppo, sac");
     let f = file.to_str().unwrap();
@@ -564,7 +565,15 @@ fn a_damaged_experiment_file_is_refused_or_changes_nothing_already_computed() {
     };
     let before = records(&d);
     let (mut refusals, mut runs) = (0, 0);
-    for (k, bytes) in mutations(&original, 40, 31).into_iter().enumerate() {
+    let text = String::from_utf8(original.clone()).unwrap();
+    let edits = line_edits(&text, 20, 32)
+        .into_iter()
+        .map(String::into_bytes);
+    for (k, bytes) in mutations(&original, 40, 31)
+        .into_iter()
+        .chain(edits)
+        .enumerate()
+    {
         std::fs::write(&file, &bytes).unwrap();
         let out = gaitlab_in(&d, &["experiment", f], Duration::from_secs(120));
         let err = String::from_utf8_lossy(&out.stderr);

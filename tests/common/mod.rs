@@ -61,6 +61,44 @@ pub fn mutations(original: &[u8], n: usize, seed: u64) -> Vec<Vec<u8>> {
         .collect()
 }
 
+/// `n` edited copies of a text file, line by line, of five kinds in turn:
+/// edits a person makes, most of which leave well-formed YAML (a deleted,
+/// commented, swapped or re-indented line, a digit changed), where
+/// `mutations`' byte damage almost never does.
+pub fn line_edits(original: &str, n: usize, seed: u64) -> Vec<String> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let lines: Vec<&str> = original.lines().collect();
+    (0..n)
+        .map(|k| {
+            let mut l: Vec<String> = lines.iter().map(|s| s.to_string()).collect();
+            let i = rng.gen_range(0..l.len());
+            match k % 5 {
+                0 => {
+                    l.remove(i);
+                }
+                1 => l.insert(i, format!("# a comment {k}")),
+                2 => {
+                    let j = rng.gen_range(0..l.len());
+                    l.swap(i, j);
+                }
+                3 => {
+                    let digits: Vec<usize> = l[i]
+                        .char_indices()
+                        .filter(|(_, c)| c.is_ascii_digit())
+                        .map(|(p, _)| p)
+                        .collect();
+                    if let Some(&p) = digits.get(rng.gen_range(0..digits.len().max(1))) {
+                        let d = char::from(b'0' + rng.gen_range(0..10u8));
+                        l[i].replace_range(p..p + 1, &d.to_string());
+                    }
+                }
+                _ => l[i] = format!("{}  ", l[i]),
+            }
+            l.join("\n") + "\n"
+        })
+        .collect()
+}
+
 pub fn copy_dir(from: &Path, to: &Path) {
     std::fs::create_dir_all(to).unwrap();
     for e in std::fs::read_dir(from).unwrap() {
