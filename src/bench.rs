@@ -821,15 +821,10 @@ pub fn measure_memory(phase: &str, dir: &Path, rows: usize) -> Result<(), String
         "tensor" => {
             let w = sac.buffer.row_width();
             let data = sac.buffer.as_slice();
-            let t = candle_core::Tensor::from_slice(
-                data,
-                (data.len() / w, w),
-                &candle_core::Device::Cpu,
-            )
-            .map_err(|e| e.to_string())?;
-            let tensors = std::collections::HashMap::from([("replay".to_string(), t)]);
+            let t = crate::rl::tensors::Array::new(&[data.len() / w, w], data);
+            let tensors = crate::rl::tensors::Tensors::from([("replay".to_string(), t)]);
             crate::io::create_dir(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-            candle_core::safetensors::save(&tensors, dir.join("replay.safetensors"))
+            crate::rl::tensors::save(&tensors, &dir.join("replay.safetensors"))
                 .map_err(|e| e.to_string())?;
         }
         _ => {}

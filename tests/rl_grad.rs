@@ -3,14 +3,16 @@
 //! differences: the MLP alone for each activation, PPO's whole loss, and
 //! SAC's critic and actor losses.
 
+mod reference;
+
 use candle_core::{Device, Tensor, Var};
 use gaitlab::rl::mlp::{Mlp, ParamSet, Tape};
-use gaitlab::rl::nn::{self, Activation, Params};
-use gaitlab::rl::ppo::{clipped_surrogate_loss, gaussian_log_prob, Rollout};
-use gaitlab::rl::sac::squashed_log_prob;
+use gaitlab::rl::nn::Activation;
+use gaitlab::rl::ppo::Rollout;
 use gaitlab::rl::{Ppo, PpoConfig, Sac, SacConfig};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use reference::{clipped_surrogate_loss, gaussian_log_prob, squashed_log_prob, Params};
 
 fn uniform(rng: &mut ChaCha8Rng, n: usize, scale: f32) -> Vec<f32> {
     (0..n).map(|_| rng.gen_range(-scale..scale)).collect()
@@ -25,10 +27,11 @@ fn flat(t: &Tensor) -> Vec<f32> {
 }
 
 /// A candle network holding the values of `set` (entries `{name}.*`).
-fn candle_mlp(set: &ParamSet, name: &str, net: &Mlp) -> (Params, nn::Mlp) {
+fn candle_mlp(set: &ParamSet, name: &str, net: &Mlp) -> (Params, reference::Mlp) {
     let mut params = Params::default();
     let mut rng = ChaCha8Rng::seed_from_u64(0);
-    let mlp = nn::Mlp::new(&mut params, name, &net.sizes, net.activation, 1.0, &mut rng).unwrap();
+    let mlp =
+        reference::Mlp::new(&mut params, name, &net.sizes, net.activation, 1.0, &mut rng).unwrap();
     for (key, var) in &params.vars {
         let entry = set.entries.iter().find(|e| &e.name == key).unwrap();
         let t = Tensor::from_slice(
@@ -332,7 +335,7 @@ fn sac_critic_and_actor_gradients_match_candle_autograd() {
         let logp = squashed_log_prob(&u, &mean, &ls).unwrap();
         (u.tanh().unwrap(), logp)
     };
-    let q = |net: &nn::Mlp, o: &Tensor, a: &Tensor| {
+    let q = |net: &reference::Mlp, o: &Tensor, a: &Tensor| {
         net.forward(&Tensor::cat(&[o, a], 1).unwrap())
             .unwrap()
             .flatten_all()

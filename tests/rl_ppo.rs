@@ -1,9 +1,10 @@
 //! PPO on a small control task, GAE and the clipped surrogate, and exact
 //! checkpoint/resume.
 
+mod reference;
+
 use candle_core::{Device, Tensor, Var};
 use gaitlab::rl::gae::gae;
-use gaitlab::rl::ppo::clipped_surrogate_loss;
 use gaitlab::rl::tasks::PointMass;
 use gaitlab::rl::{Ppo, PpoConfig, RlError, VecEnvironment};
 
@@ -87,7 +88,7 @@ fn surrogate_grad(ratio: f64, adv: f32) -> f32 {
     let logp = Var::new(&[ratio.ln() as f32], &Device::Cpu).unwrap();
     let old = Tensor::new(&[0f32], &Device::Cpu).unwrap();
     let a = Tensor::new(&[adv], &Device::Cpu).unwrap();
-    let loss = clipped_surrogate_loss(logp.as_tensor(), &old, &a, 0.2).unwrap();
+    let loss = reference::clipped_surrogate_loss(logp.as_tensor(), &old, &a, 0.2).unwrap();
     let grads = loss.backward().unwrap();
     grads
         .get(logp.as_tensor())

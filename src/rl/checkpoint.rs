@@ -3,11 +3,9 @@
 //! config). Written to a temporary directory, then renamed into place, so a
 //! kill never leaves a half-written checkpoint.
 
-use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
-use candle_core::{Device, Tensor};
-
+use super::tensors::{self, Tensors};
 use super::{RlError, R};
 
 pub const WEIGHTS: &str = "weights.safetensors";
@@ -182,7 +180,7 @@ fn temporary_dirs(dir: &Path) -> R<Vec<(PathBuf, bool)>> {
     Ok(found)
 }
 
-pub fn save(dir: &Path, tensors: &HashMap<String, Tensor>, state: &serde_json::Value) -> R<()> {
+pub fn save(dir: &Path, tensors: &Tensors, state: &serde_json::Value) -> R<()> {
     save_with(dir, tensors, state, &[])
 }
 
@@ -192,7 +190,7 @@ pub fn save(dir: &Path, tensors: &HashMap<String, Tensor>, state: &serde_json::V
 /// no `dir` but a complete temporary, which [`recover`] puts in place.
 pub fn save_with(
     dir: &Path,
-    tensors: &HashMap<String, Tensor>,
+    tensors: &Tensors,
     state: &serde_json::Value,
     raw: &[RawArray],
 ) -> R<()> {
@@ -212,7 +210,7 @@ pub fn save_with(
         );
     };
     let weights = tmp.join(WEIGHTS);
-    candle_core::safetensors::save(tensors, &weights).map_err(|e| RlError::checkpoint(&tmp, e))?;
+    tensors::save(tensors, &weights).map_err(|e| RlError::checkpoint(&weights, e))?;
     std::fs::File::open(&weights)
         .and_then(|f| f.sync_all())
         .map_err(|e| RlError::checkpoint(&weights, e))?;
@@ -403,11 +401,10 @@ pub fn recover(dir: &Path) -> R<Option<PathBuf>> {
     Ok(restored)
 }
 
-pub fn load(dir: &Path) -> R<(HashMap<String, Tensor>, serde_json::Value)> {
+pub fn load(dir: &Path) -> R<(Tensors, serde_json::Value)> {
     verify_sealed(dir)?;
     let weights = dir.join(WEIGHTS);
-    let tensors = candle_core::safetensors::load(&weights, &Device::Cpu)
-        .map_err(|e| RlError::checkpoint(&weights, e))?;
+    let tensors = tensors::load(&weights).map_err(|e| RlError::checkpoint(&weights, e))?;
     let state_path = dir.join(STATE);
     let text =
         std::fs::read_to_string(&state_path).map_err(|e| RlError::checkpoint(&state_path, e))?;

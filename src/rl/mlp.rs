@@ -5,18 +5,18 @@
 //! matrix product (bluss's `matrixmultiply`) with the bias and the
 //! activation fused around it, the buffers are reused, and a backward pass
 //! is three loops per layer. Gradients are tested against candle's autograd
-//! (`nn::Mlp`, the same initialisation) and against finite differences;
-//! checkpoints stay safetensors under the same tensor names as before.
+//! (tests/reference: the same MLP, the same initialisation) and against
+//! finite differences; checkpoints stay safetensors under the same tensor
+//! names as before.
 
-use std::collections::HashMap;
 use std::ops::Range;
 use std::path::Path;
 
-use candle_core::{Device, Tensor};
 use rand_chacha::ChaCha8Rng;
 
 use super::kernels;
 use super::nn::{orthogonal, Activation};
+use super::tensors::{Array, Tensors};
 use super::{RlError, R};
 
 /// One named tensor of a [`ParamSet`]: where it sits in the flat buffer.
@@ -79,10 +79,10 @@ impl ParamSet {
             .map(|e| &self.data[e.range()])
     }
 
-    /// Each entry as a candle tensor named `prefix` + name (for
-    /// safetensors), from `values` laid out as this set (its own data, or
-    /// an optimiser moment).
-    pub fn tensors(&self, values: &[f32], prefix: &str, suffix: &str) -> HashMap<String, Tensor> {
+    /// Each entry as an array named `prefix` + name (for safetensors),
+    /// from `values` laid out as this set (its own data, or an optimiser
+    /// moment).
+    pub fn tensors(&self, values: &[f32], prefix: &str, suffix: &str) -> Tensors {
         self.tensors_where(values, prefix, suffix, &|_| true)
     }
 
@@ -93,13 +93,12 @@ impl ParamSet {
         prefix: &str,
         suffix: &str,
         keep: &dyn Fn(&str) -> bool,
-    ) -> HashMap<String, Tensor> {
+    ) -> Tensors {
         self.entries
             .iter()
             .filter(|e| keep(&e.name))
             .map(|e| {
-                let t = Tensor::from_slice(&values[e.range()], e.shape.as_slice(), &Device::Cpu)
-                    .expect("a tensor from a slice of its own shape");
+                let t = Array::new(&e.shape, &values[e.range()]);
                 (format!("{prefix}{}{suffix}", e.name), t)
             })
             .collect()
@@ -111,7 +110,7 @@ impl ParamSet {
     pub fn restore(
         &self,
         values: &mut [f32],
-        tensors: &HashMap<String, Tensor>,
+        tensors: &Tensors,
         prefix: &str,
         suffix: &str,
         dir: &Path,
@@ -124,7 +123,7 @@ impl ParamSet {
     pub fn restore_where(
         &self,
         values: &mut [f32],
-        tensors: &HashMap<String, Tensor>,
+        tensors: &Tensors,
         prefix: &str,
         suffix: &str,
         dir: &Path,
@@ -138,22 +137,16 @@ impl ParamSet {
                     format!("missing tensor '{key}' (does it match the config?)"),
                 )
             })?;
-            if t.dims() != e.shape.as_slice() {
+            if t.shape != e.shape {
                 return Err(RlError::checkpoint(
                     dir,
                     format!(
                         "tensor '{key}' has shape {:?}, the config needs {:?}",
-                        t.dims(),
-                        e.shape
+                        t.shape, e.shape
                     ),
                 ));
             }
-            let flat = t
-                .flatten_all()
-                .and_then(|t| t.to_dtype(candle_core::DType::F32))
-                .and_then(|t| t.to_vec1::<f32>())
-                .map_err(|err| RlError::checkpoint(dir, format!("tensor '{key}': {err}")))?;
-            values[e.range()].copy_from_slice(&flat);
+            values[e.range()].copy_from_slice(&t.data);
         }
         Ok(())
     }

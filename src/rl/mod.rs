@@ -1,5 +1,5 @@
 //! Learners (CPU, f32): networks with a hand-written backward pass
-//! (`mlp`, checked against candle's autograd in `nn`), PPO, SAC, rollout
+//! (`mlp`, checked against candle's autograd in tests/reference), PPO, SAC, rollout
 //! and replay storage, safetensors checkpoints, and small control tasks to
 //! prove them on.
 
@@ -12,6 +12,7 @@ pub mod nn;
 pub mod normalizer;
 pub mod optim;
 pub mod tasks;
+pub mod tensors;
 pub mod vec_env;
 
 /// Declares each learner's module (its file, with a `REGISTRATION`) and

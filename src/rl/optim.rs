@@ -1,13 +1,11 @@
 //! Adam over a flat parameter buffer with explicit, checkpointable moments,
 //! and global gradient-norm clipping (PyTorch's `clip_grad_norm_`).
 
-use std::collections::HashMap;
 use std::path::Path;
-
-use candle_core::Tensor;
 
 use super::kernels::{self, AdamConstants};
 use super::mlp::ParamSet;
+use super::tensors::Tensors;
 use super::R;
 
 #[derive(Debug, Clone)]
@@ -68,7 +66,7 @@ impl Adam {
     }
 
     /// Moments as named tensors (`{prefix}.{name}.m|v`), for the checkpoint.
-    pub fn state_tensors(&self, params: &ParamSet, prefix: &str) -> HashMap<String, Tensor> {
+    pub fn state_tensors(&self, params: &ParamSet, prefix: &str) -> Tensors {
         let mut out = params.tensors(&self.m, &format!("{prefix}."), ".m");
         out.extend(params.tensors(&self.v, &format!("{prefix}."), ".v"));
         out
@@ -80,7 +78,7 @@ impl Adam {
         &mut self,
         params: &ParamSet,
         prefix: &str,
-        tensors: &HashMap<String, Tensor>,
+        tensors: &Tensors,
         step: u64,
         dir: &Path,
     ) -> R<()> {

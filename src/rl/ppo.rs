@@ -8,7 +8,6 @@
 use std::ops::Range;
 use std::path::Path;
 
-use candle_core::{Tensor, D};
 use rand::seq::SliceRandom;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -218,40 +217,6 @@ pub const REGISTRATION: Registration = Registration {
     steps_per_second: 478.0,
     load: |dir, n| Ppo::load(dir, n).map(|(l, e)| (Box::new(l) as Box<dyn Learner>, e)),
 };
-
-/// The clipped surrogate objective (eq. 17), as a loss to minimise:
-/// mean(max(-A r, -A clip(r, 1 - c, 1 + c))), r = exp(logp_new - logp_old).
-pub fn clipped_surrogate_loss(
-    logp_new: &Tensor,
-    logp_old: &Tensor,
-    adv: &Tensor,
-    clip: f64,
-) -> candle_core::Result<Tensor> {
-    let ratio = (logp_new - logp_old)?.exp()?;
-    let unclipped = (adv.neg()? * &ratio)?;
-    let clipped = (adv.neg()? * ratio.clamp(1.0 - clip, 1.0 + clip)?)?;
-    unclipped.maximum(&clipped)?.mean_all()
-}
-
-/// Log-density of a diagonal Gaussian, per dimension.
-pub fn gaussian_log_prob_per_dim(
-    x: &Tensor,
-    mean: &Tensor,
-    log_std: &Tensor,
-) -> candle_core::Result<Tensor> {
-    let std = log_std.exp()?;
-    let z = x.broadcast_sub(mean)?.broadcast_div(&std)?;
-    (z.sqr()? * -0.5)?.broadcast_sub(log_std)? - 0.5 * (std::f64::consts::TAU).ln()
-}
-
-/// Log-density of a diagonal Gaussian, summed over the last dimension.
-pub fn gaussian_log_prob(
-    x: &Tensor,
-    mean: &Tensor,
-    log_std: &Tensor,
-) -> candle_core::Result<Tensor> {
-    gaussian_log_prob_per_dim(x, mean, log_std)?.sum(D::Minus1)
-}
 
 /// Statistics of one PPO iteration.
 #[derive(Debug, Clone, Default, Serialize, Deserialize)]

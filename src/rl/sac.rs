@@ -3,10 +3,8 @@
 //! a fixed or automatically tuned temperature, a bounded replay buffer of f32
 //! rows, random warm-up steps, and a configurable update-to-data ratio.
 
-use std::collections::HashMap;
 use std::path::Path;
 
-use candle_core::{Tensor, D};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
@@ -16,6 +14,7 @@ use super::kernels;
 use super::mlp::{Mlp, ParamSet, Tape};
 use super::nn::{rand_distr_normal, Activation};
 use super::optim::Adam;
+use super::tensors::Tensors;
 use super::vec_env::{check_sizes, VecEnvironment};
 
 use super::learner::{
@@ -181,24 +180,6 @@ pub const REGISTRATION: Registration = Registration {
     steps_per_second: 53.0,
     load: |dir, n| Sac::load(dir, n).map(|(l, e)| (Box::new(l) as Box<dyn Learner>, e)),
 };
-
-/// log(1 - tanh(u)^2), computed stably as 2 (ln 2 - u - softplus(-2u)).
-pub fn log_one_minus_tanh_sq(u: &Tensor) -> candle_core::Result<Tensor> {
-    let x = (u * -2.0)?;
-    let softplus = (x.relu()? + ((x.abs()?.neg()?.exp()? + 1.0)?.log()?))?;
-    ((u.neg()? - softplus)? + 2f64.ln())? * 2.0
-}
-
-/// Log-probability of the squashed action tanh(u) when u ~ N(mean, std):
-/// sum over dimensions of log N(u) - log(1 - tanh(u)^2).
-pub fn squashed_log_prob(
-    u: &Tensor,
-    mean: &Tensor,
-    log_std: &Tensor,
-) -> candle_core::Result<Tensor> {
-    let gauss = super::ppo::gaussian_log_prob_per_dim(u, mean, log_std)?;
-    (gauss - log_one_minus_tanh_sq(u)?)?.sum(D::Minus1)
-}
 
 /// The name of the replay buffer's raw file in a checkpoint (`replay.f32`).
 const REPLAY: &str = "replay";
@@ -819,7 +800,7 @@ impl Sac {
     }
 
     pub fn save(&self, dir: &Path, extra: serde_json::Value) -> R<()> {
-        let mut tensors: HashMap<String, Tensor> = HashMap::new();
+        let mut tensors = Tensors::new();
         for (prefix, p) in [
             ("actor/", &self.actor_params),
             ("q/", &self.q_params),
@@ -920,9 +901,8 @@ impl Sac {
                 None => tensors
                     .get("replay")
                     .ok_or_else(|| RlError::checkpoint(dir, "missing the replay buffer"))?
-                    .flatten_all()
-                    .and_then(|t| t.to_vec1::<f32>())
-                    .map_err(|err| RlError::checkpoint(dir, format!("tensor 'replay': {err}")))?,
+                    .data
+                    .clone(),
             };
             let w = sac.buffer.row_width();
             if sac.buffer.data.len() % w != 0 || sac.buffer.data.len() / w < s.buffer_len {
