@@ -212,7 +212,8 @@ pub const LEARNER_MEASUREMENTS: [&str; 4] = ["ppo64", "ppo512", "sac", "product"
 /// line per measurement, as tests/torch/learners.py does. `only` keeps one
 /// of them (a target for perf: docs/bench/profile.sh).
 pub fn measure_learners(repeats: usize, only: Option<&str>) -> Result<(), String> {
-    use crate::rl::ppo::{IterationStats, Rollout};
+    use crate::rl::ppo::IterationStats;
+    use crate::rl::storage::Rollout;
     use crate::rl::{Ppo, PpoConfig, Sac, SacConfig};
     use rand::{Rng, SeedableRng};
     if let Some(o) = only.filter(|o| !LEARNER_MEASUREMENTS.contains(o)) {

@@ -8,7 +8,7 @@ mod reference;
 use candle_core::{Device, Tensor, Var};
 use gaitlab::rl::mlp::{Mlp, ParamSet, Tape};
 use gaitlab::rl::nn::Activation;
-use gaitlab::rl::ppo::Rollout;
+use gaitlab::rl::storage::Rollout;
 use gaitlab::rl::{Ppo, PpoConfig, Sac, SacConfig};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;

@@ -237,7 +237,7 @@ fn the_last_iteration_still_learns_when_the_budget_is_not_a_whole_batch() {
 
 #[test]
 fn an_external_episode_joins_the_next_update_once() {
-    use gaitlab::rl::ppo::ExternalEpisode;
+    use gaitlab::rl::storage::ExternalEpisode;
     use rand::SeedableRng;
     let cfg = PpoConfig {
         num_steps: 32,
@@ -288,7 +288,7 @@ fn an_external_episode_joins_the_next_update_once() {
 
 #[test]
 fn a_diverged_update_is_an_error_naming_the_update() {
-    use gaitlab::rl::ppo::ExternalEpisode;
+    use gaitlab::rl::storage::ExternalEpisode;
     let cfg = PpoConfig {
         num_steps: 16,
         minibatch_size: 64,

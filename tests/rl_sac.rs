@@ -4,7 +4,7 @@
 mod reference;
 
 use candle_core::{Device, Tensor};
-use gaitlab::rl::sac::ReplayBuffer;
+use gaitlab::rl::storage::ReplayBuffer;
 use gaitlab::rl::tasks::Pendulum;
 use gaitlab::rl::{Sac, SacConfig};
 use reference::squashed_log_prob;

@@ -28,7 +28,7 @@ use crate::env::{EndReason, TrajectoryGenerator, OBS_DIM};
 use crate::ftg::es::Es;
 use crate::ftg::Ftg;
 use crate::io::write_atomic;
-use crate::rl::ppo::ExternalEpisode;
+use crate::rl::storage::ExternalEpisode;
 use crate::rl::Learner;
 use crate::robot::Quadruped;
 

@@ -10,7 +10,7 @@ use rand_chacha::ChaCha8Rng;
 use serde::{de::DeserializeOwned, Serialize};
 
 use super::checkpoint;
-use super::ppo::ExternalEpisode;
+use super::storage::ExternalEpisode;
 use super::vec_env::VecEnvironment;
 use super::{RlError, R};
 

@@ -11,6 +11,7 @@ pub mod mlp;
 pub mod nn;
 pub mod normalizer;
 pub mod optim;
+pub mod storage;
 pub mod tasks;
 pub mod tensors;
 pub mod vec_env;

@@ -19,6 +19,7 @@ use super::mlp::{Mlp, ParamSet, Tape};
 use super::nn::{rand_distr_normal, Activation};
 use super::normalizer::RunningStats;
 use super::optim::Adam;
+use super::storage::{ExternalEpisode, Rollout, RolloutBuffer, Step};
 use super::vec_env::{check_sizes, VecEnvironment};
 
 use super::learner::{
@@ -234,18 +235,6 @@ pub struct IterationStats {
     pub external_transitions: usize,
 }
 
-/// A collected rollout, flattened time-major: normalised observations,
-/// actions, their log-probabilities and values, GAE advantages and returns.
-#[derive(Debug, Clone, Default, Serialize, Deserialize)]
-pub struct Rollout {
-    pub obs: Vec<f32>,
-    pub actions: Vec<f32>,
-    pub logp: Vec<f32>,
-    pub values: Vec<f32>,
-    pub advantages: Vec<f32>,
-    pub returns: Vec<f32>,
-}
-
 /// The parameters a compact final policy keeps (`Ppo::save_policy`).
 fn is_actor(name: &str) -> bool {
     name.starts_with("actor.")
@@ -273,21 +262,6 @@ struct PpoState {
     /// form); absent in checkpoints that kept it inside the config.
     #[serde(default)]
     total_steps: Option<u64>,
-}
-
-/// One episode collected outside PPO's own environments with PPO's
-/// stochastic policy (`sample_action`): raw observations, the actions
-/// sampled, rewards, and how it ended.
-#[derive(Debug, Clone, Default)]
-pub struct ExternalEpisode {
-    pub obs: Vec<Vec<f32>>,
-    pub actions: Vec<Vec<f32>>,
-    pub rewards: Vec<f32>,
-    /// Ended by a termination (no bootstrap).
-    pub terminated: bool,
-    /// The observation after the last step, for the bootstrap of a
-    /// truncated episode.
-    pub final_obs: Vec<f32>,
 }
 
 pub struct Ppo {
@@ -665,19 +639,22 @@ impl Ppo {
             self.config.gamma,
             self.config.gae_lambda,
         );
-        let pending = self.pending.get_or_insert_with(Rollout::default);
-        pending.obs.extend(obs);
-        pending.actions.extend(actions);
-        pending.logp.extend(logp);
-        pending.values.extend(values);
-        pending.advantages.extend(advantages);
-        pending.returns.extend(returns);
+        self.pending
+            .get_or_insert_with(Rollout::default)
+            .append(Rollout {
+                obs,
+                actions,
+                logp,
+                values,
+                advantages,
+                returns,
+            });
         Ok(())
     }
 
     /// Transitions queued for the next update.
     pub fn pending_transitions(&self) -> usize {
-        self.pending.as_ref().map_or(0, |p| p.logp.len())
+        self.pending.as_ref().map_or(0, Rollout::len)
     }
 
     /// Starts (or restarts, after a checkpoint boundary) the environments.
@@ -713,16 +690,9 @@ impl Ppo {
         stats.learning_rate = self.opt.lr;
 
         // ---- rollout ----
-        let mut b_obs = Vec::with_capacity(t * n * od);
-        let mut b_act = Vec::with_capacity(t * n * ad);
-        let mut b_logp = Vec::with_capacity(t * n);
-        let mut b_val = Vec::with_capacity(t * n);
-        let mut b_rew = Vec::with_capacity(t * n);
-        let mut b_term = Vec::with_capacity(t * n);
-        let mut b_trunc = Vec::with_capacity(t * n);
-        let mut b_trunc_val = vec![0f32; t * n];
+        let mut buffer = RolloutBuffer::new(t, n, od, ad);
         let log_std = self.log_std().to_vec();
-        for step in 0..t {
+        for _ in 0..t {
             if self.config.normalize_obs {
                 self.obs_stats.update(&self.obs);
             }
@@ -758,7 +728,8 @@ impl Ppo {
                     *r = ((*r as f64) / scale).clamp(-10.0, 10.0) as f32;
                 }
             }
-            for i in 0..n {
+            let mut truncation_values = vec![0f32; n];
+            for (i, value) in truncation_values.iter_mut().enumerate() {
                 if tr.terminated[i] || tr.truncated[i] {
                     self.discounted_returns[i] = 0.0;
                 }
@@ -766,50 +737,29 @@ impl Ppo {
                     let final_obs = tr.final_obs[i].as_ref().ok_or_else(|| {
                         RlError::Env("truncated episode without a final observation".into())
                     })?;
-                    b_trunc_val[step * n + i] = self.values(&self.normalized(final_obs))[0];
+                    *value = self.values(&self.normalized(final_obs))[0];
                 }
             }
-            b_obs.extend_from_slice(&obs_norm);
-            b_act.extend_from_slice(&action);
-            b_logp.extend_from_slice(&logp);
-            b_val.extend_from_slice(&values);
-            b_rew.extend_from_slice(&rewards);
-            b_term.extend_from_slice(&tr.terminated);
-            b_trunc.extend_from_slice(&tr.truncated);
+            buffer.push(Step {
+                obs: &obs_norm,
+                actions: &action,
+                logp: &logp,
+                values: &values,
+                rewards: &rewards,
+                terminated: &tr.terminated,
+                truncated: &tr.truncated,
+                truncation_values: &truncation_values,
+            });
             stats.episodes.extend(tr.episodes.iter().copied());
             self.obs = tr.obs;
         }
         let last_values = self.values(&self.normalized(&self.obs));
-        let (adv, returns) = gae(
-            n,
-            &b_rew,
-            &b_val,
-            &b_term,
-            &b_trunc,
-            &b_trunc_val,
-            &last_values,
-            self.config.gamma,
-            self.config.gae_lambda,
-        );
-
-        let mut rollout = Rollout {
-            obs: b_obs,
-            actions: b_act,
-            logp: b_logp,
-            values: b_val,
-            advantages: adv,
-            returns,
-        };
+        let mut rollout = buffer.finish(&last_values, self.config.gamma, self.config.gae_lambda);
         // eeppo_reuse: the ES winner's episode, collected with this same
         // policy (no update since), joins the batch.
         if let Some(p) = self.pending.take() {
-            stats.external_transitions = p.logp.len();
-            rollout.obs.extend(p.obs);
-            rollout.actions.extend(p.actions);
-            rollout.logp.extend(p.logp);
-            rollout.values.extend(p.values);
-            rollout.advantages.extend(p.advantages);
-            rollout.returns.extend(p.returns);
+            stats.external_transitions = p.len();
+            rollout.append(p);
         }
         self.update(&rollout, &mut stats)?;
         self.iteration += 1;

@@ -14,6 +14,7 @@ use super::kernels;
 use super::mlp::{Mlp, ParamSet, Tape};
 use super::nn::{rand_distr_normal, Activation};
 use super::optim::Adam;
+use super::storage::ReplayBuffer;
 use super::tensors::Tensors;
 use super::vec_env::{check_sizes, VecEnvironment};
 
@@ -183,89 +184,6 @@ pub const REGISTRATION: Registration = Registration {
 
 /// The name of the replay buffer's raw file in a checkpoint (`replay.f32`).
 const REPLAY: &str = "replay";
-
-/// A bounded ring buffer of transitions as f32 rows:
-/// [obs, action, reward, next_obs, terminated].
-#[derive(Debug, Clone)]
-pub struct ReplayBuffer {
-    pub obs_dim: usize,
-    pub action_dim: usize,
-    pub capacity: usize,
-    data: Vec<f32>,
-    len: usize,
-    next: usize,
-}
-
-impl ReplayBuffer {
-    pub fn new(obs_dim: usize, action_dim: usize, capacity: usize) -> Self {
-        Self {
-            obs_dim,
-            action_dim,
-            capacity,
-            data: Vec::new(),
-            len: 0,
-            next: 0,
-        }
-    }
-
-    /// The stored rows, flat (`len` rows of `row_width` values, in ring
-    /// order).
-    pub fn as_slice(&self) -> &[f32] {
-        &self.data
-    }
-
-    pub fn row_width(&self) -> usize {
-        2 * self.obs_dim + self.action_dim + 2
-    }
-
-    /// Bytes the buffer holds when full.
-    pub fn full_bytes(&self) -> usize {
-        self.capacity * self.row_width() * std::mem::size_of::<f32>()
-    }
-
-    pub fn len(&self) -> usize {
-        self.len
-    }
-
-    pub fn is_empty(&self) -> bool {
-        self.len == 0
-    }
-
-    pub fn push(
-        &mut self,
-        obs: &[f32],
-        action: &[f32],
-        reward: f32,
-        next_obs: &[f32],
-        terminated: bool,
-    ) {
-        let w = self.row_width();
-        if self.data.len() < self.capacity * w && self.next * w == self.data.len() {
-            self.data.resize((self.next + 1) * w, 0.0);
-        }
-        let row = &mut self.data[self.next * w..(self.next + 1) * w];
-        let (o, rest) = row.split_at_mut(self.obs_dim);
-        o.copy_from_slice(obs);
-        let (a, rest) = rest.split_at_mut(self.action_dim);
-        a.copy_from_slice(action);
-        rest[0] = reward;
-        rest[1..1 + self.obs_dim].copy_from_slice(next_obs);
-        rest[1 + self.obs_dim] = if terminated { 1.0 } else { 0.0 };
-        self.next = (self.next + 1) % self.capacity;
-        self.len = (self.len + 1).min(self.capacity);
-    }
-
-    /// A batch of rows (batch x width), drawn with replacement.
-    fn sample(&self, batch: usize, rng: &mut ChaCha8Rng) -> Vec<f32> {
-        let w = self.row_width();
-        let mut rows = Vec::with_capacity(batch * w);
-        for _ in 0..batch {
-            let i = rng.gen_range(0..self.len);
-            rows.extend_from_slice(&self.data[i * w..(i + 1) * w]);
-        }
-        rows
-    }
-}
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
 struct SacState {
