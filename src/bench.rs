@@ -529,12 +529,12 @@ pub fn measure_train(ppo_steps: u64, sac_steps: u64, sac_warmup: u64) -> Result<
     let mut ppo = Ppo::new(ppo_config, OBS_DIM, 12, 2, 0)?;
     let (wall, cpu) = (Instant::now(), process_cpu_seconds()?);
     ppo.begin(&mut env, 0)?;
-    while ppo.global_step < ppo_steps {
+    while ppo.progress.global_step < ppo_steps {
         ppo.iterate(&mut env)?;
     }
     line(
         "ppo",
-        ppo.global_step,
+        ppo.progress.global_step,
         wall.elapsed().as_secs_f64(),
         process_cpu_seconds()? - cpu,
     );

@@ -31,7 +31,7 @@ fn ppo_reaches_the_goal_on_point_mass() {
     ppo.begin(&mut env, 1).unwrap();
     let mut first = None;
     let mut last = Vec::new();
-    while ppo.global_step < 60_000 {
+    while ppo.progress.global_step < 60_000 {
         let s = ppo.iterate(&mut env).unwrap();
         first.get_or_insert(mean_return(&s.episodes));
         last = s.episodes;
@@ -129,9 +129,9 @@ fn run_with_boundary(
     let mut ppo = Ppo::new(cfg, 4, 2, 4, 9).unwrap();
     ppo.begin(&mut env, 9).unwrap();
     let mut losses = vec![];
-    while ppo.iteration < iterations {
+    while ppo.progress.iteration < iterations {
         losses.push(ppo.iterate(&mut env).unwrap().value_loss);
-        if ppo.iteration == boundary {
+        if ppo.progress.iteration == boundary {
             ppo.save(dir, serde_json::json!({"note": "test"})).unwrap();
             ppo.begin(&mut env, 1000 + boundary).unwrap();
         }
@@ -146,11 +146,11 @@ fn resume_continues_exactly() {
     // Resume from the checkpoint written at iteration 3.
     let (mut ppo, extra) = Ppo::load(&dir, 4).unwrap();
     assert_eq!(extra["note"], "test");
-    assert_eq!(ppo.iteration, 3);
+    assert_eq!(ppo.progress.iteration, 3);
     let mut env = PointMass::new(4);
     ppo.begin(&mut env, 1003).unwrap();
     let mut losses = vec![];
-    while ppo.iteration < 6 {
+    while ppo.progress.iteration < 6 {
         losses.push(ppo.iterate(&mut env).unwrap().value_loss);
     }
     assert_eq!(losses, full_losses[3..].to_vec(), "losses after resume");
@@ -223,7 +223,7 @@ fn the_last_iteration_still_learns_when_the_budget_is_not_a_whole_batch() {
     let mut ppo = Ppo::new(cfg, env.obs_dim(), env.action_dim(), 2, 1).unwrap();
     ppo.begin(&mut env, 1).unwrap();
     let mut rates = Vec::new();
-    while ppo.global_step < 1000 {
+    while ppo.progress.global_step < 1000 {
         rates.push(ppo.iterate(&mut env).unwrap().learning_rate);
     }
     assert_eq!(rates.len(), 8);

@@ -451,6 +451,39 @@ pub fn load_raw(dir: &Path, name: &str) -> R<Option<Vec<f32>>> {
 }
 
 /// The typed learner state of `state.json`; errors name the checkpoint.
+/// A learner's `state.json` object from two parts (each serialising to an
+/// object): their keys side by side, so that each part reads itself back
+/// from the whole with [`parse_state`].
+pub fn state_of<A: serde::Serialize, B: serde::Serialize>(
+    dir: &Path,
+    a: &A,
+    b: &B,
+) -> R<serde_json::Value> {
+    let mut whole = json_object(dir, a)?;
+    for (k, v) in json_object(dir, b)? {
+        if whole.insert(k.clone(), v).is_some() {
+            return Err(RlError::checkpoint(
+                dir,
+                format!("two parts of state.json both hold '{k}'"),
+            ));
+        }
+    }
+    Ok(serde_json::Value::Object(whole))
+}
+
+fn json_object<T: serde::Serialize>(
+    dir: &Path,
+    part: &T,
+) -> R<serde_json::Map<String, serde_json::Value>> {
+    match serde_json::to_value(part).map_err(|err| RlError::checkpoint(dir, err))? {
+        serde_json::Value::Object(m) => Ok(m),
+        other => Err(RlError::checkpoint(
+            dir,
+            format!("a part of state.json is not an object: {other}"),
+        )),
+    }
+}
+
 pub fn parse_state<T: serde::de::DeserializeOwned>(dir: &Path, json: &serde_json::Value) -> R<T> {
     serde_json::from_value(json.clone())
         .map_err(|err| RlError::checkpoint(dir, format!("state.json: {err}")))

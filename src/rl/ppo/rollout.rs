@@ -1,0 +1,208 @@
+//! Collecting PPO's data: an iteration's rollout from its own
+//! environments (then the update), and outside episodes queued for the
+//! next update (eeppo_reuse).
+
+use super::{IterationStats, Ppo};
+use crate::rl::gae::gae;
+use crate::rl::nn::rand_distr_normal;
+use crate::rl::storage::{ExternalEpisode, Rollout, RolloutBuffer, Step};
+use crate::rl::vec_env::{check_sizes, VecEnvironment};
+use crate::rl::{RlError, R};
+
+impl Ppo {
+    /// Queues an episode collected with the current policy (`sample_action`)
+    /// to join the next update as on-policy data: observations normalised
+    /// with the current statistics (not updated), log-probabilities and
+    /// values from the current networks, rewards scaled as the rollout's
+    /// are, GAE over the episode.
+    pub fn add_external_episode(&mut self, ep: &ExternalEpisode) -> R<()> {
+        let (od, ad) = (self.obs_dim, self.action_dim);
+        let steps = ep.rewards.len();
+        if steps == 0 || ep.obs.len() != steps || ep.actions.len() != steps {
+            return Err(RlError::Shape(format!(
+                "external episode: {} observations, {} actions, {steps} rewards",
+                ep.obs.len(),
+                ep.actions.len()
+            )));
+        }
+        let obs: Vec<f32> = ep.obs.iter().flat_map(|o| self.normalized(o)).collect();
+        let actions: Vec<f32> = ep.actions.iter().flatten().copied().collect();
+        if obs.len() != steps * od || actions.len() != steps * ad {
+            return Err(RlError::Shape(
+                "external episode: wrong observation or action size".into(),
+            ));
+        }
+        let mean = self.means(&obs);
+        let log_std = self.log_std();
+        let logp: Vec<f32> = (0..steps)
+            .map(|i| {
+                (0..ad)
+                    .map(|j| {
+                        let std = (log_std[j] as f64).exp();
+                        let z = (actions[i * ad + j] - mean[i * ad + j]) as f64 / std;
+                        -0.5 * z * z - log_std[j] as f64 - 0.5 * std::f64::consts::TAU.ln()
+                    })
+                    .sum::<f64>() as f32
+            })
+            .collect();
+        let values = self.values(&obs);
+        let mut rewards = ep.rewards.clone();
+        if self.config.normalize_rewards {
+            let scale = (self.progress.return_stats.var[0] + 1e-8).sqrt();
+            for r in rewards.iter_mut() {
+                *r = ((*r as f64) / scale).clamp(-10.0, 10.0) as f32;
+            }
+        }
+        let final_value = if ep.terminated {
+            0.0
+        } else {
+            self.values(&self.normalized(&ep.final_obs))[0]
+        };
+        let mut term = vec![false; steps];
+        let mut trunc = vec![false; steps];
+        let mut trunc_val = vec![0f32; steps];
+        if ep.terminated {
+            term[steps - 1] = true;
+        } else {
+            trunc[steps - 1] = true;
+            trunc_val[steps - 1] = final_value;
+        }
+        let (advantages, returns) = gae(
+            1,
+            &rewards,
+            &values,
+            &term,
+            &trunc,
+            &trunc_val,
+            &[final_value],
+            self.config.gamma,
+            self.config.gae_lambda,
+        );
+        self.progress.pending
+            .get_or_insert_with(Rollout::default)
+            .append(Rollout {
+                obs,
+                actions,
+                logp,
+                values,
+                advantages,
+                returns,
+            });
+        Ok(())
+    }
+
+    /// Transitions queued for the next update.
+    pub fn pending_transitions(&self) -> usize {
+        self.progress.pending.as_ref().map_or(0, Rollout::len)
+    }
+
+    /// Starts (or restarts, after a checkpoint boundary) the environments.
+    pub fn begin(&mut self, env: &mut dyn VecEnvironment, seed: u64) -> R<()> {
+        check_sizes(env, "PPO", self.num_envs, self.obs_dim, self.action_dim)?;
+        self.obs = env.reset(seed)?;
+        self.progress.discounted_returns = vec![0.0; self.num_envs];
+        Ok(())
+    }
+
+    /// One iteration: a rollout of `num_steps` per environment, then the
+    /// update. `begin` must have been called.
+    pub fn iterate(&mut self, env: &mut dyn VecEnvironment) -> R<IterationStats> {
+        let (n, t, od, ad) = (
+            self.num_envs,
+            self.config.num_steps,
+            self.obs_dim,
+            self.action_dim,
+        );
+        let mut stats = IterationStats::default();
+        // Learning-rate annealing (CleanRL): linear in the iteration, from 1
+        // down to 1/iterations on the last one. The runner stops at the
+        // first iteration that reaches total_steps, so there are
+        // ceil(total / batch) iterations; counting floor() of them ran the
+        // last one at learning rate 0.
+        let total_iters = self.config.total_steps.div_ceil((n * t) as u64).max(1);
+        let frac = 1.0 - (self.progress.iteration as f64 / total_iters as f64).min(1.0);
+        self.opt.lr = if self.config.anneal_lr {
+            frac * self.config.learning_rate
+        } else {
+            self.config.learning_rate
+        };
+        stats.learning_rate = self.opt.lr;
+
+        // ---- rollout ----
+        let mut buffer = RolloutBuffer::new(t, n, od, ad);
+        let log_std = self.log_std().to_vec();
+        for _ in 0..t {
+            if self.config.normalize_obs {
+                self.progress.obs_stats.update(&self.obs);
+            }
+            let obs_norm = self.normalized(&self.obs);
+            let mean = self.means(&obs_norm);
+            let noise = rand_distr_normal(&mut self.progress.rng, n * ad);
+            let action: Vec<f32> = (0..n * ad)
+                .map(|k| mean[k] + (log_std[k % ad] as f64).exp() as f32 * noise[k] as f32)
+                .collect();
+            let logp: Vec<f32> = (0..n)
+                .map(|i| {
+                    (0..ad)
+                        .map(|j| {
+                            let z = noise[i * ad + j];
+                            -0.5 * z * z - log_std[j] as f64 - 0.5 * std::f64::consts::TAU.ln()
+                        })
+                        .sum::<f64>() as f32
+                })
+                .collect();
+            let values = self.values(&obs_norm);
+            let tr = env.step(&action)?;
+            self.progress.global_step += n as u64;
+            let mut rewards = tr.rewards.clone();
+            if self.config.normalize_rewards {
+                for (i, r) in rewards.iter_mut().enumerate() {
+                    self.progress.discounted_returns[i] =
+                        self.progress.discounted_returns[i] * self.config.gamma + *r as f64;
+                }
+                let returns: Vec<f32> = self.progress.discounted_returns.iter().map(|&x| x as f32).collect();
+                self.progress.return_stats.update(&returns);
+                let scale = (self.progress.return_stats.var[0] + 1e-8).sqrt();
+                for r in rewards.iter_mut() {
+                    *r = ((*r as f64) / scale).clamp(-10.0, 10.0) as f32;
+                }
+            }
+            let mut truncation_values = vec![0f32; n];
+            for (i, value) in truncation_values.iter_mut().enumerate() {
+                if tr.terminated[i] || tr.truncated[i] {
+                    self.progress.discounted_returns[i] = 0.0;
+                }
+                if tr.truncated[i] && !tr.terminated[i] {
+                    let final_obs = tr.final_obs[i].as_ref().ok_or_else(|| {
+                        RlError::Env("truncated episode without a final observation".into())
+                    })?;
+                    *value = self.values(&self.normalized(final_obs))[0];
+                }
+            }
+            buffer.push(Step {
+                obs: &obs_norm,
+                actions: &action,
+                logp: &logp,
+                values: &values,
+                rewards: &rewards,
+                terminated: &tr.terminated,
+                truncated: &tr.truncated,
+                truncation_values: &truncation_values,
+            });
+            stats.episodes.extend(tr.episodes.iter().copied());
+            self.obs = tr.obs;
+        }
+        let last_values = self.values(&self.normalized(&self.obs));
+        let mut rollout = buffer.finish(&last_values, self.config.gamma, self.config.gae_lambda);
+        // eeppo_reuse: the ES winner's episode, collected with this same
+        // policy (no update since), joins the batch.
+        if let Some(p) = self.progress.pending.take() {
+            stats.external_transitions = p.len();
+            rollout.append(p);
+        }
+        self.update(&rollout, &mut stats)?;
+        self.progress.iteration += 1;
+        stats.global_step = self.progress.global_step;
+        Ok(stats)
+    }
+}
