@@ -550,12 +550,12 @@ pub fn measure_train(ppo_steps: u64, sac_steps: u64, sac_warmup: u64) -> Result<
     let mut sac = Sac::new(sac_config, OBS_DIM, 12, 1, 0)?;
     let (wall, cpu) = (Instant::now(), process_cpu_seconds()?);
     sac.begin(&mut env, 0)?;
-    while sac.global_step < sac_steps {
+    while sac.progress.global_step < sac_steps {
         sac.step(&mut env)?;
     }
     line(
         "sac",
-        sac.global_step,
+        sac.progress.global_step,
         wall.elapsed().as_secs_f64(),
         process_cpu_seconds()? - cpu,
     );

@@ -28,7 +28,7 @@ fn small_sac(seed: u64) -> (Sac, Pendulum) {
     let mut env = Pendulum::new(1);
     let mut sac = Sac::new(cfg, 3, 1, 1, seed).unwrap();
     sac.begin(&mut env, seed).unwrap();
-    while sac.global_step < 120 {
+    while sac.progress.global_step < 120 {
         Learner::advance(&mut sac, &mut env).unwrap();
     }
     (sac, env)

@@ -157,7 +157,7 @@ fn sac_checkpoints_and_compact_policies() {
     let mut env = Pendulum::new(1);
     let mut sac = Sac::new(cfg, 3, 1, 1, 6).unwrap();
     sac.begin(&mut env, 6).unwrap();
-    while sac.global_step < 300 {
+    while sac.progress.global_step < 300 {
         Learner::advance(&mut sac, &mut env).unwrap();
     }
     let obs: Vec<Vec<f32>> = (0..5)

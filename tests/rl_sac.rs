@@ -65,7 +65,7 @@ fn sac_swings_the_pendulum_up() {
     let mut sac = Sac::new(small_config(), 3, 1, 1, 2).unwrap();
     sac.begin(&mut env, 2).unwrap();
     let mut episodes = vec![];
-    while sac.global_step < 12_000 {
+    while sac.progress.global_step < 12_000 {
         episodes.extend(sac.step(&mut env).unwrap().episodes);
     }
     let last: Vec<f64> = episodes.iter().rev().take(10).map(|e| e.0).collect();
@@ -117,9 +117,9 @@ fn resume_continues_exactly() {
     let mut env = Pendulum::new(2);
     let mut sac = Sac::new(cfg, 3, 1, 2, 4).unwrap();
     sac.begin(&mut env, 4).unwrap();
-    while sac.global_step < 400 {
+    while sac.progress.global_step < 400 {
         sac.step(&mut env).unwrap();
-        if sac.global_step == 200 {
+        if sac.progress.global_step == 200 {
             sac.save(&dir, serde_json::Value::Null).unwrap();
             sac.begin(&mut env, 77).unwrap();
         }
@@ -128,7 +128,7 @@ fn resume_continues_exactly() {
     let (mut resumed, _) = Sac::load(&dir, 2).unwrap();
     let mut env = Pendulum::new(2);
     resumed.begin(&mut env, 77).unwrap();
-    while resumed.global_step < 400 {
+    while resumed.progress.global_step < 400 {
         resumed.step(&mut env).unwrap();
     }
     assert_eq!(resumed.param_vector(), full);
