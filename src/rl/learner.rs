@@ -1,8 +1,9 @@
 //! One interface over the learners: the runner, the evaluation and render
-//! drive a `dyn Learner` and never name PPO or SAC. A learner is one file
-//! (the trait, its `Hyperparameters`, its `REGISTRATION`) plus its name in
-//! `learners!` (src/rl/mod.rs); its checkpoints carry its name (`state.json` "learner"), and
-//! `load` picks the learner by it.
+//! drive a `dyn Learner` and never name PPO or SAC. A learner is one folder
+//! (the trait, its `Hyperparameters`, its `REGISTRATION`; `sac/` is the one
+//! to copy) plus its name in `learners!` (src/rl/mod.rs); its checkpoints
+//! carry its name (`state.json` "learner"), and `load` picks the learner by
+//! it.
 
 use std::path::Path;
 
@@ -76,7 +77,7 @@ pub struct Shape {
     pub total_steps: u64,
 }
 
-/// A learner as the registry knows it. A new learner is one file with its
+/// A learner as the registry knows it. A new learner is one folder with its
 /// `Learner` implementation, its `Hyperparameters` and a `REGISTRATION`,
 /// plus its name in `learners!` (src/rl/mod.rs); experiments then accept
 /// its section and its arms (`experiment::Algorithm`) with no other change.

@@ -16,8 +16,9 @@ pub mod tasks;
 pub mod tensors;
 pub mod vec_env;
 
-/// Declares each learner's module (its file, with a `REGISTRATION`) and
-/// lists them in `LEARNERS`: adding a learner is its file and its name here.
+/// Declares each learner's module (its folder, with a `REGISTRATION`) and
+/// lists them in `LEARNERS`: adding a learner is its folder and its name
+/// here.
 macro_rules! learners {
     ($($learner:ident),+) => {
         $(pub mod $learner;)+
@@ -26,7 +27,12 @@ macro_rules! learners {
     };
 }
 
+#[cfg(not(test))]
 learners!(ppo, sac);
+// The unit tests add the toy learner (src/rl/toy/), to show that a new
+// learner's arms reach every table apart.
+#[cfg(test)]
+learners!(ppo, sac, toy);
 
 pub use learner::Learner;
 pub use ppo::{Ppo, PpoConfig};

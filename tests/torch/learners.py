@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """The torch side of `gaitlab bench learners --torch`: the same PPO update and
-SAC update as gaitlab's (src/rl/ppo.rs, src/rl/sac.rs), on the same sizes, in
+SAC update as gaitlab's (src/rl/ppo/, src/rl/sac/), on the same sizes, in
 plain torch on the CPU. A benchmark dependency only (torch from the package
 index), never in CI or in the product.
 
