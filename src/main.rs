@@ -613,7 +613,8 @@ fn cmd_experiment(
     }
     runner::check_memory(&cfg, &jobs, &options)
         .map_err(|e| format!("experiment file {}: {e}", file.display()))?;
-    runner::stop_on_signals().map_err(|e| format!("cannot install the stop signals: {e}"))?;
+    gaitlab::experiment::stop::stop_on_signals()
+        .map_err(|e| format!("cannot install the stop signals: {e}"))?;
     match runner::run_jobs(&cfg, &jobs, &options) {
         Err(gaitlab::experiment::ExperimentError::Stopped(why)) => {
             eprintln!("gaitlab: stopped on a signal at a checkpoint ({why}); rerun to resume");

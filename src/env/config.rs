@@ -6,16 +6,6 @@ use serde::{Deserialize, Serialize};
 
 use crate::robot::SimSetup;
 
-/// How observations are scaled.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Normalization {
-    /// Physical units (m/s, rad, rad/s).
-    Raw,
-    /// ETG-RL's scaling, slice by slice (see `observation.rs`).
-    Etg,
-}
-
 /// How the MDP reads the simulation: sensors, reset and reward inputs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -31,6 +21,7 @@ pub enum EnvLayer {
 }
 
 // The reward's and the terminations' settings live with their rules.
+pub use super::observation::Normalization;
 pub use super::reward::{RewardConfig, RewardKind};
 pub use super::termination::TerminationConfig;
 

@@ -14,9 +14,9 @@
 //! (MetaGym ObservationWrapper.ETG_mean / ETG_std).
 
 use crate::robot::MOTORS;
-use nalgebra::{Quaternion, UnitQuaternion, Vector3};
+use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
 
-use super::config::Normalization;
 use crate::robot::RobotState;
 
 pub const OBS_DIM: usize = 49;
@@ -57,10 +57,14 @@ const ETG_FTG_STD: [f64; MOTORS] = [
     3.9302582e-01,
 ];
 
-/// Base orientation as a nalgebra rotation.
-pub fn base_rotation(state: &RobotState) -> UnitQuaternion<f64> {
-    let [x, y, z, w] = state.base.orientation;
-    UnitQuaternion::from_quaternion(Quaternion::new(w, x, y, z))
+/// How observations are scaled.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Normalization {
+    /// Physical units (m/s, rad, rad/s).
+    Raw,
+    /// ETG-RL's scaling, slice by slice (below).
+    Etg,
 }
 
 /// Writes the observation of `state` with FTG signal `ftg` into `out`;
@@ -76,7 +80,7 @@ pub fn observe(
     let v = Vector3::from(state.base.linear_velocity);
     let (s, c) = yaw.sin_cos();
     let v_yaw = [c * v[0] + s * v[1], -s * v[0] + c * v[1], v[2]];
-    let rates = base_rotation(state).inverse() * Vector3::from(state.base.angular_velocity);
+    let rates = state.base_rotation().inverse() * Vector3::from(state.base.angular_velocity);
     out[VELOCITY].copy_from_slice(&v_yaw);
     for (o, &c) in out[CONTACTS].iter_mut().zip(&state.foot_contact) {
         *o = if c { 1.0 } else { 0.0 };

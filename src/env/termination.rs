@@ -6,7 +6,6 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::observation::base_rotation;
 use crate::robot::RobotState;
 
 /// Fall rules (ETG-RL's MonitorEnv.terminate), each a value.
@@ -111,7 +110,7 @@ pub fn fall_reason(
     s: &RobotState,
     base_history: &[[f64; 3]],
 ) -> Option<EndReason> {
-    let r = base_rotation(s);
+    let r = s.base_rotation();
     let up_z = (r * nalgebra::Vector3::z())[2];
     let base = nalgebra::Vector3::from(s.base.position);
     let foot_z: [f64; 4] = std::array::from_fn(|f| {

@@ -8,9 +8,10 @@
 use super::error::{ExperimentError, Result};
 use std::path::Path;
 
-use super::config::{ExperimentConfig, Job};
+use super::config::ExperimentConfig;
+use super::job_dir::Job;
 use super::job_dir::{ARCHIVED, FINAL, POLICY};
-use super::trainer::JobState;
+use super::records::JobState;
 
 /// Copies the archived files of a job; its final policy is written in the
 /// compact form whatever form it has (`num_envs` as the job's).

@@ -20,7 +20,6 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use crate::env::observation::base_rotation;
 use crate::env::{
     EndReason, EnvConfig, GaitEnv, RewardTerms, Start, StartNoise, TrajectoryGenerator, OBS_DIM,
 };
@@ -367,7 +366,7 @@ pub fn evaluate_from(
         terms.add(&s.terms);
         obs = s.obs;
         let st = env.state();
-        let r = base_rotation(st);
+        let r = st.base_rotation();
         let rates = r.inverse() * nalgebra::Vector3::from(st.base.angular_velocity);
         let base = nalgebra::Vector3::from(st.base.position);
         let feet_body = st.foot_position.map(|p| {

@@ -7,7 +7,8 @@ use super::error::{ExperimentError, Result};
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
-use super::config::{ExperimentConfig, Job};
+use super::config::ExperimentConfig;
+use super::job_dir::Job;
 
 pub use super::job_dir::JOB_CONFIG;
 const LOCK: &str = ".lock";

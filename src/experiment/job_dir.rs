@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use super::config::{Algorithm, Job};
+use super::algorithm::Algorithm;
 use super::error::{ExperimentError, Result};
 use super::evaluation::{EvalSummary, HeldOutSummary};
 
@@ -79,6 +79,23 @@ pub struct FinalRecord {
     /// none).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub provenance: Option<crate::provenance::Provenance>,
+}
+
+/// One algorithm on one seed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Job {
+    pub algorithm: Algorithm,
+    pub seed: u64,
+}
+
+impl Job {
+    pub fn id(&self) -> String {
+        format!("{}/seed{}", self.algorithm.name(), self.seed)
+    }
+
+    pub fn dir(&self, experiment_dir: &Path) -> PathBuf {
+        JobDir::of(experiment_dir, *self).path().to_path_buf()
+    }
 }
 
 /// A job's directory.

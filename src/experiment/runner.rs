@@ -3,14 +3,16 @@
 //! beyond one machine.
 
 use super::error::{ExperimentError, Result};
+use super::stop::stop_requested;
 use std::path::Path;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 
 use indicatif::{MultiProgress, ProgressBar, ProgressStyle};
 
-use super::config::{ExperimentConfig, Job};
+use super::config::ExperimentConfig;
 use super::job_dir::FinalRecord;
+use super::job_dir::Job;
 use super::trainer::run_job;
 
 fn bar(multi: &MultiProgress, job: &Job, total: u64) -> ProgressBar {
@@ -315,26 +317,6 @@ pub fn run_jobs(
     } else {
         Err(ExperimentError::Jobs(errors))
     }
-}
-
-static STOP: std::sync::OnceLock<std::sync::Arc<std::sync::atomic::AtomicBool>> =
-    std::sync::OnceLock::new();
-
-/// Makes SIGUSR1 and SIGTERM ask the run to stop: each job then runs on to
-/// its next scheduled checkpoint, writes it and stops (the Slurm script's
-/// `--signal` comes that long before the time limit).
-pub fn stop_on_signals() -> std::io::Result<()> {
-    let flag = STOP.get_or_init(Default::default);
-    for signal in [signal_hook::consts::SIGUSR1, signal_hook::consts::SIGTERM] {
-        signal_hook::flag::register(signal, flag.clone())?;
-    }
-    Ok(())
-}
-
-/// Whether a signal asked the run to stop.
-pub fn stop_requested() -> bool {
-    STOP.get()
-        .is_some_and(|f| f.load(std::sync::atomic::Ordering::SeqCst))
 }
 
 /// Finds a job by its id (`algorithm/seedK`) or its index in `--list`.

@@ -11,18 +11,18 @@
 use super::error::{ExperimentError, Result};
 use super::events::EventWriter;
 use super::job_dir::{FinalRecord, FINAL, FINAL_TERMS, FOOTFALLS, TIMING};
+use super::records::{EsRow, EvalRow, JobState, TrainRow};
 use crate::robot::MOTORS;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Instant;
 
-use serde::{Deserialize, Serialize};
-
-use super::config::{Algorithm, ExperimentConfig, Job};
+use super::algorithm::Algorithm;
+use super::config::ExperimentConfig;
 use super::evaluation::{
-    episodes_csv, es_start, evaluate_protocol, terms_csv, trajectory_csv, EvalSummary,
-    HeldOutSummary, EPISODES_HEADER,
+    episodes_csv, es_start, evaluate_protocol, terms_csv, trajectory_csv, EPISODES_HEADER,
 };
+use super::job_dir::Job;
 use crate::env::rl_adapter::GaitVecEnv;
 use crate::env::{EndReason, TrajectoryGenerator, OBS_DIM};
 use crate::ftg::es::Es;
@@ -31,94 +31,6 @@ use crate::io::write_atomic;
 use crate::rl::storage::ExternalEpisode;
 use crate::rl::Learner;
 use crate::robot::Quadruped;
-
-/// One periodic evaluation: the held-out summary and the nominal episode.
-#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
-pub struct EvalRow {
-    pub learner_steps: u64,
-    pub es_steps: u64,
-    #[serde(default)]
-    pub held_out: HeldOutSummary,
-    /// The held-out episodes one by one (eval_episodes.csv).
-    #[serde(default)]
-    pub episodes: Vec<EvalSummary>,
-    /// The nominal start (default when the protocol skips it).
-    pub summary: EvalSummary,
-}
-
-/// One stretch of training between log points.
-#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
-pub struct TrainRow {
-    pub learner_steps: u64,
-    pub es_steps: u64,
-    pub episodes: usize,
-    pub mean_return: f64,
-    pub mean_speed: f64,
-    pub falls: usize,
-    /// Training episodes per end reason (`EndReason::ALL`).
-    #[serde(default)]
-    pub ends: std::collections::BTreeMap<String, usize>,
-}
-
-/// What a checkpoint holds besides the learner.
-#[derive(Debug, Clone, Serialize, Deserialize)]
-pub struct JobState {
-    pub boundary: u64,
-    pub es_steps: u64,
-    /// ES transitions that joined PPO updates (eeppo_reuse).
-    #[serde(default)]
-    pub es_steps_reused: u64,
-    pub next_eval: u64,
-    pub next_es: u64,
-    pub next_checkpoint: u64,
-    pub ftg: Option<Ftg>,
-    pub es: Option<Es>,
-    pub eval_rows: Vec<EvalRow>,
-    pub train_rows: Vec<TrainRow>,
-    /// One row per ES iteration (es.csv; jobs before 2026-12-16 have none).
-    #[serde(default)]
-    pub es_rows: Vec<EsRow>,
-    /// The length of the event file (`events::EVENTS`) at this checkpoint:
-    /// a resumed job cuts it back to this (jobs before 2026-12-18, and
-    /// compact final policies, have 0).
-    #[serde(default, skip_serializing_if = "is_zero")]
-    pub events_bytes: u64,
-}
-
-fn is_zero(v: &u64) -> bool {
-    *v == 0
-}
-
-/// One ES iteration as logged: what the candidates scored against the
-/// current generator, whether one was adopted, and how far the key points
-/// have moved from the prior.
-#[derive(Debug, Clone, Serialize, Deserialize)]
-pub struct EsRow {
-    pub learner_steps: u64,
-    pub iteration: usize,
-    pub current: f64,
-    pub best_sample: f64,
-    pub mean_sample: f64,
-    pub adopted: bool,
-    pub sigma: f64,
-    pub env_steps: usize,
-    /// Largest |offset| of a key point from the prior, m.
-    pub max_offset: f64,
-}
-
-impl JobState {
-    /// What a compact final policy keeps: the FTG and ES state, without
-    /// the evaluation and training rows (they are in eval*.csv, train.csv).
-    pub fn compact(&self) -> JobState {
-        JobState {
-            eval_rows: Vec::new(),
-            train_rows: Vec::new(),
-            es_rows: Vec::new(),
-            events_bytes: 0,
-            ..self.clone()
-        }
-    }
-}
 
 /// Seed of the environments after checkpoint `boundary`.
 fn boundary_seed(seed: u64, boundary: u64) -> u64 {
@@ -224,7 +136,7 @@ pub fn run_job(
         run.evaluate_phase()?;
         // Asked to stop: at the next scheduled checkpoint, so that the
         // resumed job's numbers are an uninterrupted one's.
-        if run.checkpoint_phase()? && super::runner::stop_requested() {
+        if run.checkpoint_phase()? && super::stop::stop_requested() {
             return Err(ExperimentError::Stopped(format!(
                 "{} at {} learner steps",
                 job.id(),

@@ -13,7 +13,7 @@ use plotters::prelude::*;
 use super::scene::{self, link_poses, Poses, RobotMesh, View};
 use crate::env::{GaitEnv, TrajectoryGenerator, OBS_DIM};
 use crate::experiment::config::ExperimentConfig;
-use crate::experiment::trainer::JobState;
+use crate::experiment::records::JobState;
 use crate::robot::Quadruped;
 
 pub(crate) type BoxedPolicy = Box<dyn Fn(&[f64; OBS_DIM]) -> Result<[f64; MOTORS]> + Send + Sync>;

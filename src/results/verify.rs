@@ -17,10 +17,10 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::experiment::config::{Algorithm, ExperimentConfig};
 use crate::experiment::error::{ExperimentError, Result};
 use crate::experiment::guard;
 use crate::experiment::job_dir::{FinalRecord, JobDir, FINAL};
+use crate::experiment::{Algorithm, ExperimentConfig};
 use crate::rl::checkpoint;
 
 /// What was found about one job.

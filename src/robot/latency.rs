@@ -3,7 +3,7 @@
 //! "true observation"; what a sensor reads is that record `latency` seconds
 //! ago, linearly blended between the two substeps around it.
 
-use super::spec::MOTORS;
+use super::MOTORS;
 use std::collections::VecDeque;
 
 /// One substep's record (motion_imitation's GetTrueObservation): joint

@@ -13,4 +13,9 @@ pub use pd::PdConfig;
 pub use quadruped::{
     rpy_from_quaternion, LinkDynamics, Quadruped, QuadrupedSim, RobotState, SimSetup, StartFrame,
 };
-pub use spec::{RobotSpec, LEGS, MOTORS};
+pub use spec::RobotSpec;
+
+/// Motors of a quadruped: four legs of three (abduction, hip, knee).
+pub const MOTORS: usize = 12;
+/// Legs, in the order FR, FL, RR, RL.
+pub const LEGS: usize = 4;

@@ -1,7 +1,7 @@
 //! The PD motor, applied every simulation substep as the paper's code does
 //! (pybullet's own motors disabled): tau = kp (q* - q) - kd qdot, clipped.
 
-use super::spec::MOTORS;
+use super::MOTORS;
 use serde::{Deserialize, Serialize};
 
 /// PD gains per motor (motor order FR, FL, RR, RL x abduction, hip, knee).

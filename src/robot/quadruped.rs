@@ -12,7 +12,8 @@ use super::latency::{
     pybullet_base_orientation, pybullet_body_rates, ObservationHistory, SubstepObservation,
 };
 use super::pd::PdConfig;
-use super::spec::{RobotSpec, A1_SPEC, LEGS, MOTORS};
+use super::spec::{RobotSpec, A1_SPEC};
+use super::{LEGS, MOTORS};
 use crate::sim::{
     BaseState, BodyId, EngineSettings, GroundSettings, GroundShape, ImportOptions, RobotModel,
     SimError, World,
@@ -438,6 +439,15 @@ pub struct RobotState {
     pub foot_velocity: [[f64; 3]; 4],
     /// Contact points of each model link (0 = base) with the ground.
     pub link_contacts: [i32; 32],
+}
+
+impl RobotState {
+    /// The base's orientation as a rotation (from `base.orientation`, x y z
+    /// w).
+    pub fn base_rotation(&self) -> nalgebra::UnitQuaternion<f64> {
+        let [x, y, z, w] = self.base.orientation;
+        nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(w, x, y, z))
+    }
 }
 
 /// Roll, pitch, yaw of a quaternion (x, y, z, w), as pybullet's

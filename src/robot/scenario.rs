@@ -2,7 +2,7 @@
 //! named scenarios and replay from CSV. One row per control step, 12 targets
 //! in motor order.
 
-use super::spec::MOTORS;
+use super::MOTORS;
 use std::path::Path;
 
 use rand::{Rng, SeedableRng};

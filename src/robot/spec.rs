@@ -11,10 +11,7 @@ use serde::{Deserialize, Serialize};
 use super::pd::PdConfig;
 use crate::sim::SimError;
 
-/// Motors of a quadruped: four legs of three (abduction, hip, knee).
-pub const MOTORS: usize = 12;
-/// Legs, in the order FR, FL, RR, RL.
-pub const LEGS: usize = 4;
+use super::{LEGS, MOTORS};
 
 /// The robot spec file of the A1, the default robot.
 pub const A1_SPEC: &str = "assets/a1/robot.yaml";

@@ -1,0 +1,98 @@
+//! The typed rows a job keeps as it runs: its evaluations, its training
+//! stretches and its ES iterations, and the job state a checkpoint holds
+//! besides the learner (they become eval.csv, train.csv, es.csv; the job
+//! directory's file names are job_dir.rs's).
+
+use serde::{Deserialize, Serialize};
+
+use super::evaluation::{EvalSummary, HeldOutSummary};
+use crate::ftg::es::Es;
+use crate::ftg::Ftg;
+
+/// One periodic evaluation: the held-out summary and the nominal episode.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct EvalRow {
+    pub learner_steps: u64,
+    pub es_steps: u64,
+    #[serde(default)]
+    pub held_out: HeldOutSummary,
+    /// The held-out episodes one by one (eval_episodes.csv).
+    #[serde(default)]
+    pub episodes: Vec<EvalSummary>,
+    /// The nominal start (default when the protocol skips it).
+    pub summary: EvalSummary,
+}
+
+/// One stretch of training between log points.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct TrainRow {
+    pub learner_steps: u64,
+    pub es_steps: u64,
+    pub episodes: usize,
+    pub mean_return: f64,
+    pub mean_speed: f64,
+    pub falls: usize,
+    /// Training episodes per end reason (`EndReason::ALL`).
+    #[serde(default)]
+    pub ends: std::collections::BTreeMap<String, usize>,
+}
+
+/// What a checkpoint holds besides the learner.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct JobState {
+    pub boundary: u64,
+    pub es_steps: u64,
+    /// ES transitions that joined PPO updates (eeppo_reuse).
+    #[serde(default)]
+    pub es_steps_reused: u64,
+    pub next_eval: u64,
+    pub next_es: u64,
+    pub next_checkpoint: u64,
+    pub ftg: Option<Ftg>,
+    pub es: Option<Es>,
+    pub eval_rows: Vec<EvalRow>,
+    pub train_rows: Vec<TrainRow>,
+    /// One row per ES iteration (es.csv; jobs before 2026-12-16 have none).
+    #[serde(default)]
+    pub es_rows: Vec<EsRow>,
+    /// The length of the event file (`events::EVENTS`) at this checkpoint:
+    /// a resumed job cuts it back to this (jobs before 2026-12-18, and
+    /// compact final policies, have 0).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub events_bytes: u64,
+}
+
+fn is_zero(v: &u64) -> bool {
+    *v == 0
+}
+
+/// One ES iteration as logged: what the candidates scored against the
+/// current generator, whether one was adopted, and how far the key points
+/// have moved from the prior.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct EsRow {
+    pub learner_steps: u64,
+    pub iteration: usize,
+    pub current: f64,
+    pub best_sample: f64,
+    pub mean_sample: f64,
+    pub adopted: bool,
+    pub sigma: f64,
+    pub env_steps: usize,
+    /// Largest |offset| of a key point from the prior, m.
+    pub max_offset: f64,
+}
+
+impl JobState {
+    /// What a compact final policy keeps: the FTG and ES state, without
+    /// the evaluation and training rows (they are in eval*.csv, train.csv).
+    pub fn compact(&self) -> JobState {
+        JobState {
+            eval_rows: Vec::new(),
+            train_rows: Vec::new(),
+            es_rows: Vec::new(),
+            events_bytes: 0,
+            ..self.clone()
+        }
+    }
+}
