@@ -166,6 +166,18 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// Writes a finished job's policy as a NumPy archive (.npz) that acts
+    /// without gaitlab: the actor, the observation normaliser, the
+    /// generator and the leg geometry, the pose and residual bound, and 64
+    /// steps of an episode with gaitlab's own actions to check a reader
+    /// against (python/policy.py is the reference reader).
+    Export {
+        /// A job directory: RUN_DIR/ALG/seedK.
+        job: PathBuf,
+        /// Output file [default: JOB/policy.npz].
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// Evaluates a stored final policy (and its FTG) on held-out starts of
     /// your choosing: writes the per-episode records (episodes.csv) and a
     /// summary (summary.json), and prints the summary as one JSON line.
@@ -444,6 +456,9 @@ fn main() -> ExitCode {
             out,
         } => gaitlab::results::render::evaluate_job(&job, starts, seed, out.as_deref())
             .map(|line| println!("{line}"))
+            .map_err(String::from),
+        Command::Export { job, out } => gaitlab::results::export::export_job(&job, out.as_deref())
+            .map(|f| println!("wrote {}", f.display()))
             .map_err(String::from),
         Command::Verify { dir } => match gaitlab::results::verify::verify_tree(&dir) {
             Ok(report) => {

@@ -12,7 +12,9 @@
 //!   files against each job's `job_config.json`).
 
 pub mod es_phases;
+pub mod export;
 pub mod footfalls;
+pub mod npz;
 pub mod render;
 pub mod report;
 pub mod rescore;

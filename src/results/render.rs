@@ -74,7 +74,7 @@ pub fn load_policy(ckpt: &Path, num_envs: usize) -> Result<(BoxedPolicy, serde_j
 
 /// The experiment file and final checkpoint of a job directory (or of a
 /// checkpoint in one: `final_policy`, or an unfinished job's `checkpoint`).
-fn job_files(path: &Path) -> Result<(PathBuf, ExperimentConfig)> {
+pub(crate) fn job_files(path: &Path) -> Result<(PathBuf, ExperimentConfig)> {
     if !path.is_dir() {
         return Err(ExperimentError::Invalid(format!(
             "{}: not a job directory (RUN_DIR/ALG/seedK) or checkpoint",

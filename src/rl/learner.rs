@@ -11,6 +11,7 @@ use rand_chacha::ChaCha8Rng;
 use serde::{de::DeserializeOwned, Serialize};
 
 use super::checkpoint;
+use super::export::PolicyExport;
 use super::storage::ExternalEpisode;
 use super::vec_env::VecEnvironment;
 use super::{RlError, R};
@@ -48,6 +49,11 @@ pub trait Learner: Send + Sync {
     /// Writes what acting needs and nothing more (no optimiser moments, no
     /// replay buffer): the compact final policy a results page keeps.
     fn save_policy(&self, dir: &Path, extra: serde_json::Value) -> R<()>;
+
+    /// The deterministic policy as plain arrays (`gaitlab export`).
+    fn export(&self) -> R<PolicyExport> {
+        Err(self.unsupported("exporting its policy"))
+    }
 
     #[doc(hidden)]
     fn unsupported(&self, what: &str) -> RlError {

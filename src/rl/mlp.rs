@@ -343,6 +343,22 @@ impl Mlp {
         }
     }
 
+    /// Each layer's weight (outputs x inputs) and bias, from this
+    /// network's span of parameters (`&set.data[net.span()]`).
+    pub fn layer_arrays(&self, params: &[f32]) -> Vec<(Array, Array)> {
+        self.layers
+            .iter()
+            .map(|l| {
+                let w = &params[l.weight..l.weight + l.outputs * l.inputs];
+                let b = &params[l.bias..l.bias + l.outputs];
+                (
+                    Array::new(&[l.outputs, l.inputs], w),
+                    Array::new(&[l.outputs], b),
+                )
+            })
+            .collect()
+    }
+
     /// This network's parameters within its set's flat buffer.
     pub fn span(&self) -> Range<usize> {
         self.span.clone()

@@ -4,6 +4,7 @@
 //! prove them on.
 
 pub mod checkpoint;
+pub mod export;
 pub mod gae;
 pub mod kernels;
 pub mod learner;

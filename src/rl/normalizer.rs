@@ -3,6 +3,10 @@
 
 use serde::{Deserialize, Serialize};
 
+/// The variance floor inside the normaliser's square root (gym's
+/// NormalizeObservation: 1e-8).
+pub const VAR_EPS: f64 = 1e-8;
+
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RunningStats {
     pub mean: Vec<f64>,
@@ -48,7 +52,7 @@ impl RunningStats {
         let dim = self.mean.len();
         for (k, x) in rows.iter_mut().enumerate() {
             let j = k % dim;
-            let z = (*x as f64 - self.mean[j]) / (self.var[j] + 1e-8).sqrt();
+            let z = (*x as f64 - self.mean[j]) / (self.var[j] + VAR_EPS).sqrt();
             *x = z.clamp(-clip, clip) as f32;
         }
     }

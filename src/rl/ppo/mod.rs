@@ -21,6 +21,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
+use super::export::{Normalizer, PolicyExport};
 use super::learner::{mlp_params, read_section, section_as, Learner, Registration};
 use super::mlp::{Mlp, ParamSet, Tape};
 use super::nn::rand_distr_normal;
@@ -71,6 +72,23 @@ impl Learner for Ppo {
     }
     fn save_policy(&self, dir: &Path, extra: serde_json::Value) -> R<()> {
         Ppo::save_policy(self, dir, extra)
+    }
+    fn export(&self) -> R<PolicyExport> {
+        let normalizer = self.config.normalize_obs.then(|| Normalizer {
+            mean: self.progress.obs_stats.mean.clone(),
+            var: self.progress.obs_stats.var.clone(),
+            clip: self.config.obs_clip,
+        });
+        Ok(PolicyExport {
+            learner: "ppo",
+            normalizer,
+            layers: self
+                .actor
+                .layer_arrays(&self.params.data[self.actor.span()]),
+            activation: self.config.activation,
+            squash: false,
+            action_dim: self.action_dim,
+        })
     }
 }
 

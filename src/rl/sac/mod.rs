@@ -18,6 +18,7 @@ use std::path::Path;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
+use super::export::PolicyExport;
 use super::learner::{mlp_params, read_section, section_as, Learner, Registration};
 use super::mlp::{Mlp, ParamSet, Tape};
 use super::nn::rand_distr_normal;
@@ -59,6 +60,18 @@ impl Learner for Sac {
     }
     fn save_policy(&self, dir: &Path, extra: serde_json::Value) -> R<()> {
         Sac::save_policy(self, dir, extra)
+    }
+    fn export(&self) -> R<PolicyExport> {
+        Ok(PolicyExport {
+            learner: "sac",
+            normalizer: None,
+            layers: self
+                .actor
+                .layer_arrays(&self.actor_params.data[self.actor.span()]),
+            activation: self.config.activation,
+            squash: true,
+            action_dim: self.action_dim,
+        })
     }
 }
 

@@ -1,0 +1,56 @@
+//! `gaitlab export` and its reference reader: python/policy.py (numpy
+//! only) computes from the archive the actions and joint targets gaitlab
+//! computes, on committed policies of both learners with the generator.
+
+use std::path::Path;
+use std::process::Command;
+
+const ROOT: &str = env!("CARGO_MANIFEST_DIR");
+
+/// Exports `job` (under docs/results) and runs the reader's check over the
+/// archive's recorded episode; returns its JSON line.
+fn exported_and_checked(job: &str) -> serde_json::Value {
+    let dir = std::env::temp_dir().join(format!("gaitlab-export-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join(format!("{}.npz", job.replace('/', "_")));
+    let run = Command::new(env!("CARGO_BIN_EXE_gaitlab"))
+        .current_dir(ROOT)
+        .args(["export", &format!("docs/results/{job}"), "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let check = Command::new("python3")
+        .arg(Path::new(ROOT).join("python/policy.py"))
+        .arg(&out)
+        .output()
+        .expect("python3 with numpy (.ci/setup installs it)");
+    assert!(
+        check.status.success(),
+        "{}",
+        String::from_utf8_lossy(&check.stderr)
+    );
+    let _ = std::fs::remove_file(&out);
+    serde_json::from_slice(&check.stdout).unwrap()
+}
+
+#[test]
+fn the_numpy_reader_acts_as_gaitlab_does_on_committed_policies() {
+    // The long EEPPO (PPO, normalised observations, the generator) and a
+    // SAC-ETG seed (SAC's squashed mean, the generator). The networks run
+    // in float32 in both, summed in different orders: their actions agree
+    // to float32 rounding; the generator and the IK are float64, the same
+    // operations: they agree to the last bits.
+    for job in ["sweep_long/eeppo/seed1", "sweep/sac_etg/seed1"] {
+        let c = exported_and_checked(job);
+        assert_eq!(c["steps"], 64, "{job}: {c}");
+        let dev = |k: &str| c[k].as_f64().unwrap();
+        assert!(dev("max_action_deviation") < 1e-6, "{job}: {c}");
+        assert!(dev("max_target_deviation_rad") < 1e-6, "{job}: {c}");
+        assert!(dev("max_generator_deviation_rad") < 1e-12, "{job}: {c}");
+    }
+}
