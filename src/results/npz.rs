@@ -161,8 +161,9 @@ mod tests {
         assert!(header.starts_with("{'descr': '<f4', 'fortran_order': False, 'shape': (2, 3), }"));
         assert_eq!(a.len(), 10 + len + 24);
         let s = npy(&[], &Data::F64(vec![1.5]));
-        assert!(std::str::from_utf8(&s[10..])
-            .unwrap()
-            .contains("'shape': (), "));
+        let len = u16::from_le_bytes([s[8], s[9]]) as usize;
+        let header = std::str::from_utf8(&s[10..10 + len]).unwrap();
+        assert!(header.contains("'shape': (), "), "{header}");
+        assert_eq!(&s[10 + len..], 1.5f64.to_le_bytes());
     }
 }
