@@ -170,7 +170,7 @@ enum Command {
     /// without gaitlab: the actor, the observation normaliser, the
     /// generator and the leg geometry, the pose and residual bound, and 64
     /// steps of an episode with gaitlab's own actions to check a reader
-    /// against (python/policy.py is the reference reader).
+    /// against (python/gaitlab/policy.py is the reference reader).
     Export {
         /// A job directory: RUN_DIR/ALG/seedK.
         job: PathBuf,

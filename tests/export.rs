@@ -1,4 +1,4 @@
-//! `gaitlab export` and its reference reader: python/policy.py (numpy
+//! `gaitlab export` and its reference reader: python/gaitlab/policy.py (numpy
 //! only) computes from the archive the actions and joint targets gaitlab
 //! computes, on committed policies of both learners with the generator.
 
@@ -25,7 +25,7 @@ fn exported_and_checked(job: &str) -> serde_json::Value {
         String::from_utf8_lossy(&run.stderr)
     );
     let check = Command::new("python3")
-        .arg(Path::new(ROOT).join("python/policy.py"))
+        .arg(Path::new(ROOT).join("python/gaitlab/policy.py"))
         .arg(&out)
         .output()
         .expect("python3 with numpy (.ci/setup installs it)");

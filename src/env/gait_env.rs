@@ -117,6 +117,12 @@ impl GaitEnv {
         Self::new(config, Arc::new(a1), seed, 0)
     }
 
+    /// Restarts the environment's own stream (the training starts' draws)
+    /// from `seed`, as `new` seeds it (gymnasium's `reset(seed=...)`).
+    pub fn reseed(&mut self, seed: u64) {
+        self.rng = ChaCha8Rng::seed_from_u64(seed);
+    }
+
     pub fn set_generator(&mut self, generator: Option<Arc<dyn TrajectoryGenerator>>) {
         self.generator = generator;
     }

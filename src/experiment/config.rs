@@ -324,13 +324,28 @@ fn refuse_learner_budgets(value: &serde_yaml_ng::Value) -> Result<()> {
 impl ExperimentConfig {
     pub fn from_file(path: &Path) -> Result<Self> {
         let text = crate::io::read_yaml(path, "experiment file")?;
+        Self::from_text(&text, path)
+    }
+
+    /// An experiment from YAML text (the Python package's `make`); `path`
+    /// names it in errors.
+    pub fn from_text(text: &str, path: &Path) -> Result<Self> {
+        if text.len() as u64 > crate::io::MAX_YAML_BYTES {
+            return Err(ExperimentError::file(
+                "experiment file",
+                path,
+                format!("more than {} bytes", crate::io::MAX_YAML_BYTES),
+            ));
+        }
+        crate::io::check_yaml_depth(text)
+            .map_err(|e| ExperimentError::file("experiment file", path, e))?;
         // The file as written, for what the typed config cannot tell:
         // which keys it sets.
-        let written: serde_yaml_ng::Value = serde_yaml_ng::from_str(&text)
+        let written: serde_yaml_ng::Value = serde_yaml_ng::from_str(text)
             .map_err(|e| ExperimentError::file("experiment file", path, e))?;
         refuse_learner_budgets(&written)
             .map_err(|e| ExperimentError::file("experiment file", path, e))?;
-        let mut cfg: Self = serde_yaml_ng::from_str(&text)
+        let mut cfg: Self = serde_yaml_ng::from_str(text)
             .map_err(|e| ExperimentError::file("experiment file", path, e))?;
         cfg.fill_from_robot(&written)
             .map_err(|e| ExperimentError::file("experiment file", path, e))?;

@@ -1,5 +1,5 @@
 //! `gaitlab export`: a finished job's policy as a NumPy archive that runs
-//! without gaitlab (python/policy.py is its reference reader): the actor's
+//! without gaitlab (python/gaitlab/policy.py is its reference reader): the actor's
 //! layers, the observation normaliser, the generator's parameters and the
 //! leg geometry its inverse kinematics needs, the standing pose, the
 //! residual bound, and a stretch of one episode with gaitlab's own actions
@@ -24,11 +24,12 @@ pub const FORMAT_VERSION: u32 = 1;
 /// Writes the policy of the job at `path` (RUN_DIR/ALG/seedK) to `out`
 /// (default JOB/policy.npz); returns where.
 pub fn export_job(path: &Path, out: Option<&Path>) -> Result<PathBuf> {
-    let (ckpt, cfg) = super::render::job_files(path)?;
-    let robot = std::sync::Arc::new(Quadruped::load(&cfg.env.sim).map_err(|e| e.to_string())?);
-    let (learner, extra) = crate::rl::learner::load(&ckpt, cfg.num_envs)?;
-    let state: JobState = serde_json::from_value(extra)
-        .map_err(|e| ExperimentError::file("checkpoint", &ckpt, format!("job state: {e}")))?;
+    let StoredWorld {
+        cfg,
+        robot,
+        learner,
+        state,
+    } = stored_world(path)?;
     let policy = learner.export()?;
     let mut npz = Npz::default();
     for (i, (w, b)) in policy.layers.iter().enumerate() {
@@ -77,6 +78,32 @@ pub fn export_job(path: &Path, out: Option<&Path>) -> Result<PathBuf> {
     Ok(out)
 }
 
+/// A finished job's world as it trained in it: its experiment, its robot,
+/// its final policy and the job state saved with it (its generator:
+/// `state.ftg`, the ES's last for an ES arm).
+pub struct StoredWorld {
+    pub cfg: crate::experiment::ExperimentConfig,
+    pub robot: std::sync::Arc<Quadruped>,
+    pub learner: Box<dyn crate::rl::Learner>,
+    pub state: JobState,
+}
+
+/// The world of the job at `path` (RUN_DIR/ALG/seedK), checked as
+/// `evaluate` checks it (settings, robot files, manifests).
+pub fn stored_world(path: &Path) -> Result<StoredWorld> {
+    let (ckpt, cfg) = super::render::job_files(path)?;
+    let robot = std::sync::Arc::new(Quadruped::load(&cfg.env.sim).map_err(|e| e.to_string())?);
+    let (learner, extra) = crate::rl::learner::load(&ckpt, cfg.num_envs)?;
+    let state: JobState = serde_json::from_value(extra)
+        .map_err(|e| ExperimentError::file("checkpoint", &ckpt, format!("job state: {e}")))?;
+    Ok(StoredWorld {
+        cfg,
+        robot,
+        learner,
+        state,
+    })
+}
+
 /// The generator: its fitted weights and bias, its RBF centres, the CPG's
 /// parameters, the nominal feet, and each leg's geometry for the IK.
 fn write_ftg(npz: &mut Npz, ftg: &Ftg, robot: &Quadruped) -> Result<()> {
@@ -84,7 +111,7 @@ fn write_ftg(npz: &mut Npz, ftg: &Ftg, robot: &Quadruped) -> Result<()> {
     if c.oscillator != Oscillator::Sine {
         return Err(ExperimentError::Invalid(
             "export: the job's generator runs the SO(2) oscillator; the archive's reader \
-             (python/policy.py) computes the sine CPG only"
+             (python/gaitlab/policy.py) computes the sine CPG only"
                 .into(),
         ));
     }
@@ -125,8 +152,9 @@ fn write_ftg(npz: &mut Npz, ftg: &Ftg, robot: &Quadruped) -> Result<()> {
 }
 
 /// The first `CHECK_STEPS` control steps of an episode from the
-/// environment's own start: each observation, its time, gaitlab's action
-/// and the joint targets it gives.
+/// environment's own start (`GaitEnv::new(.., seed 0, ..)`, then `reset`):
+/// each observation, its time, gaitlab's action, the joint targets it gives
+/// and the step's reward.
 fn write_check(
     npz: &mut Npz,
     env_cfg: &crate::env::EnvConfig,
@@ -142,7 +170,7 @@ fn write_check(
             .map(|f| std::sync::Arc::new(f) as std::sync::Arc<dyn crate::env::TrajectoryGenerator>),
     );
     let mut obs = env.reset().map_err(|e| e.to_string())?;
-    let (mut o, mut t, mut a, mut q) = (vec![], vec![], vec![], vec![]);
+    let (mut o, mut t, mut a, mut q, mut r) = (vec![], vec![], vec![], vec![], vec![]);
     for k in 0..CHECK_STEPS {
         let action = crate::experiment::trainer::act(learner, &obs)?;
         o.extend(obs);
@@ -150,6 +178,7 @@ fn write_check(
         a.extend(action);
         q.extend(env.targets(&action));
         let s = env.step(&action).map_err(|e| e.to_string())?;
+        r.push(s.reward);
         obs = s.obs;
         if s.terminated || s.truncated {
             break;
@@ -160,5 +189,6 @@ fn write_check(
     npz.f64("check.t", &[n], t);
     npz.f64("check.action", &[n, MOTORS], a);
     npz.f64("check.targets", &[n, MOTORS], q);
+    npz.f64("check.reward", &[n], r);
     Ok(())
 }

@@ -1,5 +1,5 @@
 //! A learner's deterministic policy as plain arrays, for use outside
-//! gaitlab (`gaitlab export`; python/policy.py reads them):
+//! gaitlab (`gaitlab export`; python/gaitlab/policy.py reads them):
 //!
 //! z = clip((x - mean) / sqrt(var + 1e-8), -clip, clip) (f64, from the f32
 //! observation; no normaliser: z = x), then the MLP in f32 (hidden layers
