@@ -165,6 +165,10 @@ enum Command {
         checkpoint: PathBuf,
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Also the episode as walk.mp4, every control step a frame (needs
+        /// ffmpeg).
+        #[arg(long)]
+        mp4: bool,
     },
     /// Writes a finished job's policy as a NumPy archive (.npz) that acts
     /// without gaitlab: the actor, the observation normaliser, the
@@ -440,15 +444,17 @@ fn main() -> ExitCode {
         Command::Report { dir, out } => gaitlab::results::report::write(&dir, out.as_deref())
             .map(|f| println!("wrote {}", f.display()))
             .map_err(String::from),
-        Command::Render { checkpoint, out } => {
-            gaitlab::results::render::render(&checkpoint, out.as_deref())
-                .map(|files| {
-                    for f in files {
-                        println!("wrote {}", f.display());
-                    }
-                })
-                .map_err(String::from)
-        }
+        Command::Render {
+            checkpoint,
+            out,
+            mp4,
+        } => gaitlab::results::render::render_with(&checkpoint, out.as_deref(), mp4)
+            .map(|files| {
+                for f in files {
+                    println!("wrote {}", f.display());
+                }
+            })
+            .map_err(String::from),
         Command::Evaluate {
             job,
             starts,

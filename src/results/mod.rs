@@ -23,5 +23,6 @@ pub mod sensitivity;
 pub mod stats;
 pub mod tables;
 pub mod verify;
+pub mod video;
 
 pub use rescore::{rescore_run, Rescored};

@@ -18,17 +18,22 @@ use crate::robot::Quadruped;
 
 pub(crate) type BoxedPolicy = Box<dyn Fn(&[f64; OBS_DIM]) -> Result<[f64; MOTORS]> + Send + Sync>;
 
-/// Records the link poses of every control step of one episode (from the
-/// environment's first start, as `final_trajectory.csv`).
+/// Records the link poses of every control step of one episode: from the
+/// environment's first start (as `final_trajectory.csv`), or from `start`.
 fn record(
     env_cfg: &crate::env::EnvConfig,
     a1: &Arc<Quadruped>,
     ftg: Option<Arc<dyn TrajectoryGenerator>>,
     policy: crate::experiment::evaluation::EvalPolicy,
+    start: Option<&crate::env::Start>,
 ) -> Result<Vec<Poses>> {
     let mut env = GaitEnv::new(env_cfg.clone(), a1.clone(), 0, 0).map_err(|e| e.to_string())?;
     env.set_generator(ftg);
-    let mut obs = env.reset().map_err(|e| e.to_string())?;
+    let mut obs = match start {
+        Some(s) => env.reset_from(s),
+        None => env.reset(),
+    }
+    .map_err(|e| e.to_string())?;
     let mut frames = Vec::new();
     for _ in 0..env_cfg.episode_steps {
         let s = env.step(&policy(&obs)?).map_err(|e| e.to_string())?;
@@ -297,11 +302,23 @@ impl RenderStamp {
 /// frame and snapshot names the arm, the seed and the time, and
 /// `render.json` records which job and policy were drawn.
 pub fn render(path: &Path, out: Option<&Path>) -> Result<Vec<PathBuf>> {
+    render_with(path, out, false)
+}
+
+/// `render`, and with `mp4` the episode as `walk.mp4` too
+/// (`gaitlab render --mp4`; `video.rs`).
+pub fn render_with(path: &Path, out: Option<&Path>, mp4: bool) -> Result<Vec<PathBuf>> {
     crate::plot::register_fonts();
     let job = StoredJob::load(path)?;
     let job_dir = job.dir();
     let stamp = RenderStamp::of_job(&job_dir, &job.ckpt)?;
-    let frames = record(&job.cfg.env, &job.a1, job.ftg.clone(), job.policy.as_ref())?;
+    let frames = record(
+        &job.cfg.env,
+        &job.a1,
+        job.ftg.clone(),
+        job.policy.as_ref(),
+        None,
+    )?;
     let out_dir = out
         .map(Path::to_path_buf)
         .unwrap_or_else(|| job_dir.join("render"));
@@ -359,7 +376,35 @@ pub fn render(path: &Path, out: Option<&Path>) -> Result<Vec<PathBuf>> {
     let json = serde_json::to_string_pretty(&stamp).map_err(ExperimentError::internal)?;
     crate::io::write_atomic(&stamp_path, json.as_bytes())
         .map_err(|e| ExperimentError::at(&stamp_path, e))?;
-    Ok(vec![gif, snap])
+    let mut written = vec![gif, snap];
+    if mp4 {
+        // The evaluation's first held-out start, which no training or
+        // selection saw.
+        let protocol = &job.cfg.evaluation;
+        let start =
+            crate::experiment::evaluation::held_out_starts(&protocol.start, 1, protocol.seed)[0];
+        let frames = record(
+            &job.cfg.env,
+            &job.a1,
+            job.ftg.clone(),
+            job.policy.as_ref(),
+            Some(&start),
+        )?;
+        let camera_at = |k: usize| (follow(&frames[k]), heading(&frames, k, 20));
+        let episode = super::video::Episode {
+            frames: &frames,
+            mesh: &mesh,
+            scale,
+            dt,
+            label: format!("{}, held-out start 1", stamp.label()),
+            camera_at: &camera_at,
+        };
+        written.push(super::video::write_mp4(
+            &out_dir.join("walk.mp4"),
+            &episode,
+        )?);
+    }
+    Ok(written)
 }
 
 /// How far the cameras stand back: the robot's hip span plus leg length
