@@ -10,12 +10,19 @@ const ROOT: &str = env!("CARGO_MANIFEST_DIR");
 fn probe(mp4: &Path) -> serde_json::Value {
     let out = Command::new("ffprobe")
         .args(["-v", "error", "-count_frames", "-select_streams", "v:0"])
-        .args(["-show_entries", "stream=codec_name,width,height,r_frame_rate,nb_read_frames"])
+        .args([
+            "-show_entries",
+            "stream=codec_name,width,height,r_frame_rate,nb_read_frames",
+        ])
         .args(["-of", "json"])
         .arg(mp4)
         .output()
         .expect("ffprobe (.ci/setup installs ffmpeg)");
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     v["streams"][0].clone()
 }
@@ -25,7 +32,8 @@ fn the_mp4_is_the_held_out_episode_frame_by_frame_and_captioned() {
     // sweep's EEPPO seed 9 falls (tilt) after 183 steps from its first
     // held-out start (final_episodes.csv, start 0): 183 frames.
     let job = "docs/results/sweep/eeppo/seed9";
-    let episodes = std::fs::read_to_string(Path::new(ROOT).join(job).join("final_episodes.csv")).unwrap();
+    let episodes =
+        std::fs::read_to_string(Path::new(ROOT).join(job).join("final_episodes.csv")).unwrap();
     let first: Vec<&str> = episodes.lines().nth(1).unwrap().split(',').collect();
     let length: u64 = first[2].parse().unwrap();
     assert_eq!((length, first[3]), (183, "tilt"));
@@ -36,14 +44,26 @@ fn the_mp4_is_the_held_out_episode_frame_by_frame_and_captioned() {
         .arg(&d)
         .output()
         .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let mp4 = d.join("walk.mp4");
     let s = probe(&mp4);
     assert_eq!(s["codec_name"], "h264", "{s}");
-    assert_eq!((s["width"].as_u64(), s["height"].as_u64()), (Some(640), Some(360)), "{s}");
+    assert_eq!(
+        (s["width"].as_u64(), s["height"].as_u64()),
+        (Some(640), Some(360)),
+        "{s}"
+    );
     // 1 / 0.026 s = 500/13 frames per second.
     assert_eq!(s["r_frame_rate"], "500/13", "{s}");
-    assert_eq!(s["nb_read_frames"].as_str().and_then(|n| n.parse().ok()), Some(length), "{s}");
+    assert_eq!(
+        s["nb_read_frames"].as_str().and_then(|n| n.parse().ok()),
+        Some(length),
+        "{s}"
+    );
     // A decoded frame: the caption (dark text, top left) and the robot
     // (its orange trunk) are drawn.
     let png = d.join("frame.png");
