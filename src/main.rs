@@ -20,6 +20,13 @@ struct Cli {
     command: Command,
 }
 
+/// `gaitlab export --format`.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+enum ExportFormat {
+    Npz,
+    Onnx,
+}
+
 #[derive(Clone, Copy, Debug, ValueEnum)]
 enum Scenario {
     /// Hold the default pose from the default start height.
@@ -178,7 +185,11 @@ enum Command {
     Export {
         /// A job directory: RUN_DIR/ALG/seedK.
         job: PathBuf,
-        /// Output file [default: JOB/policy.npz].
+        /// npz: everything, generator included; onnx: the network alone,
+        /// raw observation to action.
+        #[arg(long, value_enum, default_value_t = ExportFormat::Npz)]
+        format: ExportFormat,
+        /// Output file [default: JOB/policy.npz or JOB/policy.onnx].
         #[arg(long)]
         out: Option<PathBuf>,
     },
@@ -463,9 +474,15 @@ fn main() -> ExitCode {
         } => gaitlab::results::render::evaluate_job(&job, starts, seed, out.as_deref())
             .map(|line| println!("{line}"))
             .map_err(String::from),
-        Command::Export { job, out } => gaitlab::results::export::export_job(&job, out.as_deref())
-            .map(|f| println!("wrote {}", f.display()))
-            .map_err(String::from),
+        Command::Export { job, format, out } => {
+            let format = match format {
+                ExportFormat::Npz => gaitlab::results::export::Format::Npz,
+                ExportFormat::Onnx => gaitlab::results::export::Format::Onnx,
+            };
+            gaitlab::results::export::export_job(&job, out.as_deref(), format)
+                .map(|f| println!("wrote {}", f.display()))
+                .map_err(String::from)
+        }
         Command::Verify { dir } => match gaitlab::results::verify::verify_tree(&dir) {
             Ok(report) => {
                 print!("{}", report.text());

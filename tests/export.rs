@@ -1,6 +1,7 @@
-//! `gaitlab export` and its reference reader: python/gaitlab/policy.py (numpy
-//! only) computes from the archive the actions and joint targets gaitlab
-//! computes, on committed policies of both learners with the generator.
+//! `gaitlab export` and its readers: python/gaitlab/policy.py (numpy only)
+//! computes from the archive the actions and joint targets gaitlab
+//! computes, on committed policies of both learners with the generator;
+//! onnxruntime runs the ONNX model to gaitlab's actions.
 
 use std::path::Path;
 use std::process::Command;
@@ -53,4 +54,55 @@ fn the_numpy_reader_acts_as_gaitlab_does_on_committed_policies() {
         assert!(dev("max_target_deviation_rad") < 1e-6, "{job}: {c}");
         assert!(dev("max_generator_deviation_rad") < 1e-12, "{job}: {c}");
     }
+}
+
+#[test]
+fn onnxruntime_runs_the_onnx_model_to_gaitlabs_actions() {
+    // PPO's (normaliser in double, three float layers) and SAC's (no
+    // normaliser, the mean sliced from the output and squashed).
+    let dir = std::env::temp_dir().join(format!("gaitlab-onnx-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    for job in ["sweep_long/eeppo/seed1", "sweep_long/sac/seed1"] {
+        let name = job.replace('/', "_");
+        let (onnx, npz) = (
+            dir.join(format!("{name}.onnx")),
+            dir.join(format!("{name}.npz")),
+        );
+        for (format, out) in [("onnx", &onnx), ("npz", &npz)] {
+            let run = Command::new(env!("CARGO_BIN_EXE_gaitlab"))
+                .current_dir(ROOT)
+                .args([
+                    "export",
+                    &format!("docs/results/{job}"),
+                    "--format",
+                    format,
+                    "--out",
+                ])
+                .arg(out)
+                .output()
+                .unwrap();
+            assert!(
+                run.status.success(),
+                "{}",
+                String::from_utf8_lossy(&run.stderr)
+            );
+        }
+        let check = Command::new("python3")
+            .arg(Path::new(ROOT).join("python/tests/check_onnx.py"))
+            .args([&onnx, &npz])
+            .output()
+            .expect("python3 with onnxruntime (.ci/setup installs it)");
+        assert!(
+            check.status.success(),
+            "{}",
+            String::from_utf8_lossy(&check.stderr)
+        );
+        let c: serde_json::Value = serde_json::from_slice(&check.stdout).unwrap();
+        assert_eq!(c["steps"], 64, "{job}: {c}");
+        assert!(
+            c["max_action_deviation"].as_f64().unwrap() < 1e-6,
+            "{job}: {c}"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
 }

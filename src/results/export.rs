@@ -21,9 +21,28 @@ pub const CHECK_STEPS: usize = 64;
 /// The archive's layout version (`meta.json`'s `version`).
 pub const FORMAT_VERSION: u32 = 1;
 
+/// What `gaitlab export` writes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Format {
+    /// Everything the policy needs, generator included
+    /// (python/gaitlab/policy.py reads it).
+    Npz,
+    /// The network alone, raw observation to action (`onnx.rs`).
+    Onnx,
+}
+
+impl Format {
+    fn extension(self) -> &'static str {
+        match self {
+            Format::Npz => "npz",
+            Format::Onnx => "onnx",
+        }
+    }
+}
+
 /// Writes the policy of the job at `path` (RUN_DIR/ALG/seedK) to `out`
-/// (default JOB/policy.npz); returns where.
-pub fn export_job(path: &Path, out: Option<&Path>) -> Result<PathBuf> {
+/// (default JOB/policy.npz or JOB/policy.onnx); returns where.
+pub fn export_job(path: &Path, out: Option<&Path>, format: Format) -> Result<PathBuf> {
     let StoredWorld {
         cfg,
         robot,
@@ -31,6 +50,14 @@ pub fn export_job(path: &Path, out: Option<&Path>) -> Result<PathBuf> {
         state,
     } = stored_world(path)?;
     let policy = learner.export()?;
+    let out = out
+        .map(Path::to_path_buf)
+        .unwrap_or_else(|| path.join(format!("policy.{}", format.extension())));
+    if format == Format::Onnx {
+        let bytes = super::onnx::model(&policy, OBS_DIM);
+        crate::io::write_user_path(&out, &bytes).map_err(|e| ExperimentError::at(&out, e))?;
+        return Ok(out);
+    }
     let mut npz = Npz::default();
     for (i, (w, b)) in policy.layers.iter().enumerate() {
         npz.f32(&format!("actor.{i}.weight"), &w.shape, w.data.clone());
@@ -71,9 +98,6 @@ pub fn export_job(path: &Path, out: Option<&Path>) -> Result<PathBuf> {
         serde_json::to_vec_pretty(&meta).map_err(ExperimentError::internal)?,
     );
     write_check(&mut npz, &cfg.env, &robot, &state, learner.as_ref())?;
-    let out = out
-        .map(Path::to_path_buf)
-        .unwrap_or_else(|| path.join("policy.npz"));
     crate::io::write_user_path(&out, &npz.finish()).map_err(|e| ExperimentError::at(&out, e))?;
     Ok(out)
 }

@@ -15,6 +15,7 @@ pub mod es_phases;
 pub mod export;
 pub mod footfalls;
 pub mod npz;
+pub mod onnx;
 pub mod render;
 pub mod report;
 pub mod rescore;
