@@ -11,7 +11,12 @@
 //! | 37..49 | FTG joint offsets (rad)                   | (x - m) / s, ETG's |
 //!
 //! The FTG slice uses ETG-RL's own mean and std of its trajectory signal
-//! (MetaGym ObservationWrapper.ETG_mean / ETG_std).
+//! (MetaGym ObservationWrapper.ETG_mean / ETG_std). Those statistics are
+//! the A1's: measured on the A1 with ETG-RL's generator. Any robot's ETG
+//! observation uses them as they are (the Aliengo's included), so the
+//! etg-normalised FTG slice of another robot is scaled by the A1's signal,
+//! not centred on its own; the raw observation (`Normalization::Raw`) has
+//! no such constant.
 
 use crate::robot::MOTORS;
 use nalgebra::Vector3;
@@ -28,6 +33,8 @@ pub const JOINT_ANGLES: std::ops::Range<usize> = 13..25;
 pub const JOINT_VELOCITIES: std::ops::Range<usize> = 25..37;
 pub const FTG_SIGNAL: std::ops::Range<usize> = 37..49;
 
+/// The A1's ETG trajectory signal, mean per motor (MetaGym
+/// ObservationWrapper.ETG_mean, measured on the A1).
 const ETG_FTG_MEAN: [f64; MOTORS] = [
     2.1505982e-02,
     3.6674485e-02,
@@ -42,6 +49,8 @@ const ETG_FTG_MEAN: [f64; MOTORS] = [
     1.1628972e-02,
     -3.2163858e-02,
 ];
+/// The A1's ETG trajectory signal, standard deviation per motor
+/// (MetaGym ObservationWrapper.ETG_std, measured on the A1).
 const ETG_FTG_STD: [f64; MOTORS] = [
     4.5967497e-02,
     2.0340437e-01,
