@@ -1,4 +1,4 @@
-//! `GaitEnv`: the paper's MDP on one A1 world (sec. 1.2-1.3, 2.1).
+//! `GaitEnv`: the paper's MDP on one quadruped's world (the A1's in the paper; sec. 1.2-1.3, 2.1).
 
 use crate::robot::MOTORS;
 use std::sync::Arc;

@@ -1,6 +1,6 @@
 //! The foot trajectory generator (paper sec. 1.4, eq. 9-12): a CPG drives an
 //! RBF layer whose linear read-out is a foot-position offset; a diagonal trot
-//! (FR and RL at phase t, FL and RR half a period later) through the A1's leg
+//! (FR and RL at phase t, FL and RR half a period later) through the robot's leg
 //! inverse kinematics gives the 12-D joint-offset signal.
 
 pub mod es;

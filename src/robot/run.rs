@@ -1,4 +1,4 @@
-//! Running a drive on an A1 world and recording one state per control step.
+//! Running a drive on a quadruped's world and recording one state per control step.
 
 use std::fmt::Write as _;
 use std::path::Path;
