@@ -3,6 +3,8 @@
 
 #![allow(dead_code)]
 
+pub mod experiment;
+
 use std::path::{Path, PathBuf};
 
 use rand::{Rng, SeedableRng};

@@ -1,0 +1,48 @@
+//! The experiment tests' fixtures: the binary, a scratch directory, a tiny
+//! experiment and a run of it, and the files compared between runs.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+pub fn gaitlab() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_gaitlab"))
+}
+
+pub fn temp(tag: &str) -> PathBuf {
+    super::scratch("exp", tag)
+}
+
+/// A tiny experiment: EEPPO (with an ES phase), SAC and EEPPO reusing the
+/// ES's episodes, one seed.
+pub fn tiny(results: &Path, total_steps: u64, checkpoint_every: u64) -> String {
+    format!(
+        "name: tiny\nresults: {}\nalgorithms: [eeppo, sac, eeppo_reuse]\nseeds: [3]\ntotal_steps: {total_steps}\nnum_envs: 2\nparallel_jobs: 2\n\
+         eval_every: 512\ncheckpoint_every: {checkpoint_every}\nenv:\n  episode_steps: 100\nppo:\n  hidden: [32, 32]\n  num_steps: 64\n  minibatch_size: 64\n  update_epochs: 2\n\
+         sac:\n  hidden: [32, 32]\n  learning_starts: 200\n  batch_size: 64\n  buffer_size: 5000\n  updates_per_step: 0.5\n\
+         es:\n  population: 3\n  episode_steps: 50\nes_schedule:\n  every_steps: 512\n  iterations: 1\n\
+         evaluation:\n  episodes: 3\n",
+        results.display()
+    )
+}
+
+pub fn run(file: &Path) {
+    let out = gaitlab().arg("experiment").arg(file).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    // The error is the last lines (the progress bars come before it).
+    let tail: Vec<&str> = err.lines().rev().take(20).collect();
+    assert!(
+        out.status.success(),
+        "gaitlab experiment failed: {}\n{}",
+        String::from_utf8_lossy(&out.stdout),
+        tail.into_iter().rev().collect::<Vec<_>>().join("\n")
+    );
+}
+
+pub const COMPARED: [&str; 6] = [
+    "eval.csv",
+    "eval_episodes.csv",
+    "train.csv",
+    "final.json",
+    "final_episodes.csv",
+    "final_trajectory.csv",
+];
