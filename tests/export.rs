@@ -8,16 +8,18 @@ use std::process::Command;
 
 const ROOT: &str = env!("CARGO_MANIFEST_DIR");
 
-/// Exports `job` (under docs/results) and runs the reader's check over the
-/// archive's recorded episode; returns its JSON line.
-fn exported_and_checked(job: &str) -> serde_json::Value {
-    let dir = std::env::temp_dir().join(format!("gaitlab-export-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let out = dir.join(format!("{}.npz", job.replace('/', "_")));
+/// `gaitlab export docs/results/JOB --format FORMAT --out OUT`.
+fn export(job: &str, format: &str, out: &Path) {
     let run = Command::new(env!("CARGO_BIN_EXE_gaitlab"))
         .current_dir(ROOT)
-        .args(["export", &format!("docs/results/{job}"), "--out"])
-        .arg(&out)
+        .args([
+            "export",
+            &format!("docs/results/{job}"),
+            "--format",
+            format,
+            "--out",
+        ])
+        .arg(out)
         .output()
         .unwrap();
     assert!(
@@ -25,6 +27,15 @@ fn exported_and_checked(job: &str) -> serde_json::Value {
         "{}",
         String::from_utf8_lossy(&run.stderr)
     );
+}
+
+/// Exports `job` (under docs/results) and runs the reader's check over the
+/// archive's recorded episode; returns its JSON line.
+fn exported_and_checked(job: &str) -> serde_json::Value {
+    let dir = std::env::temp_dir().join(format!("gaitlab-export-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join(format!("{}.npz", job.replace('/', "_")));
+    export(job, "npz", &out);
     let check = Command::new("python3")
         .arg(Path::new(ROOT).join("python/gaitlab/policy.py"))
         .arg(&out)
@@ -68,25 +79,8 @@ fn onnxruntime_runs_the_onnx_model_to_gaitlabs_actions() {
             dir.join(format!("{name}.onnx")),
             dir.join(format!("{name}.npz")),
         );
-        for (format, out) in [("onnx", &onnx), ("npz", &npz)] {
-            let run = Command::new(env!("CARGO_BIN_EXE_gaitlab"))
-                .current_dir(ROOT)
-                .args([
-                    "export",
-                    &format!("docs/results/{job}"),
-                    "--format",
-                    format,
-                    "--out",
-                ])
-                .arg(out)
-                .output()
-                .unwrap();
-            assert!(
-                run.status.success(),
-                "{}",
-                String::from_utf8_lossy(&run.stderr)
-            );
-        }
+        export(job, "onnx", &onnx);
+        export(job, "npz", &npz);
         let check = Command::new("python3")
             .arg(Path::new(ROOT).join("python/tests/check_onnx.py"))
             .args([&onnx, &npz])

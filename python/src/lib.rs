@@ -30,11 +30,22 @@ fn build(yaml: &str, origin: &str, generator: bool, n: usize) -> PyResult<Vec<Ga
     } else {
         None
     };
+    envs(&cfg.env, &robot, ftg, n)
+}
+
+/// `n` environments of one world and generator (each seeded 0, as the
+/// trainer's first).
+fn envs(
+    env: &gaitlab::env::EnvConfig,
+    robot: &Arc<Quadruped>,
+    ftg: Option<Arc<dyn TrajectoryGenerator>>,
+    n: usize,
+) -> PyResult<Vec<GaitEnv>> {
     (0..n)
         .map(|i| {
-            let mut env = GaitEnv::new(cfg.env.clone(), robot.clone(), 0, i).map_err(err)?;
-            env.set_generator(ftg.clone());
-            Ok(env)
+            let mut e = GaitEnv::new(env.clone(), robot.clone(), 0, i).map_err(err)?;
+            e.set_generator(ftg.clone());
+            Ok(e)
         })
         .collect()
 }
@@ -47,13 +58,7 @@ fn build_from_job(job: &str, n: usize) -> PyResult<Vec<GaitEnv>> {
         .state
         .ftg
         .map(|f| Arc::new(f) as Arc<dyn TrajectoryGenerator>);
-    (0..n)
-        .map(|i| {
-            let mut env = GaitEnv::new(w.cfg.env.clone(), w.robot.clone(), 0, i).map_err(err)?;
-            env.set_generator(ftg.clone());
-            Ok(env)
-        })
-        .collect()
+    envs(&w.cfg.env, &w.robot, ftg, n)
 }
 
 /// One step for Python: observation, reward, terminated, truncated, the end

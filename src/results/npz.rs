@@ -55,32 +55,27 @@ impl Npz {
             let body = npy(shape, data);
             let crc = crc32(&body);
             let offset = out.len() as u32;
-            // Local file header: version 2.0, no flags, stored, 1980-01-01.
+            // What the local header and the central directory both say:
+            // version 2.0 needed, no flags, stored, 1980-01-01 00:00, the
+            // checksum, both sizes, the name's length.
+            let mut common = Vec::new();
+            for v in [20u16, 0, 0, 0, 0x21] {
+                common.extend(v.to_le_bytes());
+            }
+            common.extend(crc.to_le_bytes());
+            common.extend((body.len() as u32).to_le_bytes());
+            common.extend((body.len() as u32).to_le_bytes());
+            common.extend((file.len() as u16).to_le_bytes());
+            // The local file header (no extra field), then the data.
             out.extend(0x0403_4b50u32.to_le_bytes());
-            out.extend(20u16.to_le_bytes());
-            out.extend(0u16.to_le_bytes());
-            out.extend(0u16.to_le_bytes());
-            out.extend(0u16.to_le_bytes());
-            out.extend(0x21u16.to_le_bytes());
-            out.extend(crc.to_le_bytes());
-            out.extend((body.len() as u32).to_le_bytes());
-            out.extend((body.len() as u32).to_le_bytes());
-            out.extend((file.len() as u16).to_le_bytes());
+            out.extend(&common);
             out.extend(0u16.to_le_bytes());
             out.extend(file.as_bytes());
             out.extend(&body);
-            // Its central directory entry.
+            // Its central directory entry: made by version 2.0.
             central.extend(0x0201_4b50u32.to_le_bytes());
             central.extend(20u16.to_le_bytes());
-            central.extend(20u16.to_le_bytes());
-            central.extend(0u16.to_le_bytes());
-            central.extend(0u16.to_le_bytes());
-            central.extend(0u16.to_le_bytes());
-            central.extend(0x21u16.to_le_bytes());
-            central.extend(crc.to_le_bytes());
-            central.extend((body.len() as u32).to_le_bytes());
-            central.extend((body.len() as u32).to_le_bytes());
-            central.extend((file.len() as u16).to_le_bytes());
+            central.extend(&common);
             central.extend([0u8; 12]); // extra, comment, disk, attributes
             central.extend(offset.to_le_bytes());
             central.extend(file.as_bytes());
