@@ -101,6 +101,7 @@ class GaitVecEnv(gymnasium.vector.VectorEnv):
         self.action_space = gymnasium.vector.utils.batch_space(self.single_action_space, num_envs)
 
     def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
         return np.array(self._env.reset(seed), dtype=np.float64), {}
 
     def step(self, actions):
@@ -144,6 +145,8 @@ def make_vec(num_envs, experiment=None, *, generator=True, threads=None, **setti
                   settings.pop("episode_steps", None), settings.pop("env", None))
     if settings:
         raise TypeError(f"unknown settings: {sorted(settings)}")
+    if experiment is not None and s:
+        raise ValueError("give an experiment file or keyword settings, not both")
     text, origin = _experiment_text(experiment, s)
     return GaitVecEnv(text, origin, num_envs, generator, threads)
 
