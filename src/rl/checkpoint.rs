@@ -450,7 +450,6 @@ pub fn load_raw(dir: &Path, name: &str) -> R<Option<Vec<f32>>> {
     Ok(Some(out))
 }
 
-/// The typed learner state of `state.json`; errors name the checkpoint.
 /// A learner's `state.json` object from two parts (each serialising to an
 /// object): their keys side by side, so that each part reads itself back
 /// from the whole with [`parse_state`].
@@ -484,6 +483,7 @@ fn json_object<T: serde::Serialize>(
     }
 }
 
+/// The typed learner state of `state.json`; errors name the checkpoint.
 pub fn parse_state<T: serde::de::DeserializeOwned>(dir: &Path, json: &serde_json::Value) -> R<T> {
     serde_json::from_value(json.clone())
         .map_err(|err| RlError::checkpoint(dir, format!("state.json: {err}")))

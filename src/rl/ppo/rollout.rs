@@ -3,7 +3,6 @@
 //! next update (eeppo_reuse).
 
 use super::{IterationStats, Ppo};
-use crate::rl::gae::gae;
 use crate::rl::nn::rand_distr_normal;
 use crate::rl::storage::{ExternalEpisode, Rollout, RolloutBuffer, Step};
 use crate::rl::vec_env::{check_sizes, VecEnvironment};
@@ -58,36 +57,28 @@ impl Ppo {
         } else {
             self.values(&self.normalized(&ep.final_obs))[0]
         };
-        let mut term = vec![false; steps];
-        let mut trunc = vec![false; steps];
-        let mut trunc_val = vec![0f32; steps];
-        if ep.terminated {
-            term[steps - 1] = true;
-        } else {
-            trunc[steps - 1] = true;
-            trunc_val[steps - 1] = final_value;
-        }
-        let (advantages, returns) = gae(
-            1,
-            &rewards,
-            &values,
-            &term,
-            &trunc,
-            &trunc_val,
-            &[final_value],
-            self.config.gamma,
-            self.config.gae_lambda,
-        );
-        self.progress.pending
-            .get_or_insert_with(Rollout::default)
-            .append(Rollout {
-                obs,
-                actions,
-                logp,
-                values,
-                advantages,
-                returns,
+        // The episode as a one-environment rollout: it ends at its last
+        // step, by a termination or by the time limit (bootstrapped from
+        // the final observation).
+        let mut buffer = RolloutBuffer::new(steps, 1, od, ad);
+        for k in 0..steps {
+            let end = k + 1 == steps;
+            buffer.push(Step {
+                obs: &obs[k * od..(k + 1) * od],
+                actions: &actions[k * ad..(k + 1) * ad],
+                logp: &logp[k..k + 1],
+                values: &values[k..k + 1],
+                rewards: &rewards[k..k + 1],
+                terminated: &[end && ep.terminated],
+                truncated: &[end && !ep.terminated],
+                truncation_values: &[if end { final_value } else { 0.0 }],
             });
+        }
+        let episode = buffer.finish(&[final_value], self.config.gamma, self.config.gae_lambda);
+        self.progress
+            .pending
+            .get_or_insert_with(Rollout::default)
+            .append(episode);
         Ok(())
     }
 
