@@ -50,13 +50,22 @@ pub fn export_job(path: &Path, out: Option<&Path>, format: Format) -> Result<Pat
         state,
     } = stored_world(path)?;
     let policy = learner.export()?;
-    let out = out
-        .map(Path::to_path_buf)
-        .unwrap_or_else(|| path.join(format!("policy.{}", format.extension())));
+    // A path the user names is written through links as `--out` paths
+    // are; the default, in the job's own directory, atomically.
+    let write = |bytes: &[u8]| -> Result<PathBuf> {
+        let (dest, written) = match out {
+            Some(o) => (o.to_path_buf(), crate::io::write_user_path(o, bytes)),
+            None => {
+                let d = path.join(format!("policy.{}", format.extension()));
+                let w = crate::io::write_atomic(&d, bytes);
+                (d, w)
+            }
+        };
+        written.map_err(|e| ExperimentError::at(&dest, e))?;
+        Ok(dest)
+    };
     if format == Format::Onnx {
-        let bytes = super::onnx::model(&policy, OBS_DIM);
-        crate::io::write_user_path(&out, &bytes).map_err(|e| ExperimentError::at(&out, e))?;
-        return Ok(out);
+        return write(&super::onnx::model(&policy, OBS_DIM));
     }
     let mut npz = Npz::default();
     for (i, (w, b)) in policy.layers.iter().enumerate() {
@@ -98,8 +107,7 @@ pub fn export_job(path: &Path, out: Option<&Path>, format: Format) -> Result<Pat
         serde_json::to_vec_pretty(&meta).map_err(ExperimentError::internal)?,
     );
     write_check(&mut npz, &cfg.env, &robot, &state, learner.as_ref())?;
-    crate::io::write_user_path(&out, &npz.finish()).map_err(|e| ExperimentError::at(&out, e))?;
-    Ok(out)
+    write(&npz.finish())
 }
 
 /// A finished job's world as it trained in it: its experiment, its robot,
