@@ -110,9 +110,14 @@ class GaitVecEnv(gymnasium.vector.VectorEnv):
         reward = np.array([o[0][1] for o in out])
         terminated = np.array([o[0][2] for o in out])
         truncated = np.array([o[0][3] for o in out])
-        info = {"end": np.array([o[0][4] for o in out], dtype=object),
-                "terms": [dict(o[0][5]) for o in out],
-                "final_obs": np.array([o[1] for o in out], dtype=object)}
+        # One entry per environment (None where the episode goes on), so
+        # that equal-length observations are not stacked into a 2-D array.
+        final_obs = np.empty(self.num_envs, dtype=object)
+        end = np.empty(self.num_envs, dtype=object)
+        for i, o in enumerate(out):
+            final_obs[i] = None if o[1] is None else np.array(o[1], dtype=np.float64)
+            end[i] = o[0][4]
+        info = {"end": end, "terms": [dict(o[0][5]) for o in out], "final_obs": final_obs}
         return obs, reward, terminated, truncated, info
 
 

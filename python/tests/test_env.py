@@ -56,9 +56,13 @@ def vector_env_is_the_single_env():
         for a in actions:
             obs, reward, terminated, truncated, info = v.step(a)
             trace += [obs, reward]
-            for i in np.flatnonzero(terminated | truncated):
-                ends += 1
-                assert info["final_obs"][i] is not None and info["end"][i] is not None
+            assert info["final_obs"].shape == (3,)
+            for i in range(3):
+                done = bool(terminated[i] or truncated[i])
+                assert (info["final_obs"][i] is not None) == done, (i, info)
+                if done:
+                    ends += 1
+                    assert info["final_obs"][i].shape == (gaitlab.OBS_DIM,) and info["end"][i]
         assert ends >= 3, "every env's episode of 15 steps ended within 40"
         runs.append(trace)
     assert all(np.array_equal(a, b) for a, b in zip(*runs)), "1 thread against 2"
