@@ -6,26 +6,24 @@
 use std::path::Path;
 use std::process::Command;
 
+mod common;
+use common::stdout_of;
+
 const ROOT: &str = env!("CARGO_MANIFEST_DIR");
 
 /// `gaitlab export docs/results/JOB --format FORMAT --out OUT`.
 fn export(job: &str, format: &str, out: &Path) {
-    let run = Command::new(env!("CARGO_BIN_EXE_gaitlab"))
-        .current_dir(ROOT)
-        .args([
-            "export",
-            &format!("docs/results/{job}"),
-            "--format",
-            format,
-            "--out",
-        ])
-        .arg(out)
-        .output()
-        .unwrap();
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
+    stdout_of(
+        Command::new(env!("CARGO_BIN_EXE_gaitlab"))
+            .current_dir(ROOT)
+            .args([
+                "export",
+                &format!("docs/results/{job}"),
+                "--format",
+                format,
+                "--out",
+            ])
+            .arg(out),
     );
 }
 
@@ -36,18 +34,13 @@ fn exported_and_checked(job: &str) -> serde_json::Value {
     std::fs::create_dir_all(&dir).unwrap();
     let out = dir.join(format!("{}.npz", job.replace('/', "_")));
     export(job, "npz", &out);
-    let check = Command::new("python3")
-        .arg(Path::new(ROOT).join("python/gaitlab/policy.py"))
-        .arg(&out)
-        .output()
-        .expect("python3 with numpy (.ci/setup installs it)");
-    assert!(
-        check.status.success(),
-        "{}",
-        String::from_utf8_lossy(&check.stderr)
+    let check = stdout_of(
+        Command::new("python3")
+            .arg(Path::new(ROOT).join("python/gaitlab/policy.py"))
+            .arg(&out),
     );
     let _ = std::fs::remove_file(&out);
-    serde_json::from_slice(&check.stdout).unwrap()
+    serde_json::from_str(&check).unwrap()
 }
 
 #[test]
@@ -81,17 +74,12 @@ fn onnxruntime_runs_the_onnx_model_to_gaitlabs_actions() {
         );
         export(job, "onnx", &onnx);
         export(job, "npz", &npz);
-        let check = Command::new("python3")
-            .arg(Path::new(ROOT).join("python/tests/check_onnx.py"))
-            .args([&onnx, &npz])
-            .output()
-            .expect("python3 with onnxruntime (.ci/setup installs it)");
-        assert!(
-            check.status.success(),
-            "{}",
-            String::from_utf8_lossy(&check.stderr)
+        let check = stdout_of(
+            Command::new("python3")
+                .arg(Path::new(ROOT).join("python/tests/check_onnx.py"))
+                .args([&onnx, &npz]),
         );
-        let c: serde_json::Value = serde_json::from_slice(&check.stdout).unwrap();
+        let c: serde_json::Value = serde_json::from_str(&check).unwrap();
         assert_eq!(c["steps"], 64, "{job}: {c}");
         assert!(
             c["max_action_deviation"].as_f64().unwrap() < 1e-6,

@@ -5,25 +5,23 @@
 use std::path::Path;
 use std::process::Command;
 
+mod common;
+use common::stdout_of;
+
 const ROOT: &str = env!("CARGO_MANIFEST_DIR");
 
 fn probe(mp4: &Path) -> serde_json::Value {
-    let out = Command::new("ffprobe")
-        .args(["-v", "error", "-count_frames", "-select_streams", "v:0"])
-        .args([
-            "-show_entries",
-            "stream=codec_name,width,height,r_frame_rate,nb_read_frames",
-        ])
-        .args(["-of", "json"])
-        .arg(mp4)
-        .output()
-        .expect("ffprobe (.ci/setup installs ffmpeg)");
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let out = stdout_of(
+        Command::new("ffprobe")
+            .args(["-v", "error", "-count_frames", "-select_streams", "v:0"])
+            .args([
+                "-show_entries",
+                "stream=codec_name,width,height,r_frame_rate,nb_read_frames",
+            ])
+            .args(["-of", "json"])
+            .arg(mp4),
     );
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     v["streams"][0].clone()
 }
 
@@ -38,16 +36,11 @@ fn the_mp4_is_the_held_out_episode_frame_by_frame_and_captioned() {
     let length: u64 = first[2].parse().unwrap();
     assert_eq!((length, first[3]), (183, "tilt"));
     let d = std::env::temp_dir().join(format!("gaitlab-video-{}", std::process::id()));
-    let out = Command::new(env!("CARGO_BIN_EXE_gaitlab"))
-        .current_dir(ROOT)
-        .args(["render", job, "--mp4", "--out"])
-        .arg(&d)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    stdout_of(
+        Command::new(env!("CARGO_BIN_EXE_gaitlab"))
+            .current_dir(ROOT)
+            .args(["render", job, "--mp4", "--out"])
+            .arg(&d),
     );
     let mp4 = d.join("walk.mp4");
     let s = probe(&mp4);
@@ -67,14 +60,13 @@ fn the_mp4_is_the_held_out_episode_frame_by_frame_and_captioned() {
     // A decoded frame: the caption (dark text, top left) and the robot
     // (its orange trunk) are drawn.
     let png = d.join("frame.png");
-    let status = Command::new("ffmpeg")
-        .args(["-loglevel", "error", "-y", "-i"])
-        .arg(&mp4)
-        .args(["-vf", "select=eq(n\\,90)", "-frames:v", "1"])
-        .arg(&png)
-        .status()
-        .unwrap();
-    assert!(status.success());
+    stdout_of(
+        Command::new("ffmpeg")
+            .args(["-loglevel", "error", "-y", "-i"])
+            .arg(&mp4)
+            .args(["-vf", "select=eq(n\\,90)", "-frames:v", "1"])
+            .arg(&png),
+    );
     let img = image::open(&png).unwrap().to_rgb8();
     let dark = |x0: u32, y0: u32, x1: u32, y1: u32| {
         (x0..x1)

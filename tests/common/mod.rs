@@ -6,6 +6,7 @@
 pub mod experiment;
 
 use std::path::{Path, PathBuf};
+use std::process::Command;
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -111,4 +112,21 @@ pub fn copy_dir(from: &Path, to: &Path) {
             std::fs::copy(e.path(), to.join(e.file_name())).unwrap();
         }
     }
+}
+
+/// Runs `cmd` and returns its standard output, panicking with the command,
+/// its output and its errors when it cannot start or does not succeed
+/// (the tools the tests run, python3's packages, ffmpeg, maturin, are
+/// `.ci/setup`'s).
+pub fn stdout_of(cmd: &mut Command) -> String {
+    let out = cmd
+        .output()
+        .unwrap_or_else(|e| panic!("{cmd:?}: {e} (.ci/setup installs what the tests run)"));
+    assert!(
+        out.status.success(),
+        "{cmd:?}:\n{}\n{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8_lossy(&out.stdout).into_owned()
 }
