@@ -220,6 +220,32 @@ enum Command {
         /// An experiment's results directory (RUN_DIR, jobs RUN_DIR/ALG/seedK).
         run_dir: PathBuf,
     },
+    /// Plays a finished run's walking policies (held-out success >= 1/2) in
+    /// MetaGym's real A1GymEnv (tests/metagym/play.py) and in gaitlab's env
+    /// from the same starts (the held-out starts' headings: MetaGym's reset
+    /// takes nothing else), and tabulates success, trot success and speed
+    /// side by side: OUT/transfer.{md,csv}, each policy's episodes under
+    /// OUT/ALG/seedK. Policies already recorded are not run again.
+    Transfer {
+        /// An experiment's results directory (RUN_DIR, jobs RUN_DIR/ALG/seedK).
+        run_dir: PathBuf,
+        /// Output directory [default: RUN_DIR/metagym].
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// MetaGym's dynamics: default (A1GymEnv's, the paper's world) or
+        /// etgrl_train (ETG-RL train.py's dynamic_param).
+        #[arg(long, default_value = "default")]
+        world: String,
+        /// The Python with metagym (`bash .ci/setup` installs it).
+        #[arg(long, default_value = "python3")]
+        python: String,
+        /// Threads for gaitlab's side [default: the cores].
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Only the first N held-out starts [default: all of them].
+        #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+        starts: Option<u64>,
+    },
     /// Checks a results tree: every run directory under DIR, each job's
     /// final policy against its manifest and its arm's learner, its stored
     /// settings and robot files against experiment.yaml and the files on
@@ -511,6 +537,30 @@ fn main() -> ExitCode {
             })
             .map(|_| ())
             .map_err(String::from)
+        }
+        Command::Transfer {
+            run_dir,
+            out,
+            world,
+            python,
+            threads,
+            starts,
+        } => {
+            let options = gaitlab::results::transfer::Options {
+                python,
+                world,
+                threads: threads.unwrap_or_else(gaitlab::experiment::runner::available_cores),
+                starts: starts.map(|n| n as usize),
+                ..Default::default()
+            };
+            let out = out.unwrap_or_else(|| run_dir.join("metagym"));
+            gaitlab::results::transfer::run(&run_dir, &out, &options)
+                .map(|files| {
+                    for f in files {
+                        println!("wrote {}", f.display());
+                    }
+                })
+                .map_err(String::from)
         }
         Command::Bench { what } => match what {
             BenchWhat::Learners {

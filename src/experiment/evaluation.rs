@@ -225,6 +225,38 @@ pub struct EvalStep {
     pub contacts: [bool; 4],
 }
 
+impl EvalStep {
+    /// A step from world-frame readings: the base's position, rotation,
+    /// roll-pitch-yaw and angular velocity, the feet and their contacts;
+    /// the rates and feet in the base frame follow from the rotation.
+    pub fn from_world(
+        t: f64,
+        base: [f64; 3],
+        rotation: &nalgebra::UnitQuaternion<f64>,
+        rpy: [f64; 3],
+        angular_velocity: [f64; 3],
+        feet_world: [[f64; 3]; 4],
+        contacts: [bool; 4],
+    ) -> Self {
+        let inverse = rotation.inverse();
+        let rates = inverse * nalgebra::Vector3::from(angular_velocity);
+        let origin = nalgebra::Vector3::from(base);
+        let feet_body = feet_world.map(|p| {
+            let v = inverse * (nalgebra::Vector3::from(p) - origin);
+            [v[0], v[1], v[2]]
+        });
+        Self {
+            t,
+            base,
+            rpy,
+            rates: [rates[0], rates[1], rates[2]],
+            feet_body,
+            feet_world,
+            contacts,
+        }
+    }
+}
+
 fn stats(v: &[f64]) -> (f64, f64, f64, f64) {
     let n = v.len().max(1) as f64;
     let mean = v.iter().sum::<f64>() / n;
@@ -366,22 +398,15 @@ pub fn evaluate_from(
         terms.add(&s.terms);
         obs = s.obs;
         let st = env.state();
-        let r = st.base_rotation();
-        let rates = r.inverse() * nalgebra::Vector3::from(st.base.angular_velocity);
-        let base = nalgebra::Vector3::from(st.base.position);
-        let feet_body = st.foot_position.map(|p| {
-            let v = r.inverse() * (nalgebra::Vector3::from(p) - base);
-            [v[0], v[1], v[2]]
-        });
-        steps.push(EvalStep {
-            t: st.time,
-            base: st.base.position,
-            rpy: st.rpy,
-            rates: [rates[0], rates[1], rates[2]],
-            feet_body,
-            feet_world: st.foot_position,
-            contacts: st.foot_contact,
-        });
+        steps.push(EvalStep::from_world(
+            st.time,
+            st.base.position,
+            &st.base_rotation(),
+            st.rpy,
+            st.base.angular_velocity,
+            st.foot_position,
+            st.foot_contact,
+        ));
         if s.terminated {
             fell = true;
             break;
@@ -390,6 +415,32 @@ pub fn evaluate_from(
             break;
         }
     }
+    let summary = summarise(
+        &steps,
+        start_x,
+        ret,
+        terms,
+        end_name(end),
+        fell,
+        env_config.sim.control_dt(),
+    );
+    Ok((summary, steps))
+}
+
+/// An episode's summary from its steps: `start_x` the base's x at the
+/// start, `episode_return` and `terms` its rewards, `end` the name of its
+/// end, `fell` whether a termination ended it, `dt` the control step. The
+/// one computation of distance, speed, posture and gait, for gaitlab's
+/// episodes and for those another engine ran (`results::transfer`).
+pub fn summarise(
+    steps: &[EvalStep],
+    start_x: f64,
+    episode_return: f64,
+    terms: RewardTerms,
+    end: &str,
+    fell: bool,
+    dt: f64,
+) -> EvalSummary {
     let roll: Vec<f64> = steps.iter().map(|s| s.rpy[0]).collect();
     let pitch: Vec<f64> = steps.iter().map(|s| s.rpy[1]).collect();
     let (roll_std, roll_mean, roll_max, roll_min) = stats(&roll);
@@ -403,14 +454,14 @@ pub fn evaluate_from(
             position: s.feet_world,
         })
         .collect();
-    let gait = crate::gait::analyse(&samples, env_config.sim.control_dt());
-    let summary = EvalSummary {
-        episode_return: ret,
+    let gait = crate::gait::analyse(&samples, dt);
+    EvalSummary {
+        episode_return,
         length,
         fell,
-        end: end_name(end).into(),
+        end: end.into(),
         distance,
-        speed: distance / (length.max(1) as f64 * env_config.sim.control_dt()),
+        speed: distance / (length.max(1) as f64 * dt),
         roll_std,
         roll_mean,
         roll_max,
@@ -421,8 +472,7 @@ pub fn evaluate_from(
         pitch_min,
         terms,
         gait,
-    };
-    Ok((summary, steps))
+    }
 }
 
 pub const EPISODES_HEADER: &str = "start,return,length,end,success,distance,speed,roll_std,roll_mean,roll_max,roll_min,pitch_std,pitch_mean,pitch_max,pitch_min,trot_success,gait,frequency,regularity,phase_consistency,duty_FR,duty_FL,duty_RR,duty_RL,phase_FL,phase_RR,phase_RL,clearance_FR,clearance_FL,clearance_RR,clearance_RL,slip_FR,slip_FL,slip_RR,slip_RL,hind_drag";

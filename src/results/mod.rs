@@ -22,7 +22,9 @@ pub mod rescore;
 pub mod scene;
 pub mod sensitivity;
 pub mod stats;
+pub mod table;
 pub mod tables;
+pub mod transfer;
 pub mod verify;
 pub mod video;
 
