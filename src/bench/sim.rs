@@ -1,0 +1,106 @@
+//! `gaitlab bench sim`: the A1 under the PD, control and simulation steps/s
+//! on one core, against pybullet in the same run.
+
+use std::path::Path;
+use std::time::Instant;
+
+use crate::robot::scenario;
+use crate::robot::MOTORS;
+use crate::robot::{QuadrupedSim, SimSetup};
+use crate::sim::SimError;
+
+use super::harness::{json_f64, python_bench};
+
+/// Control steps/s of `rows` on a fresh world, best of `repeats` runs (the
+/// best run is the one least disturbed by the rest of the machine).
+fn control_steps_per_s(
+    setup: &SimSetup,
+    rows: &[[f64; MOTORS]],
+    repeats: usize,
+) -> Result<f64, SimError> {
+    let mut best: f64 = 0.0;
+    for _ in 0..repeats.max(1) {
+        let mut sim = QuadrupedSim::from_setup(setup)?;
+        let start = Instant::now();
+        for row in rows {
+            sim.control_step(row)?;
+            std::hint::black_box(sim.state()?);
+        }
+        best = best.max(rows.len() as f64 / start.elapsed().as_secs_f64());
+    }
+    Ok(best)
+}
+
+/// The fast build: no broadphase pairs between a body's own links and no
+/// disabled-motor rows (differs from pybullet by round-off; see the
+/// cross-check report).
+pub fn fast_setup(setup: &SimSetup) -> SimSetup {
+    let mut fast = setup.clone();
+    fast.import.broadphase_self_pairs = false;
+    fast.import.disabled_motor_rows = false;
+    fast
+}
+
+/// Control steps/s and simulation steps/s of the A1 under the PD, standing
+/// and trotting, at the given settings, on the calling thread. With
+/// `pybullet`, also runs the same standing scenario in pybullet in the same
+/// run and prints the ratios.
+pub fn bench_sim(
+    setup: &SimSetup,
+    control_steps: usize,
+    repeats: usize,
+    pybullet: Option<&Path>,
+) -> Result<(), String> {
+    println!(
+        "A1 under the PD: dt {} s, {} solver iterations, {} substeps a control step, one thread, best of {repeats}",
+        setup.engine.time_step, setup.engine.solver_iterations, setup.substeps
+    );
+    let trot = scenario::trot(&setup.initial_pose, control_steps, setup.control_dt(), 0.5);
+    let stand = scenario::stand(&setup.initial_pose, control_steps);
+    let fast = fast_setup(setup);
+    let mut standing = [0.0; 2];
+    for (b, (build, s)) in [("pybullet-identical", setup), ("fast", &fast)]
+        .into_iter()
+        .enumerate()
+    {
+        for (name, rows) in [("stand", &stand), ("trot", &trot)] {
+            let rate = control_steps_per_s(s, rows, repeats).map_err(|e| e.to_string())?;
+            if name == "stand" {
+                standing[b] = rate;
+            }
+            println!(
+                "gaitlab {build:<19} {name:>5}: {rate:8.0} control steps/s {:9.0} sim steps/s",
+                rate * setup.substeps as f64
+            );
+        }
+    }
+    let Some(script) = pybullet else {
+        return Ok(());
+    };
+    let json = python_bench(
+        script,
+        setup,
+        &[
+            "--bench",
+            &control_steps.to_string(),
+            "--repeats",
+            &repeats.to_string(),
+        ],
+    )?;
+    let (pb_loop, pb_engine) = (
+        json_f64(&json, "loop_control_steps_per_s")?,
+        json_f64(&json, "engine_control_steps_per_s")?,
+    );
+    println!("pybullet, Python PD loop + RL state reads  stand: {pb_loop:8.0} control steps/s");
+    println!(
+        "pybullet engine alone (inside stepSimulation) stand: {pb_engine:8.0} control steps/s"
+    );
+    for (b, build) in ["pybullet-identical", "fast"].iter().enumerate() {
+        println!(
+            "ratio gaitlab {build:<19} / pybullet loop {:5.2}x   / pybullet engine {:5.2}x",
+            standing[b] / pb_loop,
+            standing[b] / pb_engine
+        );
+    }
+    Ok(())
+}
