@@ -1,15 +1,53 @@
 //! Range checks for settings, each error naming its key: used by the
 //! learners' hyperparameter sections and the experiment's own settings.
+//! Every check of a setting (`check` on each config struct) returns a
+//! [`ConfigError`].
 
-pub fn at_least(key: &str, v: usize, min: usize) -> Result<(), String> {
+/// A setting refused: its key (dotted, as in the file: `ppo.num_steps`,
+/// `env.reward.scale`) and the message a person reads, which names the key,
+/// the value and what is accepted.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{message}")]
+pub struct ConfigError {
+    pub key: String,
+    pub message: String,
+}
+
+impl ConfigError {
+    pub fn new(key: impl Into<String>, message: impl Into<String>) -> Self {
+        Self {
+            key: key.into(),
+            message: message.into(),
+        }
+    }
+
+    /// The same error one level down: `prefix` (`env.`, `training_`)
+    /// joins the front of the key and of the message.
+    pub fn prefixed(self, prefix: &str) -> Self {
+        Self {
+            key: format!("{prefix}{}", self.key),
+            message: format!("{prefix}{}", self.message),
+        }
+    }
+
+    /// Whether the message mentions `text` (what the tests ask of it).
+    pub fn contains(&self, text: &str) -> bool {
+        self.message.contains(text)
+    }
+}
+
+pub fn at_least(key: &str, v: usize, min: usize) -> Result<(), ConfigError> {
     if v < min {
-        return Err(format!("{key} must be >= {min}, got {v}"));
+        return Err(ConfigError::new(
+            key,
+            format!("{key} must be >= {min}, got {v}"),
+        ));
     }
     Ok(())
 }
 
 /// A finite value in [lo, hi] (inclusive).
-pub fn within(key: &str, v: f64, lo: f64, hi: f64) -> Result<(), String> {
+pub fn within(key: &str, v: f64, lo: f64, hi: f64) -> Result<(), ConfigError> {
     if !(v.is_finite() && v >= lo && v <= hi) {
         // The smallest positive f64 as a bound means "> 0".
         let interval = if lo == f64::MIN_POSITIVE {
@@ -17,9 +55,12 @@ pub fn within(key: &str, v: f64, lo: f64, hi: f64) -> Result<(), String> {
         } else {
             format!("[{}, {}]", show(lo), show(hi))
         };
-        return Err(format!(
-            "{key} must be a finite number in {interval}, got {}",
-            show(v)
+        return Err(ConfigError::new(
+            key,
+            format!(
+                "{key} must be a finite number in {interval}, got {}",
+                show(v)
+            ),
         ));
     }
     Ok(())
@@ -46,18 +87,22 @@ pub fn shorten(text: &str, max: usize) -> String {
 }
 
 /// A positive value; infinity allowed where it means "no limit".
-pub fn positive_or_inf(key: &str, v: f64) -> Result<(), String> {
+pub fn positive_or_inf(key: &str, v: f64) -> Result<(), ConfigError> {
     if v.is_nan() || v <= 0.0 {
-        return Err(format!("{key} must be > 0 (.inf for no limit), got {v}"));
+        return Err(ConfigError::new(
+            key,
+            format!("{key} must be > 0 (.inf for no limit), got {v}"),
+        ));
     }
     Ok(())
 }
 
 /// Hidden layer sizes: at least one, each in 1..=4096.
-pub fn hidden(key: &str, sizes: &[usize]) -> Result<(), String> {
+pub fn hidden(key: &str, sizes: &[usize]) -> Result<(), ConfigError> {
     if sizes.is_empty() || sizes.iter().any(|&n| n == 0 || n > 4096) {
-        return Err(format!(
-            "{key} must list 1 or more layer sizes in 1..=4096, got {sizes:?}"
+        return Err(ConfigError::new(
+            key,
+            format!("{key} must list 1 or more layer sizes in 1..=4096, got {sizes:?}"),
         ));
     }
     Ok(())

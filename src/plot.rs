@@ -96,7 +96,12 @@ impl Panel {
     }
 }
 
-pub type PlotResult = Result<(), String>;
+/// A figure that could not be drawn or written, with why.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{0}")]
+pub struct PlotError(pub String);
+
+pub type PlotResult = Result<(), PlotError>;
 
 fn palette(i: usize) -> RGBColor {
     const C: [RGBColor; 8] = [
@@ -151,14 +156,14 @@ fn draw_panel<DB: DrawingBackend>(
         (a.min(y), b.max(y))
     });
     if !x0.is_finite() {
-        return Err(format!("panel '{}' has no points", panel.title));
+        return Err(PlotError(format!("panel '{}' has no points", panel.title)));
     }
     if (y1 - y0).abs() < 1e-12 {
         y0 -= 1.0;
         y1 += 1.0;
     }
     let pad = 0.05 * (y1 - y0);
-    let err = |e: String| format!("plot '{}': {e}", panel.title);
+    let err = |e: String| PlotError(format!("plot '{}': {e}", panel.title));
     // The legend gets a strip of its own under the chart: never on the data.
     let (width, height) = area.dim_in_pixel();
     let per_row = ((width as usize).saturating_sub(60) / 170).max(1);
@@ -262,13 +267,13 @@ fn draw_grid<DB: DrawingBackend>(
     cols: usize,
     raster: bool,
 ) -> PlotResult {
-    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    root.fill(&WHITE).map_err(|e| PlotError(e.to_string()))?;
     let rows = panels.len().div_ceil(cols);
     let areas = root.split_evenly((rows, cols));
     for (panel, area) in panels.iter().zip(areas.iter()) {
         draw_panel(area, panel, raster)?;
     }
-    root.present().map_err(|e| e.to_string())
+    root.present().map_err(|e| PlotError(e.to_string()))
 }
 
 /// Writes `stem.svg` and `stem.png`: the panels in a grid of `cols` columns.
@@ -278,12 +283,13 @@ pub fn save_panels(stem: &Path, panels: &[Panel], cols: usize) -> PlotResult {
     let rows = panels.len().div_ceil(cols).max(1);
     let size = (520 * cols as u32, 360 * rows as u32);
     if let Some(dir) = stem.parent() {
-        crate::io::create_dir(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+        crate::io::create_dir(dir).map_err(|e| PlotError(format!("{}: {e}", dir.display())))?;
     }
     // Written to temporary names, then renamed: never a half-written figure.
     let svg = stem.with_extension("svg");
     let png = stem.with_extension("png");
-    let io_err = |p: &std::path::Path, e: std::io::Error| format!("{}: {e}", p.display());
+    let io_err =
+        |p: &std::path::Path, e: std::io::Error| PlotError(format!("{}: {e}", p.display()));
     let svg_tmp = crate::io::temporary_keeping_extension(&svg).map_err(|e| io_err(&svg, e))?;
     let png_tmp = crate::io::temporary_keeping_extension(&png).map_err(|e| io_err(&png, e))?;
     draw_grid(

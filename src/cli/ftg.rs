@@ -46,7 +46,8 @@ impl Args {
             ..Default::default()
         };
         let summary =
-            gaitlab::ftg::run::run_ftg_es(&env, ftg, es, self.iterations, self.seed, &self.out)?;
+            gaitlab::ftg::run::run_ftg_es(&env, ftg, es, self.iterations, self.seed, &self.out)
+                .map_err(|e| e.to_string())?;
         println!("{summary}");
         println!(
             "wrote {}/ftg.yaml, es.csv, foot_trajectories.svg/png",

@@ -64,7 +64,7 @@ pub fn env_scenarios(seed: u64) -> Vec<EnvScenario> {
 
 /// ETG-RL's trajectory generator: its CPG phases and centre spacing, its
 /// gradient-descent fit of the prior key points.
-pub fn etgrl_ftg() -> Result<Ftg, String> {
+pub fn etgrl_ftg() -> Result<Ftg, crate::ftg::FtgError> {
     Ftg::fit(FtgConfig {
         centres: CentreSpacing::Etg,
         phase_offset: -std::f64::consts::FRAC_PI_2,
@@ -372,7 +372,7 @@ pub fn run(
     pybullet: &Pybullet,
 ) -> Result<Vec<EnvLayerSummary>, String> {
     crate::io::create_dir(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-    let ftg = etgrl_ftg()?;
+    let ftg = etgrl_ftg().map_err(|e| e.to_string())?;
     let etg: PathBuf = dir.join("etg_weights.json");
     crate::io::write_atomic(&etg, etg_weights_json(&ftg).as_bytes())
         .map_err(|e| format!("{}: {e}", etg.display()))?;

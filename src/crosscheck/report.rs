@@ -196,5 +196,5 @@ pub fn write_report(
             floor: 1e-16,
         })
         .collect();
-    save_panels(&dir.join("divergence"), &panels, 2)
+    save_panels(&dir.join("divergence"), &panels, 2).map_err(|e| e.to_string())
 }

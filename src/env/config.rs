@@ -1,6 +1,7 @@
 //! The gait environment's configuration: the paper's values by default, each
 //! with its source.
 
+use crate::check::ConfigError;
 use crate::robot::MOTORS;
 use serde::{Deserialize, Serialize};
 
@@ -54,7 +55,7 @@ impl Default for StartNoise {
 }
 
 impl StartNoise {
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn check(&self) -> Result<(), ConfigError> {
         for (name, v) in [
             ("joint", self.joint),
             ("yaw", self.yaw),
@@ -62,7 +63,10 @@ impl StartNoise {
             ("angular_velocity", self.angular_velocity),
         ] {
             if !(v.is_finite() && v >= 0.0) {
-                return Err(format!("start.{name} must be finite and >= 0, got {v}"));
+                return Err(ConfigError::new(
+                    format!("start.{name}"),
+                    format!("start.{name} must be finite and >= 0, got {v}"),
+                ));
             }
         }
         Ok(())
@@ -159,17 +163,23 @@ impl Default for EnvConfig {
 }
 
 impl EnvConfig {
-    pub fn validate(&self) -> Result<(), String> {
-        self.sim.validate()?;
+    pub fn check(&self) -> Result<(), ConfigError> {
+        self.sim.check()?;
         if let Some(y) = self.termination.max_abs_yaw {
             if y.is_nan() || y <= 0.0 {
-                return Err(format!(
+                return Err(ConfigError::new(
+                    "termination.max_abs_yaw",
+                    format!(
                     "termination.max_abs_yaw must be > 0 (or null for no heading limit), got {y}"
+                ),
                 ));
             }
         }
         if self.episode_steps == 0 {
-            return Err("episode_steps must be >= 1".into());
+            return Err(ConfigError::new(
+                "episode_steps",
+                "episode_steps must be >= 1",
+            ));
         }
         for (name, v) in [
             ("residual_bound", self.residual_bound),
@@ -177,17 +187,23 @@ impl EnvConfig {
             ("initial_joint_noise", self.initial_joint_noise),
         ] {
             if !v.is_finite() || v < 0.0 {
-                return Err(format!("{name} must be finite and >= 0, got {v}"));
+                return Err(ConfigError::new(
+                    name,
+                    format!("{name} must be finite and >= 0, got {v}"),
+                ));
             }
         }
-        self.reward.validate()?;
+        self.reward.check()?;
         if let Some(noise) = &self.training_starts {
-            noise.validate().map_err(|e| format!("training_{e}"))?;
+            noise.check().map_err(|e| e.prefixed("training_"))?;
             if self.initial_joint_noise > 0.0 {
-                return Err(format!(
-                    "training_starts and initial_joint_noise ({}) both perturb the training \
+                return Err(ConfigError::new(
+                    "training_starts",
+                    format!(
+                        "training_starts and initial_joint_noise ({}) both perturb the training \
                      resets; set one",
-                    self.initial_joint_noise
+                        self.initial_joint_noise
+                    ),
                 ));
             }
         }

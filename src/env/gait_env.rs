@@ -38,7 +38,12 @@ pub enum EnvError {
         source: SimError,
     },
     #[error("invalid environment config: {0}")]
-    Config(String),
+    Config(#[from] crate::check::ConfigError),
+    /// A call out of order or of the wrong size (step before reset, an
+    /// action count that is not the environment count), or an internal
+    /// inconsistency.
+    #[error("{0}")]
+    Usage(String),
 }
 
 /// The outcome of one control step.
@@ -81,7 +86,7 @@ impl GaitEnv {
         seed: u64,
         index: usize,
     ) -> Result<Self, EnvError> {
-        config.validate().map_err(EnvError::Config)?;
+        config.check().map_err(EnvError::Config)?;
         let sim_error = |source| EnvError::Sim {
             env: index,
             step: 0,
@@ -248,7 +253,7 @@ impl GaitEnv {
     fn etgrl_view(&self) -> Result<EtgrlView, EnvError> {
         let latency = self.config.sim.control_latency;
         let delayed = self.sim.delayed_observation(latency).ok_or_else(|| {
-            EnvError::Config("the etgrl layer needs the sensor history (internal error)".into())
+            EnvError::Usage("the etgrl layer needs the sensor history (internal error)".into())
         })?;
         Ok(EtgrlView::new(
             &self.state,
@@ -338,7 +343,7 @@ impl GaitEnv {
         let memory = self
             .etgrl
             .as_mut()
-            .ok_or_else(|| EnvError::Config("step before reset".into()))?;
+            .ok_or_else(|| EnvError::Usage("step before reset".into()))?;
         let pose = self.sim.quadruped.default_pose();
         let obs = memory.observe(&self.state, &view, &self.ftg, dt, mode, pose);
         let foot_z = view.foot_base.map(|f| f[2]);

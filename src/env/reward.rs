@@ -12,6 +12,7 @@
 //! gated by yaw; feet summed / 4; the posture term a bounded bonus; energy
 //! gated by speed; -1 on termination.
 
+use crate::check::ConfigError;
 use serde::{Deserialize, Serialize};
 
 use crate::robot::RobotState;
@@ -59,7 +60,7 @@ pub const MAX_REWARD_WEIGHT: f64 = 1e6;
 impl RewardConfig {
     /// Every weight, the desired speed and the scale finite and at most
     /// `MAX_REWARD_WEIGHT` in magnitude.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn check(&self) -> Result<(), ConfigError> {
         for (name, v) in [
             ("base_velocity", self.base_velocity),
             ("feet_velocity", self.feet_velocity),
@@ -72,9 +73,9 @@ impl RewardConfig {
             ("scale", self.scale),
         ] {
             if !(v.is_finite() && v.abs() <= MAX_REWARD_WEIGHT) {
-                return Err(format!(
+                return Err(ConfigError::new(format!("reward.{name}"), format!(
                     "reward.{name} must be finite and at most {MAX_REWARD_WEIGHT:e} in magnitude, got {v}"
-                ));
+                )));
             }
         }
         Ok(())

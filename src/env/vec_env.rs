@@ -178,7 +178,7 @@ impl VecEnv {
     /// Steps every environment with its action (row i of `actions`).
     pub fn step(&mut self, actions: &[[f64; MOTORS]]) -> Result<VecStep, EnvError> {
         if actions.len() != self.n {
-            return Err(EnvError::Config(format!(
+            return Err(EnvError::Usage(format!(
                 "{} actions for {} environments",
                 actions.len(),
                 self.n

@@ -3,19 +3,22 @@
 //! (each learner checks its own section: `rl::learner::Hyperparameters`).
 
 use super::error::{ExperimentError, Result};
-use crate::check::{at_least, within};
+use crate::check::{at_least, within, ConfigError};
 use crate::ftg::es::EsConfig;
 
 /// At most this many environments per job: each world holds about 14 MB.
 pub const MAX_ENVS: usize = 256;
 
-pub fn es(c: &EsConfig) -> Result<(), String> {
+pub fn es(c: &EsConfig) -> Result<(), ConfigError> {
     at_least("es.population", c.population, 1)?;
     at_least("es.episode_steps", c.episode_steps, 1)?;
     at_least("es.threads", c.threads, 1)?;
     at_least("es.starts", c.starts, 1)?;
     if c.starts > 64 {
-        return Err(format!("es.starts must be <= 64, got {}", c.starts));
+        return Err(ConfigError::new(
+            "es.starts",
+            format!("es.starts must be <= 64, got {}", c.starts),
+        ));
     }
     within("es.sigma", c.sigma, 0.0, 10.0)?;
     within("es.sigma_decay", c.sigma_decay, 0.0, 1.0)?;

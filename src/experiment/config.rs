@@ -349,7 +349,7 @@ impl ExperimentConfig {
             .map_err(|e| ExperimentError::file("experiment file", path, e))?;
         cfg.fill_from_robot(&written)
             .map_err(|e| ExperimentError::file("experiment file", path, e))?;
-        cfg.validate()
+        cfg.check()
             .map_err(|e| ExperimentError::file("experiment file", path, e))?;
         Ok(cfg)
     }
@@ -373,7 +373,7 @@ impl ExperimentConfig {
         Ok(())
     }
 
-    pub fn validate(&self) -> Result<()> {
+    pub fn check(&self) -> Result<()> {
         if self.name.is_empty()
             || self.name.contains('/')
             || self.name.contains('\\')
@@ -473,7 +473,7 @@ impl ExperimentConfig {
                 a.name()
             )));
         }
-        super::checks::es(&self.es).map_err(ExperimentError::Invalid)?;
+        super::checks::es(&self.es)?;
         if self.es_schedule.every_steps == 0 {
             return Err(ExperimentError::Invalid(
                 "es_schedule.every_steps must be >= 1".into(),
@@ -495,9 +495,9 @@ impl ExperimentConfig {
                 )));
             }
         }
-        self.env.validate().map_err(|e| format!("env: {e}"))?;
-        self.ftg.validate().map_err(|e| format!("ftg: {e}"))?;
-        self.evaluation.validate()?;
+        self.env.check().map_err(|e| format!("env: {e}"))?;
+        self.ftg.check().map_err(|e| format!("ftg: {e}"))?;
+        self.evaluation.check()?;
         Ok(())
     }
 

@@ -28,6 +28,21 @@ pub enum ExperimentError {
     /// job and what is accepted.
     #[error("{0}")]
     Invalid(String),
+    /// A setting refused by its check, naming its key.
+    #[error(transparent)]
+    Config(#[from] crate::check::ConfigError),
+    /// The generator or its ES.
+    #[error(transparent)]
+    Ftg(#[from] crate::ftg::FtgError),
+    /// The environment.
+    #[error(transparent)]
+    Env(#[from] crate::env::EnvError),
+    /// The simulation and the robot.
+    #[error(transparent)]
+    Sim(#[from] crate::sim::SimError),
+    /// A figure.
+    #[error(transparent)]
+    Plot(#[from] crate::plot::PlotError),
     /// The run was asked to stop (SIGUSR1 or SIGTERM: a cluster's
     /// pre-timeout or preemption signal) and each job stopped at its next
     /// checkpoint; rerunning resumes them, with the numbers of a run never

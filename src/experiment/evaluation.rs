@@ -55,7 +55,7 @@ impl Default for EvaluationConfig {
 }
 
 impl EvaluationConfig {
-    pub fn validate(&self) -> Result<()> {
+    pub fn check(&self) -> Result<()> {
         if self.episodes == 0 && !self.nominal {
             return Err(ExperimentError::Invalid(
                 "evaluation: episodes is 0 and nominal is false: nothing to evaluate".into(),
@@ -68,7 +68,7 @@ impl EvaluationConfig {
             )));
         }
         self.start
-            .validate()
+            .check()
             .map_err(|e| ExperimentError::Invalid(format!("evaluation.{e}")))
     }
 }

@@ -12,6 +12,7 @@ use super::error::{ExperimentError, Result};
 use super::events::EventWriter;
 use super::job_dir::{FinalRecord, FINAL, FINAL_TERMS, FOOTFALLS, TIMING};
 use super::records::{EsRow, EvalRow, JobState, TrainRow};
+use crate::rl::RlError;
 use crate::robot::MOTORS;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -49,12 +50,9 @@ impl Progress for indicatif::ProgressBar {
     }
 }
 
-/// The deterministic action of `learner` for an env observation (a
-/// policy the layers below call back, so its error is their string).
-pub fn act(learner: &dyn Learner, obs: &[f64; OBS_DIM]) -> Result<[f64; MOTORS], String> {
-    let a = learner
-        .act(&obs.map(|x| x as f32))
-        .map_err(|e| format!("policy network: {e}"))?;
+/// The deterministic action of `learner` for an env observation.
+pub fn act(learner: &dyn Learner, obs: &[f64; OBS_DIM]) -> Result<[f64; MOTORS], RlError> {
+    let a = learner.act(&obs.map(|x| x as f32))?;
     Ok(std::array::from_fn(|j| a[j] as f64))
 }
 
@@ -64,10 +62,8 @@ fn sample(
     learner: &dyn Learner,
     obs: &[f64; OBS_DIM],
     rng: &mut rand_chacha::ChaCha8Rng,
-) -> Result<[f64; MOTORS], String> {
-    let a = learner
-        .sample(&obs.map(|x| x as f32), rng)
-        .map_err(|e| format!("policy network: {e}"))?;
+) -> Result<[f64; MOTORS], RlError> {
+    let a = learner.sample(&obs.map(|x| x as f32), rng)?;
     Ok(std::array::from_fn(|j| a[j] as f64))
 }
 
@@ -363,11 +359,12 @@ impl<'a> JobRun<'a> {
             // EEPPO scores with the deterministic policy; eeppo_reuse
             // with the stochastic one, whose episodes PPO can learn from.
             let policy = move |obs: &[f64; OBS_DIM], rng: &mut rand_chacha::ChaCha8Rng| {
-                if reuse {
+                let action = if reuse {
                     sample(l, obs, rng)
                 } else {
                     act(l, obs)
-                }
+                };
+                action.map_err(|e| Box::new(e) as crate::ftg::PolicyError)
             };
             // The job's threads score the candidates (the same numbers for
             // any count).

@@ -15,6 +15,7 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use super::Ftg;
+use super::{FtgError, PolicyError};
 use crate::env::{EnvConfig, GaitEnv, Start, OBS_DIM};
 use crate::rl::nn::rand_distr_normal;
 use crate::robot::Quadruped;
@@ -94,10 +95,14 @@ impl Default for EsConfig {
 /// deterministic one ignores it); an error (a network failure) ends the ES
 /// phase.
 pub type Policy<'a> =
-    &'a (dyn Fn(&[f64; OBS_DIM], &mut ChaCha8Rng) -> Result<[f64; MOTORS], String> + Sync);
+    &'a (dyn Fn(&[f64; OBS_DIM], &mut ChaCha8Rng) -> Result<[f64; MOTORS], PolicyError> + Sync);
+
+fn not_run() -> FtgError {
+    FtgError::Es("an evaluation did not run".into())
+}
 
 /// The zero residual: the FTG alone.
-pub fn zero_policy(_: &[f64; OBS_DIM], _: &mut ChaCha8Rng) -> Result<[f64; MOTORS], String> {
+pub fn zero_policy(_: &[f64; OBS_DIM], _: &mut ChaCha8Rng) -> Result<[f64; MOTORS], PolicyError> {
     Ok([0.0; 12])
 }
 
@@ -128,7 +133,7 @@ pub fn evaluate(
     ftg: &Ftg,
     policy: Policy,
     steps: usize,
-) -> Result<Evaluation, String> {
+) -> Result<Evaluation, FtgError> {
     let mut rng = ChaCha8Rng::seed_from_u64(0);
     evaluate_from(
         env_config,
@@ -152,19 +157,19 @@ pub fn evaluate_from(
     steps: usize,
     start: &Start,
     rng: &mut ChaCha8Rng,
-) -> Result<(Evaluation, EsEpisode), String> {
+) -> Result<(Evaluation, EsEpisode), FtgError> {
     let mut config = env_config.clone();
     config.episode_steps = steps;
-    let mut env = GaitEnv::new(config, a1.clone(), 0, 0).map_err(|e| e.to_string())?;
+    let mut env = GaitEnv::new(config, a1.clone(), 0, 0)?;
     env.set_generator(Some(Arc::new(ftg.clone())));
-    let mut obs = env.reset_from(start).map_err(|e| e.to_string())?;
+    let mut obs = env.reset_from(start)?;
     let start_x = env.state().base.position[0];
     let mut ret = 0.0;
     let mut episode = EsEpisode::default();
     let mut ended = (steps, false);
     for k in 1..=steps {
-        let action = policy(&obs, rng)?;
-        let s = env.step(&action).map_err(|e| e.to_string())?;
+        let action = policy(&obs, rng).map_err(FtgError::Policy)?;
+        let s = env.step(&action)?;
         ret += s.reward;
         episode.obs.push(obs);
         episode.actions.push(action);
@@ -232,7 +237,7 @@ impl Es {
     }
 
     /// The generator of offsets `theta` on the base generator's prior points.
-    pub fn generator(base: &Ftg, theta: &[[f64; 2]]) -> Result<Ftg, String> {
+    pub fn generator(base: &Ftg, theta: &[[f64; 2]]) -> Result<Ftg, FtgError> {
         let points: Vec<[f64; 2]> = base
             .config
             .key_points
@@ -253,11 +258,11 @@ impl Es {
         ftgs: &[Ftg],
         policy: Policy,
         starts: &[Start],
-    ) -> Result<Vec<(Evaluation, EsEpisode)>, String> {
+    ) -> Result<Vec<(Evaluation, EsEpisode)>, FtgError> {
         let steps = self.config.episode_steps;
         let runs = ftgs.len() * starts.len();
-        type Scored = Option<Result<(Evaluation, EsEpisode), String>>;
-        let results: Mutex<Vec<Scored>> = Mutex::new(vec![None; runs]);
+        type Scored = Option<Result<(Evaluation, EsEpisode), FtgError>>;
+        let results: Mutex<Vec<Scored>> = Mutex::new((0..runs).map(|_| None).collect());
         let next = std::sync::atomic::AtomicUsize::new(0);
         std::thread::scope(|scope| {
             for _ in 0..self.config.threads.max(1).min(runs.max(1)) {
@@ -282,12 +287,12 @@ impl Es {
             .into_inner()
             .unwrap_or_else(|p| p.into_inner())
             .into_iter()
-            .map(|r| r.unwrap_or_else(|| Err("evaluation did not run".into())));
+            .map(|r| r.unwrap_or_else(|| Err(not_run())));
         let mut out = Vec::with_capacity(ftgs.len());
         for _ in 0..ftgs.len() {
-            let (mut score, episode) = flat.next().ok_or("evaluation did not run")??;
+            let (mut score, episode) = flat.next().ok_or_else(not_run)??;
             for _ in 1..starts.len() {
-                let (e, _) = flat.next().ok_or("evaluation did not run")??;
+                let (e, _) = flat.next().ok_or_else(not_run)??;
                 score.episode_return += e.episode_return;
                 score.steps += e.steps;
                 score.fell |= e.fell;
@@ -316,9 +321,9 @@ impl Es {
         a1: &Arc<Quadruped>,
         policy: Policy,
         starts: &[Start],
-    ) -> Result<(Ftg, EsIteration, Option<EsEpisode>), String> {
+    ) -> Result<(Ftg, EsIteration, Option<EsEpisode>), FtgError> {
         if starts.is_empty() {
-            return Err("the ES needs at least one start".into());
+            return Err(FtgError::Es("the ES needs at least one start".into()));
         }
         let k = self.theta.len();
         let n = self.config.population.max(1);

@@ -3,9 +3,13 @@
 //! (FR and RL at phase t, FL and RR half a period later) through the robot's leg
 //! inverse kinematics gives the 12-D joint-offset signal.
 
+pub mod error;
 pub mod es;
 pub mod run;
 
+pub use error::{FtgError, PolicyError};
+
+use crate::check::ConfigError;
 use crate::robot::MOTORS;
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
@@ -131,15 +135,18 @@ impl Default for FtgConfig {
 }
 
 impl FtgConfig {
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn check(&self) -> Result<(), ConfigError> {
         if self.kernels == 0 {
-            return Err("ftg.kernels must be >= 1".into());
+            return Err(ConfigError::new("ftg.kernels", "ftg.kernels must be >= 1"));
         }
         if self.key_points.len() != self.key_times.len() || self.key_points.is_empty() {
-            return Err(format!(
-                "ftg: {} key points but {} key times",
-                self.key_points.len(),
-                self.key_times.len()
+            return Err(ConfigError::new(
+                "ftg",
+                format!(
+                    "ftg: {} key points but {} key times",
+                    self.key_points.len(),
+                    self.key_times.len()
+                ),
             ));
         }
         for (name, v) in [
@@ -148,7 +155,10 @@ impl FtgConfig {
             ("amplitude", self.amplitude),
         ] {
             if !(v.is_finite() && v > 0.0) {
-                return Err(format!("ftg.{name} must be > 0, got {v}"));
+                return Err(ConfigError::new(
+                    format!("ftg.{name}"),
+                    format!("ftg.{name} must be > 0, got {v}"),
+                ));
             }
         }
         Ok(())
@@ -250,20 +260,20 @@ fn etg_descent(a: &DMatrix<f64>, b: &DVector<f64>, w0: Option<&DVector<f64>>) ->
 
 impl Ftg {
     /// Fits W and b to the config's key points (`FtgConfig::fit`).
-    pub fn fit(config: FtgConfig) -> Result<Self, String> {
+    pub fn fit(config: FtgConfig) -> Result<Self, FtgError> {
         let points = config.key_points.clone();
         Self::fit_points(config, &points)
     }
 
     /// Fits to given key points (the ES moves them).
-    pub fn fit_points(config: FtgConfig, points: &[[f64; 2]]) -> Result<Self, String> {
-        config.validate()?;
+    pub fn fit_points(config: FtgConfig, points: &[[f64; 2]]) -> Result<Self, FtgError> {
+        config.check()?;
         if points.len() != config.key_times.len() {
-            return Err(format!(
+            return Err(FtgError::Fit(format!(
                 "{} key points for {} key times",
                 points.len(),
                 config.key_times.len()
-            ));
+            )));
         }
         let centres = config.centres();
         let k = points.len();
@@ -279,9 +289,9 @@ impl Ftg {
                 let bias = mean(points);
                 // Dual form, well posed for H > K: W^T = A^T (A A^T + lambda I)^-1 (P - b).
                 let gram = &a * a.transpose() + DMatrix::identity(k, k) * config.ridge;
-                let chol = gram
-                    .cholesky()
-                    .ok_or("key-point fit: the RBF Gram matrix is singular")?;
+                let chol = gram.cholesky().ok_or_else(|| {
+                    FtgError::Fit("key-point fit: the RBF Gram matrix is singular".into())
+                })?;
                 let mut weights = Vec::new();
                 for c in 0..2 {
                     let target = DVector::from_iterator(k, points.iter().map(|p| p[c] - bias[c]));
@@ -372,22 +382,23 @@ impl Ftg {
         out
     }
 
-    pub fn to_yaml(&self) -> Result<String, String> {
-        serde_yaml_ng::to_string(self).map_err(|e| e.to_string())
+    pub fn to_yaml(&self) -> Result<String, FtgError> {
+        serde_yaml_ng::to_string(self)
+            .map_err(|e| FtgError::Fit(format!("the generator as YAML: {e}")))
     }
 
-    pub fn from_yaml(text: &str, path: &std::path::Path) -> Result<Self, String> {
-        let ftg: Ftg = serde_yaml_ng::from_str(text)
-            .map_err(|e| format!("FTG file {}: {e}", path.display()))?;
-        ftg.config
-            .validate()
-            .map_err(|e| format!("FTG file {}: {e}", path.display()))?;
+    pub fn from_yaml(text: &str, path: &std::path::Path) -> Result<Self, FtgError> {
+        let file = |detail: String| FtgError::File {
+            path: path.to_path_buf(),
+            detail,
+        };
+        let ftg: Ftg = serde_yaml_ng::from_str(text).map_err(|e| file(e.to_string()))?;
+        ftg.config.check().map_err(|e| file(e.to_string()))?;
         if ftg.weights.len() != 2 || ftg.weights.iter().any(|w| w.len() != ftg.config.kernels) {
-            return Err(format!(
-                "FTG file {}: weights must be 2 x {} (kernels)",
-                path.display(),
+            return Err(file(format!(
+                "weights must be 2 x {} (kernels)",
                 ftg.config.kernels
-            ));
+            )));
         }
         Ok(ftg.prepared())
     }

@@ -6,6 +6,7 @@ use std::path::Path;
 use std::sync::Arc;
 
 use super::es::{evaluate, zero_policy, Es, EsConfig, Evaluation};
+use super::FtgError;
 use super::{Ftg, FtgConfig};
 use crate::env::EnvConfig;
 use crate::env::Start;
@@ -53,8 +54,8 @@ pub fn run_ftg_es(
     iterations: usize,
     seed: u64,
     out: &Path,
-) -> Result<String, String> {
-    let a1 = Arc::new(Quadruped::load(&env.sim).map_err(|e| e.to_string())?);
+) -> Result<String, FtgError> {
+    let a1 = Arc::new(Quadruped::load(&env.sim)?);
     let base = Ftg::fit(ftg_cfg)?;
     let mut es = Es::new(es_cfg.clone(), base.config.key_points.len(), seed);
     let bar = indicatif::ProgressBar::new(iterations as u64);
@@ -88,10 +89,15 @@ pub fn run_ftg_es(
         bar.inc(1);
     }
     bar.finish_and_clear();
-    crate::io::create_dir(out).map_err(|e| format!("{}: {e}", out.display()))?;
-    crate::io::write_atomic(&out.join("ftg.yaml"), current.to_yaml()?.as_bytes())
-        .map_err(|e| e.to_string())?;
-    crate::io::write_atomic(&out.join("es.csv"), csv.as_bytes()).map_err(|e| e.to_string())?;
+    let written = |path: &Path, e: std::io::Error| FtgError::Write {
+        path: path.to_path_buf(),
+        detail: e.to_string(),
+    };
+    crate::io::create_dir(out).map_err(|e| written(out, e))?;
+    let yaml = out.join("ftg.yaml");
+    crate::io::write_atomic(&yaml, current.to_yaml()?.as_bytes()).map_err(|e| written(&yaml, e))?;
+    let es_csv = out.join("es.csv");
+    crate::io::write_atomic(&es_csv, csv.as_bytes()).map_err(|e| written(&es_csv, e))?;
     save_panels(
         &out.join("foot_trajectories"),
         &foot_trajectory_panels(&[("default", &base), ("after ES", &current)], &a1),
@@ -113,7 +119,8 @@ pub fn run_ftg_es(
         speed(&after, dt),
         if after.fell { " (ended early)" } else { "" },
     );
-    crate::io::write_atomic(&out.join("summary.txt"), format!("{summary}\n").as_bytes())
-        .map_err(|e| e.to_string())?;
+    let path = out.join("summary.txt");
+    crate::io::write_atomic(&path, format!("{summary}\n").as_bytes())
+        .map_err(|e| written(&path, e))?;
     Ok(summary)
 }

@@ -160,7 +160,7 @@ pub fn variant_env(base: &EnvConfig, variant: &Variant) -> Result<EnvConfig> {
     merge(&mut value, &overlay);
     let env: EnvConfig = serde_yaml_ng::from_value(value)
         .map_err(|e| format!("variant '{}': env: {e}", variant.name))?;
-    env.validate()
+    env.check()
         .map_err(|e| format!("variant '{}': env: {e}", variant.name))?;
     Ok(env)
 }

@@ -5,6 +5,7 @@
 //! carry its name (`state.json` "learner"), and `load` picks the learner by
 //! it.
 
+use crate::check::ConfigError;
 use std::path::Path;
 
 use rand_chacha::ChaCha8Rng;
@@ -69,7 +70,7 @@ pub type Loaded = (Box<dyn Learner>, serde_json::Value);
 pub trait Hyperparameters: Serialize + DeserializeOwned + Default {
     /// Refuses values the learner cannot run with, naming the key as
     /// `KIND.key` and the accepted range.
-    fn check(&self) -> Result<(), String>;
+    fn check(&self) -> Result<(), ConfigError>;
 }
 
 /// What a new learner is built for.
@@ -95,7 +96,7 @@ pub struct Registration {
     pub on_policy: bool,
     /// Reads its section as written (absent: null), refusing unknown keys
     /// and bad values; returns it complete, every default filled in.
-    pub read: fn(Section) -> Result<Section, String>,
+    pub read: fn(Section) -> Result<Section, ConfigError>,
     /// A new learner from a complete section.
     pub build: fn(&Section, Shape) -> R<Box<dyn Learner>>,
     /// Bytes a job of it holds at its peak beyond its environments
@@ -126,7 +127,10 @@ fn without_position(e: serde_yaml_ng::Error) -> String {
 }
 
 /// `Registration::read` for a learner whose section is `C`.
-pub fn read_section<C: Hyperparameters>(kind: &str, section: Section) -> Result<Section, String> {
+pub fn read_section<C: Hyperparameters>(
+    kind: &str,
+    section: Section,
+) -> Result<Section, ConfigError> {
     let c: C = if section.is_null() {
         C::default()
     } else {
@@ -140,19 +144,19 @@ pub fn read_section<C: Hyperparameters>(kind: &str, section: Section) -> Result<
                     serde_yaml_ng::from_value::<C>(Section::Mapping(one))
                         .err()
                         .map(|e| {
-                            format!(
-                                "{kind}.{}: {}",
-                                k.as_str().unwrap_or("?"),
-                                without_position(e)
-                            )
+                            let key = format!("{kind}.{}", k.as_str().unwrap_or("?"));
+                            let message = format!("{key}: {}", without_position(e));
+                            ConfigError::new(key, message)
                         })
                 })
             });
-            alone.unwrap_or_else(|| format!("{kind}: {}", without_position(e)))
+            alone.unwrap_or_else(|| {
+                ConfigError::new(kind, format!("{kind}: {}", without_position(e)))
+            })
         })?
     };
     c.check()?;
-    serde_yaml_ng::to_value(&c).map_err(|e| format!("{kind}: {e}"))
+    serde_yaml_ng::to_value(&c).map_err(|e| ConfigError::new(kind, format!("{kind}: {e}")))
 }
 
 /// A complete section as its learner's `C` (for `Registration::build`).

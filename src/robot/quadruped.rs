@@ -2,6 +2,7 @@
 //! into the model, the leg geometry), the simulation setup, and a world
 //! that steps the robot under the PD motor at a control rate.
 
+use crate::check::ConfigError;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
@@ -259,7 +260,10 @@ impl SimSetup {
         }
         let setup: Self = serde_yaml_ng::from_value(Value::Mapping(mapping))
             .map_err(|e| invalid(&what, e.to_string()))?;
-        setup.validate().map_err(|m| invalid(&what, m))?;
+        setup.check().map_err(|source| SimError::Setting {
+            what: what.clone(),
+            source,
+        })?;
         Ok(setup)
     }
 
@@ -282,27 +286,30 @@ impl SimSetup {
         Self::from_value(value, "simulation setup")
     }
 
-    pub fn validate(&self) -> Result<(), String> {
-        self.engine.validate()?;
+    pub fn check(&self) -> Result<(), ConfigError> {
+        self.engine.check()?;
         if self.substeps == 0 || self.substeps > 10_000 {
-            return Err(format!(
-                "substeps must be in 1..=10000, got {}",
-                self.substeps
+            return Err(ConfigError::new(
+                "substeps",
+                format!("substeps must be in 1..=10000, got {}", self.substeps),
             ));
         }
         for d in &self.link_dynamics {
             let mut all = std::iter::once(d.mass_scale).chain(d.inertia_scale);
             if all.any(|v| !(v.is_finite() && v > 0.0)) {
-                return Err(format!(
+                return Err(ConfigError::new("link_dynamics", format!(
                     "link_dynamics of link '{}': scales must be finite and > 0, got mass {} inertia {:?}",
                     d.link, d.mass_scale, d.inertia_scale
-                ));
+                )));
             }
         }
         if !(self.control_latency.is_finite() && self.control_latency >= 0.0) {
-            return Err(format!(
-                "control_latency must be finite and >= 0, got {}",
-                self.control_latency
+            return Err(ConfigError::new(
+                "control_latency",
+                format!(
+                    "control_latency must be finite and >= 0, got {}",
+                    self.control_latency
+                ),
             ));
         }
         for (name, gains) in [("kp", &self.motor.kp), ("kd", &self.motor.kd)] {
@@ -311,15 +318,19 @@ impl SimSetup {
                 .enumerate()
                 .find(|(_, g)| !(g.is_finite() && **g >= 0.0))
             {
-                return Err(format!(
-                    "motor.{name}[{i}] must be finite and >= 0, got {g}"
+                return Err(ConfigError::new(
+                    format!("motor.{name}[{i}]"),
+                    format!("motor.{name}[{i}] must be finite and >= 0, got {g}"),
                 ));
             }
         }
         if self.motor.torque_limit.is_nan() || self.motor.torque_limit <= 0.0 {
-            return Err(format!(
-                "motor.torque_limit must be > 0, got {}",
-                self.motor.torque_limit
+            return Err(ConfigError::new(
+                "motor.torque_limit",
+                format!(
+                    "motor.torque_limit must be > 0, got {}",
+                    self.motor.torque_limit
+                ),
             ));
         }
         Ok(())
@@ -496,9 +507,9 @@ impl QuadrupedSim {
     /// Builds the world as the paper's code does: ground first, then the
     /// robot at (0, 0, base_height), then the initial joint angles.
     pub fn new(setup: &SimSetup, a1: Arc<Quadruped>) -> Result<Self, SimError> {
-        setup.validate().map_err(|message| SimError::Invalid {
+        setup.check().map_err(|source| SimError::Setting {
             what: "simulation setup".into(),
-            message,
+            source,
         })?;
         if a1.model.links.len() > 32 {
             return Err(SimError::Invalid {

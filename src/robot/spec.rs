@@ -4,6 +4,7 @@
 //! What the URDF already says (leg geometry, the base's centre of mass) is
 //! read from it (`Quadruped::new`), not repeated here.
 
+use crate::check::ConfigError;
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
@@ -72,7 +73,10 @@ impl RobotSpec {
             message,
         };
         let spec: Self = serde_yaml_ng::from_str(text).map_err(|e| invalid(e.to_string()))?;
-        spec.validate().map_err(invalid)?;
+        spec.check().map_err(|source| SimError::Setting {
+            what: what.to_string(),
+            source,
+        })?;
         Ok(spec)
     }
 
@@ -81,7 +85,7 @@ impl RobotSpec {
         Self::from_file(Path::new(A1_SPEC)).expect("the bundled A1 spec is valid")
     }
 
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn check(&self) -> Result<(), ConfigError> {
         let mut numbers = self
             .default_pose
             .iter()
@@ -89,29 +93,42 @@ impl RobotSpec {
             .chain(&self.motor.kp)
             .chain(&self.motor.kd);
         if let Some(v) = numbers.find(|v| !v.is_finite()) {
-            return Err(format!(
-                "default_pose, nominal_feet and motor gains must be finite, got {v}"
+            return Err(ConfigError::new(
+                "default_pose",
+                format!("default_pose, nominal_feet and motor gains must be finite, got {v}"),
             ));
         }
         if self.motor.kp.iter().chain(&self.motor.kd).any(|&g| g < 0.0) {
-            return Err("motor.kp and motor.kd must be >= 0".into());
+            return Err(ConfigError::new(
+                "motor.kp",
+                "motor.kp and motor.kd must be >= 0",
+            ));
         }
         if self.motor.torque_limit.is_nan() || self.motor.torque_limit <= 0.0 {
-            return Err(format!(
-                "motor.torque_limit must be > 0, got {}",
-                self.motor.torque_limit
+            return Err(ConfigError::new(
+                "motor.torque_limit",
+                format!(
+                    "motor.torque_limit must be > 0, got {}",
+                    self.motor.torque_limit
+                ),
             ));
         }
         if !(self.start_height.is_finite() && self.start_height > 0.0) {
-            return Err(format!(
-                "start_height must be finite and > 0, got {}",
-                self.start_height
+            return Err(ConfigError::new(
+                "start_height",
+                format!(
+                    "start_height must be finite and > 0, got {}",
+                    self.start_height
+                ),
             ));
         }
         let mut names: Vec<&String> = self.motors.iter().chain(&self.feet).collect();
         names.sort();
         if let Some(w) = names.windows(2).find(|w| w[0] == w[1]) {
-            return Err(format!("'{}' is named twice in motors and feet", w[0]));
+            return Err(ConfigError::new(
+                "motors",
+                format!("'{}' is named twice in motors and feet", w[0]),
+            ));
         }
         Ok(())
     }

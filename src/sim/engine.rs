@@ -11,6 +11,7 @@
 //! f64 (`0.04f32 as f64` = 0.03999999910593033), so that a world left at its
 //! defaults is pybullet's world bit for bit.
 
+use crate::check::ConfigError;
 use serde::{Deserialize, Serialize};
 
 use super::bridge::ffi;
@@ -115,26 +116,32 @@ impl EngineSettings {
     }
 
     /// Checks values that would make Bullet misbehave rather than fail.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn check(&self) -> Result<(), ConfigError> {
         // Bullet's default is 1/240 s; a step of 0.1 s or more is no longer
         // a simulation of a legged robot (its contacts and PD blow up).
         if !(self.time_step.is_finite() && self.time_step > 0.0 && self.time_step <= MAX_TIME_STEP)
         {
-            return Err(format!(
-                "engine.time_step must be in (0, {MAX_TIME_STEP}] s, got {}",
-                self.time_step
+            return Err(ConfigError::new(
+                "engine.time_step",
+                format!(
+                    "engine.time_step must be in (0, {MAX_TIME_STEP}] s, got {}",
+                    self.time_step
+                ),
             ));
         }
         if self.solver_iterations < 1 {
-            return Err(format!(
-                "engine.solver_iterations must be >= 1, got {}",
-                self.solver_iterations
+            return Err(ConfigError::new(
+                "engine.solver_iterations",
+                format!(
+                    "engine.solver_iterations must be >= 1, got {}",
+                    self.solver_iterations
+                ),
             ));
         }
         if self.gravity.iter().any(|g| !g.is_finite()) {
-            return Err(format!(
-                "engine.gravity must be finite, got {:?}",
-                self.gravity
+            return Err(ConfigError::new(
+                "engine.gravity",
+                format!("engine.gravity must be finite, got {:?}", self.gravity),
             ));
         }
         Ok(())

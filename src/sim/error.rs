@@ -27,6 +27,12 @@ pub enum SimError {
     MissingLink { path: PathBuf, link: String },
     #[error("invalid {what}: {message}")]
     Invalid { what: String, message: String },
+    /// A setting refused by its check (the error names the key).
+    #[error("invalid {what}: {source}")]
+    Setting {
+        what: String,
+        source: crate::check::ConfigError,
+    },
     #[error("non-finite {what} at t = {time:.4} s: {values:?}")]
     NonFinite {
         what: String,

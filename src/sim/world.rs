@@ -42,9 +42,9 @@ pub struct World {
 
 impl World {
     pub fn new(settings: &EngineSettings) -> Result<Self, SimError> {
-        settings.validate().map_err(|message| SimError::Invalid {
+        settings.check().map_err(|source| SimError::Setting {
             what: "engine settings".into(),
-            message,
+            source,
         })?;
         let inner = ffi::new_world(&settings.to_ffi());
         Ok(Self {

@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::check::{at_least, hidden, positive_or_inf, within};
+use crate::check::{ConfigError, at_least, hidden, positive_or_inf, within};
 use crate::rl::learner::Hyperparameters;
 use crate::rl::nn::Activation;
 
@@ -94,7 +94,7 @@ impl Default for PpoConfig {
 }
 
 impl Hyperparameters for PpoConfig {
-    fn check(&self) -> Result<(), String> {
+    fn check(&self) -> Result<(), ConfigError> {
         hidden("ppo.hidden", &self.hidden)?;
         at_least("ppo.num_steps", self.num_steps, 1)?;
         at_least("ppo.minibatch_size", self.minibatch_size, 1)?;

@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::check::{at_least, hidden, within};
+use crate::check::{ConfigError, at_least, hidden, within};
 use crate::rl::learner::Hyperparameters;
 use crate::rl::nn::Activation;
 
@@ -68,7 +68,7 @@ impl Default for SacConfig {
 pub const MAX_UPDATES_PER_STEP: f64 = 64.0;
 
 impl Hyperparameters for SacConfig {
-    fn check(&self) -> Result<(), String> {
+    fn check(&self) -> Result<(), ConfigError> {
         hidden("sac.hidden", &self.hidden)?;
         within(
             "sac.learning_rate",

@@ -4,6 +4,7 @@
 //! added to `learners!` gets its arms through a run and into every table,
 //! each arm its own row. A real learner starts from a copy of `sac/`.
 
+use crate::check::ConfigError;
 use std::path::Path;
 
 use serde::{Deserialize, Serialize};
@@ -20,7 +21,7 @@ use super::R;
 pub struct ToyConfig {}
 
 impl Hyperparameters for ToyConfig {
-    fn check(&self) -> Result<(), String> {
+    fn check(&self) -> Result<(), ConfigError> {
         Ok(())
     }
 }
