@@ -30,6 +30,15 @@ impl ConfigError {
         }
     }
 
+    /// The error of a check inside a file's section (`env`, `ftg`): the
+    /// key becomes `SECTION.key`, the message `SECTION: message`.
+    pub fn in_section(self, section: &str) -> Self {
+        Self {
+            key: format!("{section}.{}", self.key),
+            message: format!("{section}: {}", self.message),
+        }
+    }
+
     /// Whether the message mentions `text` (what the tests ask of it).
     pub fn contains(&self, text: &str) -> bool {
         self.message.contains(text)

@@ -389,11 +389,30 @@ pub const MAX_YAML_BYTES: u64 = 1 << 20;
 /// indentation levels a YAML file may have (gaitlab's go 4 deep).
 pub const MAX_YAML_DEPTH: usize = 64;
 
+/// A YAML file refused before it is parsed: unreadable, too large, too
+/// deeply nested.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{what} {}: {detail}", path.display())]
+pub struct YamlFileError {
+    pub what: String,
+    pub path: std::path::PathBuf,
+    pub detail: String,
+}
+
+/// YAML text nested deeper than `MAX_YAML_DEPTH` (where, how deep).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{0}")]
+pub struct YamlDepthError(pub String);
+
 /// Reads a YAML file for `what` ("experiment file", ...), refusing one too
 /// large or too deeply nested before the parser sees it (the parser's time
 /// grows with the square of the nesting).
-pub fn read_yaml(path: &Path, what: &str) -> Result<String, String> {
-    let err = |e: String| format!("{what} {}: {e}", path.display());
+pub fn read_yaml(path: &Path, what: &str) -> Result<String, YamlFileError> {
+    let err = |detail: String| YamlFileError {
+        what: what.to_string(),
+        path: path.to_path_buf(),
+        detail,
+    };
     let meta = std::fs::metadata(path).map_err(|e| err(e.to_string()))?;
     if meta.is_file() && meta.len() > MAX_YAML_BYTES {
         return Err(err(format!(
@@ -413,7 +432,7 @@ pub fn read_yaml(path: &Path, what: &str) -> Result<String, String> {
     if text.len() as u64 > MAX_YAML_BYTES {
         return Err(err(format!("more than {MAX_YAML_BYTES} bytes")));
     }
-    check_yaml_depth(&text).map_err(err)?;
+    check_yaml_depth(&text).map_err(|e| err(e.0))?;
     Ok(text)
 }
 
@@ -426,7 +445,7 @@ pub fn read_yaml(path: &Path, what: &str) -> Result<String, String> {
 /// quotes, `''` in single); a `|` or `>` value opens a block scalar whose
 /// lines are text. Where this reading is unsure it counts a bracket rather
 /// than skipping it, so a file it passes is never deeper than it says.
-pub fn check_yaml_depth(text: &str) -> Result<(), String> {
+pub fn check_yaml_depth(text: &str) -> Result<(), YamlDepthError> {
     let mut flow = 0usize;
     let mut indents: Vec<usize> = Vec::new();
     let mut quote: Option<char> = None;
@@ -458,10 +477,10 @@ pub fn check_yaml_depth(text: &str) -> Result<(), String> {
                 indents.push(indent);
             }
             if indents.len() > MAX_YAML_DEPTH {
-                return Err(format!(
+                return Err(YamlDepthError(format!(
                     "line {}: nested more than {MAX_YAML_DEPTH} levels deep",
                     n + 1
-                ));
+                )));
             }
         }
         // `- - - x` nests block sequences on one line.
@@ -472,10 +491,10 @@ pub fn check_yaml_depth(text: &str) -> Result<(), String> {
             .take_while(|c| c.len() == 2 && c[0] == b'-' && c[1] == b' ')
             .count();
         if indents.len() + dashes > MAX_YAML_DEPTH {
-            return Err(format!(
+            return Err(YamlDepthError(format!(
                 "line {}: nested more than {MAX_YAML_DEPTH} levels deep",
                 n + 1
-            ));
+            )));
         }
         let chars: Vec<char> = line.chars().collect();
         let mut prev = ' '; // the character before, outside quotes
@@ -510,10 +529,10 @@ pub fn check_yaml_depth(text: &str) -> Result<(), String> {
                         '[' | '{' => {
                             flow += 1;
                             if flow > MAX_YAML_DEPTH {
-                                return Err(format!(
+                                return Err(YamlDepthError(format!(
                                     "line {}: brackets nested more than {MAX_YAML_DEPTH} deep",
                                     n + 1
-                                ));
+                                )));
                             }
                         }
                         ']' | '}' => flow = flow.saturating_sub(1),
@@ -734,18 +753,20 @@ mod tests {
             format!("a: {}{}", "[".repeat(100_000), "]".repeat(100_000)),
         )
         .unwrap();
-        let err = read_yaml(&deep, "experiment file").unwrap_err();
+        let err = read_yaml(&deep, "experiment file").unwrap_err().to_string();
         assert!(err.contains("deep.yaml") && err.contains("nested"), "{err}");
         let indented = dir.join("indented.yaml");
         let text: String = (0..100)
             .map(|i| format!("{}k{i}:\n", " ".repeat(i)))
             .collect();
         std::fs::write(&indented, text).unwrap();
-        let err = read_yaml(&indented, "experiment file").unwrap_err();
+        let err = read_yaml(&indented, "experiment file")
+            .unwrap_err()
+            .to_string();
         assert!(err.contains("levels deep"), "{err}");
         let big = dir.join("big.yaml");
         std::fs::write(&big, "# padding\n".repeat(200_000)).unwrap();
-        let err = read_yaml(&big, "experiment file").unwrap_err();
+        let err = read_yaml(&big, "experiment file").unwrap_err().to_string();
         assert!(err.contains("bytes"), "{err}");
         // Brackets in quotes and comments do not count; gaitlab's files pass.
         assert!(check_yaml_depth("a: '[[[['\n# {{{{\nb: [1, [2]]\n").is_ok());

@@ -67,7 +67,7 @@ fn damaged_yaml_files_never_panic() {
         no_panic(&d.join("experiment.yaml"), &original, 150, seed, &|p| {
             ExperimentConfig::from_file(p)
                 .map(|_| ())
-                .map_err(String::from)
+                .map_err(|e| e.to_string())
         });
     }
     let original = std::fs::read(Path::new(ROOT).join("experiments/sim/metagym.yaml")).unwrap();
@@ -91,7 +91,7 @@ fn damaged_yaml_files_never_panic() {
     no_panic(&d.join("sensitivity.yaml"), &original, 150, 4, &|p| {
         SensitivityConfig::from_file(p)
             .map(|_| ())
-            .map_err(String::from)
+            .map_err(|e| e.to_string())
     });
     let _ = std::fs::remove_dir_all(&d);
 }
@@ -149,7 +149,7 @@ fn damaged_results_and_policies_never_panic() {
         no_panic(&path, &original, 40, 10 + i as u64, &|_| {
             gaitlab::results::tables::load(&d)
                 .map(|_| ())
-                .map_err(String::from)
+                .map_err(|e| e.to_string())
         });
         std::fs::write(&path, &original).unwrap();
     }

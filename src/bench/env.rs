@@ -16,15 +16,15 @@ fn env_steps_per_s(
     threads: usize,
     steps: usize,
     repeats: usize,
-) -> Result<f64, String> {
+) -> anyhow::Result<f64> {
     let mut best: f64 = 0.0;
     for _ in 0..repeats.max(1) {
-        let mut envs = VecEnv::new(config, n, 0, threads).map_err(|e| e.to_string())?;
-        envs.reset().map_err(|e| e.to_string())?;
+        let mut envs = VecEnv::new(config, n, 0, threads).map_err(anyhow::Error::msg)?;
+        envs.reset().map_err(anyhow::Error::msg)?;
         let actions = vec![[0.0; 12]; n];
         let start = Instant::now();
         for _ in 0..steps {
-            std::hint::black_box(envs.step(&actions).map_err(|e| e.to_string())?);
+            std::hint::black_box(envs.step(&actions).map_err(anyhow::Error::msg)?);
         }
         best = best.max((steps * n) as f64 / start.elapsed().as_secs_f64());
     }
@@ -39,9 +39,9 @@ pub fn bench_env(
     steps: usize,
     repeats: usize,
     pybullet: Option<&Path>,
-) -> Result<(), String> {
+) -> anyhow::Result<()> {
     if n == 0 || steps == 0 || repeats == 0 {
-        return Err(format!(
+        return Err(anyhow::anyhow!(
             "bench env: --envs, --steps and --repeats must be >= 1, got {n}, {steps}, {repeats}"
         ));
     }

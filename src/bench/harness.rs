@@ -13,32 +13,33 @@ pub(super) fn python_bench(
     script: &Path,
     setup: &SimSetup,
     args: &[&str],
-) -> Result<serde_json::Value, String> {
+) -> anyhow::Result<serde_json::Value> {
     let settings = std::env::temp_dir().join(format!("gaitlab-bench-{}.yaml", std::process::id()));
-    let yaml = serde_yaml_ng::to_string(setup).map_err(|e| e.to_string())?;
-    crate::io::write_atomic(&settings, yaml.as_bytes()).map_err(|e| e.to_string())?;
+    let yaml = serde_yaml_ng::to_string(setup).map_err(anyhow::Error::msg)?;
+    crate::io::write_atomic(&settings, yaml.as_bytes()).map_err(anyhow::Error::msg)?;
     let out = Command::new("python3")
         .arg(script)
         .arg("--settings")
         .arg(&settings)
         .args(args)
         .output()
-        .map_err(|e| format!("cannot run python3: {e}"))?;
+        .map_err(|e| anyhow::anyhow!("cannot run python3: {e}"))?;
     let _ = std::fs::remove_file(&settings);
     if !out.status.success() {
-        return Err(format!(
+        return Err(anyhow::anyhow!(
             "pybullet benchmark failed: {}",
             String::from_utf8_lossy(&out.stderr).trim()
         ));
     }
     let line = String::from_utf8_lossy(&out.stdout);
-    serde_json::from_str(line.trim()).map_err(|e| format!("pybullet benchmark output: {e}: {line}"))
+    serde_json::from_str(line.trim())
+        .map_err(|e| anyhow::anyhow!("pybullet benchmark output: {e}: {line}"))
 }
 
-pub(super) fn json_f64(json: &serde_json::Value, key: &str) -> Result<f64, String> {
+pub(super) fn json_f64(json: &serde_json::Value, key: &str) -> anyhow::Result<f64> {
     json[key]
         .as_f64()
-        .ok_or_else(|| format!("pybullet benchmark output lacks {key}"))
+        .ok_or_else(|| anyhow::anyhow!("pybullet benchmark output lacks {key}"))
 }
 
 /// Merges one round of measurements into the best so far: a line replaces
@@ -64,10 +65,10 @@ pub(super) fn keep_best(best: &mut Vec<serde_json::Value>, round: Vec<serde_json
 pub(super) fn json_lines(
     mut cmd: std::process::Command,
     what: &str,
-) -> Result<Vec<serde_json::Value>, String> {
-    let out = cmd.output().map_err(|e| format!("{what}: {e}"))?;
+) -> anyhow::Result<Vec<serde_json::Value>> {
+    let out = cmd.output().map_err(|e| anyhow::anyhow!("{what}: {e}"))?;
     if !out.status.success() {
-        return Err(format!(
+        return Err(anyhow::anyhow!(
             "{what} failed: {}",
             String::from_utf8_lossy(&out.stderr).trim()
         ));
@@ -75,7 +76,7 @@ pub(super) fn json_lines(
     String::from_utf8_lossy(&out.stdout)
         .lines()
         .filter(|l| l.starts_with('{'))
-        .map(|l| serde_json::from_str(l).map_err(|e| format!("{what}: {e}: {l}")))
+        .map(|l| serde_json::from_str(l).map_err(|e| anyhow::anyhow!("{what}: {e}: {l}")))
         .collect()
 }
 
@@ -96,36 +97,36 @@ pub(super) fn machine() -> String {
 
 /// CPU seconds of this process, every thread (utime + stime of
 /// /proc/self/stat, in Linux's USER_HZ of 100).
-pub(super) fn process_cpu_seconds() -> Result<f64, String> {
-    let stat =
-        std::fs::read_to_string("/proc/self/stat").map_err(|e| format!("/proc/self/stat: {e}"))?;
+pub(super) fn process_cpu_seconds() -> anyhow::Result<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat")
+        .map_err(|e| anyhow::anyhow!("/proc/self/stat: {e}"))?;
     let fields: Vec<&str> = stat
         .rsplit_once(')')
         .map(|(_, rest)| rest.split_whitespace().collect())
         .unwrap_or_default();
-    let tick = |i: usize| -> Result<f64, String> {
+    let tick = |i: usize| -> anyhow::Result<f64> {
         fields
             .get(i)
             .and_then(|f| f.parse::<f64>().ok())
-            .ok_or_else(|| format!("/proc/self/stat: no field {}", i + 3))
+            .ok_or_else(|| anyhow::anyhow!("/proc/self/stat: no field {}", i + 3))
     };
     // Fields 14 and 15 (utime, stime); `fields` starts at field 3.
     Ok((tick(11)? + tick(12)?) / 100.0)
 }
 
 /// Peak resident memory of this process so far (VmHWM), bytes.
-pub(super) fn peak_rss() -> Result<u64, String> {
+pub(super) fn peak_rss() -> anyhow::Result<u64> {
     let text = std::fs::read_to_string("/proc/self/status")
-        .map_err(|e| format!("/proc/self/status: {e}"))?;
+        .map_err(|e| anyhow::anyhow!("/proc/self/status: {e}"))?;
     let line = text
         .lines()
         .find(|l| l.starts_with("VmHWM:"))
-        .ok_or("/proc/self/status has no VmHWM")?;
+        .ok_or_else(|| anyhow::anyhow!("/proc/self/status has no VmHWM"))?;
     let kb: u64 = line
         .split_whitespace()
         .nth(1)
         .and_then(|v| v.parse().ok())
-        .ok_or_else(|| format!("cannot read '{line}'"))?;
+        .ok_or_else(|| anyhow::anyhow!("cannot read '{line}'"))?;
     Ok(kb * 1024)
 }
 

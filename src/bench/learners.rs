@@ -14,13 +14,13 @@ pub const LEARNER_MEASUREMENTS: [&str; 4] = ["ppo64", "ppo512", "sac", "product"
 /// process, at the thread count its environment sets; prints one JSON
 /// line per measurement, as tests/torch/learners.py does. `only` keeps one
 /// of them (a target for perf: docs/bench/profile.sh).
-pub fn measure_learners(repeats: usize, only: Option<&str>) -> Result<(), String> {
+pub fn measure_learners(repeats: usize, only: Option<&str>) -> anyhow::Result<()> {
     use crate::rl::ppo::IterationStats;
     use crate::rl::storage::Rollout;
     use crate::rl::{Ppo, PpoConfig, Sac, SacConfig};
     use rand::{Rng, SeedableRng};
     if let Some(o) = only.filter(|o| !LEARNER_MEASUREMENTS.contains(o)) {
-        return Err(format!(
+        return Err(anyhow::anyhow!(
             "bench learners --only: {o:?} is none of {}",
             LEARNER_MEASUREMENTS.join(", ")
         ));
@@ -121,8 +121,8 @@ pub fn bench_learners(
     torch: Option<&std::path::Path>,
     python: &str,
     out: Option<&std::path::Path>,
-) -> Result<(), String> {
-    let exe = std::env::current_exe().map_err(|e| e.to_string())?;
+) -> anyhow::Result<()> {
+    let exe = std::env::current_exe().map_err(anyhow::Error::msg)?;
     let cpu = machine();
     let mut report = format!(
         "# gaitlab bench learners{}\n\n{cpu}. Paper-sized networks (PPO 49 -> 256 -> \
@@ -224,7 +224,7 @@ pub fn bench_learners(
     print!("{report}");
     if let Some(path) = out {
         crate::io::write_user_path(path, report.as_bytes())
-            .map_err(|e| format!("{}: {e}", path.display()))?;
+            .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
     }
     Ok(())
 }

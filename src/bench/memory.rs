@@ -12,7 +12,7 @@ use super::harness::{json_lines, peak_rss};
 /// writes checkpoints), `tensor` (the buffer copied into a safetensors
 /// tensor, as before 2026-12-16) or `resume` (load what `save` wrote and
 /// update). Prints one JSON line.
-pub fn measure_memory(phase: &str, dir: &Path, rows: usize) -> Result<(), String> {
+pub fn measure_memory(phase: &str, dir: &Path, rows: usize) -> anyhow::Result<()> {
     use crate::rl::{Sac, SacConfig};
     use rand::{Rng, SeedableRng};
     let (od, ad) = (crate::env::OBS_DIM, 12);
@@ -25,7 +25,7 @@ pub fn measure_memory(phase: &str, dir: &Path, rows: usize) -> Result<(), String
     let updates = 20;
     let mut sac = match phase {
         "save" | "tensor" => {
-            let mut sac = Sac::new(cfg, od, ad, 1, 0).map_err(|e| e.to_string())?;
+            let mut sac = Sac::new(cfg, od, ad, 1, 0).map_err(anyhow::Error::msg)?;
             let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0);
             let mut row = |n: usize| {
                 (0..n)
@@ -38,25 +38,25 @@ pub fn measure_memory(phase: &str, dir: &Path, rows: usize) -> Result<(), String
             }
             sac
         }
-        "resume" => Sac::load(dir, 1).map_err(|e| e.to_string())?.0,
-        other => return Err(format!("bench memory: unknown phase '{other}'")),
+        "resume" => Sac::load(dir, 1).map_err(anyhow::Error::msg)?.0,
+        other => return Err(anyhow::anyhow!("bench memory: unknown phase '{other}'")),
     };
     let filled_rss = peak_rss()?;
     for _ in 0..updates {
-        sac.update().map_err(|e| e.to_string())?;
+        sac.update().map_err(anyhow::Error::msg)?;
     }
     match phase {
         "save" => sac
             .save(dir, serde_json::json!({}))
-            .map_err(|e| e.to_string())?,
+            .map_err(anyhow::Error::msg)?,
         "tensor" => {
             let w = sac.buffer.row_width();
             let data = sac.buffer.as_slice();
             let t = crate::rl::tensors::Array::new(&[data.len() / w, w], data);
             let tensors = crate::rl::tensors::Tensors::from([("replay".to_string(), t)]);
-            crate::io::create_dir(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+            crate::io::create_dir(dir).map_err(|e| anyhow::anyhow!("{}: {e}", dir.display()))?;
             crate::rl::tensors::save(&tensors, &dir.join("replay.safetensors"))
-                .map_err(|e| e.to_string())?;
+                .map_err(anyhow::Error::msg)?;
         }
         _ => {}
     }
@@ -76,11 +76,11 @@ pub fn measure_memory(phase: &str, dir: &Path, rows: usize) -> Result<(), String
 /// into a tensor that checkpoints made before, each phase in its own
 /// process; the ratio is peak RSS over (buffer + networks and optimiser
 /// state, the checkpoint's tensors).
-pub fn bench_memory(rows: usize, out: Option<&Path>) -> Result<(), String> {
-    let exe = std::env::current_exe().map_err(|e| e.to_string())?;
+pub fn bench_memory(rows: usize, out: Option<&Path>) -> anyhow::Result<()> {
+    let exe = std::env::current_exe().map_err(anyhow::Error::msg)?;
     let dir = std::env::temp_dir().join(format!("gaitlab-bench-memory-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
-    let run = |phase: &str, at: &Path| -> Result<serde_json::Value, String> {
+    let run = |phase: &str, at: &Path| -> anyhow::Result<serde_json::Value> {
         let mut cmd = Command::new(&exe);
         cmd.args([
             "bench",
@@ -94,13 +94,13 @@ pub fn bench_memory(rows: usize, out: Option<&Path>) -> Result<(), String> {
         .arg(at);
         json_lines(cmd, &format!("bench memory --phase {phase}"))?
             .pop()
-            .ok_or_else(|| format!("bench memory --phase {phase}: no figures"))
+            .ok_or_else(|| anyhow::anyhow!("bench memory --phase {phase}: no figures"))
     };
     let save = run("save", &dir.join("checkpoint"))?;
     let resume = run("resume", &dir.join("checkpoint"))?;
     let tensor = run("tensor", &dir.join("tensor"))?;
     let networks = std::fs::metadata(dir.join("checkpoint").join(crate::rl::checkpoint::WEIGHTS))
-        .map_err(|e| e.to_string())?
+        .map_err(anyhow::Error::msg)?
         .len();
     let _ = std::fs::remove_dir_all(&dir);
     let mb = |v: &serde_json::Value, k: &str| v[k].as_f64().unwrap_or(f64::NAN) / 1e6;
@@ -139,7 +139,7 @@ pub fn bench_memory(rows: usize, out: Option<&Path>) -> Result<(), String> {
     print!("{report}");
     if let Some(out) = out {
         crate::io::write_user_path(out, report.as_bytes())
-            .map_err(|e| format!("{}: {e}", out.display()))?;
+            .map_err(|e| anyhow::anyhow!("{}: {e}", out.display()))?;
     }
     Ok(())
 }

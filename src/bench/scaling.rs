@@ -15,11 +15,11 @@ pub fn bench_scaling(
     algorithm: &str,
     steps: u64,
     out: Option<&Path>,
-) -> Result<(), String> {
+) -> anyhow::Result<()> {
     use crate::experiment::{runner, Algorithm, ExperimentConfig};
-    let base = ExperimentConfig::from_file(file).map_err(|e| e.to_string())?;
+    let base = ExperimentConfig::from_file(file).map_err(anyhow::Error::msg)?;
     let algorithm: Algorithm = serde_yaml_ng::from_str(algorithm)
-        .map_err(|e| format!("bench scaling: algorithm '{algorithm}': {e}"))?;
+        .map_err(|e| anyhow::anyhow!("bench scaling: algorithm '{algorithm}': {e}"))?;
     let cores = runner::available_cores();
     let root = std::env::temp_dir().join(format!("gaitlab-bench-scaling-{}", std::process::id()));
     let mut report = format!(
@@ -41,7 +41,7 @@ pub fn bench_scaling(
     ];
     let mut baseline = None;
     let mut rates = Vec::new();
-    let result = (|| -> Result<(), String> {
+    let result = (|| -> anyhow::Result<()> {
         for (name, jobs, threads) in layouts {
             let mut cfg = base.clone();
             cfg.name = format!("scaling_{jobs}x{threads}");
@@ -58,7 +58,7 @@ pub fn bench_scaling(
                 restart: false,
             };
             let records =
-                runner::run_jobs(&cfg, &cfg.jobs(), &options).map_err(|e| e.to_string())?;
+                runner::run_jobs(&cfg, &cfg.jobs(), &options).map_err(anyhow::Error::msg)?;
             let wall = started.elapsed().as_secs_f64();
             let total: u64 = records.iter().map(|r| r.learner_steps).sum();
             let rate = total as f64 / wall;
@@ -92,7 +92,7 @@ pub fn bench_scaling(
     print!("{report}");
     if let Some(path) = out {
         crate::io::write_user_path(path, report.as_bytes())
-            .map_err(|e| format!("{}: {e}", path.display()))?;
+            .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
     }
     Ok(())
 }

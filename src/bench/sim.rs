@@ -50,7 +50,7 @@ pub fn bench_sim(
     control_steps: usize,
     repeats: usize,
     pybullet: Option<&Path>,
-) -> Result<(), String> {
+) -> anyhow::Result<()> {
     println!(
         "A1 under the PD: dt {} s, {} solver iterations, {} substeps a control step, one thread, best of {repeats}",
         setup.engine.time_step, setup.engine.solver_iterations, setup.substeps
@@ -64,7 +64,7 @@ pub fn bench_sim(
         .enumerate()
     {
         for (name, rows) in [("stand", &stand), ("trot", &trot)] {
-            let rate = control_steps_per_s(s, rows, repeats).map_err(|e| e.to_string())?;
+            let rate = control_steps_per_s(s, rows, repeats).map_err(anyhow::Error::msg)?;
             if name == "stand" {
                 standing[b] = rate;
             }

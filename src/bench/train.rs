@@ -14,7 +14,7 @@ use super::harness::{json_lines, machine, process_cpu_seconds};
 /// update per step after `sac_warmup` random steps, 256 x 256 ReLU, for
 /// `sac_steps`. Everything else at gaitlab's defaults (the paper's world and
 /// MDP). One JSON line per learner, as tests/sb3/train.py prints.
-pub fn measure_train(ppo_steps: u64, sac_steps: u64, sac_warmup: u64) -> Result<(), String> {
+pub fn measure_train(ppo_steps: u64, sac_steps: u64, sac_warmup: u64) -> anyhow::Result<()> {
     use crate::env::rl_adapter::GaitVecEnv;
     use crate::env::{EnvConfig, OBS_DIM};
     use crate::rl::{Ppo, PpoConfig, Sac, SacConfig};
@@ -82,14 +82,14 @@ pub fn bench_train(
     out: Option<&Path>,
     ppo_steps: u64,
     sac_steps: u64,
-) -> Result<(), String> {
-    let exe = std::env::current_exe().map_err(|e| e.to_string())?;
+) -> anyhow::Result<()> {
+    let exe = std::env::current_exe().map_err(anyhow::Error::msg)?;
     let warmup = 1000.min(sac_steps / 2);
     let settings =
         std::env::temp_dir().join(format!("gaitlab-bench-train-{}.yaml", std::process::id()));
     let yaml = serde_yaml_ng::to_string(&crate::env::EnvConfig::default().sim)
-        .map_err(|e| e.to_string())?;
-    crate::io::write_atomic(&settings, yaml.as_bytes()).map_err(|e| e.to_string())?;
+        .map_err(anyhow::Error::msg)?;
+    crate::io::write_atomic(&settings, yaml.as_bytes()).map_err(anyhow::Error::msg)?;
     let mut report = format!(
         "# gaitlab bench train{}\n\n{}. End-to-end training on the paper's MDP (default world, eq. 5-8 reward, 600-step \
          episodes), environment steps with their updates: PPO with 2 envs x 2048 steps, 10 epochs, minibatch 64, \
@@ -103,7 +103,7 @@ pub fn bench_train(
         machine()
     );
     let mut versions = None;
-    let result = (|| -> Result<(), String> {
+    let result = (|| -> anyhow::Result<()> {
         for threads in [1, 2] {
             let mut ours = Command::new(&exe);
             ours.args([
@@ -171,7 +171,7 @@ pub fn bench_train(
     print!("{report}");
     if let Some(path) = out {
         crate::io::write_user_path(path, report.as_bytes())
-            .map_err(|e| format!("{}: {e}", path.display()))?;
+            .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
     }
     Ok(())
 }

@@ -120,7 +120,7 @@ enum What {
 }
 
 impl Args {
-    pub fn run(self) -> Result<(), String> {
+    pub fn run(self) -> anyhow::Result<()> {
         match self.what {
             What::Learners {
                 repeats,

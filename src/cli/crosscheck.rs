@@ -29,18 +29,18 @@ pub struct Args {
     metagym: bool,
 }
 
-fn profile(name: &str) -> Result<SimSetup, String> {
-    SimSetup::profile(name).map_err(|e| e.to_string())
+fn profile(name: &str) -> anyhow::Result<SimSetup> {
+    SimSetup::profile(name).map_err(anyhow::Error::msg)
 }
 
-fn robot_name(s: &SimSetup) -> Result<String, String> {
+fn robot_name(s: &SimSetup) -> anyhow::Result<String> {
     Ok(gaitlab::robot::RobotSpec::from_file(&s.robot)
-        .map_err(|e| e.to_string())?
+        .map_err(anyhow::Error::msg)?
         .name)
 }
 
 impl Args {
-    pub fn run(self) -> Result<(), String> {
+    pub fn run(self) -> anyhow::Result<()> {
         let setup = super::load_setup(self.settings.as_deref())?;
         let pybullet = Pybullet {
             python: self.python.clone(),
@@ -78,7 +78,7 @@ impl Args {
         setup: &SimSetup,
         pybullet: &Pybullet,
         runs: &Path,
-    ) -> Result<Vec<ComparisonResult>, String> {
+    ) -> anyhow::Result<Vec<ComparisonResult>> {
         let urdf = pybullet.data_urdf(&robot_name(setup)?)?;
         let mut comparisons = crosscheck::standard_comparisons(setup, &urdf, true);
         comparisons.push(crosscheck::default_profile_comparison(&profile(
@@ -88,7 +88,7 @@ impl Args {
         let mut results = crosscheck::run(&comparisons, &scenarios, runs, pybullet)?;
         let aliengo = setup
             .with_robot(Path::new(ALIENGO_SPEC))
-            .map_err(|e| e.to_string())?;
+            .map_err(anyhow::Error::msg)?;
         if aliengo.robot != setup.robot {
             let urdf = pybullet.data_urdf(&robot_name(&aliengo)?)?;
             let pairs = crosscheck::standard_comparisons(&aliengo, &urdf, false);

@@ -29,7 +29,7 @@ fn evaluation_starts(text: &str) -> Result<usize, String> {
 }
 
 impl Args {
-    pub fn run(self) -> Result<(), String> {
+    pub fn run(self) -> anyhow::Result<()> {
         let line = gaitlab::results::render::evaluate_job(
             &self.job,
             self.starts,

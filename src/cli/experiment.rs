@@ -25,7 +25,7 @@ pub struct Args {
 }
 
 impl Args {
-    pub fn run(self) -> Result<(), String> {
+    pub fn run(self) -> anyhow::Result<()> {
         let cfg = ExperimentConfig::from_file(&self.file)?;
         if self.list {
             for (i, j) in cfg.jobs().iter().enumerate() {
@@ -45,9 +45,9 @@ impl Args {
             restart: self.restart,
         };
         runner::check_memory(&cfg, &jobs, &options)
-            .map_err(|e| format!("experiment file {}: {e}", self.file.display()))?;
+            .map_err(|e| anyhow::anyhow!("experiment file {}: {e}", self.file.display()))?;
         gaitlab::experiment::stop::stop_on_signals()
-            .map_err(|e| format!("cannot install the stop signals: {e}"))?;
+            .map_err(|e| anyhow::anyhow!("cannot install the stop signals: {e}"))?;
         match runner::run_jobs(&cfg, &jobs, &options) {
             Err(ExperimentError::Stopped(why)) => {
                 eprintln!("gaitlab: stopped on a signal at a checkpoint ({why}); rerun to resume");
@@ -63,10 +63,10 @@ impl Args {
 }
 
 /// The experiment's Slurm scripts: its job array and the tables after it.
-fn emit_slurm(cfg: &ExperimentConfig, file: &Path) -> Result<(), String> {
+fn emit_slurm(cfg: &ExperimentConfig, file: &Path) -> anyhow::Result<()> {
     // Slurm opens --output before the script runs: the directory first.
     let logs = cfg.experiment_dir().join("slurm");
-    gaitlab::io::create_dir(&logs).map_err(|e| format!("{}: {e}", logs.display()))?;
+    gaitlab::io::create_dir(&logs).map_err(|e| anyhow::anyhow!("{}: {e}", logs.display()))?;
     let dir = cfg.experiment_dir();
     for (path, text) in [
         (
@@ -78,14 +78,14 @@ fn emit_slurm(cfg: &ExperimentConfig, file: &Path) -> Result<(), String> {
             runner::slurm_tables_script(cfg),
         ),
     ] {
-        gaitlab::io::write_atomic(&path, text.as_bytes()).map_err(|e| e.to_string())?;
+        gaitlab::io::write_atomic(&path, text.as_bytes()).map_err(anyhow::Error::msg)?;
         super::print_written(&[path]);
     }
     Ok(())
 }
 
 /// The tables, and Fig. 5: the first seed of each algorithm, walking.
-fn tables_and_figures(cfg: &ExperimentConfig) -> Result<(), String> {
+fn tables_and_figures(cfg: &ExperimentConfig) -> anyhow::Result<()> {
     let dir = cfg.experiment_dir();
     super::print_written(&gaitlab::results::tables::write_all(&dir)?);
     for alg in &cfg.algorithms {

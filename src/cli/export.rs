@@ -24,7 +24,7 @@ pub struct Args {
 }
 
 impl Args {
-    pub fn run(self) -> Result<(), String> {
+    pub fn run(self) -> anyhow::Result<()> {
         let format = match self.format {
             ExportFormat::Npz => Format::Npz,
             ExportFormat::Onnx => Format::Onnx,

@@ -28,7 +28,7 @@ pub struct Args {
 impl Args {
     /// The ES alone, in the world and on the robot of `settings`, the
     /// FTG's feet where the robot's spec and URDF put them.
-    pub fn run(self) -> Result<(), String> {
+    pub fn run(self) -> anyhow::Result<()> {
         let es = EsConfig {
             population: self.population,
             episode_steps: self.episode_steps,
@@ -39,7 +39,7 @@ impl Args {
             sim: super::load_setup(self.settings.as_deref())?,
             ..Default::default()
         };
-        let robot = gaitlab::robot::Quadruped::load(&env.sim).map_err(|e| e.to_string())?;
+        let robot = gaitlab::robot::Quadruped::load(&env.sim).map_err(anyhow::Error::msg)?;
         let ftg = gaitlab::ftg::FtgConfig {
             nominal_feet: robot.spec.nominal_feet,
             com_offset: robot.com_offset,
@@ -47,7 +47,7 @@ impl Args {
         };
         let summary =
             gaitlab::ftg::run::run_ftg_es(&env, ftg, es, self.iterations, self.seed, &self.out)
-                .map_err(|e| e.to_string())?;
+                .map_err(anyhow::Error::msg)?;
         println!("{summary}");
         println!(
             "wrote {}/ftg.yaml, es.csv, foot_trajectories.svg/png",

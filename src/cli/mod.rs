@@ -95,8 +95,8 @@ enum Command {
 }
 
 impl Cli {
-    pub fn run(self) -> Result<ExitCode, String> {
-        let done = |r: Result<(), String>| r.map(|()| ExitCode::SUCCESS);
+    pub fn run(self) -> anyhow::Result<ExitCode> {
+        let done = |r: anyhow::Result<()>| r.map(|()| ExitCode::SUCCESS);
         match self.command {
             Command::Sim(a) => done(a.run()),
             Command::Crosscheck(a) => done(a.run()),
@@ -124,14 +124,15 @@ fn print_written(files: &[PathBuf]) {
 }
 
 /// A settings file (YAML, `SimSetup`), or the paper's world.
-fn load_setup(path: Option<&Path>) -> Result<SimSetup, String> {
+fn load_setup(path: Option<&Path>) -> anyhow::Result<SimSetup> {
     match path {
-        Some(path) => SimSetup::from_yaml_file(path).map_err(|e| e.to_string()),
+        Some(path) => SimSetup::from_yaml_file(path).map_err(anyhow::Error::msg),
         None => Ok(SimSetup::default()),
     }
 }
 
-/// A count of at least 1 (clap's ranges are for u64; these are usize).
+/// A count of at least 1 (clap's ranges are for u64; these are usize); a
+/// clap value parser, whose message clap prints after the flag.
 fn at_least_one(text: &str) -> Result<usize, String> {
     match text.parse::<usize>() {
         Ok(0) => Err("must be at least 1".into()),

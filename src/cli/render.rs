@@ -12,7 +12,7 @@ pub struct Args {
 }
 
 impl Args {
-    pub fn run(self) -> Result<(), String> {
+    pub fn run(self) -> anyhow::Result<()> {
         let files =
             gaitlab::results::render::render_with(&self.checkpoint, self.out.as_deref(), self.mp4)?;
         super::print_written(&files);

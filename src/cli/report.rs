@@ -9,7 +9,7 @@ pub struct Args {
 }
 
 impl Args {
-    pub fn run(self) -> Result<(), String> {
+    pub fn run(self) -> anyhow::Result<()> {
         let file = gaitlab::results::report::write(&self.dir, self.out.as_deref())?;
         super::print_written(&[file]);
         Ok(())

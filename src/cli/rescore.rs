@@ -7,7 +7,7 @@ pub struct Args {
 }
 
 impl Args {
-    pub fn run(self) -> Result<(), String> {
+    pub fn run(self) -> anyhow::Result<()> {
         let threads = gaitlab::experiment::runner::available_cores();
         gaitlab::results::rescore_run(&self.run_dir, threads, &mut |r| {
             let trot = r

@@ -11,7 +11,7 @@ pub struct Args {
 }
 
 impl Args {
-    pub fn run(self) -> Result<(), String> {
+    pub fn run(self) -> anyhow::Result<()> {
         let out = self.out.unwrap_or_else(|| self.run_dir.join("sensitivity"));
         let files = gaitlab::results::sensitivity::run(&self.run_dir, &self.file, &out)?;
         super::print_written(&files);

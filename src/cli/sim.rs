@@ -52,7 +52,7 @@ pub struct Args {
 }
 
 impl Args {
-    pub fn run(self) -> Result<(), String> {
+    pub fn run(self) -> anyhow::Result<()> {
         let mut setup = super::load_setup(self.settings.as_deref())?;
         if let Some(urdf) = self.urdf {
             setup.urdf = urdf;
@@ -67,7 +67,7 @@ impl Args {
         let pose = setup.initial_pose;
         let drive = match (&self.targets, self.scenario) {
             (Some(path), _) => {
-                Drive::Targets(scenario::read_targets_csv(path).map_err(|e| e.to_string())?)
+                Drive::Targets(scenario::read_targets_csv(path).map_err(anyhow::Error::msg)?)
             }
             (None, Scenario::Stand) => Drive::Targets(scenario::stand(&pose, self.steps)),
             (None, Scenario::Trot) => {
@@ -84,16 +84,16 @@ impl Args {
         };
         if let (Some(path), Drive::Targets(rows)) = (&self.write_targets, &drive) {
             scenario::write_targets_csv(path, rows)
-                .map_err(|e| format!("{}: {e}", path.display()))?;
+                .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
         }
-        let mut sim = QuadrupedSim::from_setup(&setup).map_err(|e| e.to_string())?;
-        let states = run_drive(&mut sim, &drive).map_err(|e| e.to_string())?;
+        let mut sim = QuadrupedSim::from_setup(&setup).map_err(anyhow::Error::msg)?;
+        let states = run_drive(&mut sim, &drive).map_err(anyhow::Error::msg)?;
         write_trajectory_csv(&self.out, &states)
-            .map_err(|e| format!("{}: {e}", self.out.display()))?;
+            .map_err(|e| anyhow::anyhow!("{}: {e}", self.out.display()))?;
         let summary = summarize(&states, 0.0);
         println!(
             "{}",
-            serde_json::to_string(&summary).map_err(|e| e.to_string())?
+            serde_json::to_string(&summary).map_err(anyhow::Error::msg)?
         );
         Ok(())
     }

@@ -6,7 +6,7 @@ pub struct Args {
 }
 
 impl Args {
-    pub fn run(self) -> Result<(), String> {
+    pub fn run(self) -> anyhow::Result<()> {
         let files = gaitlab::results::tables::write_all(&self.dir)?;
         super::print_written(&files);
         Ok(())

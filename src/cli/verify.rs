@@ -9,8 +9,9 @@ pub struct Args {
 
 impl Args {
     /// Exits 1 when anything is inconsistent.
-    pub fn run(self) -> Result<ExitCode, String> {
-        let report = gaitlab::results::verify::verify_tree(&self.dir).map_err(|e| e.to_string())?;
+    pub fn run(self) -> anyhow::Result<ExitCode> {
+        let report =
+            gaitlab::results::verify::verify_tree(&self.dir).map_err(anyhow::Error::msg)?;
         print!("{}", report.text());
         Ok(if report.inconsistent() > 0 {
             ExitCode::FAILURE

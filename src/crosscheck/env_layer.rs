@@ -116,9 +116,9 @@ fn run_gaitlab(
     ftg: &Ftg,
     scenario: &EnvScenario,
     out: &Path,
-) -> Result<(), String> {
+) -> anyhow::Result<()> {
     let cfg = etgrl_env_config(setup, scenario.episode_steps);
-    let mut env = GaitEnv::from_config(cfg, 0).map_err(|e| e.to_string())?;
+    let mut env = GaitEnv::from_config(cfg, 0).map_err(anyhow::Error::msg)?;
     let generator: Arc<dyn TrajectoryGenerator> = Arc::new(ftg.clone());
     env.set_generator(Some(generator));
     let mut rows = vec![header().join(",")];
@@ -149,21 +149,21 @@ fn run_gaitlab(
     };
     let (mut episode, mut step) = (0, 0);
     let none = [f64::NAN; 12];
-    env.reset().map_err(|e| e.to_string())?;
+    env.reset().map_err(anyhow::Error::msg)?;
     emit(&env, episode, step, false, 0.0, none);
     for a in &scenario.actions {
         let targets = env.targets(a);
-        let r = env.step(a).map_err(|e| e.to_string())?;
+        let r = env.step(a).map_err(anyhow::Error::msg)?;
         step += 1;
         emit(&env, episode, step, r.terminated, r.reward, targets);
         if r.terminated || r.truncated {
             (episode, step) = (episode + 1, 0);
-            env.reset().map_err(|e| e.to_string())?;
+            env.reset().map_err(anyhow::Error::msg)?;
             emit(&env, episode, step, false, 0.0, none);
         }
     }
     crate::io::write_user_path(out, (rows.join("\n") + "\n").as_bytes())
-        .map_err(|e| format!("{}: {e}", out.display()))
+        .map_err(|e| anyhow::anyhow!("{}: {e}", out.display()))
 }
 
 /// A place in the two row sequences.
@@ -220,9 +220,9 @@ fn compare(
     scenario: &str,
     a: &Trajectory,
     b: &Trajectory,
-) -> Result<EnvLayerSummary, String> {
+) -> anyhow::Result<EnvLayerSummary> {
     if a.header != b.header {
-        return Err(format!(
+        return Err(anyhow::anyhow!(
             "{world}/{scenario}: the two sides have different columns"
         ));
     }
@@ -349,7 +349,7 @@ impl Pybullet {
         etg: &Path,
         episode_steps: usize,
         out: &Path,
-    ) -> Result<(), String> {
+    ) -> anyhow::Result<()> {
         let mut cmd = Command::new(&self.python);
         cmd.arg(&self.metagym_script)
             .args(["--layer", "env", "--world", world, "--actions"])
@@ -370,17 +370,17 @@ pub fn run(
     scenarios: &[EnvScenario],
     dir: &Path,
     pybullet: &Pybullet,
-) -> Result<Vec<EnvLayerSummary>, String> {
-    crate::io::create_dir(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-    let ftg = etgrl_ftg().map_err(|e| e.to_string())?;
+) -> anyhow::Result<Vec<EnvLayerSummary>> {
+    crate::io::create_dir(dir).map_err(|e| anyhow::anyhow!("{}: {e}", dir.display()))?;
+    let ftg = etgrl_ftg().map_err(anyhow::Error::msg)?;
     let etg: PathBuf = dir.join("etg_weights.json");
     crate::io::write_atomic(&etg, etg_weights_json(&ftg).as_bytes())
-        .map_err(|e| format!("{}: {e}", etg.display()))?;
+        .map_err(|e| anyhow::anyhow!("{}: {e}", etg.display()))?;
     let mut out = Vec::new();
     for s in scenarios {
         let actions = dir.join(format!("{}.actions.csv", s.name));
         crate::robot::scenario::write_targets_csv(&actions, &s.actions)
-            .map_err(|e| format!("{}: {e}", actions.display()))?;
+            .map_err(|e| anyhow::anyhow!("{}: {e}", actions.display()))?;
         for (world, setup) in worlds {
             let ours = dir.join(format!("env-gaitlab-{world}_{}.csv", s.name));
             let theirs = dir.join(format!("env-metagym-{world}_{}.csv", s.name));

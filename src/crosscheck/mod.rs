@@ -145,21 +145,23 @@ pub struct Trajectory {
 }
 
 impl Trajectory {
-    pub fn read(path: &Path) -> Result<Self, String> {
-        let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    pub fn read(path: &Path) -> anyhow::Result<Self> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
         let mut lines = text.lines();
         let header: Vec<String> = lines
             .next()
-            .ok_or_else(|| format!("{}: empty", path.display()))?
+            .ok_or_else(|| anyhow::anyhow!("{}: empty", path.display()))?
             .split(',')
             .map(str::to_string)
             .collect();
         let mut rows = Vec::new();
         for (i, line) in lines.enumerate() {
             let row: Result<Vec<f64>, _> = line.split(',').map(str::parse::<f64>).collect();
-            let row = row.map_err(|e| format!("{}: line {}: {e}", path.display(), i + 2))?;
+            let row =
+                row.map_err(|e| anyhow::anyhow!("{}: line {}: {e}", path.display(), i + 2))?;
             if row.len() != header.len() {
-                return Err(format!(
+                return Err(anyhow::anyhow!(
                     "{}: line {}: {} columns, header has {}",
                     path.display(),
                     i + 2,
@@ -172,11 +174,11 @@ impl Trajectory {
         Ok(Self { header, rows })
     }
 
-    pub(crate) fn col(&self, name: &str) -> Result<usize, String> {
+    pub(crate) fn col(&self, name: &str) -> anyhow::Result<usize> {
         self.header
             .iter()
             .position(|h| h == name)
-            .ok_or_else(|| format!("trajectory has no column '{name}'"))
+            .ok_or_else(|| anyhow::anyhow!("trajectory has no column '{name}'"))
     }
 }
 
@@ -195,14 +197,14 @@ fn wrap(a: f64) -> f64 {
 }
 
 /// Divergence and summary of trajectory `a` against `b`.
-pub fn compare(name: &str, a: &Trajectory, b: &Trajectory) -> Result<ScenarioSummary, String> {
+pub fn compare(name: &str, a: &Trajectory, b: &Trajectory) -> anyhow::Result<ScenarioSummary> {
     if a.header != b.header {
-        return Err(format!(
+        return Err(anyhow::anyhow!(
             "{name}: the two trajectories have different columns"
         ));
     }
     if a.rows.len() != b.rows.len() {
-        return Err(format!(
+        return Err(anyhow::anyhow!(
             "{name}: {} rows against {}",
             a.rows.len(),
             b.rows.len()
@@ -314,16 +316,16 @@ impl Default for Pybullet {
 impl Pybullet {
     /// pybullet's own description of a robot (`pybullet_data/NAME/NAME.urdf`,
     /// the A1's and the Aliengo's), from the installed wheel.
-    pub fn data_urdf(&self, name: &str) -> Result<PathBuf, String> {
+    pub fn data_urdf(&self, name: &str) -> anyhow::Result<PathBuf> {
         let code = format!(
             "import pybullet_data, os; print(os.path.join(pybullet_data.getDataPath(), '{name}', '{name}.urdf'))"
         );
         let out = Command::new(&self.python)
             .args(["-c", &code])
             .output()
-            .map_err(|e| format!("cannot run {}: {e}", self.python))?;
+            .map_err(|e| anyhow::anyhow!("cannot run {}: {e}", self.python))?;
         if !out.status.success() {
-            return Err(format!(
+            return Err(anyhow::anyhow!(
                 "pybullet is not installed for {} (run `bash .ci/setup`): {}",
                 self.python,
                 String::from_utf8_lossy(&out.stderr).trim()
@@ -333,12 +335,12 @@ impl Pybullet {
     }
 
     /// Runs a Python side to completion; its stderr goes into the error.
-    pub(crate) fn run(&self, mut cmd: Command, what: &str, script: &Path) -> Result<(), String> {
+    pub(crate) fn run(&self, mut cmd: Command, what: &str, script: &Path) -> anyhow::Result<()> {
         let result = cmd
             .output()
-            .map_err(|e| format!("cannot run {}: {e}", self.python))?;
+            .map_err(|e| anyhow::anyhow!("cannot run {}: {e}", self.python))?;
         if !result.status.success() {
-            return Err(format!(
+            return Err(anyhow::anyhow!(
                 "{what} failed ({}): {}",
                 script.display(),
                 String::from_utf8_lossy(&result.stderr).trim()
@@ -347,7 +349,7 @@ impl Pybullet {
         Ok(())
     }
 
-    fn metagym(&self, world: &str, targets: &Path, out: &Path) -> Result<(), String> {
+    fn metagym(&self, world: &str, targets: &Path, out: &Path) -> anyhow::Result<()> {
         let mut cmd = Command::new(&self.python);
         cmd.arg(&self.metagym_script)
             .args(["--world", world, "--targets"])
@@ -364,7 +366,7 @@ impl Pybullet {
         drive: &Drive,
         targets: &Path,
         out: &Path,
-    ) -> Result<(), String> {
+    ) -> anyhow::Result<()> {
         let mut cmd = Command::new(&self.python);
         cmd.arg(&self.script)
             .arg("--settings")
@@ -385,18 +387,18 @@ fn run_side(
     scenario: &Scenario,
     dir: &Path,
     pybullet: &Pybullet,
-) -> Result<PathBuf, String> {
+) -> anyhow::Result<PathBuf> {
     let tag = format!("{}_{}", side.label, scenario.name);
     let mut setup = side.setup.clone();
     setup.base_height = scenario.base_height;
     let settings = dir.join(format!("{tag}.settings.yaml"));
-    let yaml = serde_yaml_ng::to_string(&setup).map_err(|e| e.to_string())?;
+    let yaml = serde_yaml_ng::to_string(&setup).map_err(anyhow::Error::msg)?;
     crate::io::write_atomic(&settings, yaml.as_bytes())
-        .map_err(|e| format!("{}: {e}", settings.display()))?;
+        .map_err(|e| anyhow::anyhow!("{}: {e}", settings.display()))?;
     let targets = dir.join(format!("{}.targets.csv", scenario.name));
     if let Drive::Targets(rows) = &scenario.drive {
         scenario::write_targets_csv(&targets, rows)
-            .map_err(|e| format!("{}: {e}", targets.display()))?;
+            .map_err(|e| anyhow::anyhow!("{}: {e}", targets.display()))?;
     }
     let out = dir.join(format!("{tag}.csv"));
     match &side.engine {
@@ -404,16 +406,17 @@ fn run_side(
         Engine::MetaGym(world) => match &scenario.drive {
             Drive::Targets(_) => pybullet.metagym(world, &targets, &out)?,
             Drive::Limp(_) => {
-                return Err(format!(
+                return Err(anyhow::anyhow!(
                     "{}: MetaGym's env takes joint targets, not limp steps",
                     scenario.name
                 ))
             }
         },
         Engine::Gaitlab => {
-            let mut sim = QuadrupedSim::from_setup(&setup).map_err(|e| e.to_string())?;
-            let states = run_drive(&mut sim, &scenario.drive).map_err(|e| e.to_string())?;
-            write_trajectory_csv(&out, &states).map_err(|e| format!("{}: {e}", out.display()))?;
+            let mut sim = QuadrupedSim::from_setup(&setup).map_err(anyhow::Error::msg)?;
+            let states = run_drive(&mut sim, &scenario.drive).map_err(anyhow::Error::msg)?;
+            write_trajectory_csv(&out, &states)
+                .map_err(|e| anyhow::anyhow!("{}: {e}", out.display()))?;
         }
     }
     Ok(out)
@@ -555,8 +558,8 @@ pub fn run(
     scenarios: &[Scenario],
     dir: &Path,
     pybullet: &Pybullet,
-) -> Result<Vec<ComparisonResult>, String> {
-    crate::io::create_dir(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+) -> anyhow::Result<Vec<ComparisonResult>> {
+    crate::io::create_dir(dir).map_err(|e| anyhow::anyhow!("{}: {e}", dir.display()))?;
     let mut cache: std::collections::HashMap<String, Trajectory> = Default::default();
     let progress = indicatif::ProgressBar::new((comparisons.len() * scenarios.len()) as u64);
     progress.set_style(
@@ -568,7 +571,7 @@ pub fn run(
         let mut summaries = Vec::new();
         for s in scenarios {
             progress.set_message(format!("{} / {}", c.label, s.name));
-            let mut load = |side: &Side| -> Result<Trajectory, String> {
+            let mut load = |side: &Side| -> anyhow::Result<Trajectory> {
                 let key = format!("{}_{}", side.label, s.name);
                 if let Some(t) = cache.get(&key) {
                     return Ok(t.clone());

@@ -96,7 +96,7 @@ pub fn write_report(
     env: &[EnvLayerSummary],
     dir: &Path,
     command: &str,
-) -> Result<(), String> {
+) -> anyhow::Result<()> {
     let mut md = String::new();
     let _ = writeln!(md, "# Cross-check: gaitlab against pybullet and MetaGym\n");
     let _ = writeln!(
@@ -156,9 +156,9 @@ pub fn write_report(
     }
     if !env.is_empty() {
         env_layer_section(&mut md, env);
-        let json = serde_json::to_string_pretty(env).map_err(|e| e.to_string())?;
+        let json = serde_json::to_string_pretty(env).map_err(anyhow::Error::msg)?;
         crate::io::write_atomic(&dir.join("env_layer.json"), json.as_bytes())
-            .map_err(|e| e.to_string())?;
+            .map_err(anyhow::Error::msg)?;
     }
     let _ = writeln!(md, "![divergence over time](divergence.png)\n");
     let _ = writeln!(
@@ -166,10 +166,10 @@ pub fn write_report(
         "Zero differences are plotted at 1e-16 (the plot's floor)."
     );
     crate::io::write_atomic(&dir.join("crosscheck.md"), md.as_bytes())
-        .map_err(|e| e.to_string())?;
-    let json = serde_json::to_string_pretty(results).map_err(|e| e.to_string())?;
+        .map_err(anyhow::Error::msg)?;
+    let json = serde_json::to_string_pretty(results).map_err(anyhow::Error::msg)?;
     crate::io::write_atomic(&dir.join("crosscheck.json"), json.as_bytes())
-        .map_err(|e| e.to_string())?;
+        .map_err(anyhow::Error::msg)?;
 
     let panels: Vec<Panel> = results
         .iter()
@@ -196,5 +196,5 @@ pub fn write_report(
             floor: 1e-16,
         })
         .collect();
-    save_panels(&dir.join("divergence"), &panels, 2).map_err(|e| e.to_string())
+    save_panels(&dir.join("divergence"), &panels, 2).map_err(anyhow::Error::msg)
 }

@@ -6,10 +6,11 @@ use crate::robot::MOTORS;
 use std::sync::Arc;
 
 use super::config::EnvConfig;
+use super::gait_env::EnvError;
 use super::gait_env::TrajectoryGenerator;
 use super::observation::OBS_DIM;
 use super::vec_env::{EpisodeStats, VecEnv};
-use crate::rl::vec_env::{Transition, VecEnvironment};
+use crate::rl::vec_env::{EnvFailure, Transition, VecEnvironment};
 
 pub struct GaitVecEnv {
     config: EnvConfig,
@@ -22,8 +23,8 @@ pub struct GaitVecEnv {
 }
 
 impl GaitVecEnv {
-    pub fn new(config: EnvConfig, n: usize, threads: usize) -> Result<Self, String> {
-        let envs = VecEnv::new(&config, n, 0, threads).map_err(|e| e.to_string())?;
+    pub fn new(config: EnvConfig, n: usize, threads: usize) -> Result<Self, EnvError> {
+        let envs = VecEnv::new(&config, n, 0, threads)?;
         Ok(Self {
             config,
             n,
@@ -61,25 +62,24 @@ impl VecEnvironment for GaitVecEnv {
     fn action_dim(&self) -> usize {
         12
     }
-    fn reset(&mut self, seed: u64) -> Result<Vec<f32>, String> {
-        self.envs =
-            VecEnv::new(&self.config, self.n, seed, self.threads).map_err(|e| e.to_string())?;
+    fn reset(&mut self, seed: u64) -> Result<Vec<f32>, EnvFailure> {
+        self.envs = VecEnv::new(&self.config, self.n, seed, self.threads)?;
         self.envs.set_generator(self.generator.clone());
-        Ok(rows(&self.envs.reset().map_err(|e| e.to_string())?))
+        Ok(rows(&self.envs.reset()?))
     }
-    fn step(&mut self, actions: &[f32]) -> Result<Transition, String> {
+    fn step(&mut self, actions: &[f32]) -> Result<Transition, EnvFailure> {
         if actions.len() != 12 * self.n {
-            return Err(format!(
+            return Err(Box::new(EnvError::Usage(format!(
                 "{} action values for {} environments x 12",
                 actions.len(),
                 self.n
-            ));
+            ))));
         }
         let acts: Vec<[f64; MOTORS]> = actions
             .chunks_exact(12)
             .map(|c| std::array::from_fn(|j| c[j] as f64))
             .collect();
-        let s = self.envs.step(&acts).map_err(|e| e.to_string())?;
+        let s = self.envs.step(&acts)?;
         let episodes = s
             .episodes
             .iter()

@@ -16,7 +16,7 @@ use super::records::JobState;
 /// Copies the archived files of a job; its final policy is written in the
 /// compact form whatever form it has (`num_envs` as the job's).
 fn copy_job(from: &Path, to: &Path, num_envs: usize) -> Result<()> {
-    let err = |p: &Path, e: std::io::Error| format!("{}: {e}", p.display());
+    let err = |p: &Path, e: std::io::Error| ExperimentError::at(p, e);
     std::fs::create_dir_all(to).map_err(|e| err(to, e))?;
     for f in ARCHIVED {
         let src = from.join(f);
@@ -28,7 +28,7 @@ fn copy_job(from: &Path, to: &Path, num_envs: usize) -> Result<()> {
     if policy.is_dir() {
         let (learner, extra) = crate::rl::learner::load(&policy, num_envs)?;
         let state: JobState = serde_json::from_value(extra)
-            .map_err(|e| format!("{}: job state: {e}", policy.display()))?;
+            .map_err(|e| ExperimentError::at(&policy, format!("job state: {e}")))?;
         let extra = serde_json::to_value(state.compact()).map_err(ExperimentError::internal)?;
         learner.save_policy(&to.join(POLICY), extra)?;
     }

@@ -363,7 +363,7 @@ impl ExperimentConfig {
         if feet && com {
             return Ok(());
         }
-        let robot = crate::robot::Quadruped::load(&self.env.sim).map_err(|e| e.to_string())?;
+        let robot = crate::robot::Quadruped::load(&self.env.sim)?;
         if !feet {
             self.ftg.nominal_feet = robot.spec.nominal_feet;
         }
@@ -495,8 +495,8 @@ impl ExperimentConfig {
                 )));
             }
         }
-        self.env.check().map_err(|e| format!("env: {e}"))?;
-        self.ftg.check().map_err(|e| format!("ftg: {e}"))?;
+        self.env.check().map_err(|e| e.in_section("env"))?;
+        self.ftg.check().map_err(|e| e.in_section("ftg"))?;
         self.evaluation.check()?;
         Ok(())
     }

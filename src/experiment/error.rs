@@ -43,6 +43,9 @@ pub enum ExperimentError {
     /// A figure.
     #[error(transparent)]
     Plot(#[from] crate::plot::PlotError),
+    /// A YAML file refused before parsing (too large, too deep).
+    #[error(transparent)]
+    Yaml(#[from] crate::io::YamlFileError),
     /// The run was asked to stop (SIGUSR1 or SIGTERM: a cluster's
     /// pre-timeout or preemption signal) and each job stopped at its next
     /// checkpoint; rerunning resumes them, with the numbers of a run never
@@ -62,10 +65,6 @@ pub enum ExperimentError {
     /// A value of gaitlab's own that could not be written out (a bug).
     #[error("internal error: {0}")]
     Internal(String),
-    /// The layers below (simulation, robot, environment, FTG, plotting,
-    /// file helpers), whose messages name what failed.
-    #[error("{0}")]
-    Below(String),
 }
 
 impl ExperimentError {
@@ -92,18 +91,4 @@ impl ExperimentError {
     }
 }
 
-/// Messages of the layers below, which report as strings.
-impl From<String> for ExperimentError {
-    fn from(message: String) -> Self {
-        ExperimentError::Below(message)
-    }
-}
-
 pub type Result<T, E = ExperimentError> = std::result::Result<T, E>;
-
-/// Where an error leaves for a message (the CLI, the benchmarks).
-impl From<ExperimentError> for String {
-    fn from(e: ExperimentError) -> Self {
-        e.to_string()
-    }
-}

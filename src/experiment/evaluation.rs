@@ -383,16 +383,16 @@ pub fn evaluate_from(
     policy: EvalPolicy,
     start: &Start,
 ) -> Result<(EvalSummary, Vec<EvalStep>)> {
-    let mut env = GaitEnv::new(env_config.clone(), a1.clone(), 0, 0).map_err(|e| e.to_string())?;
+    let mut env = GaitEnv::new(env_config.clone(), a1.clone(), 0, 0)?;
     env.set_generator(generator);
-    let mut obs = env.reset_from(start).map_err(|e| e.to_string())?;
+    let mut obs = env.reset_from(start)?;
     let start_x = env.state().base.position[0];
     let mut steps = Vec::new();
     let (mut ret, mut fell) = (0.0, false);
     let mut terms = RewardTerms::default();
     let mut end = None;
     for _ in 0..env_config.episode_steps {
-        let s = env.step(&policy(&obs)?).map_err(|e| e.to_string())?;
+        let s = env.step(&policy(&obs)?)?;
         end = s.end;
         ret += s.reward;
         terms.add(&s.terms);

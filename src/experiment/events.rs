@@ -181,15 +181,27 @@ pub struct Scalars {
     pub values: Vec<(String, f32)>,
 }
 
+/// An event file that does not decode (where, why).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{0}")]
+pub struct DecodeError(pub String);
+
+impl DecodeError {
+    /// Whether the message mentions `text`.
+    pub fn contains(&self, text: &str) -> bool {
+        self.0.contains(text)
+    }
+}
+
 /// Reads back what [`EventWriter`] writes, checking every CRC; the
 /// version record is skipped.
-pub fn decode(bytes: &[u8]) -> std::result::Result<Vec<Scalars>, String> {
+pub fn decode(bytes: &[u8]) -> std::result::Result<Vec<Scalars>, DecodeError> {
     let mut out = Vec::new();
     let mut at = 0usize;
-    let take = |at: &mut usize, n: usize| -> std::result::Result<&[u8], String> {
+    let take = |at: &mut usize, n: usize| -> std::result::Result<&[u8], DecodeError> {
         let s = bytes
             .get(*at..*at + n)
-            .ok_or_else(|| format!("truncated record at byte {at}"))?;
+            .ok_or_else(|| DecodeError(format!("truncated record at byte {at}")))?;
         *at += n;
         Ok(s)
     };
@@ -197,13 +209,13 @@ pub fn decode(bytes: &[u8]) -> std::result::Result<Vec<Scalars>, String> {
         let len_bytes = take(&mut at, 8)?;
         let crc = u32::from_le_bytes(take(&mut at, 4)?.try_into().unwrap_or_default());
         if crc != masked_crc(len_bytes) {
-            return Err(format!("bad length CRC before byte {at}"));
+            return Err(DecodeError(format!("bad length CRC before byte {at}")));
         }
         let len = u64::from_le_bytes(len_bytes.try_into().unwrap_or_default()) as usize;
         let data = take(&mut at, len)?;
         let crc = u32::from_le_bytes(take(&mut at, 4)?.try_into().unwrap_or_default());
         if crc != masked_crc(data) {
-            return Err(format!("bad data CRC before byte {at}"));
+            return Err(DecodeError(format!("bad data CRC before byte {at}")));
         }
         if let Some(s) = decode_event(data)? {
             out.push(s);
@@ -212,21 +224,23 @@ pub fn decode(bytes: &[u8]) -> std::result::Result<Vec<Scalars>, String> {
     Ok(out)
 }
 
-fn read_varint(b: &[u8], at: &mut usize) -> std::result::Result<u64, String> {
+fn read_varint(b: &[u8], at: &mut usize) -> std::result::Result<u64, DecodeError> {
     let mut v = 0u64;
     for shift in (0..64).step_by(7) {
-        let byte = *b.get(*at).ok_or("truncated varint")?;
+        let byte = *b
+            .get(*at)
+            .ok_or_else(|| DecodeError("truncated varint".into()))?;
         *at += 1;
         v |= ((byte & 0x7f) as u64) << shift;
         if byte < 0x80 {
             return Ok(v);
         }
     }
-    Err("varint too long".into())
+    Err(DecodeError("varint too long".into()))
 }
 
 /// (field, wire type, payload) of each field of a message.
-fn fields(b: &[u8]) -> std::result::Result<Vec<(u64, &[u8])>, String> {
+fn fields(b: &[u8]) -> std::result::Result<Vec<(u64, &[u8])>, DecodeError> {
     let mut out = Vec::new();
     let mut at = 0;
     while at < b.len() {
@@ -240,25 +254,28 @@ fn fields(b: &[u8]) -> std::result::Result<Vec<(u64, &[u8])>, String> {
             }
             1 => {
                 at += 8;
-                b.get(at - 8..at).ok_or("truncated double")?
+                b.get(at - 8..at)
+                    .ok_or_else(|| DecodeError("truncated double".into()))?
             }
             2 => {
                 let n = read_varint(b, &mut at)? as usize;
                 at += n;
-                b.get(at - n..at).ok_or("truncated bytes")?
+                b.get(at - n..at)
+                    .ok_or_else(|| DecodeError("truncated bytes".into()))?
             }
             5 => {
                 at += 4;
-                b.get(at - 4..at).ok_or("truncated float")?
+                b.get(at - 4..at)
+                    .ok_or_else(|| DecodeError("truncated float".into()))?
             }
-            w => return Err(format!("wire type {w} not written by gaitlab")),
+            w => return Err(DecodeError(format!("wire type {w} not written by gaitlab"))),
         };
         out.push((field, payload));
     }
     Ok(out)
 }
 
-fn decode_event(b: &[u8]) -> std::result::Result<Option<Scalars>, String> {
+fn decode_event(b: &[u8]) -> std::result::Result<Option<Scalars>, DecodeError> {
     let mut step = 0i64;
     let mut values = Vec::new();
     let mut summary = false;
@@ -275,7 +292,11 @@ fn decode_event(b: &[u8]) -> std::result::Result<Option<Scalars>, String> {
                     for (g, p) in fields(value)? {
                         match g {
                             1 => tag = String::from_utf8_lossy(p).into_owned(),
-                            2 => v = f32::from_le_bytes(p.try_into().map_err(|_| "bad float")?),
+                            2 => {
+                                v = f32::from_le_bytes(
+                                    p.try_into().map_err(|_| DecodeError("bad float".into()))?,
+                                )
+                            }
                             _ => {}
                         }
                     }

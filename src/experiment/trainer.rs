@@ -210,7 +210,7 @@ impl<'a> JobRun<'a> {
     ) -> Result<Self> {
         std::fs::create_dir_all(&dir).map_err(|e| ExperimentError::at(&dir, e))?;
         let ckpt = checkpoint_dir(&dir);
-        let robot = Arc::new(Quadruped::load(&cfg.env.sim).map_err(|e| e.to_string())?);
+        let robot = Arc::new(Quadruped::load(&cfg.env.sim)?);
         let mut env = GaitVecEnv::new(cfg.env.clone(), cfg.num_envs, threads)?;
         let algorithm = job.algorithm;
         let total_steps = cfg.total_steps_for(algorithm);

@@ -124,7 +124,7 @@ pub struct StoredWorld {
 /// `evaluate` checks it (settings, robot files, manifests).
 pub fn stored_world(path: &Path) -> Result<StoredWorld> {
     let (ckpt, cfg) = super::render::job_files(path)?;
-    let robot = std::sync::Arc::new(Quadruped::load(&cfg.env.sim).map_err(|e| e.to_string())?);
+    let robot = std::sync::Arc::new(Quadruped::load(&cfg.env.sim)?);
     let (learner, extra) = crate::rl::learner::load(&ckpt, cfg.num_envs)?;
     let state: JobState = serde_json::from_value(extra)
         .map_err(|e| ExperimentError::file("checkpoint", &ckpt, format!("job state: {e}")))?;
@@ -194,14 +194,14 @@ fn write_check(
     state: &JobState,
     learner: &dyn crate::rl::Learner,
 ) -> Result<()> {
-    let mut env = GaitEnv::new(env_cfg.clone(), robot.clone(), 0, 0).map_err(|e| e.to_string())?;
+    let mut env = GaitEnv::new(env_cfg.clone(), robot.clone(), 0, 0)?;
     env.set_generator(
         state
             .ftg
             .clone()
             .map(|f| std::sync::Arc::new(f) as std::sync::Arc<dyn crate::env::TrajectoryGenerator>),
     );
-    let mut obs = env.reset().map_err(|e| e.to_string())?;
+    let mut obs = env.reset()?;
     let (mut o, mut t, mut a, mut q, mut r) = (vec![], vec![], vec![], vec![], vec![]);
     for k in 0..CHECK_STEPS {
         let action = crate::experiment::trainer::act(learner, &obs)?;
@@ -209,7 +209,7 @@ fn write_check(
         t.push(k as f64 * env.control_dt());
         a.extend(action);
         q.extend(env.targets(&action));
-        let s = env.step(&action).map_err(|e| e.to_string())?;
+        let s = env.step(&action)?;
         r.push(s.reward);
         obs = s.obs;
         if s.terminated || s.truncated {

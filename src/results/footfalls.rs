@@ -5,6 +5,7 @@
 //! contact is a bar one control period wide, centred on its time; only
 //! rectangles are drawn, so the SVG and the PNG show the same marks.
 
+use crate::plot::PlotError;
 use std::path::{Path, PathBuf};
 
 use plotters::prelude::*;
@@ -115,8 +116,8 @@ fn draw_on<DB: DrawingBackend>(
     footfalls: &Footfalls,
     title: &str,
     caption: &str,
-) -> std::result::Result<(), String> {
-    let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+) -> std::result::Result<(), PlotError> {
+    let e = |e: DrawingAreaErrorKind<DB::ErrorType>| PlotError(e.to_string());
     root.fill(&WHITE).map_err(e)?;
     let window = footfalls.window();
     let mut chart = ChartBuilder::on(&root)

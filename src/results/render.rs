@@ -4,6 +4,7 @@
 //! link poses of one re-simulated episode (`scene`).
 
 use crate::experiment::error::{ExperimentError, Result};
+use crate::plot::PlotError;
 use crate::robot::MOTORS;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -27,16 +28,15 @@ fn record(
     policy: crate::experiment::evaluation::EvalPolicy,
     start: Option<&crate::env::Start>,
 ) -> Result<Vec<Poses>> {
-    let mut env = GaitEnv::new(env_cfg.clone(), a1.clone(), 0, 0).map_err(|e| e.to_string())?;
+    let mut env = GaitEnv::new(env_cfg.clone(), a1.clone(), 0, 0)?;
     env.set_generator(ftg);
     let mut obs = match start {
         Some(s) => env.reset_from(s),
         None => env.reset(),
-    }
-    .map_err(|e| e.to_string())?;
+    }?;
     let mut frames = Vec::new();
     for _ in 0..env_cfg.episode_steps {
-        let s = env.step(&policy(&obs)?).map_err(|e| e.to_string())?;
+        let s = env.step(&policy(&obs)?)?;
         obs = s.obs;
         frames.push(link_poses(&a1.model, env.sim().world(), env.sim().robot())?);
         if s.terminated || s.truncated {
@@ -118,7 +118,9 @@ pub(crate) fn job_files(path: &Path) -> Result<(PathBuf, ExperimentConfig)> {
         .unwrap_or(Path::new("."));
     let exp_file = run_dir.join(crate::experiment::job_dir::EXPERIMENT_FILE);
     let text = crate::io::read_yaml(&exp_file, "experiment file").map_err(|e| {
-        format!("{e} (this takes a job directory of an experiment, RUN_DIR/ALG/seedK)")
+        ExperimentError::Invalid(format!(
+            "{e} (this takes a job directory of an experiment, RUN_DIR/ALG/seedK)"
+        ))
     })?;
     let cfg: ExperimentConfig = serde_yaml_ng::from_str(&text)
         .map_err(|e| ExperimentError::file("experiment file", &exp_file, e))?;
@@ -174,7 +176,7 @@ pub(crate) struct StoredJob {
 impl StoredJob {
     pub fn load(path: &Path) -> Result<Self> {
         let (ckpt, cfg) = job_files(path)?;
-        let a1 = Arc::new(Quadruped::load(&cfg.env.sim).map_err(|e| e.to_string())?);
+        let a1 = Arc::new(Quadruped::load(&cfg.env.sim)?);
         let (policy, extra) = load_policy(&ckpt, cfg.num_envs)?;
         let state: JobState = serde_json::from_value(extra)
             .map_err(|e| ExperimentError::file("checkpoint", &ckpt, format!("job state: {e}")))?;
@@ -327,7 +329,7 @@ pub fn render_with(path: &Path, out: Option<&Path>, mp4: bool) -> Result<Vec<Pat
     let scale = camera_scale(&job.a1);
     let dt = job.cfg.env.sim.control_dt();
     let gif = out_dir.join("walk.gif");
-    let io_err = |p: &Path, e: std::io::Error| format!("{}: {e}", p.display());
+    let io_err = |p: &Path, e: std::io::Error| ExperimentError::at(p, e);
     let tmp = crate::io::temporary_keeping_extension(&gif).map_err(|e| io_err(&gif, e))?;
     {
         // Every third control step, in real time (about 13 frames/s).
@@ -335,7 +337,7 @@ pub fn render_with(path: &Path, out: Option<&Path>, mp4: bool) -> Result<Vec<Pat
         let stride = 3;
         let delay_ms = (stride as f64 * dt * 1000.0).round() as u32;
         let root = BitMapBackend::gif(&tmp, (w, h), delay_ms)
-            .map_err(|e| e.to_string())?
+            .map_err(|e| PlotError(e.to_string()))?
             .into_drawing_area();
         for (k, poses) in frames.iter().enumerate().step_by(stride) {
             let camera =
@@ -347,7 +349,7 @@ pub fn render_with(path: &Path, out: Option<&Path>, mp4: bool) -> Result<Vec<Pat
                 poses[0].translation.x
             );
             scene::draw(&root, &mesh, poses, &camera, &title)?;
-            root.present().map_err(|e| e.to_string())?;
+            root.present().map_err(|e| PlotError(e.to_string()))?;
         }
     }
     crate::io::commit_temporary(&tmp, &gif).map_err(|e| io_err(&gif, e))?;
@@ -369,7 +371,7 @@ pub fn render_with(path: &Path, out: Option<&Path>, mp4: bool) -> Result<Vec<Pat
             );
             scene::draw(area, &mesh, poses, &camera, &title)?;
         }
-        root.present().map_err(|e| e.to_string())?;
+        root.present().map_err(|e| PlotError(e.to_string()))?;
     }
     crate::io::commit_temporary(&snap_tmp, &snap).map_err(|e| io_err(&snap, e))?;
     let stamp_path = out_dir.join(RENDER_STAMP);

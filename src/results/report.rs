@@ -218,11 +218,8 @@ pub fn write(dir: &Path, out: Option<&Path>) -> Result<PathBuf> {
         "experiment file",
     )?;
     let cfg: ExperimentConfig = serde_yaml_ng::from_str(&text).map_err(|e| {
-        format!(
-            "experiment file {}: {e}",
-            dir.join(crate::experiment::job_dir::EXPERIMENT_FILE)
-                .display()
-        )
+        let path = dir.join(crate::experiment::job_dir::EXPERIMENT_FILE);
+        ExperimentError::file("experiment file", &path, e)
     })?;
     let jobs = tables::load(dir)?;
     let mut body = String::new();

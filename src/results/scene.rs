@@ -33,13 +33,13 @@ fn quat(q: [f64; 4]) -> UnitQuaternion<f64> {
 /// The link frames of `body` now. Bullet reports the base's centre-of-mass
 /// frame; the URDF frame is that times the inverse inertial origin.
 pub fn link_poses(model: &RobotModel, world: &World, body: BodyId) -> Result<Poses> {
-    let base = world.base_state(body).map_err(|e| e.to_string())?;
+    let base = world.base_state(body)?;
     let inertial = urdf_origin(
         model.links[0].desc.inertial_xyz,
         model.links[0].desc.inertial_rpy,
     );
     let mut poses = vec![iso(base.position, quat(base.orientation)) * inertial.inverse()];
-    for link in world.link_states(body).map_err(|e| e.to_string())? {
+    for link in world.link_states(body)? {
         poses.push(iso(link.position, quat(link.orientation)));
     }
     if poses.len() != model.links.len() {
@@ -328,7 +328,7 @@ pub fn draw<DB: DrawingBackend>(
     camera: &Camera,
     title: &str,
 ) -> Result<()> {
-    let e = |x: DrawingAreaErrorKind<DB::ErrorType>| x.to_string();
+    let e = |x: DrawingAreaErrorKind<DB::ErrorType>| crate::plot::PlotError(x.to_string());
     let (w, h) = area.dim_in_pixel();
     let proj = Projector::new(camera, (w, h));
     area.fill(&RGBColor(236, 242, 248)).map_err(e)?;

@@ -158,10 +158,11 @@ pub fn variant_env(base: &EnvConfig, variant: &Variant) -> Result<EnvConfig> {
         }
     }
     merge(&mut value, &overlay);
-    let env: EnvConfig = serde_yaml_ng::from_value(value)
-        .map_err(|e| format!("variant '{}': env: {e}", variant.name))?;
+    let refused = |e: &dyn std::fmt::Display| format!("variant '{}': env: {e}", variant.name);
+    let env: EnvConfig =
+        serde_yaml_ng::from_value(value).map_err(|e| ExperimentError::Invalid(refused(&e)))?;
     env.check()
-        .map_err(|e| format!("variant '{}': env: {e}", variant.name))?;
+        .map_err(|e| ExperimentError::Invalid(refused(&e)))?;
     Ok(env)
 }
 
@@ -241,7 +242,7 @@ pub fn run(run_dir: &Path, file: &Path, out: &Path) -> Result<Vec<PathBuf>> {
         let seed: u64 = seed_name
             .strip_prefix("seed")
             .and_then(|s| s.parse().ok())
-            .ok_or_else(|| format!("{}: not a seedK directory", dir.display()))?;
+            .ok_or_else(|| ExperimentError::at(dir, "not a seedK directory"))?;
         let mut job = None;
         for variant in &cfg.variants {
             let path = rows_dir.join(format!("{algorithm}_{seed_name}_{}.json", variant.name));

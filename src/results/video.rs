@@ -116,6 +116,7 @@ fn draw(buffer: &mut [u8], episode: &Episode<'_>, k: usize, poses: &Poses) -> Re
         poses[0].translation.x
     );
     scene::draw(&root, episode.mesh, poses, &camera, &title)?;
-    root.present().map_err(|e| e.to_string())?;
+    root.present()
+        .map_err(|e| crate::plot::PlotError(e.to_string()))?;
     Ok(())
 }

@@ -69,7 +69,7 @@ pub enum RlError {
     Shape(String),
     /// The environment's own error, passed through.
     #[error("{0}")]
-    Env(String),
+    Env(#[source] vec_env::EnvFailure),
 }
 
 impl RlError {
@@ -81,17 +81,9 @@ impl RlError {
     }
 }
 
-/// Environments report their errors as strings (`VecEnvironment`).
-impl From<String> for RlError {
-    fn from(message: String) -> Self {
-        RlError::Env(message)
-    }
-}
-
-/// The layers above still speak strings.
-impl From<RlError> for String {
-    fn from(err: RlError) -> Self {
-        err.to_string()
+impl From<vec_env::EnvFailure> for RlError {
+    fn from(e: vec_env::EnvFailure) -> Self {
+        RlError::Env(e)
     }
 }
 

@@ -4,7 +4,7 @@
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use super::vec_env::{Transition, VecEnvironment};
+use super::vec_env::{EnvFailure, Transition, VecEnvironment};
 
 /// A point in the unit square moving toward a random goal. Action: velocity
 /// in [-1, 1]^2 times 0.1 per step. Reward: -distance to the goal. Reaching
@@ -65,14 +65,14 @@ impl VecEnvironment for PointMass {
     fn action_dim(&self) -> usize {
         2
     }
-    fn reset(&mut self, seed: u64) -> Result<Vec<f32>, String> {
+    fn reset(&mut self, seed: u64) -> Result<Vec<f32>, EnvFailure> {
         self.rng = ChaCha8Rng::seed_from_u64(seed);
         for i in 0..self.n {
             self.reset_one(i);
         }
         Ok(self.all_obs())
     }
-    fn step(&mut self, actions: &[f32]) -> Result<Transition, String> {
+    fn step(&mut self, actions: &[f32]) -> Result<Transition, EnvFailure> {
         let mut tr = Transition::default();
         for i in 0..self.n {
             for k in 0..2 {
@@ -161,14 +161,14 @@ impl VecEnvironment for Pendulum {
     fn action_dim(&self) -> usize {
         1
     }
-    fn reset(&mut self, seed: u64) -> Result<Vec<f32>, String> {
+    fn reset(&mut self, seed: u64) -> Result<Vec<f32>, EnvFailure> {
         self.rng = ChaCha8Rng::seed_from_u64(seed);
         for i in 0..self.n {
             self.reset_one(i);
         }
         Ok(self.all_obs())
     }
-    fn step(&mut self, actions: &[f32]) -> Result<Transition, String> {
+    fn step(&mut self, actions: &[f32]) -> Result<Transition, EnvFailure> {
         let (g, m, l, dt) = (10.0, 1.0, 1.0, 0.05);
         let mut tr = Transition::default();
         #[allow(clippy::needless_range_loop)]

@@ -15,6 +15,10 @@ pub struct Transition {
     pub episodes: Vec<(f64, usize)>,
 }
 
+/// An environment's own error, kept with its type behind the box (gaitlab's
+/// environments give an `env::EnvError`).
+pub type EnvFailure = Box<dyn std::error::Error + Send + Sync>;
+
 pub trait VecEnvironment {
     fn num_envs(&self) -> usize;
     fn obs_dim(&self) -> usize;
@@ -22,9 +26,9 @@ pub trait VecEnvironment {
     /// Resets every environment, reseeding them from `seed`, so that what
     /// follows depends on `seed` alone (this is what makes a resumed run
     /// equal an uninterrupted one). Returns N x obs_dim observations.
-    fn reset(&mut self, seed: u64) -> Result<Vec<f32>, String>;
+    fn reset(&mut self, seed: u64) -> Result<Vec<f32>, EnvFailure>;
     /// Steps with N x action_dim actions in [-1, 1] (clipped by the env).
-    fn step(&mut self, actions: &[f32]) -> Result<Transition, String>;
+    fn step(&mut self, actions: &[f32]) -> Result<Transition, EnvFailure>;
 }
 
 /// A learner built for `n` environments of given sizes refuses any other.

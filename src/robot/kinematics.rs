@@ -15,6 +15,11 @@ pub struct LegGeometry {
     pub calf_length: f64,
 }
 
+/// A leg the geometry cannot be read from (which joint or link, why).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{0}")]
+pub struct LegError(pub String);
+
 impl LegGeometry {
     /// A leg read from the URDF: the abduction, hip and knee joints and the
     /// foot link. Each offset is the sum of the joint origins between two
@@ -23,30 +28,32 @@ impl LegGeometry {
     /// rotated joint origins, the hip pitch joint beside the abduction joint
     /// (an offset along y only), the knee below the hip and the foot below
     /// the knee (offsets along z only).
-    pub fn from_model(model: &RobotModel, joints: [&str; 3], foot: &str) -> Result<Self, String> {
-        let link_of_joint = |joint: &str| -> Result<usize, String> {
+    pub fn from_model(model: &RobotModel, joints: [&str; 3], foot: &str) -> Result<Self, LegError> {
+        let link_of_joint = |joint: &str| -> Result<usize, LegError> {
             model
                 .links
                 .iter()
                 .position(|l| l.joint_name.as_deref() == Some(joint))
-                .ok_or_else(|| format!("no joint '{joint}'"))
+                .ok_or_else(|| LegError(format!("no joint '{joint}'")))
         };
-        let foot_link = model.link_index(foot).map_err(|e| e.to_string())?;
+        let foot_link = model
+            .link_index(foot)
+            .map_err(|e| LegError(e.to_string()))?;
         let [abduction, hip, knee] = [
             link_of_joint(joints[0])?,
             link_of_joint(joints[1])?,
             link_of_joint(joints[2])?,
         ];
         // The origins of the joints from `from` (exclusive) down to `to`.
-        let offset = |from: usize, to: usize| -> Result<[f64; 3], String> {
+        let offset = |from: usize, to: usize| -> Result<[f64; 3], LegError> {
             let mut chain = Vec::new();
             let mut k = to;
             while k != from {
                 if k == 0 {
-                    return Err(format!(
+                    return Err(LegError(format!(
                         "link '{}' is not below link '{}'",
                         model.links[to].name, model.links[from].name
-                    ));
+                    )));
                 }
                 chain.push(k);
                 k = (model.links[k].desc.parent + 1) as usize;
@@ -55,12 +62,12 @@ impl LegGeometry {
             for &k in chain.iter().rev() {
                 let desc = &model.links[k].desc;
                 if desc.joint_rpy != [0.0; 3] {
-                    return Err(format!(
+                    return Err(LegError(format!(
                         "joint '{}' has a rotated origin (rpy {:?}); the leg geometry is \
                          read from unrotated joint origins only",
                         model.links[k].joint_name.as_deref().unwrap_or("?"),
                         desc.joint_rpy
-                    ));
+                    )));
                 }
                 for (s, x) in sum.iter_mut().zip(desc.joint_xyz) {
                     *s += x;
@@ -69,11 +76,11 @@ impl LegGeometry {
             Ok(sum)
         };
         let shape_error = |what: &str, v: [f64; 3]| {
-            format!(
+            LegError(format!(
                 "leg of '{}': {what}, got the offset {v:?}; this robot's legs are not the \
                  abduction-hip-knee chain gaitlab's kinematics assume",
                 joints[0]
-            )
+            ))
         };
         let hip_position = offset(0, abduction)?;
         let to_hip = offset(abduction, hip)?;

@@ -172,11 +172,10 @@ impl SimSetup {
     /// Reads a setup YAML; unknown keys are errors naming the file.
     pub fn from_yaml_file(path: &Path) -> Result<Self, SimError> {
         let what = format!("settings file {}", path.display());
-        let text =
-            crate::io::read_yaml(path, "settings file").map_err(|message| SimError::Invalid {
-                what: what.clone(),
-                message,
-            })?;
+        let text = crate::io::read_yaml(path, "settings file").map_err(|e| SimError::Invalid {
+            what: what.clone(),
+            message: e.detail,
+        })?;
         let value = serde_yaml_ng::from_str(&text).map_err(|e| SimError::Invalid {
             what: what.clone(),
             message: e.to_string(),
@@ -406,13 +405,12 @@ impl Quadruped {
         let mut legs = [LegGeometry::default(); LEGS];
         for (leg, geometry) in legs.iter_mut().enumerate() {
             let joints: [&str; 3] = std::array::from_fn(|j| spec.motors[3 * leg + j].as_str());
-            *geometry =
-                LegGeometry::from_model(&model, joints, &spec.feet[leg]).map_err(|message| {
-                    SimError::Invalid {
-                        what: format!("URDF file {} (robot spec '{}')", urdf.display(), spec.name),
-                        message,
-                    }
-                })?;
+            *geometry = LegGeometry::from_model(&model, joints, &spec.feet[leg]).map_err(|e| {
+                SimError::Invalid {
+                    what: format!("URDF file {} (robot spec '{}')", urdf.display(), spec.name),
+                    message: e.0,
+                }
+            })?;
         }
         let com_offset = model.links[0].desc.inertial_xyz;
         Ok(Self {

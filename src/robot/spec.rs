@@ -59,9 +59,9 @@ impl RobotSpec {
                 what: what.clone(),
                 message: e.to_string(),
             })?;
-        crate::io::check_yaml_depth(&text).map_err(|message| SimError::Invalid {
+        crate::io::check_yaml_depth(&text).map_err(|e| SimError::Invalid {
             what: what.clone(),
-            message,
+            message: e.0,
         })?;
         Self::from_yaml(&text, &what)
     }
