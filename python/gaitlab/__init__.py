@@ -83,6 +83,10 @@ class GaitEnv(gymnasium.Env):
         info = {"end": end, "terms": dict(terms)}
         return np.array(obs, dtype=np.float64), reward, terminated, truncated, info
 
+    def base_position(self):
+        """The base's position in the world now (x forward, z up), m."""
+        return np.array(self._env.base_position(), dtype=np.float64)
+
 
 class GaitVecEnv(gymnasium.vector.VectorEnv):
     """N environments stepped on Rust threads. An environment whose episode

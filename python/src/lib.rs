@@ -138,6 +138,11 @@ impl PyEnv {
     fn control_dt(&self) -> PyResult<f64> {
         Ok(self.env.lock().map_err(err)?.control_dt())
     }
+
+    /// The base's position in the world now, m.
+    fn base_position(&self) -> PyResult<[f64; 3]> {
+        Ok(self.env.lock().map_err(err)?.state().base.position)
+    }
 }
 
 /// N environments stepped together on Rust threads; an environment whose

@@ -1,7 +1,8 @@
 """The Python package's claims, run by tests/python.rs against the package
 built from this tree: `python3 test_env.py EXPORT.npz JOB` (JOB's export).
 
-- gymnasium's env checker passes, with and without the generator;
+- gymnasium's env checker passes, with and without the generator; a reset
+  stands the robot at the origin (`base_position`);
 - the Python env is gaitlab's env bit for bit: from the same start, the
   actions gaitlab's policy took (recorded by `gaitlab export`) give the
   observations and rewards gaitlab recorded, exactly;
@@ -23,6 +24,9 @@ def env_checker_passes():
         check_env(gaitlab.make(generator=generator), skip_render_check=True)
     env = gaitlab.make(episode_steps=5, reward="etg", layer="etgrl")
     env.reset(seed=0)
+    # A reset puts the robot back at the origin, standing.
+    x, y, z = env.base_position()
+    assert abs(x) < 0.05 and abs(y) < 0.05 and 0.15 < z < 0.4, (x, y, z)
     for _ in range(5):
         _, _, terminated, truncated, info = env.step(env.action_space.sample())
     assert truncated or terminated, "episode_steps=5 ends the episode"

@@ -110,12 +110,23 @@ def sb3(kind, steps):
             "episodes": len(env.get_episode_lengths()), "steps_per_s": steps / wall}
 
 
+def cpu_model():
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if line.startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.machine()
+
+
 def report(results, args):
     lines = [
         "# SB3's PPO on gaitlab's env and on MetaGym's env",
         "",
         f"Made by `python3 tests/sb3/env_bench.py --steps {args.steps} --bare-steps {args.bare_steps} "
-        f"--repeats {args.repeats} --threads {args.threads}` on {platform.processor() or platform.machine()}, "
+        f"--repeats {args.repeats} --threads {args.threads}` on {cpu_model()}, "
         f"{os.cpu_count()} cores; torch {torch.__version__} with {args.threads} thread(s), "
         f"stable-baselines3 {__import__('stable_baselines3').__version__}, "
         f"gymnasium {gymnasium.__version__}. Same PPO, same steps, same threads; each repeat "
@@ -130,6 +141,11 @@ def report(results, args):
         g, m = r["gaitlab"], r["metagym"]
         lines.append(f"| {r['repeat']} | {r['what']} | {g['steps_per_s']:.0f} | {m['steps_per_s']:.0f} | "
                      f"{g['steps_per_s'] / m['steps_per_s']:.2f}x | {g['episodes']} | {m['episodes']} |")
+    lines += ["", "Median over the repeats of each repeat's ratio:", ""]
+    for what in dict.fromkeys(r["what"] for r in results):
+        ratios = sorted(r["gaitlab"]["steps_per_s"] / r["metagym"]["steps_per_s"]
+                        for r in results if r["what"] == what)
+        lines.append(f"- {what}: {ratios[len(ratios) // 2]:.2f}x (range {ratios[0]:.2f}x to {ratios[-1]:.2f}x)")
     return "\n".join(lines) + "\n"
 
 
