@@ -11,9 +11,11 @@
 //! - `verify`: a results tree's integrity (manifests, settings and robot
 //!   files against each job's `job_config.json`).
 
+pub mod arms;
 pub mod es_phases;
 pub mod export;
 pub mod footfalls;
+pub mod heldout;
 pub mod npz;
 pub mod onnx;
 pub mod render;

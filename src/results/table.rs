@@ -3,39 +3,62 @@
 //! column; the same rows render to CSV and to Markdown, so the two files of
 //! a table cannot list different columns.
 
-/// One column: its CSV name, its Markdown header, and whether Markdown
-/// aligns it right (numbers) or left (text).
+/// One column: its CSV names (one, several: a value and its interval's
+/// ends, or none: a Markdown-only column), its Markdown header (none: a
+/// CSV-only column), and whether Markdown aligns it right (numbers) or
+/// left (text).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Column {
-    pub csv: &'static str,
-    pub header: &'static str,
+    pub csv: Vec<String>,
+    pub header: Option<String>,
     pub numeric: bool,
 }
 
 impl Column {
-    pub const fn text(csv: &'static str, header: &'static str) -> Self {
+    pub fn text(csv: &str, header: &str) -> Self {
+        Self::split(&[csv], header, false)
+    }
+
+    pub fn number(csv: &str, header: &str) -> Self {
+        Self::split(&[csv], header, true)
+    }
+
+    /// One Markdown column for several CSV columns (a value with its
+    /// interval: `seeds_succeeded, seed_success_low, seed_success_high`).
+    pub fn split(csv: &[&str], header: &str, numeric: bool) -> Self {
         Self {
-            csv,
-            header,
-            numeric: false,
+            csv: csv.iter().map(|c| c.to_string()).collect(),
+            header: Some(header.to_string()),
+            numeric,
         }
     }
 
-    pub const fn number(csv: &'static str, header: &'static str) -> Self {
+    /// A Markdown column with no CSV column (a table shown only).
+    pub fn markdown_only(header: &str, numeric: bool) -> Self {
         Self {
-            csv,
-            header,
+            csv: Vec::new(),
+            header: Some(header.to_string()),
+            numeric,
+        }
+    }
+
+    /// CSV columns with no Markdown column.
+    pub fn csv_only(csv: &[&str]) -> Self {
+        Self {
+            csv: csv.iter().map(|c| c.to_string()).collect(),
+            header: None,
             numeric: true,
         }
     }
 }
 
-/// A cell: what the CSV holds (full precision or a plain value) and what
-/// the Markdown shows (rounded, with an interval or a note).
+/// A cell: what the CSV holds (full precision or a plain value; one value
+/// per CSV name of its column) and what the Markdown shows (rounded, with
+/// an interval or a note).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Cell {
-    pub csv: String,
-    pub markdown: String,
+    pub csv: Vec<String>,
+    pub markdown: Option<String>,
 }
 
 impl Cell {
@@ -43,8 +66,32 @@ impl Cell {
     pub fn text(s: impl Into<String>) -> Self {
         let s = s.into();
         Self {
-            csv: s.clone(),
-            markdown: s,
+            csv: vec![s.clone()],
+            markdown: Some(s),
+        }
+    }
+
+    /// Several CSV values and one Markdown cell.
+    pub fn split(csv: Vec<String>, markdown: impl Into<String>) -> Self {
+        Self {
+            csv,
+            markdown: Some(markdown.into()),
+        }
+    }
+
+    /// Markdown text only (a `Column::markdown_only`).
+    pub fn markdown_only(markdown: impl Into<String>) -> Self {
+        Self {
+            csv: Vec::new(),
+            markdown: Some(markdown.into()),
+        }
+    }
+
+    /// CSV values only (a `Column::csv_only`).
+    pub fn csv_only(csv: Vec<String>) -> Self {
+        Self {
+            csv,
+            markdown: None,
         }
     }
 
@@ -55,8 +102,8 @@ impl Cell {
             return Self::text("");
         }
         Self {
-            csv: format!("{v}"),
-            markdown: format!("{v:.precision$}"),
+            csv: vec![format!("{v}")],
+            markdown: Some(format!("{v:.precision$}")),
         }
     }
 
@@ -68,8 +115,8 @@ impl Cell {
     /// Different values for the two files.
     pub fn both(csv: impl Into<String>, markdown: impl Into<String>) -> Self {
         Self {
-            csv: csv.into(),
-            markdown: markdown.into(),
+            csv: vec![csv.into()],
+            markdown: Some(markdown.into()),
         }
     }
 }
@@ -89,8 +136,9 @@ impl Table {
         }
     }
 
-    /// Adds a row; it must have one cell per column (a programming error
-    /// otherwise, so it panics naming both counts).
+    /// Adds a row; it must have one cell per column, each with a value per
+    /// CSV name and a Markdown text where the column has a header (a
+    /// programming error otherwise, so it panics naming what differs).
     pub fn push(&mut self, row: Vec<Cell>) {
         assert_eq!(
             row.len(),
@@ -99,6 +147,20 @@ impl Table {
             row.len(),
             self.columns.len()
         );
+        for (c, cell) in self.columns.iter().zip(&row) {
+            assert_eq!(
+                cell.csv.len(),
+                c.csv.len(),
+                "column {:?}: CSV values",
+                c.csv
+            );
+            assert_eq!(
+                cell.markdown.is_some(),
+                c.header.is_some(),
+                "column {:?}: Markdown text",
+                c.header
+            );
+        }
         self.rows.push(row);
     }
 
@@ -116,32 +178,47 @@ impl Table {
                 s.to_string()
             }
         };
-        let mut out: Vec<String> = vec![self
-            .columns
-            .iter()
-            .map(|c| quote(c.csv))
-            .collect::<Vec<_>>()
-            .join(",")];
+        let line = |cells: Vec<&String>| {
+            cells
+                .into_iter()
+                .map(|c| quote(c))
+                .collect::<Vec<_>>()
+                .join(",")
+        };
+        let mut out = vec![line(self.columns.iter().flat_map(|c| &c.csv).collect())];
         for row in &self.rows {
-            out.push(
-                row.iter()
-                    .map(|c| quote(&c.csv))
-                    .collect::<Vec<_>>()
-                    .join(","),
-            );
+            out.push(line(row.iter().flat_map(|c| &c.csv).collect()));
         }
         out.join("\n") + "\n"
     }
 
-    /// A GitHub Markdown table; a `|` inside a cell is escaped.
+    /// A GitHub Markdown table; a `|` inside a cell is escaped, an empty
+    /// cell is `| |`.
     pub fn markdown(&self) -> String {
         let cell = |s: &str| s.replace('|', "\\|");
-        let line = |cells: Vec<String>| format!("| {} |", cells.join(" | "));
+        let line = |cells: Vec<String>| {
+            let mut l = String::from("|");
+            for c in cells {
+                if c.is_empty() {
+                    l.push_str(" |");
+                } else {
+                    l.push_str(&format!(" {c} |"));
+                }
+            }
+            l
+        };
+        let shown: Vec<&Column> = self.columns.iter().filter(|c| c.header.is_some()).collect();
         let mut out = vec![
-            line(self.columns.iter().map(|c| cell(c.header)).collect()),
+            line(
+                shown
+                    .iter()
+                    .filter_map(|c| c.header.as_deref())
+                    .map(cell)
+                    .collect(),
+            ),
             format!(
                 "|{}|",
-                self.columns
+                shown
                     .iter()
                     .map(|c| if c.numeric { "---:" } else { "---" })
                     .collect::<Vec<_>>()
@@ -149,7 +226,12 @@ impl Table {
             ),
         ];
         for row in &self.rows {
-            out.push(line(row.iter().map(|c| cell(&c.markdown)).collect()));
+            out.push(line(
+                row.iter()
+                    .filter_map(|c| c.markdown.as_deref())
+                    .map(cell)
+                    .collect(),
+            ));
         }
         out.join("\n") + "\n"
     }
@@ -175,7 +257,7 @@ mod tests {
         assert_eq!(t.csv(), "arm,speed\n\"a, b\",0.123456\nx|y,\n");
         assert_eq!(
             t.markdown(),
-            "| arm | speed (m/s) |\n|---|---:|\n| a, b | 0.12 |\n| x\\|y |  |\n"
+            "| arm | speed (m/s) |\n|---|---:|\n| a, b | 0.12 |\n| x\\|y | |\n"
         );
     }
 

@@ -8,7 +8,6 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use super::stats;
-use crate::env::EndReason;
 use crate::experiment::evaluation::seed_succeeds;
 use crate::experiment::job_dir::{finished_job_dirs, FinalRecord, FINAL};
 use crate::io::write_atomic;
@@ -375,14 +374,14 @@ fn mean_std(v: &[f64]) -> (f64, f64) {
 }
 
 /// Below this many seeds a bootstrap interval is marked as such.
-const SMALL_N: usize = 5;
+pub(crate) const SMALL_N: usize = 5;
 
 /// Bootstrap resamples behind every interval of the tables and figures.
 const BOOTSTRAP_REPS: usize = 10_000;
 
 /// Whether a job's final evaluation had held-out starts (records older than
 /// the protocol have only the nominal start).
-fn has_held_out(j: &JobResults) -> bool {
+pub(crate) fn has_held_out(j: &JobResults) -> bool {
     j.record.held_out.episodes > 0
 }
 
@@ -438,7 +437,7 @@ const PERMUTATION_DRAWS: usize = 20_000;
 
 /// A p-value as a cell: three decimals, or two significant digits below
 /// 0.001 (an exact test's smallest p is not 0).
-fn p_cell(p: f64) -> String {
+pub(crate) fn p_cell(p: f64) -> String {
     if p < 0.001 {
         format!("{p:.1e}")
     } else {
@@ -448,7 +447,7 @@ fn p_cell(p: f64) -> String {
 
 /// Two-sided permutation p-value of the difference of means, as a cell:
 /// exact when the splits can be enumerated, else marked "(MC)".
-fn permutation_cell(x: &[f64], y: &[f64]) -> String {
+pub(crate) fn permutation_cell(x: &[f64], y: &[f64]) -> String {
     let p = stats::permutation_test(x, y, EXACT_SPLITS, PERMUTATION_DRAWS, 0);
     if stats::splits(x.len() + y.len(), x.len()) <= EXACT_SPLITS as f64 {
         p_cell(p)
@@ -459,7 +458,7 @@ fn permutation_cell(x: &[f64], y: &[f64]) -> String {
 
 /// Whether every job of an arm has its held-out episodes' gaits (records
 /// made before gaits were, and not rescored, have none).
-fn gaits_scored(g: &[&JobResults]) -> bool {
+pub(crate) fn gaits_scored(g: &[&JobResults]) -> bool {
     g.iter()
         .all(|j| j.record.held_out.trot_success_rate.is_some())
 }
@@ -474,194 +473,11 @@ pub fn trots(j: &JobResults) -> bool {
             .is_some_and(seed_succeeds)
 }
 
-fn interval(x: &[f64], stat: fn(&[f64]) -> f64) -> (f64, f64) {
+pub(crate) fn interval(x: &[f64], stat: fn(&[f64]) -> f64) -> (f64, f64) {
     stats::bootstrap_interval(x, stat, BOOTSTRAP_REPS, 0)
 }
 
 /// The held-out results per arm and the tests between arms (Markdown, CSV).
-fn held_out_tables(by_alg: &BTreeMap<usize, Vec<&JobResults>>) -> (String, String) {
-    let mut md = String::from(
-        "# Held-out evaluation: the final policies on starts no training, ES or selection has seen\n\n\
-         Every final policy runs the experiment's `evaluation.episodes` held-out starts (perturbed joints, \
-         heading and base velocity, drawn from the `evaluation.seed` stream; the same starts for every \
-         job). An episode succeeds when it reaches the time limit without a termination at a mean \
-         forward speed of at least `evaluation.min_speed`; a seed's score is the share of its starts \
-         that succeed, and a seed succeeds when that share is at least 1/2. Intervals are 95 %: \
-         Wilson's for the share of seeds that succeed, percentile bootstrap over seeds (10 000 \
-         resamples) for interquartile means (IQM, the 25 % trimmed mean; Agarwal et al. 2021). \
-         SD is the sample standard deviation over seeds; an arm of one seed is an observation, with \
-         no interval; a bootstrap interval over 2 to 4 seeds is marked (n < 5): it has at most \
-         C(2n - 1, n) distinct resamples (35 for 4 seeds) and covers poorly, so read it as the range of \
-         the resampled IQM, not as a 95 % interval. A trot success is a success whose gait, from the episode's foot contacts, is a \
-         trot (`gaitlab::gait`: the diagonal pairs together, the pairs half a cycle apart, each foot \
-         within 0.125 cycle); a seed trots when at least half of its starts are trot successes. \
-         \"not scored\": records without gaits.\n\n\
-         | algorithm | seeds | starts per seed | seeds succeeded [95 % CI] | success probability, mean (SD) | IQM [95 % CI] | seeds trotting [95 % CI] | trot success probability, mean (SD) | held-out return, mean (SD) | IQM [95 % CI] | speed (m/s), mean (SD) | end reasons (all episodes) | nominal start succeeded |\n\
-         |---|---:|---:|---|---|---|---|---|---|---|---|---|---:|\n",
-    );
-    let mut csv = String::from(
-        "algorithm,seeds,starts,seeds_succeeded,seed_success_low,seed_success_high,success_mean,success_sd,success_iqm,success_iqm_low,success_iqm_high,seeds_trotting,seed_trot_low,seed_trot_high,trot_success_mean,trot_success_sd,return_mean,return_sd,return_iqm,return_iqm_low,return_iqm_high,speed_mean,speed_sd",
-    );
-    for r in EndReason::ALL.map(EndReason::name) {
-        csv.push_str(&format!(",ends_{r}"));
-    }
-    csv.push_str(",nominal_succeeded\n");
-    let arms: Vec<(&str, Vec<&JobResults>)> = by_alg
-        .values()
-        .map(|g| {
-            (
-                g[0].algorithm.as_str(),
-                g.iter().copied().filter(|j| has_held_out(j)).collect(),
-            )
-        })
-        .filter(|(_, g): &(&str, Vec<&JobResults>)| !g.is_empty())
-        .collect();
-    for (alg, g) in &arms {
-        let n = g.len();
-        let k = g.iter().filter(|j| success(j)).count();
-        let (lo, hi) = stats::wilson(k, n, stats::Z95);
-        let p: Vec<f64> = g.iter().map(|j| j.record.held_out.success_rate).collect();
-        let ret: Vec<f64> = g.iter().map(|j| j.record.held_out.mean_return).collect();
-        let speed: Vec<f64> = g.iter().map(|j| j.record.held_out.mean_speed).collect();
-        let (plo, phi) = interval(&p, stats::iqm);
-        let (rlo, rhi) = interval(&ret, stats::iqm);
-        let starts = g[0].record.held_out.episodes;
-        let mut ends: BTreeMap<&str, usize> =
-            EndReason::ALL.iter().map(|r| (r.name(), 0)).collect();
-        for j in g {
-            for (r, c) in &j.record.held_out.end_reasons {
-                if let Some(e) = ends.get_mut(r.as_str()) {
-                    *e += c;
-                }
-            }
-        }
-        let ends_text: Vec<String> = ends
-            .iter()
-            .filter(|(_, c)| **c > 0)
-            .map(|(r, c)| format!("{r} {c}"))
-            .collect();
-        let nominal = g.iter().filter(|j| nominal_success(j)).count();
-        let (pm, psd, piqm) = (stats::mean(&p), stats::sample_sd(&p), stats::iqm(&p));
-        let (rm, rsd, riqm) = (stats::mean(&ret), stats::sample_sd(&ret), stats::iqm(&ret));
-        let (sm, ssd) = (stats::mean(&speed), stats::sample_sd(&speed));
-        // One seed: the values, no interval or spread.
-        let one = n == 1;
-        let ci = |lo: f64, hi: f64, digits: usize| {
-            if one {
-                " (n = 1: no interval)".to_string()
-            } else {
-                format!(" [{lo:.digits$}, {hi:.digits$}]")
-            }
-        };
-        // A bootstrap over fewer than 5 seeds has at most C(2n-1, n)
-        // distinct resamples (35 for n = 4): marked, not read as 95 %.
-        let boot = |lo: f64, hi: f64, digits: usize| {
-            if n > 1 && n < SMALL_N {
-                format!("{} (n < {SMALL_N})", ci(lo, hi, digits))
-            } else {
-                ci(lo, hi, digits)
-            }
-        };
-        let sd = |v: f64, digits: usize| {
-            if one {
-                String::new()
-            } else {
-                format!(" ({v:.digits$})")
-            }
-        };
-        let (trot_md, trot_csv) = if gaits_scored(g) {
-            let kt = g.iter().filter(|j| trots(j)).count();
-            let (tlo, thi) = stats::wilson(kt, n, stats::Z95);
-            let t: Vec<f64> = g
-                .iter()
-                .filter_map(|j| j.record.held_out.trot_success_rate)
-                .collect();
-            let (tm, tsd) = (stats::mean(&t), stats::sample_sd(&t));
-            (
-                format!("{kt} of {n}{} | {tm:.3}{}", ci(tlo, thi, 2), sd(tsd, 3)),
-                format!("{kt},{tlo:.6},{thi:.6},{tm:.6},{tsd:.6}"),
-            )
-        } else {
-            ("not scored | not scored".to_string(), ",,,,".to_string())
-        };
-        let _ = writeln!(
-            md,
-            "| {alg} | {n} | {starts} | {k} of {n}{} | {pm:.3}{} | {piqm:.3}{} | {trot_md} | {rm:.1}{} | {riqm:.1}{} | {sm:.3}{} | {} | {nominal} of {n} |",
-            ci(lo, hi, 2),
-            sd(psd, 3),
-            boot(plo, phi, 3),
-            sd(rsd, 1),
-            boot(rlo, rhi, 1),
-            sd(ssd, 3),
-            ends_text.join(", "),
-        );
-        let _ = write!(
-            csv,
-            "{alg},{n},{starts},{k},{lo:.6},{hi:.6},{pm:.6},{psd:.6},{piqm:.6},{plo:.6},{phi:.6},{trot_csv},{rm:.6},{rsd:.6},{riqm:.6},{rlo:.6},{rhi:.6},{sm:.6},{ssd:.6}",
-        );
-        // In `EndReason::ALL` order, as the header names them.
-        for r in EndReason::ALL.map(EndReason::name) {
-            let _ = write!(csv, ",{}", ends[r]);
-        }
-        let _ = writeln!(csv, ",{nominal}");
-    }
-    if arms.is_empty() {
-        md.push_str(
-            "\nNo finished job has a held-out evaluation (results older than the protocol).\n",
-        );
-        return (md, csv);
-    }
-    md.push_str(
-        "\n## Between arms\n\n\
-         P(A > B): probability of improvement of A over B on the per-seed success probability \
-         (Mann-Whitney U / (n m); rliable). Fisher: two-sided exact test on seeds succeeded, and on \
-         seeds trotting. Permutation: two-sided permutation test on the difference of means over \
-         seeds, of the success probability and of the held-out return; exact (every split of the \
-         seeds enumerated) up to 10^6 splits, else 20 000 random splits, marked (MC). With a handful \
-         of seeds per arm these tests can detect only large effects; an arm of one seed is tested \
-         against nothing.\n\n\
-         | A | B | P(A > B), success probability | Fisher p, seeds succeeded | Fisher p, seeds trotting | permutation p, success probability | permutation p, held-out return |\n\
-         |---|---|---:|---:|---:|---:|---:|\n",
-    );
-    for (i, (a, ga)) in arms.iter().enumerate() {
-        for (b, gb) in arms.iter().skip(i + 1) {
-            let score = |g: &Vec<&JobResults>| -> Vec<f64> {
-                g.iter().map(|j| j.record.held_out.success_rate).collect()
-            };
-            let ret = |g: &Vec<&JobResults>| -> Vec<f64> {
-                g.iter().map(|j| j.record.held_out.mean_return).collect()
-            };
-            if ga.len() < 2 || gb.len() < 2 {
-                let _ = writeln!(
-                    md,
-                    "| {a} | {b} | n = {} against n = {}: no test | | | | |",
-                    ga.len(),
-                    gb.len()
-                );
-                continue;
-            }
-            let ka = ga.iter().filter(|j| success(j)).count();
-            let kb = gb.iter().filter(|j| success(j)).count();
-            let trot_p = if gaits_scored(ga) && gaits_scored(gb) {
-                let ta = ga.iter().filter(|j| trots(j)).count();
-                let tb = gb.iter().filter(|j| trots(j)).count();
-                p_cell(stats::fisher_exact(ta, ga.len(), tb, gb.len()))
-            } else {
-                "not scored".into()
-            };
-            let _ = writeln!(
-                md,
-                "| {a} | {b} | {:.3} | {} | {trot_p} | {} | {} |",
-                stats::probability_of_improvement(&score(ga), &score(gb)),
-                p_cell(stats::fisher_exact(ka, ga.len(), kb, gb.len())),
-                permutation_cell(&score(ga), &score(gb)),
-                permutation_cell(&ret(ga), &ret(gb)),
-            );
-        }
-    }
-    (md, csv)
-}
-
 /// An eval.csv column, when the row has it.
 type EvalColumn = fn(&EvalRow) -> Option<f64>;
 
@@ -878,7 +694,10 @@ pub fn write_all(dir: &Path) -> Result<Vec<PathBuf>> {
     for (name, (md, csv)) in [
         ("table1", table1(&jobs)),
         ("comparison", comparison(&by_alg)),
-        ("heldout", held_out_tables(&by_alg)),
+        (
+            "heldout",
+            super::heldout::tables(&super::arms::ArmSummary::all(&by_alg)),
+        ),
         ("steadiness", steadiness(&by_alg, Outcome::Walk)),
         ("steadiness_trot", steadiness(&by_alg, Outcome::Trot)),
         ("compute", compute(&by_alg)),
