@@ -12,6 +12,7 @@
 //!   files against each job's `job_config.json`).
 
 pub mod arms;
+pub mod comparison;
 pub mod es_phases;
 pub mod export;
 pub mod footfalls;

@@ -14,7 +14,7 @@ use crate::io::write_atomic;
 use crate::plot::{save_panels, Band, Line, Panel};
 
 /// Paper values (Li et al., sec. 2.3 and Table 1).
-mod paper {
+pub(crate) mod paper {
     pub const TABLE1_ROLL: [f64; 4] = [0.030209, -0.004557, 0.069181, -0.086768];
     pub const TABLE1_PITCH: [f64; 4] = [0.015830, -0.004865, 0.058755, -0.030999];
     pub const EEPPO_RETURN: f64 = 3300.0;
@@ -421,7 +421,7 @@ pub fn steps_to_convergence(j: &JobResults) -> Option<f64> {
         .map(|r| r.learner_steps)
 }
 
-fn f(v: f64) -> String {
+pub(crate) fn f(v: f64) -> String {
     if v.is_finite() {
         format!("{v:.4}")
     } else {
@@ -693,7 +693,7 @@ pub fn write_all(dir: &Path) -> Result<Vec<PathBuf>> {
     }
     for (name, (md, csv)) in [
         ("table1", table1(&jobs)),
-        ("comparison", comparison(&by_alg)),
+        ("comparison", super::comparison::tables(&by_alg)),
         (
             "heldout",
             super::heldout::tables(&super::arms::ArmSummary::all(&by_alg)),
@@ -1007,125 +1007,6 @@ fn compute(by_alg: &BTreeMap<usize, Vec<&JobResults>>) -> (String, String) {
 
 /// (b) Algorithms compared from the nominal start, with the paper's numbers
 /// where it gives them (markdown, CSV).
-fn comparison(by_alg: &BTreeMap<usize, Vec<&JobResults>>) -> (String, String) {
-    let mut md = String::from(
-        "# Algorithms compared: the final policy from the nominal start (a secondary metric; the held-out \
-         evaluation is in heldout.md), mean +- sample SD over seeds (an arm of one seed: its value)\n\n\
-         Steps to convergence: learner steps of the first evaluation reaching 90 % of the run's best \
-         nominal evaluation return. Roll and pitch: std, max and min over the episode, as the paper's \
-         Table 1 gives them (its SAC figures are std and max). Seeds succeeded: as heldout.md (at least \
-         half of the held-out starts succeed).\n\n\
-         | algorithm | seeds | final return | paper | steps to convergence | paper | forward speed (m/s) | paper | roll std | roll max | roll min | pitch std | pitch max | pitch min | paper roll std / max / min | paper pitch std / max / min | seeds succeeded | ES steps |\n\
-         |---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n",
-    );
-    let mut csv = String::from(
-        "algorithm,seeds,return_mean,return_sd,convergence_steps_mean,speed_mean,speed_sd,roll_std,roll_max,roll_min,pitch_std,pitch_max,pitch_min,seed_success_rate,es_steps_mean\n",
-    );
-    for group in by_alg.values() {
-        let alg = &group[0].algorithm;
-        let col = |g: &dyn Fn(&JobResults) -> f64| {
-            mean_std(&group.iter().map(|j| g(j)).collect::<Vec<_>>())
-        };
-        let ret = col(&|j| j.record.evaluation.episode_return);
-        let speed = col(&|j| j.record.evaluation.speed);
-        let conv: Vec<f64> = group
-            .iter()
-            .filter_map(|j| steps_to_convergence(j))
-            .collect();
-        let conv = if conv.is_empty() {
-            f64::NAN
-        } else {
-            mean_std(&conv).0
-        };
-        let rs = col(&|j| j.record.evaluation.roll_std).0;
-        let rmax = col(&|j| j.record.evaluation.roll_max).0;
-        let rmin = col(&|j| j.record.evaluation.roll_min).0;
-        let ps = col(&|j| j.record.evaluation.pitch_std).0;
-        let pmax = col(&|j| j.record.evaluation.pitch_max).0;
-        let pmin = col(&|j| j.record.evaluation.pitch_min).0;
-        let succ = group.iter().filter(|j| success(j)).count() as f64 / group.len() as f64;
-        let es = col(&|j| j.record.es_steps as f64).0;
-        let (p_ret, p_conv, p_speed, p_roll, p_pitch) = match alg.as_str() {
-            "eeppo" => (
-                format!("{}", paper::EEPPO_RETURN),
-                format!("{:.0}", paper::EEPPO_CONVERGENCE),
-                format!("{}", paper::EEPPO_SPEED),
-                format!(
-                    "{} / {} / {}",
-                    f(paper::TABLE1_ROLL[0]),
-                    f(paper::TABLE1_ROLL[2]),
-                    f(paper::TABLE1_ROLL[3])
-                ),
-                format!(
-                    "{} / {} / {}",
-                    f(paper::TABLE1_PITCH[0]),
-                    f(paper::TABLE1_PITCH[2]),
-                    f(paper::TABLE1_PITCH[3])
-                ),
-            ),
-            "sac" => (
-                format!("{}", paper::SAC_RETURN),
-                format!("{:.0}", paper::SAC_CONVERGENCE),
-                "-".into(),
-                format!("{} / {} / -", f(paper::SAC_ROLL[0]), f(paper::SAC_ROLL[1])),
-                format!(
-                    "{} / {} / -",
-                    f(paper::SAC_PITCH[0]),
-                    f(paper::SAC_PITCH[1])
-                ),
-            ),
-            _ => ("-".into(), "-".into(), "-".into(), "-".into(), "-".into()),
-        };
-        // One seed is an observation: no spread to print.
-        let spread = |mean: String, sd: String| {
-            if group.len() == 1 {
-                mean
-            } else {
-                format!("{mean} +- {sd}")
-            }
-        };
-        let _ = writeln!(
-            md,
-            "| {alg} | {} | {} | {p_ret} | {} | {p_conv} | {} | {p_speed} | {} | {} | {} | {} | {} | {} | {p_roll} | {p_pitch} | {} of {} | {:.0} |",
-            group.len(),
-            spread(format!("{:.1}", ret.0), format!("{:.1}", ret.1)),
-            if conv.is_finite() { format!("{conv:.0}") } else { "n/a".into() },
-            spread(f(speed.0), f(speed.1)),
-            f(rs),
-            f(rmax),
-            f(rmin),
-            f(ps),
-            f(pmax),
-            f(pmin),
-            group.iter().filter(|j| success(j)).count(),
-            group.len(),
-            es
-        );
-        let _ = writeln!(
-            csv,
-            "{alg},{},{:.6},{:.6},{:.1},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.4},{:.1}",
-            group.len(),
-            ret.0,
-            ret.1,
-            conv,
-            speed.0,
-            speed.1,
-            rs,
-            rmax,
-            rmin,
-            ps,
-            pmax,
-            pmin,
-            succ,
-            es
-        );
-    }
-    md.push_str(
-        "\nThe paper's return (~3300) is of the order of ETG-RL's reward x5 (`env.reward.kind: etg`, `scale: 5`), but above what that reward can give: at its 0.6 m/s cap a control step earns at most 1.02 (velocity 0.6, feet 0.12, posture 0.3; energy only subtracts), so a 600-step episode at most 3060. The paper's reward differs from ETG-RL's in a term or a scale it does not print; compare shapes and orders of magnitude, not the levels.\n",
-    );
-    (md, csv)
-}
-
 /// The figures (fig. 3-8 and the held-out success curves) into `fdir`;
 /// returns the SVGs written (each has its PNG beside it).
 fn figures(by_alg: &BTreeMap<usize, Vec<&JobResults>>, fdir: &Path) -> Result<Vec<PathBuf>> {
