@@ -25,6 +25,7 @@ pub mod rescore;
 pub mod scene;
 pub mod sensitivity;
 pub mod stats;
+pub mod steadiness;
 pub mod table;
 pub mod tables;
 pub mod transfer;

@@ -432,8 +432,8 @@ pub(crate) fn f(v: f64) -> String {
 /// Splits a permutation test enumerates; above, it draws this many at
 /// random (Monte Carlo) and the table says so. 10 seeds against 10 make
 /// C(20, 10) = 184 756 splits: exact.
-const EXACT_SPLITS: usize = 1_000_000;
-const PERMUTATION_DRAWS: usize = 20_000;
+pub(crate) const EXACT_SPLITS: usize = 1_000_000;
+pub(crate) const PERMUTATION_DRAWS: usize = 20_000;
 
 /// A p-value as a cell: three decimals, or two significant digits below
 /// 0.001 (an exact test's smallest p is not 0).
@@ -698,8 +698,14 @@ pub fn write_all(dir: &Path) -> Result<Vec<PathBuf>> {
             "heldout",
             super::heldout::tables(&super::arms::ArmSummary::all(&by_alg)),
         ),
-        ("steadiness", steadiness(&by_alg, Outcome::Walk)),
-        ("steadiness_trot", steadiness(&by_alg, Outcome::Trot)),
+        (
+            "steadiness",
+            super::steadiness::tables(&by_alg, super::steadiness::Outcome::Walk),
+        ),
+        (
+            "steadiness_trot",
+            super::steadiness::tables(&by_alg, super::steadiness::Outcome::Trot),
+        ),
         ("compute", compute(&by_alg)),
     ] {
         put(tdir.join(format!("{name}.md")), md)?;
@@ -784,161 +790,6 @@ fn table1(jobs: &[JobResults]) -> (String, String) {
     }
     if eeppo.is_empty() {
         md.push_str("\nNo finished EEPPO job yet.\n");
-    }
-    (md, csv)
-}
-
-/// Which outcome a table counts: success (a walk at the speed), or trot
-/// success (such a walk with a trot).
-#[derive(Debug, Clone, Copy, PartialEq)]
-enum Outcome {
-    Walk,
-    Trot,
-}
-
-impl Outcome {
-    fn seed(self, j: &JobResults) -> bool {
-        match self {
-            Outcome::Walk => success(j),
-            Outcome::Trot => trots(j),
-        }
-    }
-
-    fn episode(self, e: &EpisodeRow) -> bool {
-        match self {
-            Outcome::Walk => e.success,
-            Outcome::Trot => e.trot_success == Some(true),
-        }
-    }
-}
-
-/// The trot's steadiness: Table 1's roll and pitch on the held-out starts,
-/// with spread over seeds and tests between arms (Markdown, CSV). Only the
-/// seeds that succeed count (`Outcome::Walk`; or that trot,
-/// `Outcome::Trot`), and of them only the episodes that do: a fall's roll
-/// says nothing of how steady a gait is.
-fn steadiness(by_alg: &BTreeMap<usize, Vec<&JobResults>>, outcome: Outcome) -> (String, String) {
-    type Stat = fn(&EpisodeRow) -> f64;
-    const STATS: [(&str, Stat); 4] = [
-        ("roll std", |e| e.roll_std),
-        ("roll max", |e| e.roll_max),
-        ("pitch std", |e| e.pitch_std),
-        ("pitch max", |e| e.pitch_max),
-    ];
-    let mut md = String::from(match outcome {
-        Outcome::Walk => {
-            "# The trot's steadiness: roll and pitch on the held-out starts (rad)\n\n\
-         Table 1 of the paper, on every walking seed instead of one nominal episode. For each seed \
-         that succeeds (at least half of its held-out starts succeed, as heldout.md), the median \
-         over its succeeded held-out episodes of each episode's roll and pitch standard deviation "
-        }
-        Outcome::Trot => {
-            "# The trot's steadiness, trots only: roll and pitch on the held-out starts (rad)\n\n\
-         Table 1 of the paper, on every trotting seed: as steadiness.md, but a seed counts when at \
-         least half of its held-out starts are trot successes (a success with a trot, as \
-         heldout.md), and of it only the trot successes. For each such seed, the median \
-         over those episodes of each episode's roll and pitch standard deviation "
-        }
-    });
-    md.push_str(
-        "and largest excursion either way (max |angle|); then the mean over those seeds with a 95 % \
-         percentile-bootstrap interval (10 000 resamples). Between arms: two-sided exact \
-         permutation test on the difference of the per-seed means, for arms with at least two \
-         such seeds each. The paper's values: Table 1 for EEPPO (its std and the larger of \
-         its max and -min), sec. 2.3 for SAC (std and max).\n\n\
-         | algorithm | seeds | roll std [95 % CI] | roll max [95 % CI] | pitch std [95 % CI] | pitch max [95 % CI] | paper roll std / max | paper pitch std / max |\n\
-         |---|---:|---|---|---|---|---|---|\n",
-    );
-    let mut csv = String::from(match outcome {
-        Outcome::Walk => "algorithm,walking_seeds",
-        Outcome::Trot => "algorithm,trotting_seeds",
-    });
-    for (name, _) in STATS {
-        let key = name.replace(' ', "_");
-        let _ = write!(csv, ",{key}_mean,{key}_low,{key}_high");
-    }
-    csv.push('\n');
-    let mut arms: Vec<(&str, Vec<[f64; 4]>)> = Vec::new();
-    for group in by_alg.values() {
-        let alg = group[0].algorithm.as_str();
-        let per_seed: Vec<[f64; 4]> = group
-            .iter()
-            .filter(|j| has_held_out(j) && outcome.seed(j))
-            .map(|j| {
-                STATS.map(|(_, stat)| {
-                    stats::median(
-                        j.episodes
-                            .iter()
-                            .filter(|e| outcome.episode(e))
-                            .map(stat)
-                            .collect(),
-                    )
-                })
-            })
-            .filter(|v| v.iter().all(|x| x.is_finite()))
-            .collect();
-        let paper = match alg {
-            "eeppo" => format!(
-                "{} / {} | {} / {}",
-                f(paper::TABLE1_ROLL[0]),
-                f(paper::TABLE1_ROLL[2].max(-paper::TABLE1_ROLL[3])),
-                f(paper::TABLE1_PITCH[0]),
-                f(paper::TABLE1_PITCH[2].max(-paper::TABLE1_PITCH[3]))
-            ),
-            "sac" => format!(
-                "{} / {} | {} / {}",
-                f(paper::SAC_ROLL[0]),
-                f(paper::SAC_ROLL[1]),
-                f(paper::SAC_PITCH[0]),
-                f(paper::SAC_PITCH[1])
-            ),
-            _ => "- | -".into(),
-        };
-        let _ = write!(md, "| {alg} | {} of {} |", per_seed.len(), group.len());
-        let _ = write!(csv, "{alg},{}", per_seed.len());
-        for k in 0..STATS.len() {
-            let v: Vec<f64> = per_seed.iter().map(|s| s[k]).collect();
-            if v.is_empty() {
-                md.push_str(" - |");
-                csv.push_str(",,,");
-                continue;
-            }
-            let m = stats::mean(&v);
-            if v.len() == 1 {
-                // One seed is an observation: no interval.
-                let _ = write!(md, " {} (n = 1: no interval) |", f(m));
-                let _ = write!(csv, ",{m:.6},,");
-                continue;
-            }
-            let (lo, hi) = interval(&v, stats::mean);
-            let _ = write!(md, " {} [{}, {}] |", f(m), f(lo), f(hi));
-            let _ = write!(csv, ",{m:.6},{lo:.6},{hi:.6}");
-        }
-        let _ = writeln!(md, " {paper} |");
-        csv.push('\n');
-        arms.push((alg, per_seed));
-    }
-    let tested: Vec<&(&str, Vec<[f64; 4]>)> = arms.iter().filter(|(_, v)| v.len() >= 2).collect();
-    if tested.len() >= 2 {
-        md.push_str("\n## Between arms (permutation p, two-sided)\n\n| A | B |");
-        for (name, _) in STATS {
-            let _ = write!(md, " {name} |");
-        }
-        md.push_str("\n|---|---|---:|---:|---:|---:|\n");
-        for (i, (a, va)) in tested.iter().map(|x| (x.0, &x.1)).enumerate() {
-            for (b, vb) in tested.iter().skip(i + 1).map(|x| (x.0, &x.1)) {
-                let _ = write!(md, "| {a} | {b} |");
-                for k in 0..STATS.len() {
-                    let x: Vec<f64> = va.iter().map(|s| s[k]).collect();
-                    let y: Vec<f64> = vb.iter().map(|s| s[k]).collect();
-                    let p = stats::permutation_test(&x, &y, EXACT_SPLITS, PERMUTATION_DRAWS, 0);
-                    let _ = write!(md, " {p:.3} |");
-                }
-                md.push('\n');
-            }
-        }
-    } else {
-        md.push_str("\nFewer than two arms with two walking seeds: no test.\n");
     }
     (md, csv)
 }
@@ -1292,7 +1143,8 @@ mod tests {
         for j in &jobs {
             by_alg.entry(order(&j.algorithm)).or_default().push(j);
         }
-        let (md, csv) = steadiness(&by_alg, Outcome::Walk);
+        let (md, csv) =
+            crate::results::steadiness::tables(&by_alg, crate::results::steadiness::Outcome::Walk);
         assert!(md.contains("| eeppo | 2 of 3 | 0.0300 ["), "{md}");
         assert!(md.contains("| sac | 2 of 2 | 0.1100 ["), "{md}");
         // roll max is 3x, pitch std 0.5x, pitch max 2x the roll std.
