@@ -3,10 +3,9 @@
 
 use std::collections::BTreeMap;
 
+use super::cells::interval;
+use super::job_results::{gaits_scored, has_held_out, nominal_success, success, trots, JobResults};
 use super::stats;
-use super::tables::{
-    gaits_scored, has_held_out, interval, nominal_success, success, trots, JobResults,
-};
 use crate::env::EndReason;
 
 /// Seeds trotting, over an arm whose every job has its episodes' gaits.

@@ -4,9 +4,10 @@
 
 use std::collections::BTreeMap;
 
+use super::cells::{f, paper};
+use super::job_results::{steps_to_convergence, success, JobResults};
 use super::stats;
 use super::table::{Cell, Column, Table};
-use super::tables::{f, paper, steps_to_convergence, success, JobResults};
 
 const PREAMBLE: &str = "# Algorithms compared: the final policy from the nominal start (a secondary metric; the held-out \
      evaluation is in heldout.md), mean +- sample SD over seeds (an arm of one seed: its value)\n\n\

@@ -2,9 +2,9 @@
 //! pair of arms tested against each other (Markdown only).
 
 use super::arms::ArmSummary;
+use super::cells::{p_cell, permutation_cell, SMALL_N};
 use super::stats;
 use super::table::{Cell, Column, Table};
-use super::tables::{p_cell, permutation_cell, SMALL_N};
 use crate::env::EndReason;
 
 const PREAMBLE: &str = "# Held-out evaluation: the final policies on starts no training, ES or selection has seen\n\n\

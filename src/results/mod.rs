@@ -12,11 +12,13 @@
 //!   files against each job's `job_config.json`).
 
 pub mod arms;
+pub mod cells;
 pub mod comparison;
 pub mod es_phases;
 pub mod export;
 pub mod footfalls;
 pub mod heldout;
+pub mod job_results;
 pub mod npz;
 pub mod onnx;
 pub mod render;

@@ -4,12 +4,10 @@
 
 use std::collections::BTreeMap;
 
+use super::cells::{f, interval, paper, EXACT_SPLITS, PERMUTATION_DRAWS};
+use super::job_results::{has_held_out, success, trots, EpisodeRow, JobResults};
 use super::stats;
 use super::table::{Cell, Column, Table};
-use super::tables::{
-    f, has_held_out, interval, paper, success, trots, EpisodeRow, JobResults, EXACT_SPLITS,
-    PERMUTATION_DRAWS,
-};
 
 /// Which outcome a table counts: success (a walk at the speed), or trot
 /// success (such a walk with a trot).
