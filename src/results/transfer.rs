@@ -151,25 +151,12 @@ pub const RECORD: &str = "transfer.json";
 /// Each policy's start and end are told on stderr and in `out/transfer.log`.
 pub fn run(run_dir: &Path, out: &Path, options: &Options) -> Result<Vec<PathBuf>> {
     crate::io::create_dir(out).map_err(|e| ExperimentError::at(out, e))?;
-    let log_path = out.join("transfer.log");
-    let progress = |line: &str| -> Result<()> {
-        let stamp = utc_stamp();
-        eprintln!("{line}");
-        use std::io::Write;
-        std::fs::OpenOptions::new()
-            .create(true)
-            .append(true)
-            .open(&log_path)
-            .and_then(|mut f| writeln!(f, "{stamp} {line}"))
-            .map_err(|e| ExperimentError::at(&log_path, e))
-    };
+    let log = Log(out.join("transfer.log"));
     let mut records = Vec::new();
     let dirs = finished_job_dirs(run_dir)?;
     for (i, dir) in dirs.iter().enumerate() {
-        let dir = dir.clone();
-        let (job_dir, job) = JobDir::parse(&dir)?;
-        let record = job_dir.final_record()?;
-        let held_out = &record.held_out;
+        let (job_dir, job) = JobDir::parse(dir)?;
+        let held_out = job_dir.final_record()?.held_out;
         if held_out.episodes == 0 || !seed_succeeds(held_out.success_rate) {
             continue;
         }
@@ -177,54 +164,22 @@ pub fn run(run_dir: &Path, out: &Path, options: &Options) -> Result<Vec<PathBuf>
             .join(job.algorithm.name())
             .join(format!("seed{}", job.seed));
         let path = dest.join(RECORD);
+        let wanted = options
+            .starts
+            .unwrap_or(held_out.episodes)
+            .min(held_out.episodes);
         let t = if path.is_file() {
-            let text = crate::io::read_record(&path).map_err(|e| ExperimentError::at(&path, e))?;
-            let t: JobTransfer = serde_json::from_str(&text)
-                .map_err(|e| ExperimentError::file("transfer record", &path, e))?;
-            let wanted = options
-                .starts
-                .unwrap_or(held_out.episodes)
-                .min(held_out.episodes);
-            if t.world != options.world || t.headings.len() != wanted {
-                return Err(ExperimentError::file(
-                    "transfer record",
-                    &path,
-                    format!(
-                        "made in world `{}` from {} starts, asked for `{}` from {wanted}; \
-                         remove it or choose another --out",
-                        t.world,
-                        t.headings.len(),
-                        options.world
-                    ),
-                ));
-            }
-            t
+            read_record(&path, options, wanted)?
         } else {
-            progress(&format!(
-                "[{}/{}] {}: gaitlab and MetaGym",
-                i + 1,
-                dirs.len(),
-                job.id()
-            ))?;
-            let t = transfer_job(&dir, &dest, options, held_out.trot_success_rate)?;
-            progress(&format!(
-                "[{}/{}] {}: success gaitlab {:.2}, MetaGym {:.2}",
-                i + 1,
-                dirs.len(),
-                job.id(),
+            let at = format!("[{}/{}] {}", i + 1, dirs.len(), job.id());
+            log.line(&format!("{at}: gaitlab and MetaGym"))?;
+            let t = transfer_job(dir, &dest, options, held_out.trot_success_rate)?;
+            log.line(&format!(
+                "{at}: success gaitlab {:.2}, MetaGym {:.2}",
                 t.success(false),
                 t.success(true)
             ))?;
-            write(
-                &dest.join("gaitlab_episodes.csv"),
-                &episodes_csv(&t.gaitlab, t.min_speed),
-            )?;
-            write(
-                &dest.join("metagym_episodes.csv"),
-                &episodes_csv(&t.metagym, t.min_speed),
-            )?;
-            let json = serde_json::to_string_pretty(&t).map_err(ExperimentError::internal)?;
-            write(&path, &json)?;
+            write_record(&dest, &t)?;
             t
         };
         records.push(t);
@@ -241,6 +196,55 @@ pub fn run(run_dir: &Path, out: &Path, options: &Options) -> Result<Vec<PathBuf>
     write(&md, &markdown(run_dir, &records, &table))?;
     write(&csv, &table.csv())?;
     Ok(vec![md, csv])
+}
+
+/// The run's log: each line on stderr and, time-stamped, in the file.
+struct Log(PathBuf);
+
+impl Log {
+    fn line(&self, line: &str) -> Result<()> {
+        use std::io::Write;
+        eprintln!("{line}");
+        std::fs::OpenOptions::new()
+            .create(true)
+            .append(true)
+            .open(&self.0)
+            .and_then(|mut f| writeln!(f, "{} {line}", utc_stamp()))
+            .map_err(|e| ExperimentError::at(&self.0, e))
+    }
+}
+
+/// A policy's record, refused unless made in the world and from the number
+/// of starts asked for.
+fn read_record(path: &Path, options: &Options, wanted: usize) -> Result<JobTransfer> {
+    let text = crate::io::read_record(path).map_err(|e| ExperimentError::at(path, e))?;
+    let t: JobTransfer = serde_json::from_str(&text)
+        .map_err(|e| ExperimentError::file("transfer record", path, e))?;
+    if t.world != options.world || t.headings.len() != wanted {
+        return Err(ExperimentError::file(
+            "transfer record",
+            path,
+            format!(
+                "made in world `{}` from {} starts, asked for `{}` from {wanted}; \
+                 remove it or choose another --out",
+                t.world,
+                t.headings.len(),
+                options.world
+            ),
+        ));
+    }
+    Ok(t)
+}
+
+/// A policy's episodes, both sides as CSV to read, then the record (last:
+/// its presence marks the policy done).
+fn write_record(dest: &Path, t: &JobTransfer) -> Result<()> {
+    for (name, side) in [("gaitlab", &t.gaitlab), ("metagym", &t.metagym)] {
+        let path = dest.join(format!("{name}_episodes.csv"));
+        write(&path, &episodes_csv(side, t.min_speed))?;
+    }
+    let json = serde_json::to_string_pretty(t).map_err(ExperimentError::internal)?;
+    write(&dest.join(RECORD), &json)
 }
 
 /// Now as `YYYY-MM-DD HH:MM:SS` UTC (the civil date from days since 1970,
@@ -387,18 +391,11 @@ fn metagym_side(
 
 /// play.py's rows, one episode per heading.
 fn read_rows(path: &Path, episodes: usize, episode_steps: usize) -> Result<Vec<Episode>> {
+    let refused = |detail: String| ExperimentError::file("MetaGym rows", path, detail);
     let text = crate::io::read_record(path).map_err(|e| ExperimentError::at(path, e))?;
     let mut lines = text.lines();
     let header: Vec<&str> = lines.next().unwrap_or("").split(',').collect();
-    let col = |name: &str| {
-        header.iter().position(|h| *h == name).ok_or_else(|| {
-            ExperimentError::file("MetaGym rows", path, format!("no column `{name}`"))
-        })
-    };
-    let (ep, step, done) = (col("episode")?, col("step")?, col("done")?);
-    let (reward, t) = (col("reward")?, col("t")?);
-    let (x, qx, roll, wx) = (col("x")?, col("qx")?, col("roll")?, col("wx")?);
-    let (foot, contact) = (col("foot0_x")?, col("contact0")?);
+    let columns = Columns::of(&header).map_err(refused)?;
     let mut out: Vec<Episode> = (0..episodes)
         .map(|_| Episode {
             start_x: f64::NAN,
@@ -413,68 +410,95 @@ fn read_rows(path: &Path, episodes: usize, episode_steps: usize) -> Result<Vec<E
             .split(',')
             .map(|c| c.parse::<f64>())
             .collect::<std::result::Result<_, _>>()
-            .map_err(|e| {
-                ExperimentError::file("MetaGym rows", path, format!("row {}: {e}", i + 2))
-            })?;
+            .map_err(|e| refused(format!("row {}: {e}", i + 2)))?;
         if v.len() != header.len() {
-            return Err(ExperimentError::file(
-                "MetaGym rows",
-                path,
-                format!(
-                    "row {}: {} cells for {} columns",
-                    i + 2,
-                    v.len(),
-                    header.len()
-                ),
-            ));
+            let cells = format!("{} cells for {} columns", v.len(), header.len());
+            return Err(refused(format!("row {}: {cells}", i + 2)));
         }
-        let e = out.get_mut(v[ep] as usize).ok_or_else(|| {
-            ExperimentError::file(
-                "MetaGym rows",
-                path,
-                format!("row {}: episode {}", i + 2, v[ep]),
-            )
-        })?;
+        let e = out
+            .get_mut(v[columns.episode] as usize)
+            .ok_or_else(|| refused(format!("row {}: episode {}", i + 2, v[columns.episode])))?;
+        columns.add(&v, e);
+    }
+    for (i, e) in out.iter().enumerate() {
+        if e.start_x.is_nan() || e.steps.is_empty() || (!e.fell && e.steps.len() != episode_steps) {
+            return Err(refused(format!(
+                "episode {i}: no reset row, or {} steps and neither done nor {episode_steps}",
+                e.steps.len()
+            )));
+        }
+    }
+    Ok(out)
+}
+
+/// Where play.py's columns are.
+struct Columns {
+    episode: usize,
+    step: usize,
+    done: usize,
+    reward: usize,
+    t: usize,
+    x: usize,
+    qx: usize,
+    roll: usize,
+    wx: usize,
+    foot: usize,
+    contact: usize,
+}
+
+impl Columns {
+    fn of(header: &[&str]) -> std::result::Result<Self, String> {
+        let col = |name: &str| {
+            header
+                .iter()
+                .position(|h| *h == name)
+                .ok_or_else(|| format!("no column `{name}`"))
+        };
+        Ok(Self {
+            episode: col("episode")?,
+            step: col("step")?,
+            done: col("done")?,
+            reward: col("reward")?,
+            t: col("t")?,
+            x: col("x")?,
+            qx: col("qx")?,
+            roll: col("roll")?,
+            wx: col("wx")?,
+            foot: col("foot0_x")?,
+            contact: col("contact0")?,
+        })
+    }
+
+    /// Row `v` into its episode: the reset row gives the start, a step row
+    /// a step.
+    fn add(&self, v: &[f64], e: &mut Episode) {
         let three = |c: usize| [v[c], v[c + 1], v[c + 2]];
-        if v[step] == 0.0 {
-            e.start_x = v[x];
-            continue;
+        if v[self.step] == 0.0 {
+            e.start_x = v[self.x];
+            return;
         }
+        let q = self.qx;
         let rotation = nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
-            v[qx + 3],
-            v[qx],
-            v[qx + 1],
-            v[qx + 2],
+            v[q + 3],
+            v[q],
+            v[q + 1],
+            v[q + 2],
         ));
         e.steps.push(EvalStep::from_world(
-            v[t],
-            three(x),
+            v[self.t],
+            three(self.x),
             &rotation,
-            three(roll),
-            three(wx),
-            std::array::from_fn(|f| three(foot + 3 * f)),
-            std::array::from_fn(|f| v[contact + f] == 1.0),
+            three(self.roll),
+            three(self.wx),
+            std::array::from_fn(|f| three(self.foot + 3 * f)),
+            std::array::from_fn(|f| v[self.contact + f] == 1.0),
         ));
-        e.episode_return += v[reward];
-        if v[done] == 1.0 {
+        e.episode_return += v[self.reward];
+        if v[self.done] == 1.0 {
             e.end = "metagym_done";
             e.fell = true;
         }
     }
-    for (i, e) in out.iter().enumerate() {
-        if e.start_x.is_nan() || e.steps.is_empty() || (!e.fell && e.steps.len() != episode_steps) {
-            return Err(ExperimentError::file(
-                "MetaGym rows",
-                path,
-                format!(
-                    "episode {i}: no reset row, or {} steps and neither done nor \
-                     {episode_steps}",
-                    e.steps.len()
-                ),
-            ));
-        }
-    }
-    Ok(out)
 }
 
 /// Per policy, then per arm (paired over its seeds), then all policies.
