@@ -397,8 +397,6 @@ fn compute(by_alg: &BTreeMap<usize, Vec<&JobResults>>) -> (String, String) {
     (md, csv)
 }
 
-/// (b) Algorithms compared from the nominal start, with the paper's numbers
-/// where it gives them (markdown, CSV).
 /// The figures (fig. 3-8 and the held-out success curves) into `fdir`;
 /// returns the SVGs written (each has its PNG beside it).
 fn figures(by_alg: &BTreeMap<usize, Vec<&JobResults>>, fdir: &Path) -> Result<Vec<PathBuf>> {
