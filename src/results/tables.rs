@@ -400,8 +400,27 @@ fn compute(by_alg: &BTreeMap<usize, Vec<&JobResults>>) -> (String, String) {
 /// The figures (fig. 3-8 and the held-out success curves) into `fdir`;
 /// returns the SVGs written (each has its PNG beside it).
 fn figures(by_alg: &BTreeMap<usize, Vec<&JobResults>>, fdir: &Path) -> Result<Vec<PathBuf>> {
-    let mut written = Vec::new();
     std::fs::create_dir_all(fdir).map_err(|e| ExperimentError::at(fdir, e))?;
+    let mut written = learning_curves(by_alg, fdir)?;
+    // A footfall diagram per job that recorded its footfalls.
+    for j in by_alg.values().flatten() {
+        if let Some(files) =
+            crate::results::footfalls::job_diagram(&j.dir, &j.algorithm, j.seed, fdir)?
+        {
+            written.extend(files.into_iter().take(1));
+        }
+    }
+    written.extend(final_policy_figures(by_alg, fdir)?);
+    Ok(written)
+}
+
+/// Fig. 3 and the held-out curves over training (success, its
+/// performance profile and interval estimates, trot success).
+fn learning_curves(
+    by_alg: &BTreeMap<usize, Vec<&JobResults>>,
+    fdir: &Path,
+) -> Result<Vec<PathBuf>> {
+    let mut written = Vec::new();
     let panel = |title: &str, x_label: &str, y_label: &str, value: EvalColumn, x: EvalColumn| {
         let (lines, bands): (Vec<Line>, Vec<Option<Band>>) =
             by_alg.values().filter_map(|g| curve(g, value, x)).unzip();
@@ -482,14 +501,15 @@ fn figures(by_alg: &BTreeMap<usize, Vec<&JobResults>>, fdir: &Path) -> Result<Ve
         save_panels(&fdir.join("held_out_trot_success"), &trot_panels, 2)?;
         written.push(fdir.join("held_out_trot_success.svg"));
     }
-    // A footfall diagram per job that recorded its footfalls.
-    for j in by_alg.values().flatten() {
-        if let Some(files) =
-            crate::results::footfalls::job_diagram(&j.dir, &j.algorithm, j.seed, fdir)?
-        {
-            written.extend(files.into_iter().take(1));
-        }
-    }
+    Ok(written)
+}
+
+/// Figs. 4, 6, 7 and 8: the final policy of each arm's first seed.
+fn final_policy_figures(
+    by_alg: &BTreeMap<usize, Vec<&JobResults>>,
+    fdir: &Path,
+) -> Result<Vec<PathBuf>> {
+    let mut written = Vec::new();
     // Final-policy trajectories: the first seed of each algorithm.
     let firsts: Vec<&JobResults> = by_alg.values().map(|g| g[0]).collect();
     let series = |value: fn(&TrajectoryRow) -> f64| -> Vec<Line> {
