@@ -66,3 +66,8 @@ pub(crate) fn permutation_cell(x: &[f64], y: &[f64]) -> String {
 pub(crate) fn interval(x: &[f64], stat: fn(&[f64]) -> f64) -> (f64, f64) {
     stats::bootstrap_interval(x, stat, BOOTSTRAP_REPS, 0)
 }
+
+/// A CSV table's numbers: six decimals each.
+pub(crate) fn six(v: &[f64]) -> Vec<String> {
+    v.iter().map(|x| format!("{x:.6}")).collect()
+}

@@ -4,7 +4,7 @@
 
 use std::collections::BTreeMap;
 
-use super::cells::{f, paper};
+use super::cells::{f, paper, six};
 use super::job_results::{steps_to_convergence, success, JobResults};
 use super::stats;
 use super::table::{Cell, Column, Table};
@@ -112,16 +112,15 @@ fn row(group: &[&JobResults]) -> Vec<Cell> {
         }
     };
     let [p_ret, p_conv, p_speed, p_roll, p_pitch] = paper_cells(alg);
-    let six = |v: f64| format!("{v:.6}");
     let posture = |g: &dyn Fn(&JobResults) -> f64| {
         let v = mean(g);
-        Cell::both(six(v), f(v))
+        Cell::split(six(&[v]), f(v))
     };
     vec![
         Cell::text(alg),
         Cell::count(group.len()),
         Cell::split(
-            vec![six(ret.0), six(ret.1)],
+            six(&[ret.0, ret.1]),
             spread(format!("{:.1}", ret.0), format!("{:.1}", ret.1)),
         ),
         Cell::markdown_only(p_ret),
@@ -134,10 +133,7 @@ fn row(group: &[&JobResults]) -> Vec<Cell> {
             },
         ),
         Cell::markdown_only(p_conv),
-        Cell::split(
-            vec![six(speed.0), six(speed.1)],
-            spread(f(speed.0), f(speed.1)),
-        ),
+        Cell::split(six(&[speed.0, speed.1]), spread(f(speed.0), f(speed.1))),
         Cell::markdown_only(p_speed),
         posture(&|j| j.record.evaluation.roll_std),
         posture(&|j| j.record.evaluation.roll_max),

@@ -2,7 +2,7 @@
 //! pair of arms tested against each other (Markdown only).
 
 use super::arms::ArmSummary;
-use super::cells::{p_cell, permutation_cell, SMALL_N};
+use super::cells::{p_cell, permutation_cell, six, SMALL_N};
 use super::stats;
 use super::table::{Cell, Column, Table};
 use crate::env::EndReason;
@@ -129,10 +129,6 @@ impl Spread {
             format!(" ({v:.digits$})")
         }
     }
-}
-
-fn six(v: &[f64]) -> Vec<String> {
-    v.iter().map(|x| format!("{x:.6}")).collect()
 }
 
 fn per_arm(arms: &[ArmSummary]) -> Table {

@@ -4,7 +4,7 @@
 
 use std::collections::BTreeMap;
 
-use super::cells::{f, interval, paper, EXACT_SPLITS, PERMUTATION_DRAWS};
+use super::cells::{f, interval, paper, six, EXACT_SPLITS, PERMUTATION_DRAWS};
 use super::job_results::{has_held_out, success, trots, EpisodeRow, JobResults};
 use super::stats;
 use super::table::{Cell, Column, Table};
@@ -155,13 +155,13 @@ fn stat_cell(v: &[f64]) -> Cell {
     let m = stats::mean(v);
     if v.len() == 1 {
         return Cell::split(
-            vec![format!("{m:.6}"), String::new(), String::new()],
+            [six(&[m]), vec![String::new(); 2]].concat(),
             format!("{} (n = 1: no interval)", f(m)),
         );
     }
     let (lo, hi) = interval(v, stats::mean);
     Cell::split(
-        vec![format!("{m:.6}"), format!("{lo:.6}"), format!("{hi:.6}")],
+        six(&[m, lo, hi]),
         format!("{} [{}, {}]", f(m), f(lo), f(hi)),
     )
 }
