@@ -4,6 +4,9 @@
 //! BT_USE_DOUBLE_PRECISION: compiling the shim without it against the float64
 //! libraries would silently corrupt memory (btScalar would differ in size).
 
+const MUJOCO_HINT: &str = "gaitlab's second engine needs Debian's MuJoCo 2.2.2: \
+install the Debian package `libmujoco-dev` (sudo apt-get install -y libmujoco-dev)";
+
 const INSTALL_HINT: &str = "gaitlab needs Bullet built in double precision: \
 install the Debian packages `libbullet-dev pkg-config` \
 (sudo apt-get install -y libbullet-dev pkg-config)";
@@ -41,6 +44,9 @@ fn main() {
     println!("cargo:rerun-if-changed=cpp/bullet_world.h");
     println!("cargo:rerun-if-changed=cpp/bullet_world.cc");
     println!("cargo:rerun-if-changed=src/sim/bridge.rs");
+    println!("cargo:rerun-if-changed=cpp/mujoco_world.h");
+    println!("cargo:rerun-if-changed=cpp/mujoco_world.cc");
+    println!("cargo:rerun-if-changed=src/sim/mujoco/bridge.rs");
 
     let bullet = match pkg_config::Config::new()
         .atleast_version("3.0")
@@ -76,4 +82,30 @@ fn main() {
         };
     }
     build.compile("gaitlab_bullet");
+    mujoco();
+}
+
+/// The MuJoCo shim, against Debian's libmujoco (no pkg-config file: the
+/// header under /usr/include and `-lmujoco`).
+fn mujoco() {
+    let header = std::path::Path::new("/usr/include/mujoco/mujoco.h");
+    let text = std::fs::read_to_string(header).unwrap_or_default();
+    if !text.contains("#define mjVERSION_HEADER 222") {
+        eprintln!(
+            "error: {MUJOCO_HINT} ({} {})",
+            header.display(),
+            if text.is_empty() {
+                "is missing"
+            } else {
+                "is not version 2.2.2"
+            }
+        );
+        println!("cargo:warning={MUJOCO_HINT}");
+        std::process::exit(1);
+    }
+    cxx_build::bridge("src/sim/mujoco/bridge.rs")
+        .file("cpp/mujoco_world.cc")
+        .std("c++17")
+        .compile("gaitlab_mujoco");
+    println!("cargo:rustc-link-lib=mujoco");
 }

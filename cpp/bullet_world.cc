@@ -386,6 +386,24 @@ int32_t World::num_links(int32_t body) const {
   return impl_->body(body).mb->getNumLinks();
 }
 
+void World::mass_properties(int32_t body, rust::Slice<double> out) const {
+  const Body& b = impl_->body(body);
+  const int n = b.mb->getNumLinks() + 1;
+  if (out.size() != static_cast<size_t>(11 * n)) {
+    throw std::invalid_argument("mass properties need 11 values per link");
+  }
+  for (int i = 0; i < n; i++) {
+    const double mass = i == 0 ? b.mb->getBaseMass() : b.mb->getLinkMass(i - 1);
+    const btVector3 inertia =
+        i == 0 ? b.mb->getBaseInertia() : b.mb->getLinkInertia(i - 1);
+    const btVector3 p = b.inertial_frames[i].getOrigin();
+    const btQuaternion q = b.inertial_frames[i].getRotation();
+    const double vals[11] = {mass, inertia[0], inertia[1], inertia[2], p[0], p[1],
+                             p[2], q.x(), q.y(), q.z(), q.w()};
+    for (int k = 0; k < 11; k++) out[11 * i + k] = vals[k];
+  }
+}
+
 int32_t World::num_dofs(int32_t body) const {
   return static_cast<int32_t>(impl_->body(body).dof_links.size());
 }

@@ -23,6 +23,10 @@ class World {
   int32_t add_body(const BodyDesc& desc);
 
   int32_t num_links(int32_t body) const;
+  // Per link (base first) the mass and principal inertia Bullet uses, and
+  // the inertial frame in the URDF link frame: mass(1), inertia(3),
+  // position(3), quat xyzw(4).
+  void mass_properties(int32_t body, rust::Slice<double> out11n) const;
   int32_t num_dofs(int32_t body) const;
 
   // Adds one torque per degree of freedom (in link order) for the next step.

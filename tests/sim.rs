@@ -348,7 +348,7 @@ fn bad_settings_file_names_the_key() {
         "experiments/sim/metagym.yaml spells out the defaults"
     );
     assert_eq!(SimSetup::profile("metagym").unwrap(), metagym);
-    for name in ["etgrl_train", "pybullet", "gaitlab_v1"] {
+    for name in ["etgrl_train", "pybullet", "gaitlab_v1", "mujoco"] {
         let file = format!("experiments/sim/{name}.yaml");
         assert_eq!(
             SimSetup::profile(name).unwrap(),
@@ -356,8 +356,44 @@ fn bad_settings_file_names_the_key() {
             "the embedded profile is the file"
         );
     }
-    let e = SimSetup::profile("mujoco").unwrap_err().to_string();
-    assert!(e.contains("mujoco") && e.contains("etgrl_train"), "{e}");
+    let e = SimSetup::profile("bulet").unwrap_err().to_string();
+    assert!(e.contains("bulet") && e.contains("etgrl_train"), "{e}");
+}
+
+#[test]
+fn the_mujoco_profile_is_the_paper_world_in_mujoco() {
+    // experiments/sim/mujoco.yaml starts from metagym.yaml: every shared
+    // setting is the paper's, and only the engine changes.
+    let mujoco = SimSetup::profile("mujoco").unwrap();
+    let settings = mujoco.mujoco.clone().expect("the profile names MuJoCo");
+    assert_eq!(
+        SimSetup {
+            mujoco: None,
+            ..mujoco.clone()
+        },
+        SimSetup::default()
+    );
+    // Its values are MuJoCo's defaults but for the friction rule.
+    assert_eq!(
+        settings,
+        gaitlab::sim::MujocoSettings {
+            friction_combination: gaitlab::sim::mujoco::FrictionCombination::Product,
+            ..Default::default()
+        }
+    );
+    // `engine: mujoco` in a mapping is short for the profile's settings.
+    let value = serde_yaml_ng::from_str("engine: mujoco\nsubsteps: 10\n").unwrap();
+    let short = SimSetup::from_value(value, "test").unwrap();
+    assert_eq!(short.mujoco, Some(settings));
+    assert_eq!(short.substeps, 10);
+    let value = serde_yaml_ng::from_str("profile: mujoco\nengine: bullet\n").unwrap();
+    assert_eq!(SimSetup::from_value(value, "test").unwrap(), SimSetup::default());
+    let value = serde_yaml_ng::from_str("engine: mjc\n").unwrap();
+    let e = SimSetup::from_value(value, "test").unwrap_err().to_string();
+    assert!(e.contains("engine") && e.contains("mjc"), "{e}");
+    let value = serde_yaml_ng::from_str("engine: mujoco\nmujoco: {condim: 2}\n").unwrap();
+    let e = SimSetup::from_value(value, "test").unwrap_err().to_string();
+    assert!(e.contains("mujoco.condim"), "{e}");
 }
 
 #[test]

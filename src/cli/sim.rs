@@ -4,6 +4,7 @@ use clap::ValueEnum;
 use gaitlab::robot::run::{run_drive, summarize, write_trajectory_csv};
 use gaitlab::robot::scenario::{self, Drive};
 use gaitlab::robot::QuadrupedSim;
+use gaitlab::sim::World;
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
 enum Scenario {
@@ -49,6 +50,10 @@ pub struct Args {
     /// Also write the scenario's joint targets to this CSV.
     #[arg(long)]
     write_targets: Option<PathBuf>,
+    /// In the MuJoCo world, also write the MJCF it compiled (the robot as
+    /// MuJoCo sees it, at the start pose).
+    #[arg(long)]
+    write_mjcf: Option<PathBuf>,
 }
 
 impl Args {
@@ -87,6 +92,13 @@ impl Args {
                 .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
         }
         let mut sim = QuadrupedSim::from_setup(&setup).map_err(anyhow::Error::msg)?;
+        if let Some(path) = &self.write_mjcf {
+            let World::Mujoco(world) = sim.world() else {
+                anyhow::bail!("--write-mjcf: the settings name the Bullet world, not MuJoCo's");
+            };
+            gaitlab::io::write_user_path(path, world.mjcf().as_bytes())
+                .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+        }
         let states = run_drive(&mut sim, &drive).map_err(anyhow::Error::msg)?;
         write_trajectory_csv(&self.out, &states)
             .map_err(|e| anyhow::anyhow!("{}: {e}", self.out.display()))?;

@@ -15,9 +15,10 @@ use super::latency::{
 use super::pd::PdConfig;
 use super::spec::{RobotSpec, A1_SPEC};
 use super::{LEGS, MOTORS};
+use crate::sim::mujoco::{bullet_mass_properties, MujocoWorld, Scene};
 use crate::sim::{
-    BaseState, BodyId, EngineSettings, GroundSettings, GroundShape, ImportOptions, RobotModel,
-    SimError, World,
+    BaseState, BodyId, BulletWorld, EngineSettings, GroundSettings, GroundShape, ImportOptions,
+    MujocoSettings, RobotModel, SimError, World,
 };
 
 /// The settings that are the robot's: a settings mapping that leaves one
@@ -40,8 +41,18 @@ pub struct SimSetup {
     pub robot: PathBuf,
     /// URDF path, relative to the working directory; the spec's by default.
     pub urdf: PathBuf,
+    /// Bullet's world settings. `time_step` and `gravity` are the world's
+    /// in either engine; the rest are Bullet's only.
     pub engine: EngineSettings,
+    /// How Bullet builds the robot from the URDF. In the MuJoCo world only
+    /// the inertia rule counts: the MJCF gets the masses and inertias that
+    /// Bullet's import computes.
     pub import: ImportOptions,
+    /// The MuJoCo world instead of Bullet's, with these settings
+    /// (`experiments/sim/mujoco.yaml`; `engine: mujoco` in a settings
+    /// mapping is short for that profile's). Absent: Bullet.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mujoco: Option<MujocoSettings>,
     pub ground: GroundSettings,
     pub motor: PdConfig,
     /// Lateral friction of the four toe links, set after loading as
@@ -101,6 +112,7 @@ impl Default for SimSetup {
                 angular_damping: 0.0,
                 ..ImportOptions::default()
             },
+            mujoco: None,
             ground: GroundSettings {
                 shape: GroundShape::Plane,
                 lateral_friction: 5.0,
@@ -121,7 +133,7 @@ impl Default for SimSetup {
 
 /// The named simulation profiles: the files under `experiments/sim/`,
 /// embedded so that they are found from any working directory.
-pub const PROFILES: [(&str, &str); 4] = [
+pub const PROFILES: [(&str, &str); 5] = [
     (
         "metagym",
         include_str!("../../experiments/sim/metagym.yaml"),
@@ -138,6 +150,7 @@ pub const PROFILES: [(&str, &str); 4] = [
         "gaitlab_v1",
         include_str!("../../experiments/sim/gaitlab_v1.yaml"),
     ),
+    ("mujoco", include_str!("../../experiments/sim/mujoco.yaml")),
 ];
 
 /// The frame a start height places.
@@ -164,7 +177,7 @@ pub struct LinkDynamics {
 
 impl SimSetup {
     /// A named profile (`PROFILES`): metagym, etgrl_train, pybullet,
-    /// gaitlab_v1; for the A1 unless the profile names another robot.
+    /// gaitlab_v1, mujoco; for the A1 unless the profile names another robot.
     pub fn profile(name: &str) -> Result<Self, SimError> {
         Self::from_value(serde_yaml_ng::Value::String(name.into()), "simulation")
     }
@@ -210,27 +223,36 @@ impl SimSetup {
                 Err(e) => Err(invalid(&what, e.to_string())),
             }
         };
-        let (mut mapping, what) = match value {
-            Value::String(name) => (
-                profile_mapping(&name)?,
-                format!("simulation profile '{name}'"),
-            ),
-            Value::Mapping(mut given) => match given.remove("profile") {
-                Some(Value::String(name)) => {
-                    let mut base = profile_mapping(&name)?;
+        // A mapping that names a profile starts from it (profiles may name
+        // profiles: mujoco.yaml starts from metagym.yaml).
+        fn resolve(
+            mut given: Mapping,
+            profile_mapping: &dyn Fn(&str) -> Result<Mapping, SimError>,
+            what: &str,
+            depth: usize,
+        ) -> Result<(Mapping, String), SimError> {
+            match given.remove("profile") {
+                None => Ok((given, what.to_string())),
+                Some(Value::String(name)) if depth < PROFILES.len() => {
+                    let (mut base, _) =
+                        resolve(profile_mapping(&name)?, profile_mapping, what, depth + 1)?;
                     for (k, v) in given {
                         base.insert(k, v);
                     }
-                    (base, format!("{what} (profile '{name}')"))
+                    Ok((base, format!("{what} (profile '{name}')")))
                 }
-                Some(other) => {
-                    return Err(invalid(
-                        what,
-                        format!("profile must be a profile name, got {other:?}"),
-                    ))
-                }
-                None => (given, what.to_string()),
-            },
+                Some(other) => Err(SimError::Invalid {
+                    what: what.to_string(),
+                    message: format!("profile must be a profile name (not a cycle), got {other:?}"),
+                }),
+            }
+        }
+        let (mut mapping, what) = match value {
+            Value::String(name) => {
+                let (m, _) = resolve(profile_mapping(&name)?, &profile_mapping, what, 0)?;
+                (m, format!("simulation profile '{name}'"))
+            }
+            Value::Mapping(given) => resolve(given, &profile_mapping, what, 0)?,
             Value::Null => (Mapping::new(), what.to_string()),
             other => {
                 return Err(invalid(
@@ -239,6 +261,35 @@ impl SimSetup {
                 ))
             }
         };
+        // `engine: mujoco` is this world in MuJoCo, with the mujoco
+        // profile's MuJoCo settings unless `mujoco` gives them; `engine:
+        // bullet` is this world in Bullet at its engine settings.
+        if let Some(Value::String(engine)) = mapping.get("engine").cloned() {
+            mapping.remove("engine");
+            match engine.as_str() {
+                "bullet" => {
+                    mapping.remove("mujoco");
+                }
+                "mujoco" => {
+                    if !mapping.contains_key("mujoco") {
+                        let profile = profile_mapping("mujoco")?;
+                        let settings = profile.get("mujoco").cloned().unwrap_or(Value::Null);
+                        mapping.insert("mujoco".into(), settings);
+                    }
+                }
+                other => {
+                    return Err(SimError::Setting {
+                        what: what.clone(),
+                        source: ConfigError::new(
+                            "engine",
+                            format!(
+                                "engine must be `bullet`, `mujoco` or a mapping of Bullet settings, got '{other}'"
+                            ),
+                        ),
+                    })
+                }
+            }
+        }
         let robot = match mapping.get("robot") {
             None => PathBuf::from(A1_SPEC),
             Some(v) => serde_yaml_ng::from_value(v.clone())
@@ -287,6 +338,9 @@ impl SimSetup {
 
     pub fn check(&self) -> Result<(), ConfigError> {
         self.engine.check()?;
+        if let Some(mujoco) = &self.mujoco {
+            mujoco.check()?;
+        }
         if self.substeps == 0 || self.substeps > 10_000 {
             return Err(ConfigError::new(
                 "substeps",
@@ -515,14 +569,7 @@ impl QuadrupedSim {
                 message: format!("{} links; at most 32 are supported", a1.model.links.len()),
             });
         }
-        let mut world = World::new(&setup.engine)?;
         let ground_model = RobotModel::ground(&setup.ground);
-        let ground = world.add_body(
-            &ground_model,
-            &ImportOptions::default(),
-            [0.0; 3],
-            [0.0, 0.0, 0.0, 1.0],
-        )?;
         let mut model = a1.model.clone();
         if let Some(friction) = setup.foot_lateral_friction {
             for &k in &a1.foot_links {
@@ -533,12 +580,33 @@ impl QuadrupedSim {
             let k = model.link_index(&d.link)?;
             model.scale_dynamics(k, d.mass_scale, d.inertia_scale);
         }
-        let robot = world.add_body(
-            &model,
-            &setup.import,
-            [0.0, 0.0, setup.base_height],
-            [0.0, 0.0, 0.0, 1.0],
-        )?;
+        let base_xyz = [0.0, 0.0, setup.base_height];
+        let identity = [0.0, 0.0, 0.0, 1.0];
+        let (world, ground, robot) = match &setup.mujoco {
+            None => {
+                let mut world = BulletWorld::new(&setup.engine)?;
+                let ground =
+                    world.add_body(&ground_model, &ImportOptions::default(), [0.0; 3], identity)?;
+                let robot = world.add_body(&model, &setup.import, base_xyz, identity)?;
+                (World::Bullet(world), ground, robot)
+            }
+            Some(settings) => {
+                let mass = bullet_mass_properties(&model, &setup.import)?;
+                let scene = Scene {
+                    time_step: setup.engine.time_step,
+                    gravity: setup.engine.gravity,
+                    settings,
+                    ground: &ground_model,
+                    robot: &model,
+                    mass: &mass,
+                    base_xyz,
+                    base_quat: identity,
+                };
+                let world = MujocoWorld::new(&scene)?;
+                let [ground, robot] = crate::sim::mujoco::world::BODIES;
+                (World::Mujoco(Box::new(world)), ground, robot)
+            }
+        };
         let mut sim = Self {
             setup: setup.clone(),
             quadruped: a1,
@@ -675,7 +743,7 @@ impl QuadrupedSim {
             tau_dof[d] = tau[m];
         }
         self.world.set_joint_torques(self.robot, &tau_dof)?;
-        self.world.step();
+        self.world.step()?;
         self.last_tau = *tau;
         if self.history.is_some() {
             let record = self.substep_record()?;

@@ -128,6 +128,7 @@ pub mod ffi {
         fn add_body(self: Pin<&mut World>, desc: &BodyDesc) -> Result<i32>;
         fn num_links(self: &World, body: i32) -> Result<i32>;
         fn num_dofs(self: &World, body: i32) -> Result<i32>;
+        fn mass_properties(self: &World, body: i32, out11n: &mut [f64]) -> Result<()>;
         fn set_joint_torques(self: Pin<&mut World>, body: i32, torques: &[f64]) -> Result<()>;
         fn step(self: Pin<&mut World>);
         fn base_state(self: &World, body: i32, out13: &mut [f64]) -> Result<()>;

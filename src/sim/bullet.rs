@@ -6,41 +6,17 @@ use cxx::UniquePtr;
 use super::bridge::ffi;
 use super::engine::{EngineSettings, ImportOptions};
 use super::error::SimError;
+use super::mujoco::MassProperties;
 use super::urdf::RobotModel;
+use super::world::{BaseState, BodyId, LinkState};
 
-/// Index of a body in its world.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct BodyId(pub i32);
-
-/// Base state: the pose of the base's centre-of-mass frame and its velocity,
-/// world frame. This is pybullet's convention (getBasePositionAndOrientation
-/// reports the COM, not the URDF base frame); the A1's COM is 12.7 mm ahead
-/// of its URDF frame.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct BaseState {
-    pub position: [f64; 3],
-    /// Quaternion x, y, z, w.
-    pub orientation: [f64; 4],
-    pub linear_velocity: [f64; 3],
-    pub angular_velocity: [f64; 3],
-}
-
-/// State of one link (not the base): URDF link frame pose, COM velocity.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct LinkState {
-    pub position: [f64; 3],
-    pub orientation: [f64; 4],
-    pub linear_velocity: [f64; 3],
-    pub angular_velocity: [f64; 3],
-}
-
-pub struct World {
+pub struct BulletWorld {
     inner: UniquePtr<ffi::World>,
     settings: EngineSettings,
     steps: u64,
 }
 
-impl World {
+impl BulletWorld {
     pub fn new(settings: &EngineSettings) -> Result<Self, SimError> {
         settings.check().map_err(|source| SimError::Setting {
             what: "engine settings".into(),
@@ -83,16 +59,26 @@ impl World {
         Ok(self.inner.num_links(body.0)? as usize)
     }
 
-    /// Joint torques for the next step, one per dof. NaN or infinity is an
-    /// error, never passed to Bullet.
+    /// Mass, principal inertia and inertial frame of every link (base
+    /// first), as Bullet built them.
+    pub fn mass_properties(&self, body: BodyId) -> Result<Vec<MassProperties>, SimError> {
+        let n = self.num_links(body)? + 1;
+        let mut out = vec![0.0; 11 * n];
+        self.inner.mass_properties(body.0, &mut out)?;
+        Ok(out
+            .chunks_exact(11)
+            .map(|c| MassProperties {
+                mass: c[0],
+                inertia: [c[1], c[2], c[3]],
+                frame_xyz: [c[4], c[5], c[6]],
+                frame_quat: [c[7], c[8], c[9], c[10]],
+            })
+            .collect())
+    }
+
+    /// Joint torques for the next step, one per dof (checked finite by
+    /// `World`).
     pub fn set_joint_torques(&mut self, body: BodyId, torques: &[f64]) -> Result<(), SimError> {
-        if torques.iter().any(|t| !t.is_finite()) {
-            return Err(SimError::NonFinite {
-                what: "joint torque".into(),
-                time: self.time(),
-                values: torques.to_vec(),
-            });
-        }
         Ok(self.inner.pin_mut().set_joint_torques(body.0, torques)?)
     }
 
@@ -155,24 +141,10 @@ impl World {
         pose: [f64; 7],
         velocity: [f64; 6],
     ) -> Result<(), SimError> {
-        if pose.iter().chain(velocity.iter()).any(|v| !v.is_finite()) {
-            return Err(SimError::NonFinite {
-                what: "base reset".into(),
-                time: self.time(),
-                values: pose.iter().chain(velocity.iter()).copied().collect(),
-            });
-        }
         Ok(self.inner.pin_mut().reset_base(body.0, &pose, &velocity)?)
     }
 
     pub fn reset_joints(&mut self, body: BodyId, q: &[f64], qd: &[f64]) -> Result<(), SimError> {
-        if q.iter().chain(qd.iter()).any(|v| !v.is_finite()) {
-            return Err(SimError::NonFinite {
-                what: "joint reset".into(),
-                time: self.time(),
-                values: q.iter().chain(qd.iter()).copied().collect(),
-            });
-        }
         Ok(self.inner.pin_mut().reset_joints(body.0, q, qd)?)
     }
 

@@ -43,6 +43,9 @@ pub enum SimError {
     BlownUp { time: f64, message: String },
     #[error("Bullet shim: {0}")]
     Shim(String),
+    /// The MuJoCo shim, or MuJoCo's compiler on the generated MJCF.
+    #[error("MuJoCo world: {0}")]
+    Mujoco(String),
 }
 
 impl From<cxx::Exception> for SimError {
