@@ -3,9 +3,11 @@
 
 #include <mujoco/mujoco.h>
 
+#include <algorithm>
 #include <cstring>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "gaitlab/src/sim/mujoco/bridge.rs.h"
 
@@ -107,9 +109,14 @@ void MujocoWorld::set_state(rust::Slice<const double> qpos,
 
 void MujocoWorld::body_states(rust::Slice<double> out) const {
   need(out.size(), 20 * static_cast<size_t>(m_->nbody), "body states");
+  // mj_kinematics normalizes the free joint's quaternion in qpos in place
+  // (MuJoCo 2.2.2), and normalizing a unit quaternion again can move its
+  // last bit: a readout must not change the state, so qpos is restored.
+  std::vector<mjtNum> qpos(d_->qpos, d_->qpos + m_->nq);
   mj_kinematics(m_, d_);
   mj_comPos(m_, d_);
   mj_comVel(m_, d_);
+  std::copy(qpos.begin(), qpos.end(), d_->qpos);
   for (int b = 0; b < m_->nbody; b++) {
     double* o = &out[20 * b];
     for (int k = 0; k < 3; k++) o[k] = d_->xpos[3 * b + k];

@@ -38,7 +38,8 @@ class MujocoWorld {
   // Writes qpos and qvel; qacc_warmstart is zeroed when `clear_warmstart`.
   void set_state(rust::Slice<const double> qpos, rust::Slice<const double> qvel,
                  bool clear_warmstart);
-  // After mj_kinematics, mj_comPos and mj_comVel at the current state, per
+  // After mj_kinematics, mj_comPos and mj_comVel at the current state (qpos
+  // restored after them: mj_kinematics renormalizes it in place), per
   // body (world included): xpos(3), xquat wxyz(4), xipos(3), ximat as a
   // quaternion wxyz (mju_mat2Quat, 4), and mj_objectVelocity of the body's
   // inertial frame in the world frame: angular(3), linear(3). 20 per body.

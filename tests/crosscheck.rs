@@ -1,6 +1,6 @@
-//! The cross-check against pybullet and MetaGym's real A1 env, through the
-//! CLI a user runs. Needs pybullet and metagym (`bash .ci/setup` installs
-//! them).
+//! The cross-check against pybullet, MetaGym's real A1 env and MuJoCo's own
+//! Python bindings, through the CLI a user runs. Needs pybullet, metagym
+//! and the bindings (`bash .ci/setup` installs them).
 
 use std::path::PathBuf;
 use std::process::Command;
@@ -8,10 +8,10 @@ use std::process::Command;
 use serde_json::Value;
 
 #[test]
-fn gaitlab_agrees_with_pybullet_and_metagym_bitwise() {
+fn gaitlab_agrees_with_pybullet_metagym_and_mujoco_bitwise() {
     let out = std::env::temp_dir().join(format!("gaitlab-crosscheck-{}", std::process::id()));
     let status = Command::new(env!("CARGO_BIN_EXE_gaitlab"))
-        .args(["crosscheck", "--metagym", "--out"])
+        .args(["crosscheck", "--metagym", "--mujoco", "--out"])
         .arg(&out)
         .status()
         .expect("run gaitlab crosscheck");
@@ -20,6 +20,7 @@ fn gaitlab_agrees_with_pybullet_and_metagym_bitwise() {
         "crosscheck.md",
         "crosscheck.json",
         "env_layer.json",
+        "engines.json",
         "divergence.svg",
         "divergence.png",
     ] {
@@ -35,18 +36,24 @@ fn gaitlab_agrees_with_pybullet_and_metagym_bitwise() {
         .collect();
     assert_eq!(
         asserted.len(),
-        9,
+        11,
         "both URDFs, the asset against pybullet's description (for the A1 and the Aliengo), \
-         the default profile against plain pybullet, and both MetaGym worlds"
+         the default profile against plain pybullet, both MetaGym worlds, and MuJoCo's \
+         bindings for both robots"
     );
     let aliengo = asserted
         .iter()
         .filter(|c| c["a"].as_str().unwrap().ends_with("-aliengo"))
         .count();
     assert_eq!(
-        aliengo, 3,
-        "the Aliengo: both URDFs and the one against the other"
+        aliengo, 4,
+        "the Aliengo: both URDFs, the one against the other, and MuJoCo"
     );
+    let mujoco = asserted
+        .iter()
+        .filter(|c| c["b"].as_str().unwrap().starts_with("mujoco-python-"))
+        .count();
+    assert_eq!(mujoco, 2, "MuJoCo's bindings on the A1 and the Aliengo");
     let metagym: Vec<&&Value> = asserted
         .iter()
         .filter(|c| c["b"].as_str().unwrap().starts_with("metagym-"))
@@ -157,8 +164,81 @@ fn gaitlab_agrees_with_pybullet_and_metagym_bitwise() {
             assert!(row > within, "{what}: done differs at row {row}");
         }
     }
+    engines_differ_as_the_report_says(&out);
     let report = std::fs::read_to_string(out.join("crosscheck.md")).unwrap();
     assert!(report.contains("| trot |") && report.contains("pybullet_data/a1/a1.urdf"));
     assert!(report.contains("## Env layer"));
+    assert!(
+        report.contains("## MuJoCo: gaitlab's MuJoCo world against MuJoCo's own Python bindings")
+    );
+    assert!(report.contains(r#"{"bindings": "2.2.2", "library": "2.2.2"}"#));
+    assert!(report.contains("## The engines side by side"));
     let _ = std::fs::remove_dir_all(PathBuf::from(&out));
+}
+
+/// Each statement of the engines section's "why" holds on the figures.
+fn engines_differ_as_the_report_says(out: &std::path::Path) {
+    let rows: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("engines.json")).unwrap()).unwrap();
+    let rows = rows.as_array().unwrap();
+    let robots: Vec<&str> = rows.iter().map(|r| r["robot"].as_str().unwrap()).collect();
+    assert_eq!(robots, ["a1", "aliengo"]);
+    for r in rows {
+        let robot = r["robot"].as_str().unwrap();
+        let stand = |engine: &str, cone: &str, friction: f64| -> f64 {
+            r["stand_variants"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .find(|v| {
+                    v["engine"] == engine && v["cone"] == cone && v["ground_friction"] == friction
+                })
+                .unwrap_or_else(|| panic!("{robot}: {engine} {cone} {friction}"))["stand_height"]
+                .as_f64()
+                .unwrap()
+        };
+        // (1) Soft contacts: a few millimetres below Bullet.
+        let sink = stand("bullet", "pyramid", 5.0) - stand("mujoco", "elliptic", 5.0);
+        assert!(
+            sink > 0.0 && sink < 0.01,
+            "{robot}: MuJoCo's soft contacts sink {sink} m"
+        );
+        // (2) Bullet's stand does not follow the ground friction; MuJoCo's
+        // pyramidal cone does, by centimetres at friction 5, and agrees with
+        // the elliptic cone at friction 1.
+        assert!((stand("bullet", "pyramid", 5.0) - stand("bullet", "pyramid", 1.0)).abs() < 1e-3);
+        let pyramid = stand("mujoco", "elliptic", 5.0) - stand("mujoco", "pyramidal", 5.0);
+        assert!(
+            pyramid > 0.01,
+            "{robot}: the pyramid at friction 5 sinks {pyramid} m more"
+        );
+        assert!(
+            (stand("mujoco", "pyramidal", 1.0) - stand("mujoco", "elliptic", 1.0)).abs() < 1e-3
+        );
+        // The table's stand is the profile's: pyramidal, friction 5.
+        let f = |engine: &str, key: &str| r[engine][key].as_f64().unwrap();
+        assert_eq!(
+            f("mujoco", "stand_height"),
+            stand("mujoco", "pyramidal", 5.0)
+        );
+        // (3) Longer stance, slower settling, a little less ground; both trot.
+        let duty = |engine: &str| -> f64 {
+            r[engine]["trot_duty"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|d| d.as_f64().unwrap())
+                .sum()
+        };
+        assert!(duty("mujoco") > duty("bullet"), "{robot}: duty factors");
+        assert!(f("mujoco", "drop_settle_time") > f("bullet", "drop_settle_time"));
+        let (tb, tm) = (f("bullet", "trot_distance"), f("mujoco", "trot_distance"));
+        assert!(
+            tm < tb && tm > 0.8 * tb,
+            "{robot}: trot distance {tm} against {tb}"
+        );
+        for engine in ["bullet", "mujoco"] {
+            assert_eq!(r[engine]["trot_gait"], "trot", "{robot}: {engine} trots");
+        }
+    }
 }

@@ -387,7 +387,10 @@ fn the_mujoco_profile_is_the_paper_world_in_mujoco() {
     assert_eq!(short.mujoco, Some(settings));
     assert_eq!(short.substeps, 10);
     let value = serde_yaml_ng::from_str("profile: mujoco\nengine: bullet\n").unwrap();
-    assert_eq!(SimSetup::from_value(value, "test").unwrap(), SimSetup::default());
+    assert_eq!(
+        SimSetup::from_value(value, "test").unwrap(),
+        SimSetup::default()
+    );
     let value = serde_yaml_ng::from_str("engine: mjc\n").unwrap();
     let e = SimSetup::from_value(value, "test").unwrap_err().to_string();
     assert!(e.contains("engine") && e.contains("mjc"), "{e}");

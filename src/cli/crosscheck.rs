@@ -1,6 +1,6 @@
 use std::path::{Path, PathBuf};
 
-use gaitlab::crosscheck::{self, env_layer, ComparisonResult, Pybullet};
+use gaitlab::crosscheck::{self, engines, env_layer, ComparisonResult, Pybullet, Trajectory};
 use gaitlab::robot::SimSetup;
 
 /// The second robot the cross-check runs.
@@ -27,6 +27,11 @@ pub struct Args {
     /// the ETG wrapper against the `etgrl` env layer).
     #[arg(long)]
     metagym: bool,
+    /// Also run gaitlab's MuJoCo world (`experiments/sim/mujoco.yaml`)
+    /// against MuJoCo's own Python bindings on the model it compiles, for
+    /// the A1 and the Aliengo, and the two engines side by side.
+    #[arg(long)]
+    mujoco: bool,
 }
 
 fn profile(name: &str) -> anyhow::Result<SimSetup> {
@@ -64,8 +69,23 @@ impl Args {
         } else {
             Vec::new()
         };
+        let (engine_rows, versions) = if self.mujoco {
+            let versions = pybullet.mujoco_versions()?;
+            let (mujoco, rows) = self.mujoco_layer(&pybullet, &runs)?;
+            results.extend(mujoco);
+            (rows, Some(versions))
+        } else {
+            (Vec::new(), None)
+        };
         let command = std::env::args().collect::<Vec<_>>().join(" ");
-        crosscheck::write_report(&results, &env_layer, &self.out, &command)?;
+        crosscheck::write_report(
+            &results,
+            &env_layer,
+            &engine_rows,
+            versions.as_deref(),
+            &self.out,
+            &command,
+        )?;
         print_summary(&results, &env_layer, &self.out);
         Ok(())
     }
@@ -96,6 +116,62 @@ impl Args {
             results.extend(crosscheck::run(&pairs, &scenarios, runs, pybullet)?);
         }
         Ok(results)
+    }
+}
+
+impl Args {
+    /// The MuJoCo world against MuJoCo's bindings, then Bullet's world
+    /// (`metagym`) beside MuJoCo's, for the A1 and the Aliengo.
+    fn mujoco_layer(
+        &self,
+        pybullet: &Pybullet,
+        runs: &Path,
+    ) -> anyhow::Result<(Vec<ComparisonResult>, Vec<engines::EngineRow>)> {
+        let robots = [
+            ("a1", profile("metagym")?),
+            (
+                "aliengo",
+                profile("metagym")?
+                    .with_robot(Path::new(ALIENGO_SPEC))
+                    .map_err(anyhow::Error::msg)?,
+            ),
+        ];
+        let mut results = Vec::new();
+        let mut rows = Vec::new();
+        for (robot, bullet) in &robots {
+            let mujoco = SimSetup {
+                mujoco: profile("mujoco")?.mujoco,
+                ..bullet.clone()
+            };
+            let scenarios = crosscheck::scenarios(&mujoco, self.seed);
+            let pairs = [
+                crosscheck::mujoco_comparisons(&[(robot, &mujoco)]).remove(0),
+                engines::comparison(robot, bullet, &mujoco),
+            ];
+            results.extend(crosscheck::run(&pairs, &scenarios, runs, pybullet)?);
+            let side = |label: &str| -> anyhow::Result<engines::EngineFigures> {
+                let read = |s: &str| Trajectory::read(&runs.join(format!("{label}_{s}.csv")));
+                let engine = if label.contains("mujoco") {
+                    "mujoco"
+                } else {
+                    "bullet"
+                };
+                engines::figures(
+                    engine,
+                    &read("stand")?,
+                    &read("drop")?,
+                    &read("trot")?,
+                    bullet.control_dt(),
+                )
+            };
+            rows.push(engines::EngineRow {
+                robot: robot.to_string(),
+                bullet: side(&pairs[1].a.label)?,
+                mujoco: side(&pairs[1].b.label)?,
+                stand_variants: engines::stand_variants(bullet, &mujoco)?,
+            });
+        }
+        Ok((results, rows))
     }
 }
 

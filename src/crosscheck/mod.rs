@@ -1,7 +1,10 @@
 //! The cross-check against pybullet: the same URDF, engine settings and joint
 //! targets, run by gaitlab and by pybullet (`tests/pybullet/replay.py`), and
-//! the divergence between the two trajectories over time.
+//! the divergence between the two trajectories over time; gaitlab's MuJoCo
+//! world against MuJoCo's own Python bindings (`tests/mujoco/replay.py`) on
+//! the model it compiled; and the two engines side by side (`engines.rs`).
 
+pub mod engines;
 pub mod env_layer;
 mod report;
 
@@ -67,6 +70,9 @@ pub enum Engine {
     /// MetaGym's real A1 env (`tests/metagym/metagym_env.py`), one of its
     /// worlds: "default" or "etgrl_train". Settings are MetaGym's own.
     MetaGym(String),
+    /// MuJoCo's official Python bindings (`tests/mujoco/replay.py`) on the
+    /// MJCF gaitlab's MuJoCo world compiles from the side's settings.
+    MujocoPython,
 }
 
 /// Which simulator, with which settings, on which URDF.
@@ -301,6 +307,8 @@ pub struct Pybullet {
     pub script: PathBuf,
     /// The MetaGym driver (`--metagym`).
     pub metagym_script: PathBuf,
+    /// The MuJoCo bindings' driver (`--mujoco`).
+    pub mujoco_script: PathBuf,
 }
 
 impl Default for Pybullet {
@@ -309,6 +317,7 @@ impl Default for Pybullet {
             python: "python3".into(),
             script: PathBuf::from("tests/pybullet/replay.py"),
             metagym_script: PathBuf::from("tests/metagym/metagym_env.py"),
+            mujoco_script: PathBuf::from("tests/mujoco/replay.py"),
         }
     }
 }
@@ -358,6 +367,48 @@ impl Pybullet {
             .arg(out);
         let what = "MetaGym run (`bash .ci/setup` installs metagym)";
         self.run(cmd, what, &self.metagym_script)
+    }
+
+    /// MuJoCo's Python bindings on `mjcf`, started as `settings` says.
+    fn mujoco(
+        &self,
+        settings: &Path,
+        mjcf: &Path,
+        drive: &Drive,
+        targets: &Path,
+        out: &Path,
+    ) -> anyhow::Result<()> {
+        let mut cmd = Command::new(&self.python);
+        cmd.arg(&self.mujoco_script)
+            .arg("--settings")
+            .arg(settings)
+            .arg("--mjcf")
+            .arg(mjcf)
+            .arg("--out")
+            .arg(out);
+        match drive {
+            Drive::Targets(_) => cmd.arg("--targets").arg(targets),
+            Drive::Limp(n) => cmd.arg("--limp").arg(n.to_string()),
+        };
+        let what = "MuJoCo replay (`bash .ci/setup` builds MuJoCo's Python bindings)";
+        self.run(cmd, what, &self.mujoco_script)
+    }
+
+    /// The MuJoCo bindings' and library's versions, as the driver reports them.
+    pub fn mujoco_versions(&self) -> anyhow::Result<String> {
+        let out = Command::new(&self.python)
+            .arg(&self.mujoco_script)
+            .arg("--version")
+            .output()
+            .map_err(|e| anyhow::anyhow!("cannot run {}: {e}", self.python))?;
+        if !out.status.success() {
+            return Err(anyhow::anyhow!(
+                "MuJoCo's Python bindings are not installed for {} (run `bash .ci/setup`): {}",
+                self.python,
+                String::from_utf8_lossy(&out.stderr).trim()
+            ));
+        }
+        Ok(String::from_utf8_lossy(&out.stdout).trim().to_string())
     }
 
     fn replay(
@@ -412,6 +463,18 @@ fn run_side(
                 ))
             }
         },
+        Engine::MujocoPython => {
+            let sim = QuadrupedSim::from_setup(&setup).map_err(anyhow::Error::msg)?;
+            let crate::sim::World::Mujoco(world) = sim.world() else {
+                return Err(anyhow::anyhow!(
+                    "{tag}: MuJoCo's bindings run a MuJoCo world; the settings name Bullet's"
+                ));
+            };
+            let mjcf = dir.join(format!("{tag}.mjcf.xml"));
+            crate::io::write_atomic(&mjcf, world.mjcf().as_bytes())
+                .map_err(|e| anyhow::anyhow!("{}: {e}", mjcf.display()))?;
+            pybullet.mujoco(&settings, &mjcf, &scenario.drive, &targets, &out)?
+        }
         Engine::Gaitlab => {
             let mut sim = QuadrupedSim::from_setup(&setup).map_err(anyhow::Error::msg)?;
             let states = run_drive(&mut sim, &scenario.drive).map_err(anyhow::Error::msg)?;
@@ -550,6 +613,32 @@ pub fn metagym_comparisons(metagym: &SimSetup, etgrl_train: &SimSetup) -> Vec<Co
             etgrl_train,
         ),
     ]
+}
+
+/// The label of the MuJoCo comparisons (the report introduces them).
+pub const MUJOCO_LABEL: &str = "gaitlab's MuJoCo world vs MuJoCo's Python bindings";
+
+/// gaitlab's MuJoCo world against MuJoCo's own Python bindings, for each
+/// robot's MuJoCo setup: the same MuJoCo (2.2.2, Debian's library on both
+/// sides), so asserted bitwise.
+pub fn mujoco_comparisons(setups: &[(&str, &SimSetup)]) -> Vec<Comparison> {
+    setups
+        .iter()
+        .map(|(robot, setup)| Comparison {
+            label: format!("{MUJOCO_LABEL}, {robot}"),
+            a: Side {
+                label: format!("gaitlab-mujoco-{robot}"),
+                engine: Engine::Gaitlab,
+                setup: (*setup).clone(),
+            },
+            b: Side {
+                label: format!("mujoco-python-{robot}"),
+                engine: Engine::MujocoPython,
+                setup: (*setup).clone(),
+            },
+            asserted: true,
+        })
+        .collect()
 }
 
 /// Runs every comparison on every scenario, writing trajectories under `dir`.
