@@ -14,5 +14,5 @@ pub use env::bench_env;
 pub use learners::{bench_learners, measure_learners, LEARNER_MEASUREMENTS};
 pub use memory::{bench_memory, measure_memory};
 pub use scaling::bench_scaling;
-pub use sim::{bench_sim, fast_setup};
+pub use sim::{bench_engines, bench_sim, fast_setup};
 pub use train::{bench_train, measure_train};

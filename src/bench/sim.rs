@@ -104,3 +104,56 @@ pub fn bench_sim(
     }
     Ok(())
 }
+
+/// Bullet's world against MuJoCo's (`mujoco`: the setup's world with
+/// MuJoCo's engine, `experiments/sim/mujoco.yaml`), standing and trotting,
+/// control steps/s on the calling thread (one core: neither engine starts
+/// threads), alternating the two engines in each round so that both see the
+/// same machine; prints, and with `out` writes, the rates and the ratio.
+pub fn bench_engines(
+    bullet: &SimSetup,
+    mujoco: &SimSetup,
+    control_steps: usize,
+    repeats: usize,
+    out: Option<&Path>,
+) -> anyhow::Result<()> {
+    let trot = scenario::trot(
+        &bullet.initial_pose,
+        control_steps,
+        bullet.control_dt(),
+        0.5,
+    );
+    let stand = scenario::stand(&bullet.initial_pose, control_steps);
+    let mut report = format!(
+        "# Bullet and MuJoCo: control steps per second\n\n\
+         `gaitlab bench sim --engine mujoco --steps {control_steps} --repeats {repeats}`: the A1 under \
+         gaitlab's PD ({} substeps of {} s a control step, the state read every control step) in \
+         Bullet's world (`experiments/sim/metagym.yaml`) and in MuJoCo's \
+         (`experiments/sim/mujoco.yaml`, Debian's libmujoco {}), {control_steps} control steps from \
+         the start, one thread, best of {repeats} runs, the engines alternating run by run. \
+         Ratio: MuJoCo's rate over Bullet's.\n\n\
+         | scenario | Bullet (control steps/s) | MuJoCo (control steps/s) | MuJoCo / Bullet |\n\
+         |---|---:|---:|---:|\n",
+        bullet.substeps,
+        bullet.engine.time_step,
+        crate::sim::mujoco::version(),
+    );
+    for (name, rows) in [("stand", &stand), ("trot", &trot)] {
+        let (mut b, mut m) = (0.0f64, 0.0f64);
+        for _ in 0..repeats.max(1) {
+            b = b.max(control_steps_per_s(bullet, rows, 1).map_err(anyhow::Error::msg)?);
+            m = m.max(control_steps_per_s(mujoco, rows, 1).map_err(anyhow::Error::msg)?);
+        }
+        println!(
+            "{name:>5}: Bullet {b:8.0} control steps/s, MuJoCo {m:8.0} control steps/s, MuJoCo / Bullet {:5.2}x",
+            m / b
+        );
+        report.push_str(&format!("| {name} | {b:.0} | {m:.0} | {:.2}x |\n", m / b));
+    }
+    if let Some(path) = out {
+        crate::io::write_user_path(path, report.as_bytes())
+            .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+        println!("wrote {}", path.display());
+    }
+    Ok(())
+}

@@ -2,6 +2,7 @@ use std::path::PathBuf;
 
 use clap::Subcommand;
 use gaitlab::bench;
+use gaitlab::robot::SimSetup;
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -116,6 +117,14 @@ enum What {
         /// replay script) and print the ratios.
         #[arg(long)]
         pybullet: Option<PathBuf>,
+        /// `mujoco`: the settings' world in Bullet and in MuJoCo
+        /// (`experiments/sim/mujoco.yaml`'s engine settings), in the same
+        /// run, with the ratio.
+        #[arg(long, value_parser = ["mujoco"])]
+        engine: Option<String>,
+        /// With `--engine`, also write the figures (Markdown) here.
+        #[arg(long)]
+        out: Option<PathBuf>,
     },
 }
 
@@ -188,9 +197,24 @@ impl Args {
                 settings,
                 repeats,
                 pybullet,
+                engine,
+                out,
             } => {
                 let setup = super::load_setup(settings.as_deref())?;
-                bench::bench_sim(&setup, steps, repeats, pybullet.as_deref())
+                if engine.is_none() {
+                    return bench::bench_sim(&setup, steps, repeats, pybullet.as_deref());
+                }
+                let bullet = SimSetup {
+                    mujoco: None,
+                    ..setup.clone()
+                };
+                let mujoco = SimSetup {
+                    mujoco: SimSetup::profile("mujoco")
+                        .map_err(anyhow::Error::msg)?
+                        .mujoco,
+                    ..setup
+                };
+                bench::bench_engines(&bullet, &mujoco, steps, repeats, out.as_deref())
             }
         }
     }
