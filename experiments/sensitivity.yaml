@@ -28,6 +28,9 @@ variants:
   - name: start_height_0.32
     about: the base starts 4 cm higher (0.32 m instead of 0.28 m)
     env: {sim: {base_height: 0.32}}
+  - name: engine_mujoco
+    about: the same world in MuJoCo 2.2.2 instead of Bullet (experiments/sim/mujoco.yaml's engine settings; sim_to_sim.md sets it beside `trained`)
+    env: {sim: {engine: mujoco}}
   - name: termination_etgrl
     about: ETG-RL's termination (heading limit |yaw| > 0.6 and the stuck rule) instead of a fall only
     env: {termination: {max_abs_yaw: 0.6, stuck_window: 10, stuck_std: 0.0002}}

@@ -23,6 +23,7 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
+mod sim_to_sim;
 mod tables;
 pub use tables::write_tables;
 
@@ -82,6 +83,23 @@ pub struct Row {
     pub end_reasons: BTreeMap<String, usize>,
     /// The gaits of the episodes long enough to classify.
     pub gaits: Vec<GaitAnalysis>,
+    /// Mean over the episodes of each one's roll and pitch standard
+    /// deviation, rad (absent in records made before they were kept).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub roll_std: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pitch_std: Option<f64>,
+}
+
+/// The variants the sim-to-sim table sets side by side: the world the
+/// policies were trained in and that world in MuJoCo
+/// (`experiments/sensitivity.yaml`). Their records must hold the roll and
+/// pitch spread; older ones are recomputed.
+pub const SIM_TO_SIM: [&str; 2] = ["trained", "engine_mujoco"];
+
+/// Whether a record can stand for its variant.
+fn current(row: &Row, variant: &str) -> bool {
+    !SIM_TO_SIM.contains(&variant) || (row.roll_std.is_some() && row.pitch_std.is_some())
 }
 
 /// A record under `rows/` in the current format, or None (missing, or of
@@ -204,6 +222,8 @@ fn run_one(job: &StoredJob, variant: &Variant, starts: usize, threads: usize) ->
         mean_length: results.iter().map(|e| e.length as f64).sum::<f64>() / n,
         end_reasons,
         gaits: results.iter().filter_map(|e| e.gait).collect(),
+        roll_std: Some(results.iter().map(|e| e.roll_std).sum::<f64>() / n),
+        pitch_std: Some(results.iter().map(|e| e.pitch_std).sum::<f64>() / n),
     })
 }
 
@@ -248,7 +268,7 @@ pub fn run(run_dir: &Path, file: &Path, out: &Path) -> Result<Vec<PathBuf>> {
         for variant in &cfg.variants {
             let path = rows_dir.join(format!("{algorithm}_{seed_name}_{}.json", variant.name));
             bar.set_message(format!("{algorithm}/{seed_name} {}", variant.name));
-            if read_row(&path).is_none() {
+            if !read_row(&path).is_some_and(|r| current(&r, &variant.name)) {
                 if job.is_none() {
                     job = Some(StoredJob::load(dir)?);
                 }

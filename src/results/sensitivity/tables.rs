@@ -69,15 +69,21 @@ pub fn write_tables(cfg: &SensitivityConfig, out: &Path) -> Result<Vec<PathBuf>>
     arms.sort();
     arms.dedup();
     let records = Records { rows, arms };
+    let sim_to_sim = super::sim_to_sim::tables(cfg, &records.rows, &records.arms);
     let mut md = success_md(cfg, &records);
     md.push_str(&survivors_md(cfg, &records));
     let (csv, gait) = (rows_csv(&records), gait_md(cfg, &records));
     let mut written = Vec::new();
-    for (name, text) in [
+    let mut files = vec![
         ("sensitivity.csv", csv),
         ("sensitivity.md", md),
         ("gait.md", gait),
-    ] {
+    ];
+    if let Some((md, csv)) = sim_to_sim {
+        files.push(("sim_to_sim.md", md));
+        files.push(("sim_to_sim.csv", csv));
+    }
+    for (name, text) in files {
         let path = out.join(name);
         crate::io::write_atomic(&path, text.as_bytes())
             .map_err(|e| ExperimentError::at(&path, e))?;
