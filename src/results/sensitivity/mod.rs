@@ -92,14 +92,21 @@ pub struct Row {
 }
 
 /// The variants the sim-to-sim table sets side by side: the world the
-/// policies were trained in and that world in MuJoCo
-/// (`experiments/sensitivity.yaml`). Their records must hold the roll and
-/// pitch spread; older ones are recomputed.
-pub const SIM_TO_SIM: [&str; 2] = ["trained", "engine_mujoco"];
+/// policies were trained in, and that world in the other engine, MuJoCo
+/// for Bullet-trained policies (`experiments/sensitivity.yaml`), Bullet for
+/// MuJoCo-trained ones (`experiments/sensitivity_mujoco.yaml`), with the
+/// other engine's name. Their records must hold the roll and pitch spread;
+/// older ones are recomputed.
+pub const TRAINED: &str = "trained";
+pub const OTHER_ENGINE: [(&str, &str, &str); 2] = [
+    ("engine_mujoco", "Bullet", "MuJoCo"),
+    ("engine_bullet", "MuJoCo", "Bullet"),
+];
 
 /// Whether a record can stand for its variant.
 fn current(row: &Row, variant: &str) -> bool {
-    !SIM_TO_SIM.contains(&variant) || (row.roll_std.is_some() && row.pitch_std.is_some())
+    let paired = variant == TRAINED || OTHER_ENGINE.iter().any(|(v, _, _)| *v == variant);
+    !paired || (row.roll_std.is_some() && row.pitch_std.is_some())
 }
 
 /// A record under `rows/` in the current format, or None (missing, or of

@@ -8,14 +8,14 @@
 
 use std::collections::BTreeMap;
 
-use super::{Row, SensitivityConfig, SIM_TO_SIM};
+use super::{Row, SensitivityConfig, OTHER_ENGINE, TRAINED};
 use crate::experiment::evaluation::seed_succeeds;
 use crate::results::stats::{mean, sign_flip_test, wilson};
 use crate::results::table::{Cell, Column, Table};
 
 /// The arm's seeds present in both variants, paired by seed.
-fn pairs<'a>(rows: &'a [Row], arm: &str) -> Vec<(&'a Row, &'a Row)> {
-    let [bullet, mujoco] = SIM_TO_SIM;
+fn pairs<'a>(rows: &'a [Row], arm: &str, other: &str) -> Vec<(&'a Row, &'a Row)> {
+    let (bullet, mujoco) = (TRAINED, other);
     let of = |v: &str| -> BTreeMap<u64, &'a Row> {
         rows.iter()
             .filter(|r| r.algorithm == arm && r.variant == v)
@@ -66,53 +66,60 @@ fn paired_p(a: &[f64], b: &[f64]) -> Cell {
     Cell::both(format!("{p}"), format!("{p:.3}"))
 }
 
-/// The table, or None when the sensitivity file lacks either variant.
-pub fn table(cfg: &SensitivityConfig, rows: &[Row], arms: &[String]) -> Option<Table> {
+/// The table and the trained and other engines' names, or None when the
+/// sensitivity file lacks `trained` or an other-engine variant.
+pub fn table(
+    cfg: &SensitivityConfig,
+    rows: &[Row],
+    arms: &[String],
+) -> Option<(Table, &'static str, &'static str, &'static str)> {
     let has = |v: &str| cfg.variants.iter().any(|x| x.name == v);
-    if !SIM_TO_SIM.iter().all(|v| has(v)) {
-        return None;
-    }
+    let (other, trained_engine, other_engine) = *OTHER_ENGINE
+        .iter()
+        .find(|(v, _, _)| has(TRAINED) && has(v))?;
+    let (b, m) = (trained_engine, other_engine);
+    let header = |what: &str, side: &str| format!("{what}, {side}");
     let mut t = Table::new(vec![
         Column::text("algorithm", "arm"),
         Column::number("seeds", "seeds"),
         Column::split(
-            &["bullet_seeds_walking"],
-            "seeds walking, Bullet [95 % CI]",
+            &["trained_seeds_walking"],
+            &header("seeds walking", &format!("{b} [95 % CI]")),
             false,
         ),
         Column::split(
-            &["mujoco_seeds_walking"],
-            "seeds walking, MuJoCo [95 % CI]",
+            &["other_seeds_walking"],
+            &header("seeds walking", &format!("{m} [95 % CI]")),
             false,
         ),
-        Column::number("bullet_success", "success, Bullet"),
-        Column::number("mujoco_success", "success, MuJoCo"),
+        Column::number("trained_success", &header("success", b)),
+        Column::number("other_success", &header("success", m)),
         Column::number("success_p", "paired p, success"),
         Column::split(
-            &["bullet_seeds_trotting"],
-            "seeds trotting, Bullet [95 % CI]",
+            &["trained_seeds_trotting"],
+            &header("seeds trotting", &format!("{b} [95 % CI]")),
             false,
         ),
         Column::split(
-            &["mujoco_seeds_trotting"],
-            "seeds trotting, MuJoCo [95 % CI]",
+            &["other_seeds_trotting"],
+            &header("seeds trotting", &format!("{m} [95 % CI]")),
             false,
         ),
-        Column::number("bullet_trot_success", "trot success, Bullet"),
-        Column::number("mujoco_trot_success", "trot success, MuJoCo"),
+        Column::number("trained_trot_success", &header("trot success", b)),
+        Column::number("other_trot_success", &header("trot success", m)),
         Column::number("trot_success_p", "paired p, trot success"),
-        Column::number("bullet_speed", "speed (m/s), Bullet"),
-        Column::number("mujoco_speed", "speed (m/s), MuJoCo"),
+        Column::number("trained_speed", &header("speed (m/s)", b)),
+        Column::number("other_speed", &header("speed (m/s)", m)),
         Column::number("speed_p", "paired p, speed"),
-        Column::number("bullet_roll_std", "roll SD (rad), Bullet"),
-        Column::number("mujoco_roll_std", "roll SD (rad), MuJoCo"),
-        Column::number("bullet_pitch_std", "pitch SD (rad), Bullet"),
-        Column::number("mujoco_pitch_std", "pitch SD (rad), MuJoCo"),
-        Column::text("bullet_ends", "end reasons, Bullet"),
-        Column::text("mujoco_ends", "end reasons, MuJoCo"),
+        Column::number("trained_roll_std", &header("roll SD (rad)", b)),
+        Column::number("other_roll_std", &header("roll SD (rad)", m)),
+        Column::number("trained_pitch_std", &header("pitch SD (rad)", b)),
+        Column::number("other_pitch_std", &header("pitch SD (rad)", m)),
+        Column::text("trained_ends", &header("end reasons", b)),
+        Column::text("other_ends", &header("end reasons", m)),
     ]);
     for arm in arms {
-        let p = pairs(rows, arm);
+        let p = pairs(rows, arm, other);
         if p.is_empty() {
             continue;
         }
@@ -172,23 +179,23 @@ pub fn table(cfg: &SensitivityConfig, rows: &[Row], arms: &[String]) -> Option<T
             Cell::text(ends(&m)),
         ]);
     }
-    Some(t)
+    Some((t, other, b, m))
 }
 
 /// sim_to_sim.md and sim_to_sim.csv, or None (see `table`).
 pub fn tables(cfg: &SensitivityConfig, rows: &[Row], arms: &[String]) -> Option<(String, String)> {
-    let t = table(cfg, rows, arms)?;
+    let (t, other, b, m) = table(cfg, rows, arms)?;
     let md = format!(
-        "# Sim-to-sim: the final policies in Bullet and in MuJoCo\n\n\
+        "# Sim-to-sim: the final policies in {b} and in {m}\n\n\
          Each arm's final policies, without retraining, on the same {} held-out starts (each job's own \
-         evaluation stream) in the world they were trained in (`trained`: gaitlab's Bullet world) and in \
-         that world with MuJoCo's engine (`engine_mujoco`: `env.sim.engine: mujoco`, \
-         `experiments/sim/mujoco.yaml`'s settings; the same robot, PD, sensors, reward and termination). \
+         evaluation stream) in the world they were trained in (`{TRAINED}`: gaitlab's {b} world) and in \
+         that world with {m}'s engine (`{other}`; MuJoCo: `experiments/sim/mujoco.yaml`'s settings; the \
+         same robot, PD, sensors, reward and termination). \
          A seed walks when at least half of its starts succeed (the time limit without a termination at \
          >= 0.5 m/s), trots when at least half are trot successes (`gaitlab::gait`); Wilson 95 % \
          intervals over seeds. Success, trot success and speed: means over seeds of each seed's mean over \
          its starts; roll and pitch SD: the mean over episodes of each episode's standard deviation. \
-         Paired p: the two-sided exact sign-flip test of the per-seed differences (MuJoCo minus Bullet; \
+         Paired p: the two-sided exact sign-flip test of the per-seed differences ({m} minus {b}; \
          the same policy on the same starts); an arm of one seed is an observation and is tested against \
          nothing. End reasons: all episodes.\n\n{}",
         cfg.starts,
