@@ -360,7 +360,10 @@ fn a_blow_up_is_reported_as_such_not_as_a_fall() {
 }
 
 fn rollout(threads: usize) -> (Vec<f64>, Vec<f64>, usize) {
-    let mut config = EnvConfig::default();
+    rollout_in(EnvConfig::default(), threads)
+}
+
+fn rollout_in(mut config: EnvConfig, threads: usize) -> (Vec<f64>, Vec<f64>, usize) {
     config.episode_steps = 40;
     config.initial_joint_noise = 0.05;
     let mut v = VecEnv::new(&config, 4, 11, threads).unwrap();
@@ -385,6 +388,18 @@ fn vec_env_is_identical_for_any_thread_count() {
     assert!(one.2 >= 8, "episodes ended and auto-reset ({})", one.2);
     assert_eq!(one, rollout(2));
     assert_eq!(one, rollout(3));
+}
+
+#[test]
+fn the_mujoco_vec_env_is_identical_for_any_thread_count_and_not_bullets() {
+    let config = EnvConfig {
+        sim: gaitlab::robot::SimSetup::profile("mujoco").unwrap(),
+        ..EnvConfig::default()
+    };
+    let one = rollout_in(config.clone(), 1);
+    assert!(one.2 >= 8, "episodes ended and auto-reset ({})", one.2);
+    assert_eq!(one, rollout_in(config, 2));
+    assert_ne!(one.1, rollout(1).1, "another engine, other observations");
 }
 
 #[test]

@@ -711,3 +711,125 @@ fn every_committed_experiment_file_is_valid_and_the_smoke_run_writes_its_outputs
     }
     let _ = std::fs::remove_dir_all(&d);
 }
+
+#[test]
+fn the_mujoco_world_trains_resumes_and_evaluates_the_same_on_any_thread_count() {
+    // `env.sim: mujoco`: the same learners and env layers in the second
+    // engine. Straight through on one thread, and on two killed after its
+    // first checkpoint and resumed, the numbers are the same; `gaitlab
+    // evaluate` repeats the final held-out evaluation.
+    let d = temp("mujoco");
+    let text = |results: &Path| {
+        tiny(results, 1024, 256)
+            .replace("[eeppo, sac, eeppo_reuse]", "[eeppo, sac]")
+            .replace(
+                "env:\n  episode_steps: 100\n",
+                "env:\n  episode_steps: 100\n  sim: mujoco\n",
+            )
+    };
+    let (straight, killed) = (d.join("straight.yaml"), d.join("killed.yaml"));
+    std::fs::write(&straight, text(&d.join("a"))).unwrap();
+    std::fs::write(&killed, text(&d.join("b"))).unwrap();
+    let out = gaitlab()
+        .arg("experiment")
+        .arg(&straight)
+        .args(["--threads", "1"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let mut child = gaitlab()
+        .arg("experiment")
+        .arg(&killed)
+        .args(["--threads", "2"])
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let ckpt = d.join("b/tiny/eeppo/seed3/checkpoint/state.json");
+    let start = Instant::now();
+    while !ckpt.exists() {
+        assert!(
+            start.elapsed() < Duration::from_secs(120),
+            "no checkpoint appeared"
+        );
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    child.kill().unwrap();
+    let _ = child.wait();
+    let out = gaitlab()
+        .arg("experiment")
+        .arg(&killed)
+        .args(["--threads", "2"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let dirs = [d.join("a/tiny"), d.join("b/tiny")];
+    let resolved: serde_yaml_ng::Value =
+        serde_yaml_ng::from_str(&std::fs::read_to_string(dirs[0].join("experiment.yaml")).unwrap())
+            .unwrap();
+    let sim = &resolved["env"]["sim"];
+    assert_eq!(
+        sim["mujoco"]["solver"].as_str(),
+        Some("newton"),
+        "the MuJoCo world"
+    );
+    assert_eq!(
+        sim["ground"]["lateral_friction"].as_f64(),
+        Some(5.0),
+        "MetaGym's world"
+    );
+    let numbers = |path: &Path| {
+        let text = std::fs::read_to_string(path).unwrap();
+        match serde_json::from_str::<serde_json::Value>(&text) {
+            Ok(mut v) if path.ends_with("final.json") => {
+                v["provenance"]["threads"].take();
+                v.to_string()
+            }
+            _ => text,
+        }
+    };
+    for job in ["eeppo/seed3", "sac/seed3"] {
+        for f in COMPARED {
+            assert_eq!(
+                numbers(&dirs[0].join(job).join(f)),
+                numbers(&dirs[1].join(job).join(f)),
+                "{job}/{f}: straight on 1 thread against killed and resumed on 2"
+            );
+        }
+    }
+    let job = dirs[0].join("eeppo/seed3");
+    let out = gaitlab()
+        .arg("evaluate")
+        .arg(&job)
+        .args(["--out"])
+        .arg(d.join("evaluate"))
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let final_json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(job.join("final.json")).unwrap()).unwrap();
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("evaluate/summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(
+        summary["success_rate"], final_json["held_out"]["success_rate"],
+        "evaluate repeats the final held-out evaluation in the job's world"
+    );
+    assert_eq!(
+        summary["mean_return"],
+        final_json["held_out"]["mean_return"]
+    );
+    let _ = std::fs::remove_dir_all(&d);
+}

@@ -548,3 +548,81 @@ fn leg_inverse_kinematics_round_trips() {
         assert!(ik.q.iter().all(|v| v.is_finite()), "{target:?}: {:?}", ik.q);
     }
 }
+
+#[test]
+fn mujoco_readouts_leave_the_state_alone() {
+    // MuJoCo's mj_kinematics renormalizes the free joint's quaternion in
+    // qpos; the world restores it, so reading the state as often as one
+    // likes gives the trajectory of reading it once.
+    let setup = SimSetup::profile("mujoco").unwrap();
+    let targets = scenario::trot(&setup.initial_pose, 60, setup.control_dt(), 0.5);
+    let run = |reads: usize| {
+        let mut sim = QuadrupedSim::from_setup(&setup).unwrap();
+        let mut out = Vec::new();
+        for row in &targets {
+            sim.control_step(row).unwrap();
+            for _ in 0..reads {
+                sim.state().unwrap();
+            }
+            out.push(sim.state().unwrap());
+        }
+        out
+    };
+    assert_eq!(run(0), run(3));
+}
+
+#[test]
+fn the_mujoco_model_is_the_bullet_robot() {
+    // The MJCF written from the parsed URDF carries the masses and
+    // principal inertias Bullet's import computes, the URDF's joint ranges,
+    // and a motor per joint; both robots load and stand.
+    use gaitlab::sim::World;
+    for spec in ["assets/a1/robot.yaml", "assets/aliengo/robot.yaml"] {
+        let bullet = SimSetup::default().with_robot(Path::new(spec)).unwrap();
+        let mujoco = SimSetup {
+            mujoco: SimSetup::profile("mujoco").unwrap().mujoco,
+            ..bullet.clone()
+        };
+        let a = Quadruped::load(&bullet).unwrap();
+        let mass = gaitlab::sim::mujoco::bullet_mass_properties(&a.model, &bullet.import).unwrap();
+        let sim = QuadrupedSim::from_setup(&mujoco).unwrap();
+        let World::Mujoco(world) = sim.world() else {
+            panic!("{spec}: the MuJoCo world")
+        };
+        let mjcf = world.mjcf();
+        let total: f64 = mass.iter().map(|m| m.mass).sum();
+        let written: f64 = mjcf
+            .split(r#" mass=""#)
+            .skip(1)
+            .map(|s| s[..s.find('"').unwrap()].parse::<f64>().unwrap())
+            .sum();
+        assert_eq!(written, total, "{spec}: the robot's mass");
+        assert_eq!(
+            mjcf.matches("<body ").count(),
+            a.model.links.len(),
+            "{spec}: a body per link"
+        );
+        assert_eq!(
+            mjcf.matches("<motor ").count(),
+            12,
+            "{spec}: a motor per joint"
+        );
+        for l in a
+            .model
+            .links
+            .iter()
+            .filter(|l| l.desc.lower <= l.desc.upper && l.desc.upper != 0.0)
+        {
+            let range = format!(r#"range="{} {}""#, l.desc.lower, l.desc.upper);
+            assert!(mjcf.contains(&range), "{spec}: {} {range}", l.name);
+        }
+        let mut sim = sim;
+        let states = run_drive(
+            &mut sim,
+            &Drive::Targets(scenario::stand(&mujoco.initial_pose, 77)),
+        )
+        .unwrap();
+        let z = states.last().unwrap().base.position[2];
+        assert!(z > 0.2, "{spec}: stands in MuJoCo (base at {z} m)");
+    }
+}
