@@ -7,12 +7,12 @@ pub mod pd;
 pub mod quadruped;
 pub mod run;
 pub mod scenario;
+pub mod setup;
 pub mod spec;
 
 pub use pd::PdConfig;
-pub use quadruped::{
-    rpy_from_quaternion, LinkDynamics, Quadruped, QuadrupedSim, RobotState, SimSetup, StartFrame,
-};
+pub use quadruped::{rpy_from_quaternion, Quadruped, QuadrupedSim, RobotState};
+pub use setup::{LinkDynamics, SimSetup, StartFrame, PROFILES};
 pub use spec::RobotSpec;
 
 /// Motors of a quadruped: four legs of three (abduction, hip, knee).

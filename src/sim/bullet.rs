@@ -7,8 +7,8 @@ use super::bridge::ffi;
 use super::engine::{EngineSettings, ImportOptions};
 use super::error::SimError;
 use super::mujoco::MassProperties;
+use super::state::{BaseState, BodyId, LinkState};
 use super::urdf::RobotModel;
-use super::world::{BaseState, BodyId, LinkState};
 
 pub struct BulletWorld {
     inner: UniquePtr<ffi::World>,

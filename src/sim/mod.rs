@@ -7,6 +7,7 @@ pub mod bullet;
 pub mod engine;
 pub mod error;
 pub mod mujoco;
+pub mod state;
 pub mod urdf;
 pub mod world;
 
@@ -16,5 +17,6 @@ pub use bullet::BulletWorld;
 pub use engine::{EngineSettings, GroundSettings, GroundShape, ImportOptions};
 pub use error::SimError;
 pub use mujoco::MujocoSettings;
+pub use state::{BaseState, BodyId, LinkState};
 pub use urdf::{ModelLink, RobotModel};
-pub use world::{BaseState, BodyId, LinkState, World};
+pub use world::World;

@@ -66,6 +66,122 @@ fn paired_p(a: &[f64], b: &[f64]) -> Cell {
     Cell::both(format!("{p}"), format!("{p:.3}"))
 }
 
+/// What a column pair shows, each side's seeds reduced one way.
+#[derive(Clone, Copy)]
+enum Measure {
+    /// Seeds at which the per-seed share is at least 1/2, with Wilson's
+    /// interval.
+    Seeds(fn(&Row) -> f64),
+    /// The mean over seeds; with the paired test when `true`.
+    Mean(fn(&Row) -> f64, bool),
+    /// End reasons over all episodes.
+    Ends,
+}
+
+/// The table's quantities, each declared once: CSV stem, header, measure.
+/// Each gives a column per side (`trained_STEM`, `other_STEM`) and, for a
+/// paired mean, `STEM_p`.
+const MEASURES: [(&str, &str, Measure); 8] = [
+    (
+        "seeds_walking",
+        "seeds walking",
+        Measure::Seeds(|r| r.success_rate),
+    ),
+    (
+        "success",
+        "success",
+        Measure::Mean(|r| r.success_rate, true),
+    ),
+    (
+        "seeds_trotting",
+        "seeds trotting",
+        Measure::Seeds(|r| r.trot_success_rate),
+    ),
+    (
+        "trot_success",
+        "trot success",
+        Measure::Mean(|r| r.trot_success_rate, true),
+    ),
+    (
+        "speed",
+        "speed (m/s)",
+        Measure::Mean(|r| r.mean_speed, true),
+    ),
+    (
+        "roll_std",
+        "roll SD (rad)",
+        Measure::Mean(|r| r.roll_std.unwrap_or(f64::NAN), false),
+    ),
+    (
+        "pitch_std",
+        "pitch SD (rad)",
+        Measure::Mean(|r| r.pitch_std.unwrap_or(f64::NAN), false),
+    ),
+    ("ends", "end reasons", Measure::Ends),
+];
+
+fn columns(trained: &str, other: &str) -> Vec<Column> {
+    let mut cols = vec![
+        Column::text("algorithm", "arm"),
+        Column::number("seeds", "seeds"),
+    ];
+    for (stem, what, measure) in MEASURES {
+        for (side, engine) in [("trained", trained), ("other", other)] {
+            let csv = format!("{side}_{stem}");
+            cols.push(match measure {
+                Measure::Seeds(_) => {
+                    Column::split(&[&csv], &format!("{what}, {engine} [95 % CI]"), false)
+                }
+                Measure::Mean(..) => Column::number(&csv, &format!("{what}, {engine}")),
+                Measure::Ends => Column::text(&csv, &format!("{what}, {engine}")),
+            });
+        }
+        if let Measure::Mean(_, true) = measure {
+            // A p-value has no unit: "speed (m/s)" is tested as "speed".
+            let name = what.split(" (").next().unwrap_or(what);
+            cols.push(Column::number(
+                &format!("{stem}_p"),
+                &format!("paired p, {name}"),
+            ));
+        }
+    }
+    cols
+}
+
+/// One arm's row from its seeds paired across the two variants.
+fn arm_row(arm: &str, pairs: &[(&Row, &Row)]) -> Vec<Cell> {
+    let n = pairs.len();
+    let (b, m): (Vec<&Row>, Vec<&Row>) = pairs.iter().copied().unzip();
+    let mut cells = vec![Cell::text(arm), Cell::count(n)];
+    for (_, _, measure) in MEASURES {
+        let values =
+            |side: &[&Row], f: fn(&Row) -> f64| side.iter().map(|r| f(r)).collect::<Vec<f64>>();
+        match measure {
+            Measure::Seeds(f) => {
+                for side in [&b, &m] {
+                    cells.push(seeds(
+                        side.iter().filter(|r| seed_succeeds(f(r))).count(),
+                        n,
+                    ));
+                }
+            }
+            Measure::Mean(f, paired) => {
+                let (vb, vm) = (values(&b, f), values(&m, f));
+                cells.push(Cell::number(mean(&vb), 3));
+                cells.push(Cell::number(mean(&vm), 3));
+                if paired {
+                    cells.push(paired_p(&vb, &vm));
+                }
+            }
+            Measure::Ends => {
+                cells.push(Cell::text(ends(&b)));
+                cells.push(Cell::text(ends(&m)));
+            }
+        }
+    }
+    cells
+}
+
 /// The table and the trained and other engines' names, or None when the
 /// sensitivity file lacks `trained` or an other-engine variant.
 pub fn table(
@@ -74,110 +190,15 @@ pub fn table(
     arms: &[String],
 ) -> Option<(Table, &'static str, &'static str, &'static str)> {
     let has = |v: &str| cfg.variants.iter().any(|x| x.name == v);
-    let (other, trained_engine, other_engine) = *OTHER_ENGINE
+    let (other, b, m) = *OTHER_ENGINE
         .iter()
         .find(|(v, _, _)| has(TRAINED) && has(v))?;
-    let (b, m) = (trained_engine, other_engine);
-    let header = |what: &str, side: &str| format!("{what}, {side}");
-    let mut t = Table::new(vec![
-        Column::text("algorithm", "arm"),
-        Column::number("seeds", "seeds"),
-        Column::split(
-            &["trained_seeds_walking"],
-            &header("seeds walking", &format!("{b} [95 % CI]")),
-            false,
-        ),
-        Column::split(
-            &["other_seeds_walking"],
-            &header("seeds walking", &format!("{m} [95 % CI]")),
-            false,
-        ),
-        Column::number("trained_success", &header("success", b)),
-        Column::number("other_success", &header("success", m)),
-        Column::number("success_p", "paired p, success"),
-        Column::split(
-            &["trained_seeds_trotting"],
-            &header("seeds trotting", &format!("{b} [95 % CI]")),
-            false,
-        ),
-        Column::split(
-            &["other_seeds_trotting"],
-            &header("seeds trotting", &format!("{m} [95 % CI]")),
-            false,
-        ),
-        Column::number("trained_trot_success", &header("trot success", b)),
-        Column::number("other_trot_success", &header("trot success", m)),
-        Column::number("trot_success_p", "paired p, trot success"),
-        Column::number("trained_speed", &header("speed (m/s)", b)),
-        Column::number("other_speed", &header("speed (m/s)", m)),
-        Column::number("speed_p", "paired p, speed"),
-        Column::number("trained_roll_std", &header("roll SD (rad)", b)),
-        Column::number("other_roll_std", &header("roll SD (rad)", m)),
-        Column::number("trained_pitch_std", &header("pitch SD (rad)", b)),
-        Column::number("other_pitch_std", &header("pitch SD (rad)", m)),
-        Column::text("trained_ends", &header("end reasons", b)),
-        Column::text("other_ends", &header("end reasons", m)),
-    ]);
+    let mut t = Table::new(columns(b, m));
     for arm in arms {
         let p = pairs(rows, arm, other);
-        if p.is_empty() {
-            continue;
+        if !p.is_empty() {
+            t.push(arm_row(arm, &p));
         }
-        let (b, m): (Vec<&Row>, Vec<&Row>) = p.iter().copied().unzip();
-        let of = |side: &[&Row], f: &dyn Fn(&Row) -> f64| {
-            side.iter().map(|r| f(r)).collect::<Vec<f64>>()
-        };
-        let walk = |side: &[&Row]| {
-            side.iter()
-                .filter(|r| seed_succeeds(r.success_rate))
-                .count()
-        };
-        let trot = |side: &[&Row]| {
-            side.iter()
-                .filter(|r| seed_succeeds(r.trot_success_rate))
-                .count()
-        };
-        let n = p.len();
-        let (sb, sm) = (of(&b, &|r| r.success_rate), of(&m, &|r| r.success_rate));
-        let (tb, tm) = (
-            of(&b, &|r| r.trot_success_rate),
-            of(&m, &|r| r.trot_success_rate),
-        );
-        let (vb, vm) = (of(&b, &|r| r.mean_speed), of(&m, &|r| r.mean_speed));
-        let spread = |side: &[&Row], f: fn(&Row) -> Option<f64>| {
-            Cell::number(
-                mean(
-                    &side
-                        .iter()
-                        .map(|r| f(r).unwrap_or(f64::NAN))
-                        .collect::<Vec<_>>(),
-                ),
-                3,
-            )
-        };
-        t.push(vec![
-            Cell::text(arm.clone()),
-            Cell::count(n),
-            seeds(walk(&b), n),
-            seeds(walk(&m), n),
-            Cell::number(mean(&sb), 3),
-            Cell::number(mean(&sm), 3),
-            paired_p(&sb, &sm),
-            seeds(trot(&b), n),
-            seeds(trot(&m), n),
-            Cell::number(mean(&tb), 3),
-            Cell::number(mean(&tm), 3),
-            paired_p(&tb, &tm),
-            Cell::number(mean(&vb), 3),
-            Cell::number(mean(&vm), 3),
-            paired_p(&vb, &vm),
-            spread(&b, |r| r.roll_std),
-            spread(&m, |r| r.roll_std),
-            spread(&b, |r| r.pitch_std),
-            spread(&m, |r| r.pitch_std),
-            Cell::text(ends(&b)),
-            Cell::text(ends(&m)),
-        ]);
     }
     Some((t, other, b, m))
 }

@@ -127,30 +127,7 @@ impl Scene<'_> {
             out,
             r#"  <compiler angle="radian" inertiafromgeom="false"/>"#
         );
-        let integrator = match s.integrator {
-            Integrator::Euler => "Euler",
-            Integrator::Rk4 => "RK4",
-            Integrator::Implicit => "implicit",
-        };
-        let cone = match s.cone {
-            Cone::Pyramidal => "pyramidal",
-            Cone::Elliptic => "elliptic",
-        };
-        let solver = match s.solver {
-            Solver::Pgs => "PGS",
-            Solver::Cg => "CG",
-            Solver::Newton => "Newton",
-        };
-        let _ = writeln!(
-            out,
-            r#"  <option timestep="{}" gravity="{}" integrator="{integrator}" cone="{cone}" solver="{solver}" iterations="{}" tolerance="{}" noslip_iterations="{}" impratio="{}"/>"#,
-            self.time_step,
-            list(&self.gravity),
-            s.iterations,
-            s.tolerance,
-            s.noslip_iterations,
-            s.impratio,
-        );
+        let _ = writeln!(out, "  {}", self.option());
         let pairs = s.friction_combination == FrictionCombination::Product;
         // With explicit pairs no geom collides by itself (contype 0); else
         // robot geoms (contype 1, conaffinity 0) meet only the ground
@@ -176,22 +153,63 @@ impl Scene<'_> {
         self.body(&mut out, 0, 2, pairs, &contact);
         let _ = writeln!(out, "  </worldbody>");
         if pairs {
-            let _ = writeln!(out, "  <contact>");
-            for (l, link) in self.robot.links.iter().enumerate() {
-                let mu = (friction_of(self.robot, l) * ground_friction).min(BULLET_MAX_FRICTION);
-                for k in 0..link.desc.num_shapes as usize {
-                    for g in 0..self.ground.shapes.len() {
-                        let _ = writeln!(
-                            out,
-                            r#"    <pair geom1="{}" geom2="{}" friction="{mu} {mu} 0 0 0" {contact}/>"#,
-                            geom_name(&link.name, k),
-                            geom_name("ground", g),
-                        );
-                    }
+            self.contact_pairs(&mut out, ground_friction, &contact);
+        }
+        self.actuators(&mut out);
+        let _ = writeln!(out, "</mujoco>");
+        out
+    }
+
+    /// The `<option>` element: time step, gravity and the solver.
+    fn option(&self) -> String {
+        let s = self.settings;
+        let integrator = match s.integrator {
+            Integrator::Euler => "Euler",
+            Integrator::Rk4 => "RK4",
+            Integrator::Implicit => "implicit",
+        };
+        let cone = match s.cone {
+            Cone::Pyramidal => "pyramidal",
+            Cone::Elliptic => "elliptic",
+        };
+        let solver = match s.solver {
+            Solver::Pgs => "PGS",
+            Solver::Cg => "CG",
+            Solver::Newton => "Newton",
+        };
+        format!(
+            r#"<option timestep="{}" gravity="{}" integrator="{integrator}" cone="{cone}" solver="{solver}" iterations="{}" tolerance="{}" noslip_iterations="{}" impratio="{}"/>"#,
+            self.time_step,
+            list(&self.gravity),
+            s.iterations,
+            s.tolerance,
+            s.noslip_iterations,
+            s.impratio,
+        )
+    }
+
+    /// One `<pair>` per robot geom and ground geom, with Bullet's
+    /// combined friction.
+    fn contact_pairs(&self, out: &mut String, ground_friction: f64, contact: &str) {
+        let _ = writeln!(out, "  <contact>");
+        for (l, link) in self.robot.links.iter().enumerate() {
+            let mu = (friction_of(self.robot, l) * ground_friction).min(BULLET_MAX_FRICTION);
+            for k in 0..link.desc.num_shapes as usize {
+                for g in 0..self.ground.shapes.len() {
+                    let _ = writeln!(
+                        out,
+                        r#"    <pair geom1="{}" geom2="{}" friction="{mu} {mu} 0 0 0" {contact}/>"#,
+                        geom_name(&link.name, k),
+                        geom_name("ground", g),
+                    );
                 }
             }
-            let _ = writeln!(out, "  </contact>");
         }
+        let _ = writeln!(out, "  </contact>");
+    }
+
+    /// One motor per movable joint, gear 1, no control limit.
+    fn actuators(&self, out: &mut String) {
         let _ = writeln!(out, "  <actuator>");
         for link in &self.robot.links {
             if let (Some(joint), true) = (&link.joint_name, link.desc.joint != JointKind::Fixed) {
@@ -203,8 +221,6 @@ impl Scene<'_> {
             }
         }
         let _ = writeln!(out, "  </actuator>");
-        let _ = writeln!(out, "</mujoco>");
-        out
     }
 
     /// Link `l` and its subtree, nested.

@@ -10,7 +10,7 @@ use super::bridge::ffi;
 use super::mjcf::{motor_name, MassProperties, Scene};
 use crate::sim::bridge::ffi::JointKind;
 use crate::sim::error::SimError;
-use crate::sim::world::{BaseState, BodyId, LinkState};
+use crate::sim::state::{BaseState, BodyId, LinkState};
 use crate::sim::RobotModel;
 
 /// mjtObj values (mjmodel.h of MuJoCo 2.2.2) the shim's name lookup takes.
