@@ -109,6 +109,54 @@ fn mujoco_intro(md: &mut String, versions: &str) {
     );
 }
 
+/// One comparison's section: its sides and a row per scenario.
+fn comparison_section(md: &mut String, r: &ComparisonResult) {
+    let _ = writeln!(md, "## {}\n", r.label);
+    let _ = writeln!(
+        md,
+        "`{}` (a) against `{}` (b){}.\n",
+        r.a,
+        r.b,
+        if r.asserted {
+            ""
+        } else {
+            "; reported, not asserted"
+        }
+    );
+    let _ = writeln!(
+        md,
+        "| scenario | steps | first differing step | max diff, any column | position (m) | orientation (rad) | joints RMS (rad) | final height diff (m) | forward a (m) | forward b (m) | forward rel. diff | mean height a / b (m) | contacts agree |"
+    );
+    let _ = writeln!(
+        md,
+        "|---|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
+    );
+    for s in &r.scenarios {
+        let _ = writeln!(
+            md,
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {:.4} | {:.4} | {} | {:.4} / {:.4} | {:.1} % |",
+            s.scenario,
+            s.steps,
+            match (&s.first_difference, &s.first_difference_column) {
+                (Some(k), Some(c)) => format!("{k} (`{c}`)"),
+                _ => "none (bitwise)".into(),
+            },
+            sci(s.max_difference),
+            sci(s.max_position_error),
+            sci(s.max_orientation_error),
+            sci(s.max_joint_rms),
+            sci(s.final_height_error),
+            s.forward_a,
+            s.forward_b,
+            sci(s.forward_relative_error),
+            s.mean_height_a,
+            s.mean_height_b,
+            100.0 * s.contact_agreement
+        );
+    }
+    let _ = writeln!(md);
+}
+
 /// Writes `crosscheck.md`, `crosscheck.json`, `env_layer.json` (with
 /// `--metagym`), `engines.json` (with `--mujoco`) and `divergence.{svg,png}`.
 pub fn write_report(
@@ -139,50 +187,7 @@ pub fn write_report(
             mujoco_intro(&mut md, mujoco_versions.unwrap_or("not reported"));
             introduced = true;
         }
-        let _ = writeln!(md, "## {}\n", r.label);
-        let _ = writeln!(
-            md,
-            "`{}` (a) against `{}` (b){}.\n",
-            r.a,
-            r.b,
-            if r.asserted {
-                ""
-            } else {
-                "; reported, not asserted"
-            }
-        );
-        let _ = writeln!(
-            md,
-            "| scenario | steps | first differing step | max diff, any column | position (m) | orientation (rad) | joints RMS (rad) | final height diff (m) | forward a (m) | forward b (m) | forward rel. diff | mean height a / b (m) | contacts agree |"
-        );
-        let _ = writeln!(
-            md,
-            "|---|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
-        );
-        for s in &r.scenarios {
-            let _ = writeln!(
-                md,
-                "| {} | {} | {} | {} | {} | {} | {} | {} | {:.4} | {:.4} | {} | {:.4} / {:.4} | {:.1} % |",
-                s.scenario,
-                s.steps,
-                match (&s.first_difference, &s.first_difference_column) {
-                    (Some(k), Some(c)) => format!("{k} (`{c}`)"),
-                    _ => "none (bitwise)".into(),
-                },
-                sci(s.max_difference),
-                sci(s.max_position_error),
-                sci(s.max_orientation_error),
-                sci(s.max_joint_rms),
-                sci(s.final_height_error),
-                s.forward_a,
-                s.forward_b,
-                sci(s.forward_relative_error),
-                s.mean_height_a,
-                s.mean_height_b,
-                100.0 * s.contact_agreement
-            );
-        }
-        let _ = writeln!(md);
+        comparison_section(&mut md, r);
     }
     if !env.is_empty() {
         env_layer_section(&mut md, env);
@@ -207,7 +212,13 @@ pub fn write_report(
     crate::io::write_atomic(&dir.join("crosscheck.json"), json.as_bytes())
         .map_err(anyhow::Error::msg)?;
 
-    let panels: Vec<Panel> = results
+    save_panels(&dir.join("divergence"), &divergence_panels(results), 2).map_err(anyhow::Error::msg)
+}
+
+/// The divergence figure: each comparison's base position error over time,
+/// a line per scenario.
+fn divergence_panels(results: &[ComparisonResult]) -> Vec<Panel> {
+    results
         .iter()
         .map(|r| Panel {
             title: r.label.clone(),
@@ -231,6 +242,5 @@ pub fn write_report(
             log_y: true,
             floor: 1e-16,
         })
-        .collect();
-    save_panels(&dir.join("divergence"), &panels, 2).map_err(anyhow::Error::msg)
+        .collect()
 }
