@@ -373,7 +373,21 @@ impl ExperimentConfig {
         Ok(())
     }
 
+    /// Checks every section; the first error found is returned.
     pub fn check(&self) -> Result<()> {
+        self.check_name()?;
+        self.check_steps()?;
+        self.check_parallelism()?;
+        self.check_unique()?;
+        self.check_es()?;
+        self.env.check().map_err(|e| e.in_section("env"))?;
+        self.ftg.check().map_err(|e| e.in_section("ftg"))?;
+        self.evaluation.check()?;
+        Ok(())
+    }
+
+    /// The name names a directory.
+    fn check_name(&self) -> Result<()> {
         if self.name.is_empty()
             || self.name.contains('/')
             || self.name.contains('\\')
@@ -391,6 +405,11 @@ impl ExperimentConfig {
                 crate::check::shorten(&self.name, 80)
             )));
         }
+        Ok(())
+    }
+
+    /// Arms, seeds, step counts, budgets and checkpoints.
+    fn check_steps(&self) -> Result<()> {
         if self.algorithms.is_empty() || self.seeds.is_empty() {
             return Err(ExperimentError::Invalid(
                 "algorithms and seeds must not be empty".into(),
@@ -443,6 +462,11 @@ impl ExperimentConfig {
                 )));
             }
         }
+        Ok(())
+    }
+
+    /// Threads, envs and parallel jobs.
+    fn check_parallelism(&self) -> Result<()> {
         if self.threads_per_job == Some(0) {
             return Err(ExperimentError::Invalid(
                 "threads_per_job must be >= 1".into(),
@@ -460,6 +484,11 @@ impl ExperimentConfig {
                 self.num_envs
             )));
         }
+        Ok(())
+    }
+
+    /// No seed or arm listed twice.
+    fn check_unique(&self) -> Result<()> {
         let mut seen = std::collections::HashSet::new();
         if let Some(s) = self.seeds.iter().find(|s| !seen.insert(**s)) {
             return Err(ExperimentError::Invalid(format!(
@@ -473,6 +502,11 @@ impl ExperimentConfig {
                 a.name()
             )));
         }
+        Ok(())
+    }
+
+    /// The ES and its schedule.
+    fn check_es(&self) -> Result<()> {
         super::checks::es(&self.es)?;
         if self.es_schedule.every_steps == 0 {
             return Err(ExperimentError::Invalid(
@@ -495,9 +529,6 @@ impl ExperimentConfig {
                 )));
             }
         }
-        self.env.check().map_err(|e| e.in_section("env"))?;
-        self.ftg.check().map_err(|e| e.in_section("ftg"))?;
-        self.evaluation.check()?;
         Ok(())
     }
 
