@@ -275,91 +275,104 @@ fn gait_md(cfg: &SensitivityConfig, records: &Records) -> String {
         crate::gait::DRAG_CLEARANCE,
     );
     for a in arms {
-        let rs: Vec<&Row> = find(a, reference)
-            .into_iter()
-            .filter(|r| !r.gaits.is_empty())
-            .collect();
-        let n_all = find(a, reference).len();
-        let share = |r: &Row, f: &dyn Fn(&GaitAnalysis) -> bool| {
-            r.gaits.iter().filter(|m| f(m)).count() as f64 / r.gaits.len() as f64
-        };
-        let trots = rs
-            .iter()
-            .filter(|r| share(r, &|m| m.is_trot()) >= 0.5)
-            .count();
-        let drags = rs
-            .iter()
-            .filter(|r| share(r, &|m| m.hind_drag) >= 0.5)
-            .count();
-        let labels: Vec<String> = crate::gait::Gait::ALL
-            .iter()
-            .filter_map(|g| {
-                let k: usize = rs
-                    .iter()
-                    .map(|r| r.gaits.iter().filter(|m| m.gait == *g).count())
-                    .sum();
-                (k > 0).then(|| format!("{} {k}", g.name()))
-            })
-            .collect();
-        let _ = write!(
-            gait,
-            "| {a} | {} of {n_all} with gait data | {trots} | {drags} | {} |",
-            rs.len(),
-            labels.join(", ")
-        );
-        let per_seed_median = |value: &dyn Fn(&GaitAnalysis) -> f64| -> f64 {
-            stats::median(
-                rs.iter()
-                    .map(|r| {
-                        stats::median(
-                            r.gaits
-                                .iter()
-                                .map(value)
-                                .filter(|v| v.is_finite())
-                                .collect(),
-                        )
-                    })
-                    .filter(|v| v.is_finite())
-                    .collect(),
-            )
-        };
-        for f in 0..4 {
-            let _ = write!(
-                gait,
-                " {} |",
-                cell(per_seed_median(&|m| m.rhythm.duty[f]), 2)
-            );
-        }
-        for f in 1..4 {
-            let per_seed: Vec<f64> = rs
-                .iter()
-                .map(|r| {
-                    circular_mean(
-                        &r.gaits
-                            .iter()
-                            .map(|m| m.rhythm.phase[f])
-                            .collect::<Vec<_>>(),
-                    )
-                })
-                .collect();
-            let m = circular_mean(&per_seed);
-            let _ = write!(gait, " {} |", cell(m, 2));
-        }
-        for f in [2, 3] {
-            let _ = write!(
-                gait,
-                " {} |",
-                cell(per_seed_median(&|m| m.feet.swing_clearance[f]), 3)
-            );
-        }
-        for f in [2, 3] {
-            let _ = write!(
-                gait,
-                " {} |",
-                cell(per_seed_median(&|m| m.feet.stance_slip[f]), 3)
-            );
-        }
+        gait_row(&mut gait, a, &find(a, reference));
         gait.push('\n');
     }
     gait
+}
+
+/// One arm's gait row (without its newline) from its seeds' records in the
+/// reference variant.
+fn gait_row(gait: &mut String, a: &str, all: &[&Row]) {
+    let rs: Vec<&Row> = all
+        .iter()
+        .copied()
+        .filter(|r| !r.gaits.is_empty())
+        .collect();
+    let n_all = all.len();
+    let share = |r: &Row, f: &dyn Fn(&GaitAnalysis) -> bool| {
+        r.gaits.iter().filter(|m| f(m)).count() as f64 / r.gaits.len() as f64
+    };
+    let trots = rs
+        .iter()
+        .filter(|r| share(r, &|m| m.is_trot()) >= 0.5)
+        .count();
+    let drags = rs
+        .iter()
+        .filter(|r| share(r, &|m| m.hind_drag) >= 0.5)
+        .count();
+    let labels: Vec<String> = crate::gait::Gait::ALL
+        .iter()
+        .filter_map(|g| {
+            let k: usize = rs
+                .iter()
+                .map(|r| r.gaits.iter().filter(|m| m.gait == *g).count())
+                .sum();
+            (k > 0).then(|| format!("{} {k}", g.name()))
+        })
+        .collect();
+    let _ = write!(
+        gait,
+        "| {a} | {} of {n_all} with gait data | {trots} | {drags} | {} |",
+        rs.len(),
+        labels.join(", ")
+    );
+    foot_cells(gait, &rs);
+}
+
+/// The duty factors, phases, swing clearances and stance slips of an arm's
+/// seeds (medians and circular means over seeds), one cell each.
+fn foot_cells(gait: &mut String, rs: &[&Row]) {
+    let per_seed_median = |value: &dyn Fn(&GaitAnalysis) -> f64| -> f64 {
+        stats::median(
+            rs.iter()
+                .map(|r| {
+                    stats::median(
+                        r.gaits
+                            .iter()
+                            .map(value)
+                            .filter(|v| v.is_finite())
+                            .collect(),
+                    )
+                })
+                .filter(|v| v.is_finite())
+                .collect(),
+        )
+    };
+    for f in 0..4 {
+        let _ = write!(
+            gait,
+            " {} |",
+            cell(per_seed_median(&|m| m.rhythm.duty[f]), 2)
+        );
+    }
+    for f in 1..4 {
+        let per_seed: Vec<f64> = rs
+            .iter()
+            .map(|r| {
+                circular_mean(
+                    &r.gaits
+                        .iter()
+                        .map(|m| m.rhythm.phase[f])
+                        .collect::<Vec<_>>(),
+                )
+            })
+            .collect();
+        let m = circular_mean(&per_seed);
+        let _ = write!(gait, " {} |", cell(m, 2));
+    }
+    for f in [2, 3] {
+        let _ = write!(
+            gait,
+            " {} |",
+            cell(per_seed_median(&|m| m.feet.swing_clearance[f]), 3)
+        );
+    }
+    for f in [2, 3] {
+        let _ = write!(
+            gait,
+            " {} |",
+            cell(per_seed_median(&|m| m.feet.stance_slip[f]), 3)
+        );
+    }
 }
