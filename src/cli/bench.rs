@@ -201,21 +201,31 @@ impl Args {
                 out,
             } => {
                 let setup = super::load_setup(settings.as_deref())?;
-                if engine.is_none() {
-                    return bench::bench_sim(&setup, steps, repeats, pybullet.as_deref());
+                match engine {
+                    None => bench::bench_sim(&setup, steps, repeats, pybullet.as_deref()),
+                    Some(_) => engines(setup, steps, repeats, out.as_deref()),
                 }
-                let bullet = SimSetup {
-                    mujoco: None,
-                    ..setup.clone()
-                };
-                let mujoco = SimSetup {
-                    mujoco: SimSetup::profile("mujoco")
-                        .map_err(anyhow::Error::msg)?
-                        .mujoco,
-                    ..setup
-                };
-                bench::bench_engines(&bullet, &mujoco, steps, repeats, out.as_deref())
             }
         }
     }
+}
+
+/// `bench sim --engine mujoco`: the setup's world in Bullet and in MuJoCo.
+fn engines(
+    setup: SimSetup,
+    steps: usize,
+    repeats: usize,
+    out: Option<&std::path::Path>,
+) -> anyhow::Result<()> {
+    let bullet = SimSetup {
+        mujoco: None,
+        ..setup.clone()
+    };
+    let mujoco = SimSetup {
+        mujoco: SimSetup::profile("mujoco")
+            .map_err(anyhow::Error::msg)?
+            .mujoco,
+        ..setup
+    };
+    bench::bench_engines(&bullet, &mujoco, steps, repeats, out)
 }
