@@ -54,104 +54,108 @@ pub fn link_poses(model: &RobotModel, world: &World, body: BodyId) -> Result<Pos
 
 /// Polygons of one shape in its own frame (centred at the origin).
 fn shape_polygons(shape: &ShapeDesc) -> Vec<Vec<Point3<f64>>> {
-    let p = Point3::new;
-    let ring = |r: f64, z: f64, n: usize| -> Vec<Point3<f64>> {
-        (0..n)
-            .map(|k| {
-                let a = std::f64::consts::TAU * k as f64 / n as f64;
-                p(r * a.cos(), r * a.sin(), z)
-            })
-            .collect()
-    };
-    let cylinder = |r: f64, len: f64| {
-        let n = 16;
-        let (lo, hi) = (ring(r, -len / 2.0, n), ring(r, len / 2.0, n));
-        let mut faces: Vec<Vec<Point3<f64>>> = (0..n)
-            .map(|k| {
-                let j = (k + 1) % n;
-                vec![lo[k], lo[j], hi[j], hi[k]]
-            })
-            .collect();
-        faces.push(lo);
-        faces.push(hi);
-        faces
-    };
-    let sphere = |r: f64, z0: f64| {
-        let (rings, n) = (6, 12);
-        let mut faces = Vec::new();
-        for i in 0..rings {
-            let (t0, t1) = (
-                std::f64::consts::PI * i as f64 / rings as f64,
-                std::f64::consts::PI * (i + 1) as f64 / rings as f64,
-            );
-            let a = ring(r * t0.sin(), z0 + r * t0.cos(), n);
-            let b = ring(r * t1.sin(), z0 + r * t1.cos(), n);
-            for k in 0..n {
-                let j = (k + 1) % n;
-                faces.push(vec![a[k], a[j], b[j], b[k]]);
-            }
-        }
-        faces
-    };
     match shape.kind {
-        ShapeKind::Box => {
-            let h = [
-                shape.size[0] / 2.0,
-                shape.size[1] / 2.0,
-                shape.size[2] / 2.0,
-            ];
-            let c = |sx: f64, sy: f64, sz: f64| p(sx * h[0], sy * h[1], sz * h[2]);
-            vec![
-                vec![
-                    c(1., -1., -1.),
-                    c(1., 1., -1.),
-                    c(1., 1., 1.),
-                    c(1., -1., 1.),
-                ],
-                vec![
-                    c(-1., -1., -1.),
-                    c(-1., 1., -1.),
-                    c(-1., 1., 1.),
-                    c(-1., -1., 1.),
-                ],
-                vec![
-                    c(-1., 1., -1.),
-                    c(1., 1., -1.),
-                    c(1., 1., 1.),
-                    c(-1., 1., 1.),
-                ],
-                vec![
-                    c(-1., -1., -1.),
-                    c(1., -1., -1.),
-                    c(1., -1., 1.),
-                    c(-1., -1., 1.),
-                ],
-                vec![
-                    c(-1., -1., 1.),
-                    c(1., -1., 1.),
-                    c(1., 1., 1.),
-                    c(-1., 1., 1.),
-                ],
-                vec![
-                    c(-1., -1., -1.),
-                    c(1., -1., -1.),
-                    c(1., 1., -1.),
-                    c(-1., 1., -1.),
-                ],
-            ]
-        }
-        ShapeKind::Sphere => sphere(shape.size[0], 0.0),
-        ShapeKind::Cylinder => cylinder(shape.size[0], shape.size[1]),
+        ShapeKind::Box => box_faces(shape.size),
+        ShapeKind::Sphere => sphere_faces(shape.size[0], 0.0),
+        ShapeKind::Cylinder => cylinder_faces(shape.size[0], shape.size[1]),
         ShapeKind::Capsule => {
             let (r, len) = (shape.size[0], shape.size[1]);
-            let mut faces = cylinder(r, len);
+            let mut faces = cylinder_faces(r, len);
             faces.truncate(16);
-            faces.extend(sphere(r, len / 2.0));
-            faces.extend(sphere(r, -len / 2.0));
+            faces.extend(sphere_faces(r, len / 2.0));
+            faces.extend(sphere_faces(r, -len / 2.0));
             faces
         }
         _ => Vec::new(),
     }
+}
+
+/// `n` points on a circle of radius `r` at height `z`.
+fn ring(r: f64, z: f64, n: usize) -> Vec<Point3<f64>> {
+    (0..n)
+        .map(|k| {
+            let a = std::f64::consts::TAU * k as f64 / n as f64;
+            Point3::new(r * a.cos(), r * a.sin(), z)
+        })
+        .collect()
+}
+
+/// A 16-sided cylinder along z: its sides, then its two caps.
+fn cylinder_faces(r: f64, len: f64) -> Vec<Vec<Point3<f64>>> {
+    let n = 16;
+    let (lo, hi) = (ring(r, -len / 2.0, n), ring(r, len / 2.0, n));
+    let mut faces: Vec<Vec<Point3<f64>>> = (0..n)
+        .map(|k| {
+            let j = (k + 1) % n;
+            vec![lo[k], lo[j], hi[j], hi[k]]
+        })
+        .collect();
+    faces.push(lo);
+    faces.push(hi);
+    faces
+}
+
+/// A sphere of 6 rings of 12 quads, centred at height `z0`.
+fn sphere_faces(r: f64, z0: f64) -> Vec<Vec<Point3<f64>>> {
+    let (rings, n) = (6, 12);
+    let mut faces = Vec::new();
+    for i in 0..rings {
+        let (t0, t1) = (
+            std::f64::consts::PI * i as f64 / rings as f64,
+            std::f64::consts::PI * (i + 1) as f64 / rings as f64,
+        );
+        let a = ring(r * t0.sin(), z0 + r * t0.cos(), n);
+        let b = ring(r * t1.sin(), z0 + r * t1.cos(), n);
+        for k in 0..n {
+            let j = (k + 1) % n;
+            faces.push(vec![a[k], a[j], b[j], b[k]]);
+        }
+    }
+    faces
+}
+
+/// A box's six faces from its full extents.
+fn box_faces(size: [f64; 3]) -> Vec<Vec<Point3<f64>>> {
+    let h = [size[0] / 2.0, size[1] / 2.0, size[2] / 2.0];
+    let c = |sx: f64, sy: f64, sz: f64| Point3::new(sx * h[0], sy * h[1], sz * h[2]);
+    vec![
+        vec![
+            c(1., -1., -1.),
+            c(1., 1., -1.),
+            c(1., 1., 1.),
+            c(1., -1., 1.),
+        ],
+        vec![
+            c(-1., -1., -1.),
+            c(-1., 1., -1.),
+            c(-1., 1., 1.),
+            c(-1., -1., 1.),
+        ],
+        vec![
+            c(-1., 1., -1.),
+            c(1., 1., -1.),
+            c(1., 1., 1.),
+            c(-1., 1., 1.),
+        ],
+        vec![
+            c(-1., -1., -1.),
+            c(1., -1., -1.),
+            c(1., -1., 1.),
+            c(-1., -1., 1.),
+        ],
+        vec![
+            c(-1., -1., 1.),
+            c(1., -1., 1.),
+            c(1., 1., 1.),
+            c(-1., 1., 1.),
+        ],
+        vec![
+            c(-1., -1., -1.),
+            c(1., -1., -1.),
+            c(1., 1., -1.),
+            c(-1., 1., -1.),
+        ],
+    ]
 }
 
 /// Colour of a link by its name: the trunk, the four legs (front blue,
@@ -332,7 +336,36 @@ pub fn draw<DB: DrawingBackend>(
     let (w, h) = area.dim_in_pixel();
     let proj = Projector::new(camera, (w, h));
     area.fill(&RGBColor(236, 242, 248)).map_err(e)?;
-    // Ground: 0.25 m tiles around the target, far ones first.
+    let mut tiles = ground_tiles(&proj, camera);
+    tiles.sort_by(|a, b| b.0.total_cmp(&a.0));
+    for (_, pts, colour) in tiles {
+        area.draw(&Polygon::new(pts, colour.filled())).map_err(e)?;
+    }
+    let (shadows, mut faces) = robot_faces(&proj, camera, mesh, poses);
+    // Opaque, so that where shadows meet no seam shows.
+    for pts in shadows {
+        area.draw(&Polygon::new(pts, RGBColor(172, 176, 182).filled()))
+            .map_err(e)?;
+    }
+    faces.sort_by(|a, b| b.0.total_cmp(&a.0));
+    for (_, pts, colour) in faces {
+        area.draw(&Polygon::new(pts, colour.filled())).map_err(e)?;
+    }
+    area.draw(&Text::new(
+        title.to_string(),
+        (8, 6),
+        ("sans-serif", 15).into_font().color(&RGBColor(40, 40, 40)),
+    ))
+    .map_err(e)?;
+    Ok(())
+}
+
+/// Polygons in pixels with their depth and colour, drawn far to near.
+type Faces = Vec<(f64, Vec<(i32, i32)>, RGBColor)>;
+
+/// The ground: 0.25 m tiles around the camera's target, each with its depth
+/// and its shade (a checkerboard fading into the sky with distance).
+fn ground_tiles(proj: &Projector, camera: &Camera) -> Faces {
     let tile = 0.25;
     let (cx, cy) = (
         (camera.target.x / tile).floor() as i64,
@@ -362,12 +395,18 @@ pub fn draw<DB: DrawingBackend>(
             }
         }
     }
-    tiles.sort_by(|a, b| b.0.total_cmp(&a.0));
-    for (_, pts, colour) in tiles {
-        area.draw(&Polygon::new(pts, colour.filled())).map_err(e)?;
-    }
-    // The robot, and its shadow straight down on the ground (noon).
-    // Lit from above and behind the camera, so every view reads the same.
+    tiles
+}
+
+/// The robot's visible faces (depth, polygon, shade), lit from above and
+/// behind the camera, and its shadow straight down on the ground (noon):
+/// the down-facing faces of each convex shape, flattened.
+fn robot_faces(
+    proj: &Projector,
+    camera: &Camera,
+    mesh: &RobotMesh,
+    poses: &Poses,
+) -> (Vec<Vec<(i32, i32)>>, Faces) {
     let light = (proj.up * 1.2 - proj.forward - proj.right * 0.4).normalize();
     let mut faces = Vec::new();
     let mut shadows = Vec::new();
@@ -413,22 +452,7 @@ pub fn draw<DB: DrawingBackend>(
             }
         }
     }
-    // Opaque, so that where shadows meet no seam shows.
-    for pts in shadows {
-        area.draw(&Polygon::new(pts, RGBColor(172, 176, 182).filled()))
-            .map_err(e)?;
-    }
-    faces.sort_by(|a, b| b.0.total_cmp(&a.0));
-    for (_, pts, colour) in faces {
-        area.draw(&Polygon::new(pts, colour.filled())).map_err(e)?;
-    }
-    area.draw(&Text::new(
-        title.to_string(),
-        (8, 6),
-        ("sans-serif", 15).into_font().color(&RGBColor(40, 40, 40)),
-    ))
-    .map_err(e)?;
-    Ok(())
+    (shadows, faces)
 }
 
 #[cfg(test)]
