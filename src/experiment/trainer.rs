@@ -604,21 +604,37 @@ fn clear_job_dir(dir: &Path) -> Result<()> {
 
 /// eval.csv and train.csv from the in-memory rows (rewritten whole, so a
 /// resumed run never duplicates or loses a row).
+/// A log file of the job directory, written whole and atomically.
+fn write_log(dir: &Path, name: &str, text: &str) -> Result<()> {
+    let path = dir.join(name);
+    write_atomic(&path, text.as_bytes()).map_err(|e| ExperimentError::at(&path, e))
+}
+
 fn write_logs(dir: &Path, state: &JobState, min_speed: f64) -> Result<()> {
-    // Every periodic evaluation's held-out episodes, one row each.
+    use crate::experiment::job_dir::{ES_LOG, EVAL, EVAL_EPISODES, TRAIN};
+    write_log(dir, EVAL_EPISODES, &eval_episodes_csv(state, min_speed))?;
+    write_log(dir, EVAL, &eval_csv(state))?;
+    write_log(dir, TRAIN, &train_csv(state))?;
+    if !state.es_rows.is_empty() {
+        write_log(dir, ES_LOG, &es_csv(state))?;
+    }
+    Ok(())
+}
+
+/// Every periodic evaluation's held-out episodes, one row each.
+fn eval_episodes_csv(state: &JobState, min_speed: f64) -> String {
     let mut episodes = format!("learner_steps,{EPISODES_HEADER}\n");
     for r in &state.eval_rows {
         for line in episodes_csv(&r.episodes, min_speed).lines().skip(1) {
             episodes.push_str(&format!("{},{line}\n", r.learner_steps));
         }
     }
-    write_atomic(
-        &dir.join(crate::experiment::job_dir::EVAL_EPISODES),
-        episodes.as_bytes(),
-    )
-    .map_err(|e| ExperimentError::at(&dir.join(crate::experiment::job_dir::EVAL_EPISODES), e))?;
-    // Held-out columns first (the primary metric), then the nominal start's
-    // under their old names.
+    episodes
+}
+
+/// The periodic evaluations: held-out columns first (the primary metric),
+/// then the nominal start's under their old names.
+fn eval_csv(state: &JobState) -> String {
     let mut eval = String::from(
         "learner_steps,es_steps,total_env_steps,held_out_episodes,held_out_success_rate,held_out_trot_success_rate,held_out_return,held_out_length,held_out_speed,held_out_distance",
     );
@@ -665,8 +681,11 @@ fn write_logs(dir: &Path, state: &JobState, min_speed: f64) -> Result<()> {
             s.pitch_min
         ));
     }
-    write_atomic(&dir.join(crate::experiment::job_dir::EVAL), eval.as_bytes())
-        .map_err(|e| ExperimentError::at(&dir.join(crate::experiment::job_dir::EVAL), e))?;
+    eval
+}
+
+/// The training episodes' statistics between evaluations.
+fn train_csv(state: &JobState) -> String {
     let mut train = String::from("learner_steps,es_steps,episodes,mean_return,mean_speed,falls");
     for r in EndReason::ALL.map(EndReason::name) {
         train.push_str(&format!(",ends_{r}"));
@@ -682,33 +701,29 @@ fn write_logs(dir: &Path, state: &JobState, min_speed: f64) -> Result<()> {
         }
         train.push('\n');
     }
-    write_atomic(
-        &dir.join(crate::experiment::job_dir::TRAIN),
-        train.as_bytes(),
-    )
-    .map_err(|e| ExperimentError::at(&dir.join(crate::experiment::job_dir::TRAIN), e))?;
-    if !state.es_rows.is_empty() {
-        let mut es = String::from(
-            "learner_steps,iteration,current,best_sample,mean_sample,adopted,sigma,env_steps,max_offset\n",
-        );
-        for r in &state.es_rows {
-            es.push_str(&format!(
-                "{},{},{:.6},{:.6},{:.6},{},{:.6},{},{:.6}\n",
-                r.learner_steps,
-                r.iteration,
-                r.current,
-                r.best_sample,
-                r.mean_sample,
-                r.adopted,
-                r.sigma,
-                r.env_steps,
-                r.max_offset
-            ));
-        }
-        write_atomic(&dir.join(crate::experiment::job_dir::ES_LOG), es.as_bytes())
-            .map_err(|e| ExperimentError::at(&dir.join(crate::experiment::job_dir::ES_LOG), e))?;
+    train
+}
+
+/// Every ES iteration.
+fn es_csv(state: &JobState) -> String {
+    let mut es = String::from(
+        "learner_steps,iteration,current,best_sample,mean_sample,adopted,sigma,env_steps,max_offset\n",
+    );
+    for r in &state.es_rows {
+        es.push_str(&format!(
+            "{},{},{:.6},{:.6},{:.6},{},{:.6},{},{:.6}\n",
+            r.learner_steps,
+            r.iteration,
+            r.current,
+            r.best_sample,
+            r.mean_sample,
+            r.adopted,
+            r.sigma,
+            r.env_steps,
+            r.max_offset
+        ));
     }
-    Ok(())
+    es
 }
 
 /// Where a job keeps its resumable state.
