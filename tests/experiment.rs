@@ -650,14 +650,32 @@ fn another_robot_trains_from_its_spec_alone() {
 fn every_committed_experiment_file_is_valid_and_the_smoke_run_writes_its_outputs() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     // experiments/*.yaml and the blocks' folders (experiments/claims/);
-    // experiments/sim/ holds world profiles, not experiments.
-    let yaml_in = |dir: PathBuf| -> Vec<PathBuf> {
+    // experiments/sim/ holds world profiles, not experiments, and
+    // experiments/sensitivity*.yaml sensitivity files (checked as such).
+    let sensitivity = |p: &Path| {
+        p.file_name()
+            .is_some_and(|n| n.to_string_lossy().starts_with("sensitivity"))
+    };
+    let all_yaml = |dir: PathBuf| -> Vec<PathBuf> {
         std::fs::read_dir(dir)
             .unwrap()
             .map(|e| e.unwrap().path())
-            .filter(|p| {
-                p.extension().is_some_and(|x| x == "yaml") && !p.ends_with("sensitivity.yaml")
-            })
+            .filter(|p| p.extension().is_some_and(|x| x == "yaml"))
+            .collect()
+    };
+    let sensitivity_files: Vec<PathBuf> = all_yaml(root.join("experiments"))
+        .into_iter()
+        .filter(|p| sensitivity(p))
+        .collect();
+    assert!(sensitivity_files.len() >= 2, "{sensitivity_files:?}");
+    for f in &sensitivity_files {
+        gaitlab::results::sensitivity::SensitivityConfig::from_file(f)
+            .unwrap_or_else(|e| panic!("{}: {e}", f.display()));
+    }
+    let yaml_in = |dir: PathBuf| -> Vec<PathBuf> {
+        all_yaml(dir)
+            .into_iter()
+            .filter(|p| !sensitivity(p))
             .collect()
     };
     let mut files = yaml_in(root.join("experiments"));
