@@ -133,75 +133,94 @@ pub fn tables(run_dir: &Path) -> Result<Option<(String, String)>> {
     );
     let mut any = false;
     for (arm, against) in PAIRS {
-        let mut seeds = Vec::new();
-        let (a, b) = (run_dir.join(arm), run_dir.join(against));
-        if !a.is_dir() || !b.is_dir() {
+        let Some(seeds) = pair_seeds(run_dir, arm, against, &mut csv)? else {
             continue;
-        }
-        for seed in 1..=1000u64 {
-            let (ea, eb) = (
-                a.join(format!("seed{seed}/eval.csv")),
-                b.join(format!("seed{seed}/eval.csv")),
-            );
-            let finished = |p: &Path| {
-                p.with_file_name(crate::experiment::job_dir::FINAL)
-                    .is_file()
-            };
-            if !(ea.is_file() && eb.is_file() && finished(&ea) && finished(&eb)) {
-                continue;
-            }
-            let (Some(ra), Some(rb)) = (rows(&ea)?, rows(&eb)?) else {
-                continue;
-            };
-            if let Some(s) = compare(&ra, &rb, seed) {
-                let _ = writeln!(
-                    csv,
-                    "{arm},{against},{},{},{:.4},{:.4},{:.4},{:.4}",
-                    s.seed, s.stretches, s.es_arm, s.fixed, s.first_es_arm, s.first_fixed
-                );
-                seeds.push(s);
-            }
-        }
+        };
         if seeds.is_empty() {
             continue;
         }
         any = true;
-        let n = seeds.len();
-        let diff: Vec<f64> = seeds.iter().map(|s| s.es_arm - s.fixed).collect();
-        let first: Vec<f64> = seeds
-            .iter()
-            .map(|s| s.first_es_arm - s.first_fixed)
-            .collect();
-        let m =
-            |f: &dyn Fn(&SeedPhases) -> f64| stats::mean(&seeds.iter().map(f).collect::<Vec<_>>());
-        let stretches: Vec<String> = {
-            let mut v: Vec<usize> = seeds.iter().map(|s| s.stretches).collect();
-            v.sort();
-            v.dedup();
-            v.iter().map(|x| x.to_string()).collect()
-        };
-        let p = |d: &[f64]| {
-            if n < 2 {
-                "n = 1: no test".to_string()
-            } else {
-                format!("{:.4}", stats::sign_flip_test(d))
-            }
-        };
-        let _ = writeln!(
-            md,
-            "| {arm} | {against} | {n} | {} | {:.1} | {:.1} | {} of {n} | {} | {:.1} | {:.1} | {} of {n} | {} |",
-            stretches.join(", "),
-            m(&|s| s.es_arm),
-            m(&|s| s.fixed),
-            diff.iter().filter(|d| **d < 0.0).count(),
-            p(&diff),
-            m(&|s| s.first_es_arm),
-            m(&|s| s.first_fixed),
-            first.iter().filter(|d| **d > 0.0).count(),
-            p(&first),
-        );
+        pair_row(&mut md, arm, against, &seeds);
     }
     Ok(any.then_some((md, csv)))
+}
+
+/// The seeds both arms finished, compared (`compare`), each also as a CSV
+/// line; None when either arm's folder is missing.
+fn pair_seeds(
+    run_dir: &Path,
+    arm: &str,
+    against: &str,
+    csv: &mut String,
+) -> Result<Option<Vec<SeedPhases>>> {
+    let mut seeds = Vec::new();
+    let (a, b) = (run_dir.join(arm), run_dir.join(against));
+    if !a.is_dir() || !b.is_dir() {
+        return Ok(None);
+    }
+    for seed in 1..=1000u64 {
+        let (ea, eb) = (
+            a.join(format!("seed{seed}/eval.csv")),
+            b.join(format!("seed{seed}/eval.csv")),
+        );
+        let finished = |p: &Path| {
+            p.with_file_name(crate::experiment::job_dir::FINAL)
+                .is_file()
+        };
+        if !(ea.is_file() && eb.is_file() && finished(&ea) && finished(&eb)) {
+            continue;
+        }
+        let (Some(ra), Some(rb)) = (rows(&ea)?, rows(&eb)?) else {
+            continue;
+        };
+        if let Some(s) = compare(&ra, &rb, seed) {
+            let _ = writeln!(
+                csv,
+                "{arm},{against},{},{},{:.4},{:.4},{:.4},{:.4}",
+                s.seed, s.stretches, s.es_arm, s.fixed, s.first_es_arm, s.first_fixed
+            );
+            seeds.push(s);
+        }
+    }
+    Ok(Some(seeds))
+}
+
+/// One pair's Markdown row: means over seeds, the seeds in the expected
+/// direction, and the exact sign-flip tests.
+fn pair_row(md: &mut String, arm: &str, against: &str, seeds: &[SeedPhases]) {
+    let n = seeds.len();
+    let diff: Vec<f64> = seeds.iter().map(|s| s.es_arm - s.fixed).collect();
+    let first: Vec<f64> = seeds
+        .iter()
+        .map(|s| s.first_es_arm - s.first_fixed)
+        .collect();
+    let m = |f: &dyn Fn(&SeedPhases) -> f64| stats::mean(&seeds.iter().map(f).collect::<Vec<_>>());
+    let stretches: Vec<String> = {
+        let mut v: Vec<usize> = seeds.iter().map(|s| s.stretches).collect();
+        v.sort();
+        v.dedup();
+        v.iter().map(|x| x.to_string()).collect()
+    };
+    let p = |d: &[f64]| {
+        if n < 2 {
+            "n = 1: no test".to_string()
+        } else {
+            format!("{:.4}", stats::sign_flip_test(d))
+        }
+    };
+    let _ = writeln!(
+        md,
+        "| {arm} | {against} | {n} | {} | {:.1} | {:.1} | {} of {n} | {} | {:.1} | {:.1} | {} of {n} | {} |",
+        stretches.join(", "),
+        m(&|s| s.es_arm),
+        m(&|s| s.fixed),
+        diff.iter().filter(|d| **d < 0.0).count(),
+        p(&diff),
+        m(&|s| s.first_es_arm),
+        m(&|s| s.first_fixed),
+        first.iter().filter(|d| **d > 0.0).count(),
+        p(&first),
+    );
 }
 
 #[cfg(test)]
