@@ -453,6 +453,19 @@ fn learning_curves(
     let columns = panels.len();
     save_panels(&fdir.join("fig3_reward"), &panels, columns)?;
     written.push(fdir.join("fig3_reward.svg"));
+    written.extend(held_out_figures(by_alg, fdir, &panel)?);
+    Ok(written)
+}
+
+/// The held-out figures: success and trot success over learner steps and
+/// over all environment steps, rliable's performance profile and interval
+/// estimates; `panel` draws one curve per arm.
+fn held_out_figures(
+    by_alg: &BTreeMap<usize, Vec<&JobResults>>,
+    fdir: &Path,
+    panel: &dyn Fn(&str, &str, &str, EvalColumn, EvalColumn) -> Panel,
+) -> Result<Vec<PathBuf>> {
+    let mut written = Vec::new();
     // A held-out column against learner steps and against every
     // environment step, the ES's included.
     let over_steps = |what: &str, y_label: &str, value: EvalColumn| {
@@ -504,6 +517,50 @@ fn learning_curves(
     Ok(written)
 }
 
+/// A final-policy time series: panel title, y label, value.
+type Series = (&'static str, &'static str, fn(&TrajectoryRow) -> f64);
+
+/// Figs. 4, 6 and 7 over time: file, columns, panels.
+const TIME_FIGURES: [(&str, usize, &[Series]); 3] = [
+    (
+        "fig4_x_displacement",
+        1,
+        &[(
+            "Fig. 4: base x displacement, final policy (each arm's first seed)",
+            "x (m)",
+            |r| r.x,
+        )],
+    ),
+    (
+        "fig6_roll_pitch",
+        2,
+        &[
+            (
+                "Fig. 6: roll, final policy (each arm's first seed)",
+                "roll (rad)",
+                |r| r.roll,
+            ),
+            (
+                "Fig. 6: pitch, final policy (each arm's first seed)",
+                "pitch (rad)",
+                |r| r.pitch,
+            ),
+        ],
+    ),
+    (
+        "fig7_rates",
+        2,
+        &[
+            ("Fig. 7: roll rate (each arm's first seed)", "rad/s", |r| {
+                r.roll_rate
+            }),
+            ("Fig. 7: pitch rate (each arm's first seed)", "rad/s", |r| {
+                r.pitch_rate
+            }),
+        ],
+    ),
+];
+
 /// Figs. 4, 6, 7 and 8: the final policy of each arm's first seed.
 fn final_policy_figures(
     by_alg: &BTreeMap<usize, Vec<&JobResults>>,
@@ -521,52 +578,13 @@ fn final_policy_figures(
             })
             .collect()
     };
-    save_panels(
-        &fdir.join("fig4_x_displacement"),
-        &[Panel::lines(
-            "Fig. 4: base x displacement, final policy (each arm's first seed)",
-            "time (s)",
-            "x (m)",
-            series(|r| r.x),
-        )],
-        1,
-    )?;
-    save_panels(
-        &fdir.join("fig6_roll_pitch"),
-        &[
-            Panel::lines(
-                "Fig. 6: roll, final policy (each arm's first seed)",
-                "time (s)",
-                "roll (rad)",
-                series(|r| r.roll),
-            ),
-            Panel::lines(
-                "Fig. 6: pitch, final policy (each arm's first seed)",
-                "time (s)",
-                "pitch (rad)",
-                series(|r| r.pitch),
-            ),
-        ],
-        2,
-    )?;
-    save_panels(
-        &fdir.join("fig7_rates"),
-        &[
-            Panel::lines(
-                "Fig. 7: roll rate (each arm's first seed)",
-                "time (s)",
-                "rad/s",
-                series(|r| r.roll_rate),
-            ),
-            Panel::lines(
-                "Fig. 7: pitch rate (each arm's first seed)",
-                "time (s)",
-                "rad/s",
-                series(|r| r.pitch_rate),
-            ),
-        ],
-        2,
-    )?;
+    for (stem, columns, panels) in TIME_FIGURES {
+        let panels: Vec<Panel> = panels
+            .iter()
+            .map(|(title, y, value)| Panel::lines(title, "time (s)", y, series(*value)))
+            .collect();
+        save_panels(&fdir.join(stem), &panels, columns)?;
+    }
     let feet: Vec<Panel> = FEET
         .iter()
         .enumerate()
