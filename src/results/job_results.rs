@@ -239,77 +239,87 @@ pub fn load(dir: &Path) -> Result<Vec<JobResults>> {
         crate::experiment::evaluation::EvaluationConfig::default().min_speed,
         |c| c.evaluation.min_speed,
     );
-    let mut out = Vec::new();
-    for sd in finished_job_dirs(dir)? {
-        let final_path = sd.join(FINAL);
-        let text =
-            crate::io::read_record(&final_path).map_err(|e| ExperimentError::at(&final_path, e))?;
-        let record: FinalRecord =
-            serde_json::from_str(&text).map_err(|e| ExperimentError::at(&final_path, e))?;
-        if crate::experiment::Algorithm::named(&record.algorithm).is_none() {
-            return Err(ExperimentError::at(
-                &final_path,
-                format!(
-                    "the record of an arm gaitlab does not have: '{}'",
-                    record.algorithm
-                ),
-            ));
-        }
-        // A job directory copied under another name would count twice.
-        let named = (
-            sd.parent()
-                .and_then(Path::file_name)
-                .map(|n| n.to_string_lossy().into_owned()),
-            sd.file_name().map(|n| n.to_string_lossy().into_owned()),
-        );
-        let recorded = (
-            Some(record.algorithm.clone()),
-            Some(format!("seed{}", record.seed)),
-        );
-        if named != recorded {
-            return Err(ExperimentError::at(
-                &final_path,
-                format!(
-                    "the record of {}/seed{}, in the directory of another job; a job directory \
-                     copied or renamed would count as another seed (move it back, or delete it)",
-                    record.algorithm, record.seed
-                ),
-            ));
-        }
-        let eval_path = sd.join(crate::experiment::job_dir::EVAL);
-        let eval = eval_rows(&eval_path)?;
-        if eval.is_empty() {
-            return Err(ExperimentError::at(
-                &eval_path,
-                "no evaluation rows, though the job has finished: its record is incomplete",
-            ));
-        }
-        let trajectory = trajectory_rows(&sd.join(crate::experiment::job_dir::FINAL_TRAJECTORY))?;
-        // Files that records older than the protocol (or than timing) lack.
-        let optional = |name: &str| Some(sd.join(name)).filter(|p| p.exists());
-        let wall_seconds = optional(crate::experiment::job_dir::TIMING)
-            .map(|p| wall_seconds(&p))
-            .transpose()?;
-        let episodes = optional(crate::experiment::job_dir::FINAL_EPISODES)
-            .map(|p| episode_rows(&p))
-            .transpose()?
-            .unwrap_or_default();
-        out.push(JobResults {
-            dir: sd.clone(),
-            algorithm: record.algorithm.clone(),
-            seed: record.seed,
-            eval,
-            trajectory,
-            episodes,
-            wall_seconds,
-            record,
-            episode_steps,
-            min_speed,
-        });
-    }
+    let mut out = finished_job_dirs(dir)?
+        .iter()
+        .map(|sd| load_job(sd, episode_steps, min_speed))
+        .collect::<Result<Vec<_>>>()?;
     out.sort_by_key(|j| (order(&j.algorithm), j.seed));
-    // An arm's seeds share a budget and a schedule: curves of different
-    // lengths are records of different runs.
+    same_schedule_per_arm(&out)?;
+    Ok(out)
+}
+
+/// One finished job's records; the errors name the file at fault.
+fn load_job(sd: &Path, episode_steps: usize, min_speed: f64) -> Result<JobResults> {
+    let final_path = sd.join(FINAL);
+    let text =
+        crate::io::read_record(&final_path).map_err(|e| ExperimentError::at(&final_path, e))?;
+    let record: FinalRecord =
+        serde_json::from_str(&text).map_err(|e| ExperimentError::at(&final_path, e))?;
+    if crate::experiment::Algorithm::named(&record.algorithm).is_none() {
+        return Err(ExperimentError::at(
+            &final_path,
+            format!(
+                "the record of an arm gaitlab does not have: '{}'",
+                record.algorithm
+            ),
+        ));
+    }
+    // A job directory copied under another name would count twice.
+    let named = (
+        sd.parent()
+            .and_then(Path::file_name)
+            .map(|n| n.to_string_lossy().into_owned()),
+        sd.file_name().map(|n| n.to_string_lossy().into_owned()),
+    );
+    let recorded = (
+        Some(record.algorithm.clone()),
+        Some(format!("seed{}", record.seed)),
+    );
+    if named != recorded {
+        return Err(ExperimentError::at(
+            &final_path,
+            format!(
+                "the record of {}/seed{}, in the directory of another job; a job directory \
+                 copied or renamed would count as another seed (move it back, or delete it)",
+                record.algorithm, record.seed
+            ),
+        ));
+    }
+    let eval_path = sd.join(crate::experiment::job_dir::EVAL);
+    let eval = eval_rows(&eval_path)?;
+    if eval.is_empty() {
+        return Err(ExperimentError::at(
+            &eval_path,
+            "no evaluation rows, though the job has finished: its record is incomplete",
+        ));
+    }
+    let trajectory = trajectory_rows(&sd.join(crate::experiment::job_dir::FINAL_TRAJECTORY))?;
+    // Files that records older than the protocol (or than timing) lack.
+    let optional = |name: &str| Some(sd.join(name)).filter(|p| p.exists());
+    let wall_seconds = optional(crate::experiment::job_dir::TIMING)
+        .map(|p| wall_seconds(&p))
+        .transpose()?;
+    let episodes = optional(crate::experiment::job_dir::FINAL_EPISODES)
+        .map(|p| episode_rows(&p))
+        .transpose()?
+        .unwrap_or_default();
+    Ok(JobResults {
+        dir: sd.to_path_buf(),
+        algorithm: record.algorithm.clone(),
+        seed: record.seed,
+        eval,
+        trajectory,
+        episodes,
+        wall_seconds,
+        record,
+        episode_steps,
+        min_speed,
+    })
+}
+
+/// An arm's seeds share a budget and a schedule: curves of different
+/// lengths are records of different runs.
+fn same_schedule_per_arm(out: &[JobResults]) -> Result<()> {
     for pair in out.windows(2) {
         let (a, b) = (&pair[0], &pair[1]);
         if a.algorithm == b.algorithm && a.eval.len() != b.eval.len() {
@@ -323,7 +333,7 @@ pub fn load(dir: &Path) -> Result<Vec<JobResults>> {
             )));
         }
     }
-    Ok(out)
+    Ok(())
 }
 
 /// The rows' order: the paper's arms first, as the tables have always
