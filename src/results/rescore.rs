@@ -123,26 +123,7 @@ pub fn rescore_job(dir: &Path, threads: usize) -> Result<Rescored> {
     let new_episodes = episodes_csv(&e.episodes, protocol.min_speed);
     let old_episodes = crate::io::read_record(&episodes_path).ok();
     if let Some(old) = &old_episodes {
-        let (o, n): (Vec<&str>, Vec<&str>) =
-            (old.lines().collect(), new_episodes.lines().collect());
-        if o.len() != n.len() {
-            return Err(mismatch(
-                dir,
-                format!(
-                    "final_episodes.csv: {} rows recorded, {} now",
-                    o.len(),
-                    n.len()
-                ),
-            ));
-        }
-        for (i, (a, b)) in o.iter().zip(&n).enumerate() {
-            if before_gaits(a) != before_gaits(b) {
-                return Err(mismatch(
-                    dir,
-                    format!("final_episodes.csv line {}: recorded {a}, now {b}", i + 1),
-                ));
-            }
-        }
+        episodes_agree(dir, old, &new_episodes)?;
     }
     let footfalls = e.footfalls_csv();
     let json = serde_json::to_string_pretty(&record).map_err(ExperimentError::internal)?;
@@ -173,6 +154,31 @@ pub fn rescore_job(dir: &Path, threads: usize) -> Result<Rescored> {
             .filter(|_| !e.episodes.is_empty()),
         changed,
     })
+}
+
+/// The recorded final_episodes.csv against the re-evaluated one, line by
+/// line up to the gait columns (which older records lack).
+fn episodes_agree(dir: &Path, old: &str, new_episodes: &str) -> Result<()> {
+    let (o, n): (Vec<&str>, Vec<&str>) = (old.lines().collect(), new_episodes.lines().collect());
+    if o.len() != n.len() {
+        return Err(mismatch(
+            dir,
+            format!(
+                "final_episodes.csv: {} rows recorded, {} now",
+                o.len(),
+                n.len()
+            ),
+        ));
+    }
+    for (i, (a, b)) in o.iter().zip(&n).enumerate() {
+        if before_gaits(a) != before_gaits(b) {
+            return Err(mismatch(
+                dir,
+                format!("final_episodes.csv line {}: recorded {a}, now {b}", i + 1),
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// Rescores every finished job of `run_dir` that has a final policy, one
