@@ -208,6 +208,20 @@ fn verify_job(
             check_policy(&ckpt, algorithm, &mut problem);
         }
     }
+    check_settings(&mut report, dir, job, cfg, exp_file);
+    report
+}
+
+/// The settings the job stored (`job_config.json`) against the experiment
+/// file's now: the same job, the same settings and robot files.
+fn check_settings(
+    report: &mut JobReport,
+    dir: &Path,
+    job: crate::experiment::Job,
+    cfg: Option<&ExperimentConfig>,
+    exp_file: &Path,
+) {
+    let (algorithm, seed) = (job.algorithm, job.seed);
     match guard::stored_config(dir) {
         Ok(None) => report.unrecorded.push(UNRECORDED_SETTINGS),
         Ok(Some(stored)) => {
@@ -246,7 +260,6 @@ fn verify_job(
         }
         Err(e) => report.problems.push(e.to_string()),
     }
-    report
 }
 
 fn check_policy(ckpt: &Path, algorithm: Algorithm, problem: &mut dyn FnMut(String)) {
