@@ -328,52 +328,14 @@ pub fn render_with(path: &Path, out: Option<&Path>, mp4: bool) -> Result<Vec<Pat
     let mesh = RobotMesh::new(&job.a1.model);
     let scale = camera_scale(&job.a1);
     let dt = job.cfg.env.sim.control_dt();
-    let gif = out_dir.join("walk.gif");
-    let io_err = |p: &Path, e: std::io::Error| ExperimentError::at(p, e);
-    let tmp = crate::io::temporary_keeping_extension(&gif).map_err(|e| io_err(&gif, e))?;
-    {
-        // Every third control step, in real time (about 13 frames/s).
-        let (w, h) = (360, 240);
-        let stride = 3;
-        let delay_ms = (stride as f64 * dt * 1000.0).round() as u32;
-        let root = BitMapBackend::gif(&tmp, (w, h), delay_ms)
-            .map_err(|e| PlotError(e.to_string()))?
-            .into_drawing_area();
-        for (k, poses) in frames.iter().enumerate().step_by(stride) {
-            let camera =
-                View::ThreeQuarter.camera(follow(poses), heading(&frames, k, 20), h, scale);
-            let title = format!(
-                "{}, t = {:.2} s, x = {:.2} m",
-                stamp.label(),
-                (k + 1) as f64 * dt,
-                poses[0].translation.x
-            );
-            scene::draw(&root, &mesh, poses, &camera, &title)?;
-            root.present().map_err(|e| PlotError(e.to_string()))?;
-        }
-    }
-    crate::io::commit_temporary(&tmp, &gif).map_err(|e| io_err(&gif, e))?;
-    let snap = out_dir.join("snapshots.png");
-    let snap_tmp = crate::io::temporary_keeping_extension(&snap).map_err(|e| io_err(&snap, e))?;
-    {
-        let (w, h) = (1200, 360);
-        let root = BitMapBackend::new(&snap_tmp, (w, h)).into_drawing_area();
-        let areas = root.split_evenly((1, 3));
-        let k = frames.len() / 2;
-        let poses = &frames[k];
-        for (area, view) in areas.iter().zip([View::Side, View::Rear, View::Top]) {
-            let camera = view.camera(follow(poses), heading(&frames, k, 0), h, scale);
-            let title = format!(
-                "{}: {}, t = {:.2} s",
-                stamp.label(),
-                view.label(),
-                (k + 1) as f64 * dt
-            );
-            scene::draw(area, &mesh, poses, &camera, &title)?;
-        }
-        root.present().map_err(|e| PlotError(e.to_string()))?;
-    }
-    crate::io::commit_temporary(&snap_tmp, &snap).map_err(|e| io_err(&snap, e))?;
+    let look = Look {
+        mesh: &mesh,
+        scale,
+        dt,
+        label: stamp.label(),
+    };
+    let gif = write_gif(&out_dir, &frames, &look)?;
+    let snap = write_snapshots(&out_dir, &frames, &look)?;
     let stamp_path = out_dir.join(RENDER_STAMP);
     let json = serde_json::to_string_pretty(&stamp).map_err(ExperimentError::internal)?;
     crate::io::write_atomic(&stamp_path, json.as_bytes())
@@ -407,6 +369,72 @@ pub fn render_with(path: &Path, out: Option<&Path>, mp4: bool) -> Result<Vec<Pat
         )?);
     }
     Ok(written)
+}
+
+/// What every frame of a render shares: the robot's mesh, the cameras'
+/// distance, the control step and the caption's label.
+struct Look<'a> {
+    mesh: &'a RobotMesh,
+    scale: f64,
+    dt: f64,
+    label: String,
+}
+
+/// walk.gif: every third control step, in real time (about 13 frames/s),
+/// from three quarters behind, following the robot.
+fn write_gif(out_dir: &Path, frames: &[Poses], look: &Look) -> Result<PathBuf> {
+    let gif = out_dir.join("walk.gif");
+    let io_err = |p: &Path, e: std::io::Error| ExperimentError::at(p, e);
+    let tmp = crate::io::temporary_keeping_extension(&gif).map_err(|e| io_err(&gif, e))?;
+    {
+        let (w, h) = (360, 240);
+        let stride = 3;
+        let delay_ms = (stride as f64 * look.dt * 1000.0).round() as u32;
+        let root = BitMapBackend::gif(&tmp, (w, h), delay_ms)
+            .map_err(|e| PlotError(e.to_string()))?
+            .into_drawing_area();
+        for (k, poses) in frames.iter().enumerate().step_by(stride) {
+            let camera =
+                View::ThreeQuarter.camera(follow(poses), heading(&frames, k, 20), h, look.scale);
+            let title = format!(
+                "{}, t = {:.2} s, x = {:.2} m",
+                look.label,
+                (k + 1) as f64 * look.dt,
+                poses[0].translation.x
+            );
+            scene::draw(&root, look.mesh, poses, &camera, &title)?;
+            root.present().map_err(|e| PlotError(e.to_string()))?;
+        }
+    }
+    crate::io::commit_temporary(&tmp, &gif).map_err(|e| io_err(&gif, e))?;
+    Ok(gif)
+}
+
+/// snapshots.png: the middle frame from the side, the rear and the top.
+fn write_snapshots(out_dir: &Path, frames: &[Poses], look: &Look) -> Result<PathBuf> {
+    let io_err = |p: &Path, e: std::io::Error| ExperimentError::at(p, e);
+    let snap = out_dir.join("snapshots.png");
+    let snap_tmp = crate::io::temporary_keeping_extension(&snap).map_err(|e| io_err(&snap, e))?;
+    {
+        let (w, h) = (1200, 360);
+        let root = BitMapBackend::new(&snap_tmp, (w, h)).into_drawing_area();
+        let areas = root.split_evenly((1, 3));
+        let k = frames.len() / 2;
+        let poses = &frames[k];
+        for (area, view) in areas.iter().zip([View::Side, View::Rear, View::Top]) {
+            let camera = view.camera(follow(poses), heading(&frames, k, 0), h, look.scale);
+            let title = format!(
+                "{}: {}, t = {:.2} s",
+                look.label,
+                view.label(),
+                (k + 1) as f64 * look.dt
+            );
+            scene::draw(area, look.mesh, poses, &camera, &title)?;
+        }
+        root.present().map_err(|e| PlotError(e.to_string()))?;
+    }
+    crate::io::commit_temporary(&snap_tmp, &snap).map_err(|e| io_err(&snap, e))?;
+    Ok(snap)
 }
 
 /// How far the cameras stand back: the robot's hip span plus leg length
