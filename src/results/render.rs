@@ -395,7 +395,7 @@ fn write_gif(out_dir: &Path, frames: &[Poses], look: &Look) -> Result<PathBuf> {
             .into_drawing_area();
         for (k, poses) in frames.iter().enumerate().step_by(stride) {
             let camera =
-                View::ThreeQuarter.camera(follow(poses), heading(&frames, k, 20), h, look.scale);
+                View::ThreeQuarter.camera(follow(poses), heading(frames, k, 20), h, look.scale);
             let title = format!(
                 "{}, t = {:.2} s, x = {:.2} m",
                 look.label,
@@ -422,7 +422,7 @@ fn write_snapshots(out_dir: &Path, frames: &[Poses], look: &Look) -> Result<Path
         let k = frames.len() / 2;
         let poses = &frames[k];
         for (area, view) in areas.iter().zip([View::Side, View::Rear, View::Top]) {
-            let camera = view.camera(follow(poses), heading(&frames, k, 0), h, look.scale);
+            let camera = view.camera(follow(poses), heading(frames, k, 0), h, look.scale);
             let title = format!(
                 "{}: {}, t = {:.2} s",
                 look.label,
