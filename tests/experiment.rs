@@ -8,7 +8,7 @@ mod common;
 use common::experiment::*;
 use std::path::{Path, PathBuf};
 use std::process::Stdio;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 #[test]
 fn a_tiny_experiment_writes_every_output() {
@@ -292,14 +292,7 @@ fn a_killed_run_resumes_to_the_same_results() {
         .spawn()
         .unwrap();
     let ckpt = d.join("b/tiny/eeppo/seed3/checkpoint/state.json");
-    let start = Instant::now();
-    while !ckpt.exists() {
-        assert!(
-            start.elapsed() < Duration::from_secs(120),
-            "no checkpoint appeared"
-        );
-        std::thread::sleep(Duration::from_millis(5));
-    }
+    wait_for_checkpoint(&ckpt);
     // A second process on the same job waits for it, naming the first.
     let mut second = gaitlab()
         .arg("experiment")
@@ -768,14 +761,7 @@ fn the_mujoco_world_trains_resumes_and_evaluates_the_same_on_any_thread_count() 
         .spawn()
         .unwrap();
     let ckpt = d.join("b/tiny/eeppo/seed3/checkpoint/state.json");
-    let start = Instant::now();
-    while !ckpt.exists() {
-        assert!(
-            start.elapsed() < Duration::from_secs(120),
-            "no checkpoint appeared"
-        );
-        std::thread::sleep(Duration::from_millis(5));
-    }
+    wait_for_checkpoint(&ckpt);
     child.kill().unwrap();
     let _ = child.wait();
     let out = gaitlab()

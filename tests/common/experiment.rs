@@ -46,3 +46,16 @@ pub const COMPARED: [&str; 6] = [
     "final_episodes.csv",
     "final_trajectory.csv",
 ];
+
+/// Waits (at most 2 minutes) until a running job has written `ckpt`.
+pub fn wait_for_checkpoint(ckpt: &Path) {
+    let start = std::time::Instant::now();
+    while !ckpt.exists() {
+        assert!(
+            start.elapsed() < std::time::Duration::from_secs(120),
+            "no checkpoint appeared at {}",
+            ckpt.display()
+        );
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+}

@@ -21,22 +21,24 @@ import argparse
 import json
 import math
 import os
-import re
 import sys
+
+import importlib.util
 
 import mujoco
 import numpy as np
 import yaml
 
-
-class Yaml12Loader(yaml.SafeLoader):
-    """Rust's serde writes YAML 1.2 floats (`1e-5`); resolve them the 1.2 way."""
-
-
-Yaml12Loader.add_implicit_resolver(
-    "tag:yaml.org,2002:float",
-    re.compile(r"^[-+]?(\.[0-9]+|[0-9]+(\.[0-9]*)?)([eE][-+]?[0-9]+)?$|^[-+]?\.(inf|Inf|INF)$|^\.(nan|NaN|NAN)$"),
-    list("-+0123456789."))
+# The CSV columns, the targets reader, atomic writes and the YAML 1.2
+# float rule are the pybullet side's (tests/pybullet/replay.py), shared as
+# tests/metagym/ shares them.
+_spec = importlib.util.spec_from_file_location(
+    "pybullet_replay", os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "pybullet", "replay.py"))
+_pybullet_replay = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(_pybullet_replay)
+Yaml12Loader = _pybullet_replay.Yaml12Loader
+header, read_targets, write_atomic = (
+    _pybullet_replay.header, _pybullet_replay.read_targets, _pybullet_replay.write_atomic)
 
 
 def rpy(q):
@@ -137,32 +139,6 @@ class Robot:
         for f in self.feet:
             values += list(d.xpos[f])
         return values
-
-
-def header():
-    h = ["t", "x", "y", "z", "roll", "pitch", "yaw", "vx", "vy", "vz", "wx", "wy", "wz"]
-    h += [f"q{i}" for i in range(12)] + [f"qd{i}" for i in range(12)]
-    h += ["c_FR", "c_FL", "c_RR", "c_RL"]
-    for leg in ["FR", "FL", "RR", "RL"]:
-        h += [f"foot_{leg}_{a}" for a in "xyz"]
-    return h
-
-
-def read_targets(path):
-    with open(path) as f:
-        lines = [l for l in f.read().splitlines() if l.strip()]
-    rows = [[float(v) for v in l.split(",")] for l in lines[1:]]
-    bad = [i for i, r in enumerate(rows) if len(r) != 12]
-    if bad:
-        sys.exit(f"error: targets file {path}: row {bad[0] + 2} has {len(rows[bad[0]])} columns, not 12")
-    return rows
-
-
-def write_atomic(path, text):
-    tmp = f"{path}.tmp{os.getpid()}"
-    with open(tmp, "w") as f:
-        f.write(text)
-    os.replace(tmp, path)
 
 
 def main():
