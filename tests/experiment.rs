@@ -412,30 +412,12 @@ fn same_results_on_one_thread_per_job_and_on_two() {
         dirs.push(results.join("tiny"));
     }
     // The numbers, that is: final.json's provenance names the threads.
-    let numbers = |path: &Path| {
-        let text = std::fs::read_to_string(path).unwrap();
-        match serde_json::from_str::<serde_json::Value>(&text) {
-            Ok(mut v) if path.ends_with("final.json") => {
-                let threads = v["provenance"]["threads"].take();
-                assert!(
-                    threads.is_u64(),
-                    "{}: no provenance.threads",
-                    path.display()
-                );
-                v.to_string()
-            }
-            _ => text,
-        }
-    };
-    for job in ["eeppo/seed3", "sac/seed3"] {
-        for f in COMPARED {
-            assert_eq!(
-                numbers(&dirs[0].join(job).join(f)),
-                numbers(&dirs[1].join(job).join(f)),
-                "{job}/{f}: 1 thread against 2"
-            );
-        }
-    }
+    same_numbers(
+        &dirs[0],
+        &dirs[1],
+        &["eeppo/seed3", "sac/seed3"],
+        "1 thread against 2",
+    );
     let out = gaitlab()
         .arg("experiment")
         .arg(d.join("t1.yaml"))
@@ -790,25 +772,12 @@ fn the_mujoco_world_trains_resumes_and_evaluates_the_same_on_any_thread_count() 
         Some(5.0),
         "MetaGym's world"
     );
-    let numbers = |path: &Path| {
-        let text = std::fs::read_to_string(path).unwrap();
-        match serde_json::from_str::<serde_json::Value>(&text) {
-            Ok(mut v) if path.ends_with("final.json") => {
-                v["provenance"]["threads"].take();
-                v.to_string()
-            }
-            _ => text,
-        }
-    };
-    for job in ["eeppo/seed3", "sac/seed3"] {
-        for f in COMPARED {
-            assert_eq!(
-                numbers(&dirs[0].join(job).join(f)),
-                numbers(&dirs[1].join(job).join(f)),
-                "{job}/{f}: straight on 1 thread against killed and resumed on 2"
-            );
-        }
-    }
+    same_numbers(
+        &dirs[0],
+        &dirs[1],
+        &["eeppo/seed3", "sac/seed3"],
+        "straight on 1 thread against killed and resumed on 2",
+    );
     let job = dirs[0].join("eeppo/seed3");
     let out = gaitlab()
         .arg("evaluate")

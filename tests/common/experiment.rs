@@ -59,3 +59,34 @@ pub fn wait_for_checkpoint(ckpt: &Path) {
         std::thread::sleep(std::time::Duration::from_millis(5));
     }
 }
+
+/// A compared file's numbers: final.json without `provenance.threads` (which
+/// names how the job ran), any other file as it is.
+pub fn numbers(path: &Path) -> String {
+    let text = std::fs::read_to_string(path).unwrap();
+    match serde_json::from_str::<serde_json::Value>(&text) {
+        Ok(mut v) if path.ends_with("final.json") => {
+            let threads = v["provenance"]["threads"].take();
+            assert!(
+                threads.is_u64(),
+                "{}: no provenance.threads",
+                path.display()
+            );
+            v.to_string()
+        }
+        _ => text,
+    }
+}
+
+/// Every compared file of `jobs` holds the same numbers in two runs.
+pub fn same_numbers(a: &Path, b: &Path, jobs: &[&str], what: &str) {
+    for job in jobs {
+        for f in COMPARED {
+            assert_eq!(
+                numbers(&a.join(job).join(f)),
+                numbers(&b.join(job).join(f)),
+                "{job}/{f}: {what}"
+            );
+        }
+    }
+}
