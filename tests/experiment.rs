@@ -723,17 +723,7 @@ fn the_mujoco_world_trains_resumes_and_evaluates_the_same_on_any_thread_count() 
     let (straight, killed) = (d.join("straight.yaml"), d.join("killed.yaml"));
     std::fs::write(&straight, text(&d.join("a"))).unwrap();
     std::fs::write(&killed, text(&d.join("b"))).unwrap();
-    let out = gaitlab()
-        .arg("experiment")
-        .arg(&straight)
-        .args(["--threads", "1"])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    run_with(&straight, &["--threads", "1"]);
     let mut child = gaitlab()
         .arg("experiment")
         .arg(&killed)
@@ -746,17 +736,7 @@ fn the_mujoco_world_trains_resumes_and_evaluates_the_same_on_any_thread_count() 
     wait_for_checkpoint(&ckpt);
     child.kill().unwrap();
     let _ = child.wait();
-    let out = gaitlab()
-        .arg("experiment")
-        .arg(&killed)
-        .args(["--threads", "2"])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    run_with(&killed, &["--threads", "2"]);
     let dirs = [d.join("a/tiny"), d.join("b/tiny")];
     let resolved: serde_yaml_ng::Value =
         serde_yaml_ng::from_str(&std::fs::read_to_string(dirs[0].join("experiment.yaml")).unwrap())

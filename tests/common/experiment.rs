@@ -26,7 +26,17 @@ pub fn tiny(results: &Path, total_steps: u64, checkpoint_every: u64) -> String {
 }
 
 pub fn run(file: &Path) {
-    let out = gaitlab().arg("experiment").arg(file).output().unwrap();
+    run_with(file, &[]);
+}
+
+/// `gaitlab experiment FILE ARGS...`, which must succeed.
+pub fn run_with(file: &Path, args: &[&str]) {
+    let out = gaitlab()
+        .arg("experiment")
+        .arg(file)
+        .args(args)
+        .output()
+        .unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
     // The error is the last lines (the progress bars come before it).
     let tail: Vec<&str> = err.lines().rev().take(20).collect();
