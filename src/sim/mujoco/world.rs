@@ -37,8 +37,6 @@ pub struct MujocoWorld {
     mjcf: String,
     time_step: f64,
     steps: u64,
-    nq: usize,
-    nv: usize,
     nbody: usize,
     /// MuJoCo body id of each robot link, model order.
     link_bodies: Vec<usize>,
@@ -113,8 +111,6 @@ impl MujocoWorld {
             mjcf,
             time_step: scene.time_step,
             steps: 0,
-            nq,
-            nv,
             nbody,
             link_bodies,
             body_links,
@@ -278,8 +274,8 @@ impl MujocoWorld {
         self.write_state(true)
     }
 
-    /// The joint and body layout, checked against the robot: `body` must
-    /// be the ground or the robot.
+    /// A MuJoCo world holds two bodies: `body` must be the ground or the
+    /// robot.
     pub fn check_body(&self, body: BodyId) -> Result<(), SimError> {
         if body == GROUND || body == ROBOT {
             Ok(())
@@ -289,11 +285,6 @@ impl MujocoWorld {
                 body.0
             )))
         }
-    }
-
-    /// qpos and qvel sizes.
-    pub fn sizes(&self) -> (usize, usize) {
-        (self.nq, self.nv)
     }
 }
 
