@@ -197,27 +197,7 @@ pub fn rhythm(contacts: &[[bool; 4]], dt: f64) -> Rhythm {
     let mut vectors = vec![(0.0, 0.0); stepping.len()];
     for w in 0..count {
         let range = w * n / count..(w + 1) * n / count;
-        let parts: Vec<(Vec<f64>, f64)> = stepping
-            .iter()
-            .map(|&f| zero_mean(&foot(f)[range.clone()]))
-            .collect();
-        let signals: Vec<Vec<f64>> = parts.iter().map(|p| p.0.clone()).collect();
-        let f_w = peak(
-            &signals,
-            dt,
-            (frequency * (1.0 - WINDOW_REFINE)).max(lo),
-            (frequency * (1.0 + WINDOW_REFINE)).min(hi),
-        );
-        let m = range.len() as f64;
-        let h = harmonics(&signals, dt, f_w);
-        let mut share = 0.0;
-        for ((re, im), (_, d)) in h.iter().zip(&parts) {
-            let amplitude = 2.0 * (re * re + im * im).sqrt() / m;
-            let periodic = 2.0 * (PI * d).sin().powi(2) / (PI * PI);
-            if periodic > 1e-12 {
-                share += (amplitude * amplitude / 2.0 / periodic).min(1.0);
-            }
-        }
+        let (share, h) = window_fit(&contacts[range], &stepping, dt, frequency, (lo, hi));
         regularity += share / stepping.len() as f64;
         let angle = |(re, im): (f64, f64)| im.atan2(re);
         let reference = angle(h[0]);
@@ -242,6 +222,40 @@ pub fn rhythm(contacts: &[[bool; 4]], dt: f64) -> Rhythm {
         out.phase[0] = 0.0;
     }
     out
+}
+
+/// One window of the contacts: the stepping feet's fundamental at the
+/// window's own frequency (refined around `frequency` within `band`), as
+/// (re, im) per foot, and the summed share of each foot's power it carries.
+fn window_fit(
+    contacts: &[[bool; 4]],
+    stepping: &[usize],
+    dt: f64,
+    frequency: f64,
+    (lo, hi): (f64, f64),
+) -> (f64, Vec<(f64, f64)>) {
+    let parts: Vec<(Vec<f64>, f64)> = stepping
+        .iter()
+        .map(|&f| zero_mean(&contacts.iter().map(|c| c[f]).collect::<Vec<bool>>()))
+        .collect();
+    let signals: Vec<Vec<f64>> = parts.iter().map(|p| p.0.clone()).collect();
+    let f_w = peak(
+        &signals,
+        dt,
+        (frequency * (1.0 - WINDOW_REFINE)).max(lo),
+        (frequency * (1.0 + WINDOW_REFINE)).min(hi),
+    );
+    let m = contacts.len() as f64;
+    let h = harmonics(&signals, dt, f_w);
+    let mut share = 0.0;
+    for ((re, im), (_, d)) in h.iter().zip(&parts) {
+        let amplitude = 2.0 * (re * re + im * im).sqrt() / m;
+        let periodic = 2.0 * (PI * d).sin().powi(2) / (PI * PI);
+        if periodic > 1e-12 {
+            share += (amplitude * amplitude / 2.0 / periodic).min(1.0);
+        }
+    }
+    (share, h)
 }
 
 /// A scalar NaN written as null and read back as NaN.
