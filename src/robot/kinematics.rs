@@ -44,37 +44,7 @@ impl LegGeometry {
             link_of_joint(joints[1])?,
             link_of_joint(joints[2])?,
         ];
-        // The origins of the joints from `from` (exclusive) down to `to`.
-        let offset = |from: usize, to: usize| -> Result<[f64; 3], LegError> {
-            let mut chain = Vec::new();
-            let mut k = to;
-            while k != from {
-                if k == 0 {
-                    return Err(LegError(format!(
-                        "link '{}' is not below link '{}'",
-                        model.links[to].name, model.links[from].name
-                    )));
-                }
-                chain.push(k);
-                k = (model.links[k].desc.parent + 1) as usize;
-            }
-            let mut sum = [0.0; 3];
-            for &k in chain.iter().rev() {
-                let desc = &model.links[k].desc;
-                if desc.joint_rpy != [0.0; 3] {
-                    return Err(LegError(format!(
-                        "joint '{}' has a rotated origin (rpy {:?}); the leg geometry is \
-                         read from unrotated joint origins only",
-                        model.links[k].joint_name.as_deref().unwrap_or("?"),
-                        desc.joint_rpy
-                    )));
-                }
-                for (s, x) in sum.iter_mut().zip(desc.joint_xyz) {
-                    *s += x;
-                }
-            }
-            Ok(sum)
-        };
+        let offset = |from: usize, to: usize| chain_offset(model, from, to);
         let shape_error = |what: &str, v: [f64; 3]| {
             LegError(format!(
                 "leg of '{}': {what}, got the offset {v:?}; this robot's legs are not the \
@@ -111,6 +81,39 @@ impl LegGeometry {
             calf_length: -calf[2],
         })
     }
+}
+
+/// The summed origins of the joints from link `from` (exclusive) down to
+/// link `to`; the joints must have unrotated origins.
+fn chain_offset(model: &RobotModel, from: usize, to: usize) -> Result<[f64; 3], LegError> {
+    let mut chain = Vec::new();
+    let mut k = to;
+    while k != from {
+        if k == 0 {
+            return Err(LegError(format!(
+                "link '{}' is not below link '{}'",
+                model.links[to].name, model.links[from].name
+            )));
+        }
+        chain.push(k);
+        k = (model.links[k].desc.parent + 1) as usize;
+    }
+    let mut sum = [0.0; 3];
+    for &k in chain.iter().rev() {
+        let desc = &model.links[k].desc;
+        if desc.joint_rpy != [0.0; 3] {
+            return Err(LegError(format!(
+                "joint '{}' has a rotated origin (rpy {:?}); the leg geometry is \
+                 read from unrotated joint origins only",
+                model.links[k].joint_name.as_deref().unwrap_or("?"),
+                desc.joint_rpy
+            )));
+        }
+        for (s, x) in sum.iter_mut().zip(desc.joint_xyz) {
+            *s += x;
+        }
+    }
+    Ok(sum)
 }
 
 impl LegGeometry {
