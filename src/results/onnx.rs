@@ -120,31 +120,7 @@ pub fn model(policy: &PolicyExport, obs_dim: usize) -> Vec<u8> {
     let mut inits = Vec::new();
     let mut x = "obs".to_string();
     if let Some(n) = &policy.normalizer {
-        let std: Vec<f64> = n.var.iter().map(|v| (v + VAR_EPS).sqrt()).collect();
-        inits.push(tensor("obs_mean", &[obs_dim], DOUBLE, f64s(&n.mean)));
-        inits.push(tensor("obs_std", &[obs_dim], DOUBLE, f64s(&std)));
-        inits.push(tensor("clip_low", &[], DOUBLE, f64s(&[-n.clip])));
-        inits.push(tensor("clip_high", &[], DOUBLE, f64s(&[n.clip])));
-        nodes.push(node(
-            "Cast",
-            &["obs"],
-            "obs_f64",
-            &[int_attribute("to", DOUBLE)],
-        ));
-        nodes.push(node("Sub", &["obs_f64", "obs_mean"], "centred", &[]));
-        nodes.push(node("Div", &["centred", "obs_std"], "scaled", &[]));
-        nodes.push(node(
-            "Clip",
-            &["scaled", "clip_low", "clip_high"],
-            "clipped",
-            &[],
-        ));
-        nodes.push(node(
-            "Cast",
-            &["clipped"],
-            "z",
-            &[int_attribute("to", FLOAT)],
-        ));
+        normalizer(n, obs_dim, &mut nodes, &mut inits);
         x = "z".into();
     }
     let last = policy.layers.len() - 1;
@@ -185,12 +161,52 @@ pub fn model(policy: &PolicyExport, obs_dim: usize) -> Vec<u8> {
         x = "squashed".into();
     }
     nodes.push(node("Identity", &[&x], "action", &[]));
+    wrap(policy, obs_dim, &nodes, &inits)
+}
+
+/// The observation normaliser as nodes: cast to f64, centre, scale, clip,
+/// cast back to f32 as `z`.
+fn normalizer(
+    n: &crate::rl::export::Normalizer,
+    obs_dim: usize,
+    nodes: &mut Vec<Message>,
+    inits: &mut Vec<Message>,
+) {
+    let std: Vec<f64> = n.var.iter().map(|v| (v + VAR_EPS).sqrt()).collect();
+    inits.push(tensor("obs_mean", &[obs_dim], DOUBLE, f64s(&n.mean)));
+    inits.push(tensor("obs_std", &[obs_dim], DOUBLE, f64s(&std)));
+    inits.push(tensor("clip_low", &[], DOUBLE, f64s(&[-n.clip])));
+    inits.push(tensor("clip_high", &[], DOUBLE, f64s(&[n.clip])));
+    nodes.push(node(
+        "Cast",
+        &["obs"],
+        "obs_f64",
+        &[int_attribute("to", DOUBLE)],
+    ));
+    nodes.push(node("Sub", &["obs_f64", "obs_mean"], "centred", &[]));
+    nodes.push(node("Div", &["centred", "obs_std"], "scaled", &[]));
+    nodes.push(node(
+        "Clip",
+        &["scaled", "clip_low", "clip_high"],
+        "clipped",
+        &[],
+    ));
+    nodes.push(node(
+        "Cast",
+        &["clipped"],
+        "z",
+        &[int_attribute("to", FLOAT)],
+    ));
+}
+
+/// The graph, its inputs and outputs, in an ONNX model (IR 8, opset 17).
+fn wrap(policy: &PolicyExport, obs_dim: usize, nodes: &[Message], inits: &[Message]) -> Vec<u8> {
     let mut graph = Message::default();
-    for n in &nodes {
+    for n in nodes {
         graph.message(1, n);
     }
     graph.text(2, &format!("gaitlab_{}_policy", policy.learner));
-    for t in &inits {
+    for t in inits {
         graph.message(5, t);
     }
     graph
