@@ -216,13 +216,43 @@ pub fn compare(name: &str, a: &Trajectory, b: &Trajectory) -> anyhow::Result<Sce
             b.rows.len()
         ));
     }
-    let (x, z, roll, q0, c0) = (
-        a.col("x")?,
-        a.col("z")?,
-        a.col("roll")?,
-        a.col("q0")?,
-        a.col("c_FR")?,
-    );
+    let (x, z) = (a.col("x")?, a.col("z")?);
+    let d = divergence(a, b)?;
+    let (first_difference, first_difference_column, max_difference) = first_difference(a, b);
+    let n = a.rows.len().max(1) as f64;
+    let max = |v: &[f64]| v.iter().copied().fold(0.0, f64::max);
+    let start_x = |t: &Trajectory| t.rows.first().map(|r| r[x]).unwrap_or(0.0);
+    let forward = |t: &Trajectory| t.rows.last().map(|r| r[x]).unwrap_or(0.0) - start_x(t);
+    let mean_height = |t: &Trajectory| t.rows.iter().map(|r| r[z]).sum::<f64>() / n;
+    let (fa, fb) = (forward(a), forward(b));
+    Ok(ScenarioSummary {
+        scenario: name.to_string(),
+        steps: a.rows.len(),
+        max_position_error: max(&d.position),
+        max_orientation_error: max(&d.orientation),
+        max_joint_rms: max(&d.joint_rms),
+        final_height_error: a
+            .rows
+            .last()
+            .zip(b.rows.last())
+            .map(|(ra, rb)| (ra[z] - rb[z]).abs())
+            .unwrap_or(0.0),
+        forward_a: fa,
+        forward_b: fb,
+        forward_relative_error: (fa - fb).abs() / fb.abs().max(0.01),
+        mean_height_a: mean_height(a),
+        mean_height_b: mean_height(b),
+        contact_agreement: d.contacts_agree.iter().map(|&c| c as f64).sum::<f64>() / (4.0 * n),
+        first_difference,
+        first_difference_column,
+        max_difference,
+        divergence: d,
+    })
+}
+
+/// The per-step divergence of two trajectories with the same columns.
+fn divergence(a: &Trajectory, b: &Trajectory) -> anyhow::Result<Divergence> {
+    let (x, roll, q0, c0) = (a.col("x")?, a.col("roll")?, a.col("q0")?, a.col("c_FR")?);
     let mut d = Divergence {
         time: vec![],
         position: vec![],
@@ -253,6 +283,12 @@ pub fn compare(name: &str, a: &Trajectory, b: &Trajectory) -> anyhow::Result<Sce
         d.contacts_agree
             .push((0..4).filter(|&i| ra[c0 + i] == rb[c0 + i]).count() as u8);
     }
+    Ok(d)
+}
+
+/// The first control step (1-based) at which any column differs, that
+/// column, and the largest difference over every column and step.
+fn first_difference(a: &Trajectory, b: &Trajectory) -> (Option<usize>, Option<String>, f64) {
     let mut first_difference = None;
     let mut first_difference_column = None;
     let mut max_difference = 0.0f64;
@@ -269,35 +305,7 @@ pub fn compare(name: &str, a: &Trajectory, b: &Trajectory) -> anyhow::Result<Sce
         }
         max_difference = max_difference.max(worst);
     }
-    let n = a.rows.len().max(1) as f64;
-    let max = |v: &[f64]| v.iter().copied().fold(0.0, f64::max);
-    let start_x = |t: &Trajectory| t.rows.first().map(|r| r[x]).unwrap_or(0.0);
-    let forward = |t: &Trajectory| t.rows.last().map(|r| r[x]).unwrap_or(0.0) - start_x(t);
-    let mean_height = |t: &Trajectory| t.rows.iter().map(|r| r[z]).sum::<f64>() / n;
-    let (fa, fb) = (forward(a), forward(b));
-    Ok(ScenarioSummary {
-        scenario: name.to_string(),
-        steps: a.rows.len(),
-        max_position_error: max(&d.position),
-        max_orientation_error: max(&d.orientation),
-        max_joint_rms: max(&d.joint_rms),
-        final_height_error: a
-            .rows
-            .last()
-            .zip(b.rows.last())
-            .map(|(ra, rb)| (ra[z] - rb[z]).abs())
-            .unwrap_or(0.0),
-        forward_a: fa,
-        forward_b: fb,
-        forward_relative_error: (fa - fb).abs() / fb.abs().max(0.01),
-        mean_height_a: mean_height(a),
-        mean_height_b: mean_height(b),
-        contact_agreement: d.contacts_agree.iter().map(|&c| c as f64).sum::<f64>() / (4.0 * n),
-        first_difference,
-        first_difference_column,
-        max_difference,
-        divergence: d,
-    })
+    (first_difference, first_difference_column, max_difference)
 }
 
 /// Where the pybullet side lives and how to call it.
