@@ -241,25 +241,7 @@ fn compare(
             _ => 6,
         }
     };
-    let mut s = EnvLayerSummary {
-        world: world.into(),
-        scenario: scenario.into(),
-        rows: 0,
-        episodes: 0,
-        desync: None,
-        first_difference: None,
-        first_beyond_tolerance: None,
-        state_difference_then: 0.0,
-        target_difference_then: 0.0,
-        explained_by_state: true,
-        cause: "none: every row agrees to the tolerance".into(),
-        max_observation: 0.0,
-        max_reward: 0.0,
-        max_done: 0.0,
-        max_base_pose: 0.0,
-        max_joints: 0.0,
-        rows_within_tolerance: 0,
-    };
+    let mut s = EnvLayerSummary::empty(world, scenario);
     let (mut state_so_far, mut target_so_far) = (0.0f64, 0.0f64);
     for (i, (ra, rb)) in a.rows.iter().zip(&b.rows).enumerate() {
         let place = |column: usize, difference: f64| RowRef {
@@ -275,18 +257,8 @@ fn compare(
         }
         s.rows = i + 1;
         s.episodes = ra[0] as usize + 1;
-        let mut worst = [(0usize, 0.0f64); 7];
-        for (k, (&u, &v)) in ra.iter().zip(rb).enumerate() {
-            let d = super::column_difference(u, v);
-            let g = group(k);
-            if d > worst[g].1 {
-                worst[g] = (k, d);
-            }
-        }
-        let any = worst[..6]
-            .iter()
-            .copied()
-            .fold((0, 0.0), |m, w| if w.1 > m.1 { w } else { m });
+        let worst = worst_by_group(ra, rb, &group);
+        let any = largest(&worst[..6]);
         if s.first_difference.is_none() && any.1 > 0.0 {
             s.first_difference = Some(place(any.0, any.1));
         }
@@ -297,48 +269,111 @@ fn compare(
         s.max_done = s.max_done.max(worst[2].1);
         s.max_base_pose = s.max_base_pose.max(worst[3].1);
         s.max_joints = s.max_joints.max(worst[4].1);
-        let mdp = worst[..3]
-            .iter()
-            .copied()
-            .fold((0, 0.0), |m, w| if w.1 > m.1 { w } else { m });
+        let mdp = largest(&worst[..3]);
         if s.first_beyond_tolerance.is_none() {
             if mdp.1 > TOLERANCE {
                 s.first_beyond_tolerance = Some(place(mdp.0, mdp.1));
-                s.state_difference_then = state_so_far;
-                s.target_difference_then = target_so_far;
                 let allowance = if single_precision.contains(&mdp.0) {
                     let value = ra[mdp.0].abs().max(rb[mdp.0].abs());
                     SINGLE_PRECISION_ULPS * f64::from(f32::EPSILON) * value
                 } else {
                     0.0
                 };
-                s.explained_by_state = mdp.1 <= SENSITIVITY * state_so_far + allowance;
-                let column = &a.header[mdp.0];
-                s.cause = if s.explained_by_state {
-                    format!(
-                        "chaos: `{column}` differs by {:.1e} where the states differ by {state_so_far:.1e}, \
-                         grown through contacts from joint targets {target_so_far:.1e} apart (the ETG \
-                         signal's round-off in numpy and OpenBLAS){}",
-                        mdp.1,
-                        if allowance > 0.0 {
-                            "; MetaGym reads this column in single precision"
-                        } else {
-                            ""
-                        }
-                    )
-                } else {
-                    format!(
-                        "the MDP itself: `{column}` differs by {:.1e} while the states differ by only \
-                         {state_so_far:.1e}",
-                        mdp.1
-                    )
-                };
+                s.explain(
+                    &a.header[mdp.0],
+                    mdp.1,
+                    state_so_far,
+                    target_so_far,
+                    allowance,
+                );
             } else {
                 s.rows_within_tolerance = i + 1;
             }
         }
     }
     Ok(s)
+}
+
+/// The largest difference of each column group (observation, reward, done,
+/// base pose, joints, targets, the rest) between two rows, and its column.
+fn worst_by_group(ra: &[f64], rb: &[f64], group: &dyn Fn(usize) -> usize) -> [(usize, f64); 7] {
+    let mut worst = [(0usize, 0.0f64); 7];
+    for (k, (&u, &v)) in ra.iter().zip(rb).enumerate() {
+        let d = super::column_difference(u, v);
+        let g = group(k);
+        if d > worst[g].1 {
+            worst[g] = (k, d);
+        }
+    }
+    worst
+}
+
+/// The (column, difference) with the largest difference.
+fn largest(worst: &[(usize, f64)]) -> (usize, f64) {
+    worst
+        .iter()
+        .copied()
+        .fold((0, 0.0), |m, w| if w.1 > m.1 { w } else { m })
+}
+
+impl EnvLayerSummary {
+    /// A summary before any row is read: every row agrees so far.
+    fn empty(world: &str, scenario: &str) -> Self {
+        Self {
+            world: world.into(),
+            scenario: scenario.into(),
+            rows: 0,
+            episodes: 0,
+            desync: None,
+            first_difference: None,
+            first_beyond_tolerance: None,
+            state_difference_then: 0.0,
+            target_difference_then: 0.0,
+            explained_by_state: true,
+            cause: "none: every row agrees to the tolerance".into(),
+            max_observation: 0.0,
+            max_reward: 0.0,
+            max_done: 0.0,
+            max_base_pose: 0.0,
+            max_joints: 0.0,
+            rows_within_tolerance: 0,
+        }
+    }
+
+    /// The first row beyond the tolerance, `column` off by `difference`:
+    /// explained by the state when within `SENSITIVITY` times the state
+    /// difference so far (plus `allowance` for a single-precision column).
+    fn explain(
+        &mut self,
+        column: &str,
+        difference: f64,
+        state_so_far: f64,
+        target_so_far: f64,
+        allowance: f64,
+    ) {
+        self.state_difference_then = state_so_far;
+        self.target_difference_then = target_so_far;
+        self.explained_by_state = difference <= SENSITIVITY * state_so_far + allowance;
+        self.cause = if self.explained_by_state {
+            format!(
+                "chaos: `{column}` differs by {:.1e} where the states differ by {state_so_far:.1e}, \
+                 grown through contacts from joint targets {target_so_far:.1e} apart (the ETG \
+                 signal's round-off in numpy and OpenBLAS){}",
+                difference,
+                if allowance > 0.0 {
+                    "; MetaGym reads this column in single precision"
+                } else {
+                    ""
+                }
+            )
+        } else {
+            format!(
+                "the MDP itself: `{column}` differs by {:.1e} while the states differ by only \
+                 {state_so_far:.1e}",
+                difference
+            )
+        };
+    }
 }
 
 impl Pybullet {
