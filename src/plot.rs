@@ -126,42 +126,8 @@ fn draw_panel<DB: DrawingBackend>(
     panel: &Panel,
     raster: bool,
 ) -> PlotResult {
-    let map_y = |y: f64| {
-        if panel.log_y {
-            y.max(panel.floor).log10()
-        } else {
-            y
-        }
-    };
-    let xs = panel
-        .lines
-        .iter()
-        .flat_map(|l| l.points.iter().map(|p| p.0));
-    // The axis holds the bands (intervals) as well as the lines.
-    let band_ys = panel
-        .bands
-        .iter()
-        .flatten()
-        .flat_map(|b| b.points.iter().flat_map(|p| [map_y(p.1), map_y(p.2)]));
-    let ys = panel
-        .lines
-        .iter()
-        .flat_map(|l| l.points.iter().map(|p| map_y(p.1)))
-        .chain(band_ys)
-        .filter(|y| y.is_finite());
-    let (x0, x1) = xs.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
-        (a.min(x), b.max(x))
-    });
-    let (mut y0, mut y1) = ys.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), y| {
-        (a.min(y), b.max(y))
-    });
-    if !x0.is_finite() {
-        return Err(PlotError(format!("panel '{}' has no points", panel.title)));
-    }
-    if (y1 - y0).abs() < 1e-12 {
-        y0 -= 1.0;
-        y1 += 1.0;
-    }
+    let map_y = |y: f64| panel.map_y(y);
+    let (x0, x1, y0, y1) = axis_ranges(panel)?;
     let pad = 0.05 * (y1 - y0);
     let err = |e: String| PlotError(format!("plot '{}': {e}", panel.title));
     // The legend gets a strip of its own under the chart: never on the data.
@@ -239,6 +205,63 @@ fn draw_panel<DB: DrawingBackend>(
                 .map_err(|e| err(e.to_string()))?;
         }
     }
+    draw_legend(&legend, panel, per_row)
+}
+
+impl Panel {
+    /// A y value as the axis holds it (log10 above the floor on a log axis).
+    fn map_y(&self, y: f64) -> f64 {
+        if self.log_y {
+            y.max(self.floor).log10()
+        } else {
+            y
+        }
+    }
+}
+
+/// The data's x and y extent (the bands' too), y mapped as the axis holds
+/// it and widened when flat; an error when the panel has no points.
+fn axis_ranges(panel: &Panel) -> Result<(f64, f64, f64, f64), PlotError> {
+    let map_y = |y: f64| panel.map_y(y);
+    let xs = panel
+        .lines
+        .iter()
+        .flat_map(|l| l.points.iter().map(|p| p.0));
+    // The axis holds the bands (intervals) as well as the lines.
+    let band_ys = panel
+        .bands
+        .iter()
+        .flatten()
+        .flat_map(|b| b.points.iter().flat_map(|p| [map_y(p.1), map_y(p.2)]));
+    let ys = panel
+        .lines
+        .iter()
+        .flat_map(|l| l.points.iter().map(|p| map_y(p.1)))
+        .chain(band_ys)
+        .filter(|y| y.is_finite());
+    let (x0, x1) = xs.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+        (a.min(x), b.max(x))
+    });
+    let (mut y0, mut y1) = ys.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), y| {
+        (a.min(y), b.max(y))
+    });
+    if !x0.is_finite() {
+        return Err(PlotError(format!("panel '{}' has no points", panel.title)));
+    }
+    if (y1 - y0).abs() < 1e-12 {
+        y0 -= 1.0;
+        y1 += 1.0;
+    }
+    Ok((x0, x1, y0, y1))
+}
+
+/// The legend strip under the chart: a swatch and a label per line.
+fn draw_legend<DB: DrawingBackend>(
+    legend: &DrawingArea<DB, Shift>,
+    panel: &Panel,
+    per_row: usize,
+) -> PlotResult {
+    let err = |e: String| PlotError(format!("plot '{}': {e}", panel.title));
     for (i, line) in panel.lines.iter().enumerate() {
         let (x, y) = (
             60 + 170 * (i % per_row) as i32,
