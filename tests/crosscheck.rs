@@ -242,3 +242,54 @@ fn engines_differ_as_the_report_says(out: &std::path::Path) {
         }
     }
 }
+
+#[test]
+fn mujocos_defaults_are_its_own_not_copies_of_ours() {
+    // Every MuJoCo setting gaitlab names, read from MuJoCo itself (a model
+    // that sets nothing, through the official bindings): gaitlab's
+    // defaults are MuJoCo's, and the profile departs only where its file
+    // says (gravity -10 is MetaGym's; the friction rule is Bullet's).
+    let out = Command::new("python3")
+        .args(["tests/mujoco/replay.py", "--defaults"])
+        .output()
+        .expect("run tests/mujoco/replay.py");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let theirs: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let ours = serde_json::to_value(gaitlab::sim::MujocoSettings::default()).unwrap();
+    for key in [
+        "integrator",
+        "cone",
+        "solver",
+        "iterations",
+        "tolerance",
+        "noslip_iterations",
+        "impratio",
+        "contact_solref",
+        "contact_solimp",
+        "condim",
+        "margin",
+        "limit_solref",
+        "limit_solimp",
+        "armature",
+    ] {
+        assert_eq!(
+            ours[key], theirs[key],
+            "{key}: gaitlab's default against MuJoCo's"
+        );
+    }
+    let profile = gaitlab::robot::SimSetup::profile("mujoco").unwrap();
+    assert_eq!(
+        profile.engine.time_step,
+        theirs["time_step"].as_f64().unwrap()
+    );
+    assert_eq!(theirs["gravity"], serde_json::json!([0.0, 0.0, -9.81]));
+    assert_eq!(
+        profile.engine.gravity,
+        [0.0, 0.0, -10.0],
+        "MetaGym's gravity"
+    );
+}

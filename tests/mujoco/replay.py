@@ -16,6 +16,7 @@ last mj_step.
     python3 tests/mujoco/replay.py --settings S.yaml --mjcf M.xml --targets T.csv --out O.csv
     python3 tests/mujoco/replay.py --settings S.yaml --mjcf M.xml --limp 300 --out O.csv
     python3 tests/mujoco/replay.py --version      # the bindings' and the library's versions
+    python3 tests/mujoco/replay.py --defaults     # MuJoCo's own defaults of the settings gaitlab names
 """
 import argparse
 import json
@@ -141,6 +142,28 @@ class Robot:
         return values
 
 
+def defaults():
+    """MuJoCo's defaults, read from a model that sets nothing: the `<option>`
+    fields, a geom's contact parameters and a limited hinge's limit
+    parameters, with gaitlab's names (`MujocoSettings`)."""
+    m = mujoco.MjModel.from_xml_string(
+        "<mujoco><worldbody><body><joint type='hinge' limited='true' range='0 1'/>"
+        "<geom type='sphere' size='0.1'/></body></worldbody></mujoco>")
+    o = m.opt
+    names = {"integrator": ["euler", "rk4", "implicit"], "cone": ["pyramidal", "elliptic"],
+             "solver": ["pgs", "cg", "newton"]}
+    return {
+        "time_step": o.timestep, "gravity": list(o.gravity),
+        "integrator": names["integrator"][o.integrator], "cone": names["cone"][o.cone],
+        "solver": names["solver"][o.solver], "iterations": o.iterations, "tolerance": o.tolerance,
+        "noslip_iterations": o.noslip_iterations, "impratio": o.impratio,
+        "contact_solref": list(m.geom_solref[0]), "contact_solimp": list(m.geom_solimp[0]),
+        "condim": int(m.geom_condim[0]), "margin": float(m.geom_margin[0]),
+        "limit_solref": list(m.jnt_solref[0]), "limit_solimp": list(m.jnt_solimp[0]),
+        "armature": float(m.dof_armature[0]),
+    }
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--settings")
@@ -149,7 +172,11 @@ def main():
     ap.add_argument("--limp", type=int, help="zero torque for this many control steps")
     ap.add_argument("--out")
     ap.add_argument("--version", action="store_true")
+    ap.add_argument("--defaults", action="store_true")
     a = ap.parse_args()
+    if a.defaults:
+        print(json.dumps(defaults()))
+        return
     if a.version:
         print(json.dumps({"bindings": mujoco.__version__, "library": mujoco.mj_versionString()}))
         return
