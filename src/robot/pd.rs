@@ -27,6 +27,30 @@ impl Default for PdConfig {
 }
 
 impl PdConfig {
+    /// Gains finite and >= 0, a torque limit > 0; errors name the key.
+    pub fn check(&self) -> Result<(), crate::check::ConfigError> {
+        use crate::check::ConfigError;
+        for (name, gains) in [("kp", &self.kp), ("kd", &self.kd)] {
+            if let Some((i, g)) = gains
+                .iter()
+                .enumerate()
+                .find(|(_, g)| !(g.is_finite() && **g >= 0.0))
+            {
+                return Err(ConfigError::new(
+                    format!("motor.{name}[{i}]"),
+                    format!("motor.{name}[{i}] must be finite and >= 0, got {g}"),
+                ));
+            }
+        }
+        if self.torque_limit.is_nan() || self.torque_limit <= 0.0 {
+            return Err(ConfigError::new(
+                "motor.torque_limit",
+                format!("motor.torque_limit must be > 0, got {}", self.torque_limit),
+            ));
+        }
+        Ok(())
+    }
+
     /// Torques for targets `q_target` at joint state (`q`, `qd`).
     pub fn torques(
         &self,

@@ -287,27 +287,7 @@ impl SimSetup {
                 ),
             ));
         }
-        for (name, gains) in [("kp", &self.motor.kp), ("kd", &self.motor.kd)] {
-            if let Some((i, g)) = gains
-                .iter()
-                .enumerate()
-                .find(|(_, g)| !(g.is_finite() && **g >= 0.0))
-            {
-                return Err(ConfigError::new(
-                    format!("motor.{name}[{i}]"),
-                    format!("motor.{name}[{i}] must be finite and >= 0, got {g}"),
-                ));
-            }
-        }
-        if self.motor.torque_limit.is_nan() || self.motor.torque_limit <= 0.0 {
-            return Err(ConfigError::new(
-                "motor.torque_limit",
-                format!(
-                    "motor.torque_limit must be > 0, got {}",
-                    self.motor.torque_limit
-                ),
-            ));
-        }
+        self.motor.check()?;
         Ok(())
     }
 

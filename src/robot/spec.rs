@@ -89,30 +89,14 @@ impl RobotSpec {
         let mut numbers = self
             .default_pose
             .iter()
-            .chain(self.nominal_feet.iter().flatten())
-            .chain(&self.motor.kp)
-            .chain(&self.motor.kd);
+            .chain(self.nominal_feet.iter().flatten());
         if let Some(v) = numbers.find(|v| !v.is_finite()) {
             return Err(ConfigError::new(
                 "default_pose",
-                format!("default_pose, nominal_feet and motor gains must be finite, got {v}"),
+                format!("default_pose and nominal_feet must be finite, got {v}"),
             ));
         }
-        if self.motor.kp.iter().chain(&self.motor.kd).any(|&g| g < 0.0) {
-            return Err(ConfigError::new(
-                "motor.kp",
-                "motor.kp and motor.kd must be >= 0",
-            ));
-        }
-        if self.motor.torque_limit.is_nan() || self.motor.torque_limit <= 0.0 {
-            return Err(ConfigError::new(
-                "motor.torque_limit",
-                format!(
-                    "motor.torque_limit must be > 0, got {}",
-                    self.motor.torque_limit
-                ),
-            ));
-        }
+        self.motor.check()?;
         if !(self.start_height.is_finite() && self.start_height > 0.0) {
             return Err(ConfigError::new(
                 "start_height",
