@@ -446,68 +446,121 @@ pub fn read_yaml(path: &Path, what: &str) -> Result<String, YamlFileError> {
 /// lines are text. Where this reading is unsure it counts a bracket rather
 /// than skipping it, so a file it passes is never deeper than it says.
 pub fn check_yaml_depth(text: &str) -> Result<(), YamlDepthError> {
-    let mut flow = 0usize;
-    let mut indents: Vec<usize> = Vec::new();
-    let mut quote: Option<char> = None;
-    // A block scalar: the indentation of the line that opened it, and that
-    // of its content once its first non-empty line is seen.
-    let mut block: Option<(usize, Option<usize>)> = None;
+    let mut scan = DepthScan::default();
     for (n, line) in text.lines().enumerate() {
+        scan.line(n + 1, line)?;
+    }
+    Ok(())
+}
+
+/// What `check_yaml_depth` carries from one line to the next.
+#[derive(Default)]
+struct DepthScan {
+    /// Open flow brackets.
+    flow: usize,
+    /// The indentation levels open.
+    indents: Vec<usize>,
+    /// The quote of the quoted scalar open, if one is.
+    quote: Option<char>,
+    /// A block scalar: the indentation of the line that opened it, and that
+    /// of its content once its first non-empty line is seen.
+    block: Option<(usize, Option<usize>)>,
+}
+
+impl DepthScan {
+    /// Reads line `n` (from 1).
+    fn line(&mut self, n: usize, line: &str) -> Result<(), YamlDepthError> {
         let indent = line.len() - line.trim_start_matches(' ').len();
-        let blank = line.trim().is_empty();
-        if let Some((opener, content)) = block {
-            if blank {
-                continue;
-            }
-            match content {
-                None if indent > opener => {
-                    block = Some((opener, Some(indent)));
-                    continue;
-                }
-                Some(c) if indent >= c => continue,
-                _ => block = None,
+        if self.inside_block(line, indent) {
+            return Ok(());
+        }
+        self.indentation(n, line, indent)?;
+        let chars: Vec<char> = line.chars().collect();
+        let last_token_start = self.characters(n, &chars)?;
+        // A block scalar opens when a whole value (or line) is `|` or `>`
+        // with its indicators, outside flow collections and quotes.
+        if self.flow == 0 && self.quote.is_none() {
+            let value: String = chars[last_token_start.unwrap_or(0)..].iter().collect();
+            let value = value.split(" #").next().unwrap_or("").trim();
+            if value.starts_with(['|', '>'])
+                && value[1..]
+                    .chars()
+                    .all(|c| c.is_ascii_digit() || c == '+' || c == '-')
+            {
+                self.block = Some((indent, None));
             }
         }
+        Ok(())
+    }
+
+    /// Whether the line is text of the open block scalar (closing it when
+    /// it is not).
+    fn inside_block(&mut self, line: &str, indent: usize) -> bool {
+        let Some((opener, content)) = self.block else {
+            return false;
+        };
+        if line.trim().is_empty() {
+            return true;
+        }
+        match content {
+            None if indent > opener => {
+                self.block = Some((opener, Some(indent)));
+                true
+            }
+            Some(c) if indent >= c => true,
+            _ => {
+                self.block = None;
+                false
+            }
+        }
+    }
+
+    /// The indentation levels open at this line, and the block sequences
+    /// its dashes open (`- - - x` nests them on one line).
+    fn indentation(&mut self, n: usize, line: &str, indent: usize) -> Result<(), YamlDepthError> {
+        let too_deep = || {
+            YamlDepthError(format!(
+                "line {n}: nested more than {MAX_YAML_DEPTH} levels deep"
+            ))
+        };
         let body = line.trim_start_matches([' ', '-']);
-        if flow == 0 && quote.is_none() && !body.is_empty() && !body.starts_with('#') {
-            while indents.last().is_some_and(|&i| i > indent) {
-                indents.pop();
+        if self.flow == 0 && self.quote.is_none() && !body.is_empty() && !body.starts_with('#') {
+            while self.indents.last().is_some_and(|&i| i > indent) {
+                self.indents.pop();
             }
-            if indents.last() != Some(&indent) {
-                indents.push(indent);
+            if self.indents.last() != Some(&indent) {
+                self.indents.push(indent);
             }
-            if indents.len() > MAX_YAML_DEPTH {
-                return Err(YamlDepthError(format!(
-                    "line {}: nested more than {MAX_YAML_DEPTH} levels deep",
-                    n + 1
-                )));
+            if self.indents.len() > MAX_YAML_DEPTH {
+                return Err(too_deep());
             }
         }
-        // `- - - x` nests block sequences on one line.
         let dashes = line
             .trim_start()
             .as_bytes()
             .chunks(2)
             .take_while(|c| c.len() == 2 && c[0] == b'-' && c[1] == b' ')
             .count();
-        if indents.len() + dashes > MAX_YAML_DEPTH {
-            return Err(YamlDepthError(format!(
-                "line {}: nested more than {MAX_YAML_DEPTH} levels deep",
-                n + 1
-            )));
+        if self.indents.len() + dashes > MAX_YAML_DEPTH {
+            return Err(too_deep());
         }
-        let chars: Vec<char> = line.chars().collect();
+        Ok(())
+    }
+
+    /// Quotes, comments and flow brackets along the line; returns where the
+    /// value after its last `: ` or `- ` starts.
+    fn characters(&mut self, n: usize, chars: &[char]) -> Result<Option<usize>, YamlDepthError> {
         let mut prev = ' '; // the character before, outside quotes
         let mut i = 0;
-        let mut last_token_start = None; // where the value after the last `: `/`- ` starts
+        let mut last_token_start = None;
         while i < chars.len() {
             let c = chars[i];
-            match quote {
+            match self.quote {
                 Some('"') => {
                     if c == '\\' {
                         i += 1;
                     } else if c == '"' {
-                        quote = None;
+                        self.quote = None;
                         prev = c;
                     }
                 }
@@ -516,7 +569,7 @@ pub fn check_yaml_depth(text: &str) -> Result<(), YamlDepthError> {
                         if chars.get(i + 1) == Some(&'\'') {
                             i += 1;
                         } else {
-                            quote = None;
+                            self.quote = None;
                             prev = c;
                         }
                     }
@@ -525,45 +578,31 @@ pub fn check_yaml_depth(text: &str) -> Result<(), YamlDepthError> {
                     let at_scalar_start = prev.is_whitespace() || "[{,:-?".contains(prev);
                     match c {
                         '#' if prev.is_whitespace() => break,
-                        '"' | '\'' if at_scalar_start => quote = Some(c),
+                        '"' | '\'' if at_scalar_start => self.quote = Some(c),
                         '[' | '{' => {
-                            flow += 1;
-                            if flow > MAX_YAML_DEPTH {
+                            self.flow += 1;
+                            if self.flow > MAX_YAML_DEPTH {
                                 return Err(YamlDepthError(format!(
-                                    "line {}: brackets nested more than {MAX_YAML_DEPTH} deep",
-                                    n + 1
+                                    "line {n}: brackets nested more than {MAX_YAML_DEPTH} deep"
                                 )));
                             }
                         }
-                        ']' | '}' => flow = flow.saturating_sub(1),
+                        ']' | '}' => self.flow = self.flow.saturating_sub(1),
                         _ => {}
                     }
                     if (c == ':' || c == '-') && chars.get(i + 1).is_none_or(|x| x.is_whitespace())
                     {
                         last_token_start = Some(i + 1);
                     }
-                    if quote.is_none() {
+                    if self.quote.is_none() {
                         prev = c;
                     }
                 }
             }
             i += 1;
         }
-        // A block scalar opens when a whole value (or line) is `|` or `>`
-        // with its indicators, outside flow collections and quotes.
-        if flow == 0 && quote.is_none() {
-            let value: String = chars[last_token_start.unwrap_or(0)..].iter().collect();
-            let value = value.split(" #").next().unwrap_or("").trim();
-            if value.starts_with(['|', '>'])
-                && value[1..]
-                    .chars()
-                    .all(|c| c.is_ascii_digit() || c == '+' || c == '-')
-            {
-                block = Some((indent, None));
-            }
-        }
+        Ok(last_token_start)
     }
-    Ok(())
 }
 
 /// Serde for an f64 that may be infinite or NaN (a `max_grad_norm: .inf`):

@@ -126,7 +126,6 @@ fn draw_panel<DB: DrawingBackend>(
     panel: &Panel,
     raster: bool,
 ) -> PlotResult {
-    let map_y = |y: f64| panel.map_y(y);
     let (x0, x1, y0, y1) = axis_ranges(panel)?;
     let pad = 0.05 * (y1 - y0);
     let err = |e: String| PlotError(format!("plot '{}': {e}", panel.title));
@@ -163,26 +162,57 @@ fn draw_panel<DB: DrawingBackend>(
         .label_style(("sans-serif", 12))
         .draw()
         .map_err(|e| err(e.to_string()))?;
+    draw_bands(&mut chart, panel).map_err(|e| err(e.to_string()))?;
+    // One pixel in data units, for the raster brush.
+    let (plot_w, plot_h) = chart.plotting_area().dim_in_pixel();
+    let px = (x1.max(x0 + 1e-9) - x0) / plot_w.max(1) as f64;
+    let py = (y1 + pad - (y0 - pad)) / plot_h.max(1) as f64;
+    draw_lines(&mut chart, panel, raster, (px, py)).map_err(|e| err(e.to_string()))?;
+    draw_legend(&legend, panel, per_row)
+}
+
+/// The chart a panel draws on.
+type Chart<'a, DB> = ChartContext<
+    'a,
+    DB,
+    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+>;
+
+/// Each line's band (its interval), shaded in the line's colour.
+fn draw_bands<DB: DrawingBackend>(
+    chart: &mut Chart<'_, DB>,
+    panel: &Panel,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
     for (i, band) in panel.bands.iter().enumerate() {
         if let Some(band) = band {
             let mut poly: Vec<(f64, f64)> = band
                 .points
                 .iter()
-                .map(|&(x, lo, _)| (x, map_y(lo)))
+                .map(|&(x, lo, _)| (x, panel.map_y(lo)))
                 .collect();
-            poly.extend(band.points.iter().rev().map(|&(x, _, hi)| (x, map_y(hi))));
-            chart
-                .draw_series(std::iter::once(Polygon::new(
-                    poly,
-                    palette(i).mix(0.2).filled(),
-                )))
-                .map_err(|e| err(e.to_string()))?;
+            poly.extend(
+                band.points
+                    .iter()
+                    .rev()
+                    .map(|&(x, _, hi)| (x, panel.map_y(hi))),
+            );
+            chart.draw_series(std::iter::once(Polygon::new(
+                poly,
+                palette(i).mix(0.2).filled(),
+            )))?;
         }
     }
-    // One pixel in data units, for the raster brush.
-    let (plot_w, plot_h) = chart.plotting_area().dim_in_pixel();
-    let px = (x1.max(x0 + 1e-9) - x0) / plot_w.max(1) as f64;
-    let py = (y1 + pad - (y0 - pad)) / plot_h.max(1) as f64;
+    Ok(())
+}
+
+/// The lines, each with a two-pixel brush: one stroke of width 2, or on a
+/// raster four one-pixel strokes a pixel (`(px, py)` in data units) apart.
+fn draw_lines<DB: DrawingBackend>(
+    chart: &mut Chart<'_, DB>,
+    panel: &Panel,
+    raster: bool,
+    (px, py): (f64, f64),
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
     let brush: &[(f64, f64)] = if raster {
         &[(0.0, 0.0), (1.0, 0.0), (0.0, 1.0), (1.0, 1.0)]
     } else {
@@ -195,17 +225,15 @@ fn draw_panel<DB: DrawingBackend>(
             } else {
                 palette(i).stroke_width(2)
             };
-            chart
-                .draw_series(LineSeries::new(
-                    line.points
-                        .iter()
-                        .map(|&(x, y)| (x + dx * px, map_y(y) - dy * py)),
-                    style,
-                ))
-                .map_err(|e| err(e.to_string()))?;
+            chart.draw_series(LineSeries::new(
+                line.points
+                    .iter()
+                    .map(|&(x, y)| (x + dx * px, panel.map_y(y) - dy * py)),
+                style,
+            ))?;
         }
     }
-    draw_legend(&legend, panel, per_row)
+    Ok(())
 }
 
 impl Panel {

@@ -39,7 +39,6 @@ pub fn bench_scaling(
         ("one job, every core", 1, cores),
         ("one job per core", cores, 1),
     ];
-    let mut baseline = None;
     let mut rates = Vec::new();
     let result = (|| -> anyhow::Result<()> {
         for (name, jobs, threads) in layouts {
@@ -52,27 +51,47 @@ pub fn bench_scaling(
             cfg.total_steps = steps;
             cfg.seeds = (1..=jobs as u64).collect();
             cfg.parallel_jobs = jobs;
-            let started = Instant::now();
-            let options = runner::RunOptions {
-                threads: Some(threads),
-                restart: false,
-            };
-            let records =
-                runner::run_jobs(&cfg, &cfg.jobs(), &options).map_err(anyhow::Error::msg)?;
-            let wall = started.elapsed().as_secs_f64();
-            let total: u64 = records.iter().map(|r| r.learner_steps).sum();
-            let rate = total as f64 / wall;
-            let base_rate = *baseline.get_or_insert(rate);
+            let (wall, rate) = layout_rate(&cfg, threads)?;
             rates.push(rate);
             report.push_str(&format!(
                 "| {name} | {jobs} | {threads} | {wall:.1} | {rate:.0} | {:.2} |\n",
-                rate / base_rate
+                rate / rates[0]
             ));
         }
         Ok(())
     })();
     let _ = std::fs::remove_dir_all(&root);
     result?;
+    report.push_str(&advice(&rates));
+    print!("{report}");
+    if let Some(path) = out {
+        crate::io::write_user_path(path, report.as_bytes())
+            .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+    }
+    Ok(())
+}
+
+/// Runs one layout's jobs on `threads` each; its wall-clock seconds and
+/// learner steps per second of the whole machine.
+fn layout_rate(
+    cfg: &crate::experiment::ExperimentConfig,
+    threads: usize,
+) -> anyhow::Result<(f64, f64)> {
+    use crate::experiment::runner;
+    let started = Instant::now();
+    let options = runner::RunOptions {
+        threads: Some(threads),
+        restart: false,
+    };
+    let records = runner::run_jobs(cfg, &cfg.jobs(), &options).map_err(anyhow::Error::msg)?;
+    let wall = started.elapsed().as_secs_f64();
+    let total: u64 = records.iter().map(|r| r.learner_steps).sum();
+    Ok((wall, total as f64 / wall))
+}
+
+/// What the three layouts' rates (one job on one thread, one job on every
+/// core, one job per core) say to set.
+fn advice(rates: &[f64]) -> String {
     let alone = if rates[1] > rates[0] {
         "so a job alone takes them all (`threads_per_job` unset)"
     } else {
@@ -83,16 +102,10 @@ pub fn bench_scaling(
     } else {
         "so a sweep runs its jobs one at a time on every core (`parallel_jobs: 1`)"
     };
-    report.push_str(&format!(
+    format!(
         "\nA job alone: every core gives {:.2}x one core, {alone}. Many jobs: one job per core gives \
          {:.2}x one job on every core, {many}.\n",
         rates[1] / rates[0],
         rates[2] / rates[1],
-    ));
-    print!("{report}");
-    if let Some(path) = out {
-        crate::io::write_user_path(path, report.as_bytes())
-            .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
-    }
-    Ok(())
+    )
 }

@@ -103,38 +103,26 @@ pub fn bench_train(
         machine()
     );
     let mut versions = None;
+    let steps = TrainSteps {
+        ppo: ppo_steps,
+        sac: sac_steps,
+        warmup,
+    };
     let result = (|| -> anyhow::Result<()> {
         for threads in [1, 2] {
-            let mut ours = Command::new(&exe);
-            ours.args([
-                "bench",
-                "train",
-                "--this-process",
-                "--ppo-steps",
-                &ppo_steps.to_string(),
-                "--sac-steps",
-                &sac_steps.to_string(),
-            ])
-            .env("RAYON_NUM_THREADS", threads.to_string());
-            let ours = json_lines(ours, "gaitlab's training measurement")?;
+            let ours = Command::new(&exe);
+            let ours = json_lines(
+                steps.gaitlab(ours, threads),
+                "gaitlab's training measurement",
+            )?;
             let theirs = match sb3 {
                 Some(script) => {
                     let mut cmd = Command::new(python);
-                    cmd.arg(script)
-                        .arg("--settings")
-                        .arg(&settings)
-                        .args([
-                            "--threads",
-                            &threads.to_string(),
-                            "--ppo-steps",
-                            &ppo_steps.to_string(),
-                            "--sac-steps",
-                            &sac_steps.to_string(),
-                            "--sac-warmup",
-                            &warmup.to_string(),
-                        ])
-                        .env("OMP_NUM_THREADS", threads.to_string());
-                    json_lines(cmd, "the SB3 reference (pip install stable-baselines3 gymnasium pybullet torch)")?
+                    cmd.arg(script).arg("--settings").arg(&settings);
+                    json_lines(
+                        steps.sb3(cmd, threads),
+                        "the SB3 reference (pip install stable-baselines3 gymnasium pybullet torch)",
+                    )?
                 }
                 None => Vec::new(),
             };
@@ -142,23 +130,8 @@ pub fn bench_train(
                 versions = Some(v.to_string());
             }
             for o in &ours {
-                let rate = |j: &serde_json::Value, key: &str| {
-                    j["steps"].as_f64().unwrap_or(f64::NAN) / j[key].as_f64().unwrap_or(f64::NAN)
-                };
                 let t = theirs.iter().find(|t| t["learner"] == o["learner"]);
-                let cell = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.0}"));
-                let ratio =
-                    |a: f64, b: Option<f64>| b.map_or("-".to_string(), |b| format!("{:.2}", a / b));
-                let (w, c) = (rate(o, "wall_s"), rate(o, "cpu_s"));
-                let (tw, tc) = (t.map(|t| rate(t, "wall_s")), t.map(|t| rate(t, "cpu_s")));
-                report.push_str(&format!(
-                    "| {} | {threads} | {w:.0} | {} | {} | {c:.0} | {} | {} |\n",
-                    o["learner"].as_str().unwrap_or("?"),
-                    cell(tw),
-                    ratio(w, tw),
-                    cell(tc),
-                    ratio(c, tc)
-                ));
+                report.push_str(&train_row(o, t, threads));
             }
         }
         Ok(())
@@ -174,4 +147,67 @@ pub fn bench_train(
             .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
     }
     Ok(())
+}
+
+/// The step counts both sides of `bench train` run.
+struct TrainSteps {
+    ppo: u64,
+    sac: u64,
+    warmup: u64,
+}
+
+impl TrainSteps {
+    /// gaitlab's measuring process on `threads`.
+    fn gaitlab(&self, mut cmd: Command, threads: usize) -> Command {
+        cmd.args([
+            "bench",
+            "train",
+            "--this-process",
+            "--ppo-steps",
+            &self.ppo.to_string(),
+            "--sac-steps",
+            &self.sac.to_string(),
+        ])
+        .env("RAYON_NUM_THREADS", threads.to_string());
+        cmd
+    }
+
+    /// The SB3 script's arguments on `threads`.
+    fn sb3(&self, mut cmd: Command, threads: usize) -> Command {
+        cmd.args([
+            "--threads",
+            &threads.to_string(),
+            "--ppo-steps",
+            &self.ppo.to_string(),
+            "--sac-steps",
+            &self.sac.to_string(),
+            "--sac-warmup",
+            &self.warmup.to_string(),
+        ])
+        .env("OMP_NUM_THREADS", threads.to_string());
+        cmd
+    }
+}
+
+/// One learner's row: gaitlab's steps/s of wall clock and per CPU-second
+/// beside SB3's (`theirs`, if measured), with the ratios.
+fn train_row(o: &serde_json::Value, theirs: Option<&serde_json::Value>, threads: usize) -> String {
+    let rate = |j: &serde_json::Value, key: &str| {
+        j["steps"].as_f64().unwrap_or(f64::NAN) / j[key].as_f64().unwrap_or(f64::NAN)
+    };
+    let cell = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.0}"));
+    let ratio = |a: f64, b: Option<f64>| b.map_or("-".to_string(), |b| format!("{:.2}", a / b));
+    let (w, c) = (rate(o, "wall_s"), rate(o, "cpu_s"));
+    let (tw, tc) = (
+        theirs.map(|t| rate(t, "wall_s")),
+        theirs.map(|t| rate(t, "cpu_s")),
+    );
+    format!(
+        "| {} | {threads} | {w:.0} | {} | {} | {c:.0} | {} | {} |\n",
+        o["learner"].as_str().unwrap_or("?"),
+        cell(tw),
+        ratio(w, tw),
+        cell(tc),
+        ratio(c, tc)
+    )
 }

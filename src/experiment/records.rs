@@ -83,6 +83,27 @@ pub struct EsRow {
     pub max_offset: f64,
 }
 
+impl EsRow {
+    /// The row of ES iteration `it` at `learner_steps`, the key points then
+    /// at offsets `theta` from the prior.
+    pub fn of(learner_steps: u64, it: &crate::ftg::es::EsIteration, theta: &[[f64; 2]]) -> Self {
+        Self {
+            learner_steps,
+            iteration: it.iteration,
+            current: it.current,
+            best_sample: it.best_sample,
+            mean_sample: it.mean_sample,
+            adopted: it.adopted,
+            sigma: it.sigma,
+            env_steps: it.env_steps,
+            max_offset: theta
+                .iter()
+                .flat_map(|t| t.iter().map(|v| v.abs()))
+                .fold(0.0, f64::max),
+        }
+    }
+}
+
 impl JobState {
     /// What a compact final policy keeps: the FTG and ES state, without
     /// the evaluation and training rows (they are in eval*.csv, train.csv).

@@ -180,64 +180,112 @@ pub fn run_jobs(
     // finished jobs take their environment from it): a job that another
     // process runs, or that ran with other settings, refuses the run here.
     if !options.restart {
-        for job in jobs {
-            let job_dir = job.dir(&dir);
-            if job_dir.is_dir() {
-                // A job another process runs is waited for below; its
-                // settings are checked all the same.
-                match super::guard::lock(&job_dir) {
-                    // Under the lock: a checkpoint temporary a killed run
-                    // left is freed before anything new is written (on a
-                    // full disk, it is what lets the run resume).
-                    Ok(_lock) => super::trainer::recover_job_dir(&job_dir)?,
-                    Err(ExperimentError::Held { .. }) => {}
-                    Err(e) => return Err(e),
+        check_existing(cfg, jobs, &dir)?;
+    }
+    write_settings(cfg, &dir, threads)?;
+    let multi = MultiProgress::new();
+    let queue = JobQueue::new(jobs, &dir);
+    let results: Mutex<Vec<Option<Result<FinalRecord>>>> =
+        Mutex::new((0..jobs.len()).map(|_| None).collect());
+    std::thread::scope(|scope| {
+        for _ in 0..workers {
+            scope.spawn(|| {
+                while let Some((i, held)) = queue.take() {
+                    let total = cfg.total_steps_for(jobs[i].algorithm);
+                    let b = JobProgress::new(bar(&multi, &jobs[i], total), &jobs[i], total);
+                    let r = run_one(cfg, jobs[i], held, threads, options, &b);
+                    match &r {
+                        Ok(rec) => b.finish(done_message(rec)),
+                        Err(e) => b.abandon(format!("failed: {e}")),
+                    }
+                    results.lock().unwrap_or_else(|p| p.into_inner())[i] = Some(r);
                 }
-                super::guard::compare_config(cfg, *job, &job_dir)?;
+            });
+        }
+    });
+    collect(
+        jobs,
+        results.into_inner().unwrap_or_else(|p| p.into_inner()),
+    )
+}
+
+/// Refuses jobs whose directories ran with other settings (or, held by
+/// another process, are waited for later: their settings are checked all the
+/// same).
+fn check_existing(cfg: &ExperimentConfig, jobs: &[Job], dir: &Path) -> Result<()> {
+    for job in jobs {
+        let job_dir = job.dir(dir);
+        if job_dir.is_dir() {
+            match super::guard::lock(&job_dir) {
+                // Under the lock: a checkpoint temporary a killed run
+                // left is freed before anything new is written (on a
+                // full disk, it is what lets the run resume).
+                Ok(_lock) => super::trainer::recover_job_dir(&job_dir)?,
+                Err(ExperimentError::Held { .. }) => {}
+                Err(e) => return Err(e),
             }
+            super::guard::compare_config(cfg, *job, &job_dir)?;
         }
     }
-    std::fs::create_dir_all(&dir).map_err(|e| ExperimentError::at(&dir, e))?;
-    for own in [dir.clone(), dir.join("tables"), dir.join("figures")] {
+    Ok(())
+}
+
+/// Creates the experiment directory, frees temporaries a killed run left in
+/// it, and writes `experiment.yaml`: the settings, headed by what ran them (a
+/// comment: the file reads back as the same settings).
+fn write_settings(cfg: &ExperimentConfig, dir: &Path, threads: usize) -> Result<()> {
+    std::fs::create_dir_all(dir).map_err(|e| ExperimentError::at(dir, e))?;
+    for own in [dir.to_path_buf(), dir.join("tables"), dir.join("figures")] {
         crate::io::remove_old_temporaries(&own).map_err(|e| ExperimentError::at(&own, e))?;
     }
-    // The settings, headed by what ran them (a comment: the file reads
-    // back as the same settings).
     let resolved = format!(
         "# {}\n{}",
         crate::provenance::Provenance::current(threads).line(),
         serde_yaml_ng::to_string(cfg).map_err(ExperimentError::internal)?
     );
-    crate::io::write_atomic(
-        &dir.join(crate::experiment::job_dir::EXPERIMENT_FILE),
-        resolved.as_bytes(),
-    )
-    .map_err(|e| ExperimentError::at(&dir.join(crate::experiment::job_dir::EXPERIMENT_FILE), e))?;
-    let multi = MultiProgress::new();
-    let next = AtomicUsize::new(0);
-    let results: Mutex<Vec<Option<Result<FinalRecord>>>> =
-        Mutex::new((0..jobs.len()).map(|_| None).collect());
-    // Jobs another process holds (a second `gaitlab experiment` on the same
-    // directory) go last, and are waited for: each is then finished, and
-    // its record joins the tables.
-    let deferred: Mutex<std::collections::VecDeque<usize>> = Mutex::new(Default::default());
-    let take = || -> Option<(usize, bool)> {
+    let file = dir.join(crate::experiment::job_dir::EXPERIMENT_FILE);
+    crate::io::write_atomic(&file, resolved.as_bytes()).map_err(|e| ExperimentError::at(&file, e))
+}
+
+/// The jobs in turn for the workers. Jobs another process holds (a second
+/// `gaitlab experiment` on the same directory) go last, and are waited for:
+/// each is then finished, and its record joins the tables.
+struct JobQueue<'a> {
+    jobs: &'a [Job],
+    dir: &'a Path,
+    next: AtomicUsize,
+    deferred: Mutex<std::collections::VecDeque<usize>>,
+}
+
+impl<'a> JobQueue<'a> {
+    fn new(jobs: &'a [Job], dir: &'a Path) -> Self {
+        Self {
+            jobs,
+            dir,
+            next: AtomicUsize::new(0),
+            deferred: Mutex::new(Default::default()),
+        }
+    }
+
+    /// The next job's index, and whether another process held it; `None`
+    /// when none is left or a stop was requested.
+    fn take(&self) -> Option<(usize, bool)> {
         if stop_requested() {
             return None;
         }
         loop {
-            let i = next.fetch_add(1, Ordering::SeqCst);
-            if i >= jobs.len() {
+            let i = self.next.fetch_add(1, Ordering::SeqCst);
+            if i >= self.jobs.len() {
                 break;
             }
-            let job_dir = jobs[i].dir(&dir);
+            let job_dir = self.jobs[i].dir(self.dir);
             if job_dir.is_dir()
                 && matches!(
                     super::guard::lock(&job_dir),
                     Err(ExperimentError::Held { .. })
                 )
             {
-                deferred
+                self.deferred
                     .lock()
                     .unwrap_or_else(|p| p.into_inner())
                     .push_back(i);
@@ -245,61 +293,63 @@ pub fn run_jobs(
             }
             return Some((i, false));
         }
-        let i = deferred
+        let i = self
+            .deferred
             .lock()
             .unwrap_or_else(|p| p.into_inner())
             .pop_front()?;
         Some((i, true))
-    };
-    std::thread::scope(|scope| {
-        for _ in 0..workers {
-            scope.spawn(|| {
-                while let Some((i, held)) = take() {
-                let total = cfg.total_steps_for(jobs[i].algorithm);
-                let b = JobProgress::new(bar(&multi, &jobs[i], total), &jobs[i], total);
-                // Each job's learner splits its work on a pool of its own.
-                let run = || loop {
-                    if held {
-                        let job_dir = jobs[i].dir(&dir);
-                        let waited = super::guard::lock_waiting(&job_dir, &|holder| {
-                            b.message(&format!("waiting: another process runs it ({holder})"))
-                        });
-                        drop(waited?);
-                    }
-                    match run_job(cfg, jobs[i], threads, options.restart, &b) {
-                        Err(ExperimentError::Held { .. }) if held => continue,
-                        other => return other,
-                    }
-                };
-                let r = rayon::ThreadPoolBuilder::new()
-                    .num_threads(threads)
-                    .build()
-                    .map_err(|e| ExperimentError::Invalid(format!("thread pool: {e}")))
-                    .and_then(|pool| pool.install(run));
-                match &r {
-                    Ok(rec) => {
-                        let h = &rec.held_out;
-                        let trot = h
-                            .trot_success_rate
-                            .map_or(String::new(), |t| format!(", trot success {t:.2}"));
-                        b.finish(format!(
-                            "done: held-out success {:.2}{trot} of {} starts, {:.2} m/s, return {:.1}",
-                            h.success_rate, h.episodes, h.mean_speed, h.mean_return
-                        ))
-                    }
-                    Err(e) => b.abandon(format!("failed: {e}")),
-                }
-                results.lock().unwrap_or_else(|p| p.into_inner())[i] = Some(r);
-                }
+    }
+}
+
+/// One job on a thread pool of its own (its learner splits its work on it);
+/// a job another process held is waited for first.
+fn run_one(
+    cfg: &ExperimentConfig,
+    job: Job,
+    held: bool,
+    threads: usize,
+    options: &RunOptions,
+    b: &JobProgress,
+) -> Result<FinalRecord> {
+    let dir = cfg.experiment_dir();
+    let run = || loop {
+        if held {
+            let job_dir = job.dir(&dir);
+            let waited = super::guard::lock_waiting(&job_dir, &|holder| {
+                b.message(&format!("waiting: another process runs it ({holder})"))
             });
+            drop(waited?);
         }
-    });
+        match run_job(cfg, job, threads, options.restart, b) {
+            Err(ExperimentError::Held { .. }) if held => continue,
+            other => return other,
+        }
+    };
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| ExperimentError::Invalid(format!("thread pool: {e}")))
+        .and_then(|pool| pool.install(run))
+}
+
+/// A finished job's last line: its held-out figures.
+fn done_message(rec: &FinalRecord) -> String {
+    let h = &rec.held_out;
+    let trot = h
+        .trot_success_rate
+        .map_or(String::new(), |t| format!(", trot success {t:.2}"));
+    format!(
+        "done: held-out success {:.2}{trot} of {} starts, {:.2} m/s, return {:.1}",
+        h.success_rate, h.episodes, h.mean_speed, h.mean_return
+    )
+}
+
+/// The records in job order, or every job's error.
+fn collect(jobs: &[Job], results: Vec<Option<Result<FinalRecord>>>) -> Result<Vec<FinalRecord>> {
     let mut out = Vec::new();
     let mut errors = Vec::new();
-    for (job, r) in jobs
-        .iter()
-        .zip(results.into_inner().unwrap_or_else(|p| p.into_inner()))
-    {
+    for (job, r) in jobs.iter().zip(results) {
         match r {
             Some(Ok(rec)) => out.push(rec),
             Some(Err(e)) => errors.push(format!("{}: {e}", job.id())),

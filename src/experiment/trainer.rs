@@ -370,33 +370,11 @@ impl<'a> JobRun<'a> {
             // any count).
             es.config.threads = self.threads;
             for _ in 0..cfg.es_schedule.iterations {
-                // Its own stream of starts: never the held-out ones (the
-                // first as with a single start, the others on indices no
-                // iteration reaches).
-                let starts: Vec<_> = (0..es.config.starts.max(1) as u64)
-                    .map(|j| {
-                        let index = es.iteration as u64 + (j << 40);
-                        es_start(&cfg.evaluation.start, job.seed, index)
-                    })
-                    .collect();
+                let starts = es_starts(cfg, job, es);
                 let (ftg, it, episode) =
                     es.iterate(base, &cfg.env, &self.robot, &policy, &starts)?;
                 state.es_steps += it.env_steps as u64;
-                state.es_rows.push(EsRow {
-                    learner_steps: steps,
-                    iteration: it.iteration,
-                    current: it.current,
-                    best_sample: it.best_sample,
-                    mean_sample: it.mean_sample,
-                    adopted: it.adopted,
-                    sigma: it.sigma,
-                    env_steps: it.env_steps,
-                    max_offset: es
-                        .theta
-                        .iter()
-                        .flat_map(|t| t.iter().map(|v| v.abs()))
-                        .fold(0.0, f64::max),
-                });
+                state.es_rows.push(EsRow::of(steps, &it, &es.theta));
                 // The placebo (`es_schedule.apply: false`) keeps the prior.
                 if cfg.es_schedule.apply {
                     state.ftg = Some(ftg);
@@ -751,4 +729,16 @@ pub(crate) fn recover_job_dir(dir: &Path) -> Result<()> {
 
 pub fn checkpoint_dir(job_dir: &Path) -> PathBuf {
     job_dir.join(crate::experiment::job_dir::CHECKPOINT)
+}
+
+/// The starts of the ES's next iteration: its own stream, never the
+/// held-out ones (the first as with a single start, the others on indices
+/// no iteration reaches).
+fn es_starts(cfg: &ExperimentConfig, job: Job, es: &Es) -> Vec<crate::env::Start> {
+    (0..es.config.starts.max(1) as u64)
+        .map(|j| {
+            let index = es.iteration as u64 + (j << 40);
+            es_start(&cfg.evaluation.start, job.seed, index)
+        })
+        .collect()
 }

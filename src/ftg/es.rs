@@ -325,16 +325,7 @@ impl Es {
         if starts.is_empty() {
             return Err(FtgError::Es("the ES needs at least one start".into()));
         }
-        let k = self.theta.len();
-        let n = self.config.population.max(1);
-        let eps: Vec<Vec<[f64; 2]>> = (0..n)
-            .map(|_| {
-                let z = rand_distr_normal(&mut self.rng, 2 * k);
-                (0..k)
-                    .map(|i| [z[2 * i] * self.sigma, z[2 * i + 1] * self.sigma])
-                    .collect()
-            })
-            .collect();
+        let eps = self.perturbations();
         let mut candidates = vec![Self::generator(base, &self.theta)?];
         for e in &eps {
             let theta: Vec<[f64; 2]> = self
@@ -362,49 +353,7 @@ impl Es {
                     (0, f64::NEG_INFINITY),
                     |a, (i, v)| if v > a.1 { (i, v) } else { a },
                 );
-        let mut adopted = false;
-        let mut winner = Some(0);
-        match self.config.method {
-            EsMethod::Best => {
-                if best > current + self.config.margin * current.abs() {
-                    for (t, d) in self.theta.iter_mut().zip(&eps[best_i]) {
-                        t[0] += d[0];
-                        t[1] += d[1];
-                    }
-                    adopted = true;
-                    winner = Some(best_i + 1);
-                }
-            }
-            EsMethod::Random => {
-                for (t, d) in self.theta.iter_mut().zip(&eps[0]) {
-                    t[0] += d[0];
-                    t[1] += d[1];
-                }
-                adopted = true;
-                winner = Some(1);
-            }
-            EsMethod::Pibb => {
-                winner = None;
-                let (lo, hi) = samples
-                    .iter()
-                    .fold((f64::INFINITY, f64::NEG_INFINITY), |a, &v| {
-                        (a.0.min(v), a.1.max(v))
-                    });
-                let span = (hi - lo).max(1e-12);
-                let w: Vec<f64> = samples
-                    .iter()
-                    .map(|&f| (self.config.pibb_h * (f - lo) / span).exp())
-                    .collect();
-                let total: f64 = w.iter().sum();
-                for (wk, e) in w.iter().zip(&eps) {
-                    for (t, d) in self.theta.iter_mut().zip(e) {
-                        t[0] += wk / total * d[0];
-                        t[1] += wk / total * d[1];
-                    }
-                }
-                adopted = true;
-            }
-        }
+        let (adopted, winner) = self.update(&eps, &samples, (best_i, best), current);
         self.sigma = (self.sigma * self.config.sigma_decay).max(self.config.sigma_min);
         self.iteration += 1;
         let report = EsIteration {
@@ -418,5 +367,71 @@ impl Es {
         };
         let episode = winner.map(|w| std::mem::take(&mut episodes[w]));
         Ok((Self::generator(base, &self.theta)?, report, episode))
+    }
+
+    /// The population's offsets from the current key points, `sigma` times
+    /// standard normal draws of this ES's stream.
+    fn perturbations(&mut self) -> Vec<Vec<[f64; 2]>> {
+        let k = self.theta.len();
+        let n = self.config.population.max(1);
+        (0..n)
+            .map(|_| {
+                let z = rand_distr_normal(&mut self.rng, 2 * k);
+                (0..k)
+                    .map(|i| [z[2 * i] * self.sigma, z[2 * i + 1] * self.sigma])
+                    .collect()
+            })
+            .collect()
+    }
+
+    /// The method's step on `theta` from the samples' returns (`best`: the
+    /// best sample's index and return); returns whether the key points
+    /// moved, and the candidate whose episode scored the new trajectory
+    /// (0: the current one; `None` for PI^BB, whose new trajectory no
+    /// candidate rolled).
+    fn update(
+        &mut self,
+        eps: &[Vec<[f64; 2]>],
+        samples: &[f64],
+        (best_i, best): (usize, f64),
+        current: f64,
+    ) -> (bool, Option<usize>) {
+        let mut step = |e: &[[f64; 2]], w: f64| {
+            for (t, d) in self.theta.iter_mut().zip(e) {
+                t[0] += w * d[0];
+                t[1] += w * d[1];
+            }
+        };
+        match self.config.method {
+            EsMethod::Best => {
+                if best > current + self.config.margin * current.abs() {
+                    step(&eps[best_i], 1.0);
+                    (true, Some(best_i + 1))
+                } else {
+                    (false, Some(0))
+                }
+            }
+            EsMethod::Random => {
+                step(&eps[0], 1.0);
+                (true, Some(1))
+            }
+            EsMethod::Pibb => {
+                let (lo, hi) = samples
+                    .iter()
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |a, &v| {
+                        (a.0.min(v), a.1.max(v))
+                    });
+                let span = (hi - lo).max(1e-12);
+                let w: Vec<f64> = samples
+                    .iter()
+                    .map(|&f| (self.config.pibb_h * (f - lo) / span).exp())
+                    .collect();
+                let total: f64 = w.iter().sum();
+                for (wk, e) in w.iter().zip(eps) {
+                    step(e, wk / total);
+                }
+                (true, None)
+            }
+        }
     }
 }

@@ -213,34 +213,12 @@ fn best_per_arm(jobs: &[JobResults]) -> Vec<&JobResults> {
 /// each arm first where `DIR/figures/fig5_ALG/` holds no render of that
 /// very job and policy (`render.json`).
 pub fn write(dir: &Path, out: Option<&Path>) -> Result<PathBuf> {
-    let text = crate::io::read_yaml(
-        &dir.join(crate::experiment::job_dir::EXPERIMENT_FILE),
-        "experiment file",
-    )?;
-    let cfg: ExperimentConfig = serde_yaml_ng::from_str(&text).map_err(|e| {
-        let path = dir.join(crate::experiment::job_dir::EXPERIMENT_FILE);
-        ExperimentError::file("experiment file", &path, e)
-    })?;
+    let path = dir.join(crate::experiment::job_dir::EXPERIMENT_FILE);
+    let text = crate::io::read_yaml(&path, "experiment file")?;
+    let cfg: ExperimentConfig = serde_yaml_ng::from_str(&text)
+        .map_err(|e| ExperimentError::file("experiment file", &path, e))?;
     let jobs = tables::load(dir)?;
-    let mut body = String::new();
-    let _ = writeln!(
-        body,
-        "<h1>{}</h1>\n<p>{} finished jobs: {}. Written by <code>gaitlab report {}</code>; the \
-         numbers are those of the files beside this page.</p>",
-        escape(&cfg.name),
-        jobs.len(),
-        escape(
-            &cfg.algorithms
-                .iter()
-                .map(|a| {
-                    let n = jobs.iter().filter(|j| j.algorithm == a.name()).count();
-                    format!("{} ({n} seeds)", a.name())
-                })
-                .collect::<Vec<_>>()
-                .join(", ")
-        ),
-        escape(&dir.display().to_string())
-    );
+    let mut body = heading(dir, &cfg, &jobs);
     // Each file's own heading (`# ...`) titles its section.
     for file in TABLES {
         let path = dir.join(file);
@@ -257,81 +235,128 @@ pub fn write(dir: &Path, out: Option<&Path>) -> Result<PathBuf> {
     }
     body.push_str("</section>\n<section><h2>The gait (Fig. 5)</h2>\n");
     for job in best_per_arm(&jobs) {
-        let render = dir.join("figures").join(format!("fig5_{}", job.algorithm));
-        let snapshots = render.join("snapshots.png");
-        let job_dir = dir.join(&job.algorithm).join(format!("seed{}", job.seed));
-        let policy = job_dir.join(crate::experiment::job_dir::POLICY);
-        let current = policy.is_dir()
-            && snapshots.is_file()
-            && super::render::RenderStamp::of_render(&render)
-                == Some(super::render::RenderStamp::of_job(&job_dir, &policy)?);
-        if !current {
-            if !policy.is_dir() {
-                // Results stored before final policies were kept.
-                let _ = writeln!(
-                    body,
-                    "<p>{} seed {}: no final policy stored, nothing to render.</p>",
-                    escape(&job.algorithm),
-                    job.seed
-                );
-                continue;
-            }
-            super::render::render(&job_dir, Some(&render))?;
-        }
-        let h = &job.record.held_out;
-        let caption = format!(
-            "{} seed {}: {:.0} % of {} held-out starts succeed, {:.2} m/s; side, rear and top at mid-episode",
-            job.algorithm,
-            job.seed,
-            100.0 * h.success_rate,
-            h.episodes,
-            h.mean_speed
-        );
-        figure(&mut body, &snapshots, &caption, "")?;
-        let gif = render.join("walk.gif");
-        if gif.is_file() {
-            let caption = format!(
-                "{} seed {} walking (nominal start)",
-                job.algorithm, job.seed
-            );
-            figure(&mut body, &gif, &caption, " class=\"gif\"")?;
-        }
-        // Its footfalls (drawn here when `gaitlab tables` has not).
-        let footfalls = dir
-            .join("figures/footfalls")
-            .join(format!("{}_seed{}.png", job.algorithm, job.seed));
-        if !footfalls.is_file() {
-            crate::results::footfalls::job_diagram(
-                &job_dir,
-                &job.algorithm,
-                job.seed,
-                &dir.join("figures"),
-            )?;
-        }
-        if footfalls.is_file() {
-            let caption = format!(
-                "{} seed {}: footfalls of held-out start 0 (stance bars, 2 s)",
-                job.algorithm, job.seed
-            );
-            figure(&mut body, &footfalls, &caption, "")?;
-        }
+        gait(&mut body, dir, job)?;
     }
     body.push_str("</section>\n");
-    // What made the results (the experiment file's header, if it has one)
-    // and this page.
-    let made_by = text
+    body.push_str(&footer(&text));
+    let page = page(&cfg.name, &body);
+    let written = match out {
+        Some(out) => crate::io::write_user_path(out, page.as_bytes()).map(|_| out.to_path_buf()),
+        None => {
+            let own = dir.join("index.html");
+            crate::io::write_atomic(&own, page.as_bytes()).map(|_| own)
+        }
+    };
+    written.map_err(|e| ExperimentError::at(out.unwrap_or(&dir.join("index.html")), e))
+}
+
+/// The page's title and its first paragraph: the finished jobs per arm and
+/// the command that wrote it.
+fn heading(dir: &Path, cfg: &ExperimentConfig, jobs: &[JobResults]) -> String {
+    let arms = cfg
+        .algorithms
+        .iter()
+        .map(|a| {
+            let n = jobs.iter().filter(|j| j.algorithm == a.name()).count();
+            format!("{} ({n} seeds)", a.name())
+        })
+        .collect::<Vec<_>>()
+        .join(", ");
+    format!(
+        "<h1>{}</h1>\n<p>{} finished jobs: {}. Written by <code>gaitlab report {}</code>; the \
+         numbers are those of the files beside this page.</p>\n",
+        escape(&cfg.name),
+        jobs.len(),
+        escape(&arms),
+        escape(&dir.display().to_string())
+    )
+}
+
+/// One arm's gait: the snapshots of its best seed (rendered first when no
+/// current render is there), its walk and its footfalls.
+fn gait(body: &mut String, dir: &Path, job: &JobResults) -> Result<()> {
+    let render = dir.join("figures").join(format!("fig5_{}", job.algorithm));
+    let snapshots = render.join("snapshots.png");
+    let job_dir = dir.join(&job.algorithm).join(format!("seed{}", job.seed));
+    let policy = job_dir.join(crate::experiment::job_dir::POLICY);
+    let current = policy.is_dir()
+        && snapshots.is_file()
+        && super::render::RenderStamp::of_render(&render)
+            == Some(super::render::RenderStamp::of_job(&job_dir, &policy)?);
+    if !current {
+        if !policy.is_dir() {
+            // Results stored before final policies were kept.
+            let _ = writeln!(
+                body,
+                "<p>{} seed {}: no final policy stored, nothing to render.</p>",
+                escape(&job.algorithm),
+                job.seed
+            );
+            return Ok(());
+        }
+        super::render::render(&job_dir, Some(&render))?;
+    }
+    let h = &job.record.held_out;
+    let caption = format!(
+        "{} seed {}: {:.0} % of {} held-out starts succeed, {:.2} m/s; side, rear and top at mid-episode",
+        job.algorithm,
+        job.seed,
+        100.0 * h.success_rate,
+        h.episodes,
+        h.mean_speed
+    );
+    figure(body, &snapshots, &caption, "")?;
+    let gif = render.join("walk.gif");
+    if gif.is_file() {
+        let caption = format!(
+            "{} seed {} walking (nominal start)",
+            job.algorithm, job.seed
+        );
+        figure(body, &gif, &caption, " class=\"gif\"")?;
+    }
+    // Its footfalls (drawn here when `gaitlab tables` has not).
+    let footfalls = dir
+        .join("figures/footfalls")
+        .join(format!("{}_seed{}.png", job.algorithm, job.seed));
+    if !footfalls.is_file() {
+        crate::results::footfalls::job_diagram(
+            &job_dir,
+            &job.algorithm,
+            job.seed,
+            &dir.join("figures"),
+        )?;
+    }
+    if footfalls.is_file() {
+        let caption = format!(
+            "{} seed {}: footfalls of held-out start 0 (stance bars, 2 s)",
+            job.algorithm, job.seed
+        );
+        figure(body, &footfalls, &caption, "")?;
+    }
+    Ok(())
+}
+
+/// What made the results (the experiment file's header, if it has one) and
+/// this page.
+fn footer(experiment_file: &str) -> String {
+    let made_by = experiment_file
         .lines()
         .next()
         .and_then(|l| l.strip_prefix("# gaitlab "))
         .map_or("not recorded (runs before 2026-12-18)".to_string(), |l| {
             format!("gaitlab {l}")
         });
-    body.push_str(&format!(
+    format!(
         "<footer><p class=\"provenance\">Results last run by {}. Page written by gaitlab {}.</p></footer>\n",
         escape(&made_by),
         escape(crate::provenance::VERSION)
-    ));
-    let page = format!(
+    )
+}
+
+/// The whole page around `body`: its style, and the script that counts the
+/// images that decoded.
+fn page(title: &str, body: &str) -> String {
+    format!(
         "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n<title>{title} - gaitlab</title>\n\
          <style>\nbody{{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;color:#222}}\n\
          table{{border-collapse:collapse;margin:1em 0;font-size:13px}}\
@@ -345,16 +370,8 @@ pub fn write(dir: &Path, out: Option<&Path>) -> Result<PathBuf> {
            var ok = imgs.filter(function (i) {{ return i.complete && i.naturalWidth > 0; }}).length;\n\
            document.body.setAttribute('data-images', ok + '/' + imgs.length);\n\
          }});\n</script>\n</body></html>\n",
-        title = escape(&cfg.name)
-    );
-    let written = match out {
-        Some(out) => crate::io::write_user_path(out, page.as_bytes()).map(|_| out.to_path_buf()),
-        None => {
-            let own = dir.join("index.html");
-            crate::io::write_atomic(&own, page.as_bytes()).map(|_| own)
-        }
-    };
-    written.map_err(|e| ExperimentError::at(out.unwrap_or(&dir.join("index.html")), e))
+        title = escape(title)
+    )
 }
 
 #[cfg(test)]

@@ -104,84 +104,13 @@ impl Ppo {
             self.obs_dim,
             self.action_dim,
         );
-        let mut stats = IterationStats::default();
-        // Learning-rate annealing (CleanRL): linear in the iteration, from 1
-        // down to 1/iterations on the last one. The runner stops at the
-        // first iteration that reaches total_steps, so there are
-        // ceil(total / batch) iterations; counting floor() of them ran the
-        // last one at learning rate 0.
-        let total_iters = self.config.total_steps.div_ceil((n * t) as u64).max(1);
-        let frac = 1.0 - (self.progress.iteration as f64 / total_iters as f64).min(1.0);
-        self.opt.lr = if self.config.anneal_lr {
-            frac * self.config.learning_rate
-        } else {
-            self.config.learning_rate
+        let mut stats = IterationStats {
+            learning_rate: self.anneal_learning_rate(),
+            ..IterationStats::default()
         };
-        stats.learning_rate = self.opt.lr;
-
-        // ---- rollout ----
         let mut buffer = RolloutBuffer::new(t, n, od, ad);
-        let log_std = self.log_std().to_vec();
         for _ in 0..t {
-            if self.config.normalize_obs {
-                self.progress.obs_stats.update(&self.obs);
-            }
-            let obs_norm = self.normalized(&self.obs);
-            let mean = self.means(&obs_norm);
-            let noise = rand_distr_normal(&mut self.progress.rng, n * ad);
-            let action: Vec<f32> = (0..n * ad)
-                .map(|k| mean[k] + (log_std[k % ad] as f64).exp() as f32 * noise[k] as f32)
-                .collect();
-            let logp: Vec<f32> = (0..n)
-                .map(|i| {
-                    (0..ad)
-                        .map(|j| {
-                            let z = noise[i * ad + j];
-                            -0.5 * z * z - log_std[j] as f64 - 0.5 * std::f64::consts::TAU.ln()
-                        })
-                        .sum::<f64>() as f32
-                })
-                .collect();
-            let values = self.values(&obs_norm);
-            let tr = env.step(&action)?;
-            self.progress.global_step += n as u64;
-            let mut rewards = tr.rewards.clone();
-            if self.config.normalize_rewards {
-                for (i, r) in rewards.iter_mut().enumerate() {
-                    self.progress.discounted_returns[i] =
-                        self.progress.discounted_returns[i] * self.config.gamma + *r as f64;
-                }
-                let returns: Vec<f32> = self.progress.discounted_returns.iter().map(|&x| x as f32).collect();
-                self.progress.return_stats.update(&returns);
-                let scale = (self.progress.return_stats.var[0] + 1e-8).sqrt();
-                for r in rewards.iter_mut() {
-                    *r = ((*r as f64) / scale).clamp(-10.0, 10.0) as f32;
-                }
-            }
-            let mut truncation_values = vec![0f32; n];
-            for (i, value) in truncation_values.iter_mut().enumerate() {
-                if tr.terminated[i] || tr.truncated[i] {
-                    self.progress.discounted_returns[i] = 0.0;
-                }
-                if tr.truncated[i] && !tr.terminated[i] {
-                    let final_obs = tr.final_obs[i].as_ref().ok_or_else(|| {
-                        RlError::Env("truncated episode without a final observation".into())
-                    })?;
-                    *value = self.values(&self.normalized(final_obs))[0];
-                }
-            }
-            buffer.push(Step {
-                obs: &obs_norm,
-                actions: &action,
-                logp: &logp,
-                values: &values,
-                rewards: &rewards,
-                terminated: &tr.terminated,
-                truncated: &tr.truncated,
-                truncation_values: &truncation_values,
-            });
-            stats.episodes.extend(tr.episodes.iter().copied());
-            self.obs = tr.obs;
+            self.rollout_step(env, &mut buffer, &mut stats)?;
         }
         let last_values = self.values(&self.normalized(&self.obs));
         let mut rollout = buffer.finish(&last_values, self.config.gamma, self.config.gae_lambda);
@@ -195,5 +124,107 @@ impl Ppo {
         self.progress.iteration += 1;
         stats.global_step = self.progress.global_step;
         Ok(stats)
+    }
+
+    /// Learning-rate annealing (CleanRL): linear in the iteration, from 1
+    /// down to 1/iterations on the last one. The runner stops at the first
+    /// iteration that reaches total_steps, so there are ceil(total / batch)
+    /// iterations; counting floor() of them ran the last one at learning
+    /// rate 0. Sets the optimiser's rate and returns it.
+    fn anneal_learning_rate(&mut self) -> f64 {
+        let batch = (self.num_envs * self.config.num_steps) as u64;
+        let total_iters = self.config.total_steps.div_ceil(batch).max(1);
+        let frac = 1.0 - (self.progress.iteration as f64 / total_iters as f64).min(1.0);
+        self.opt.lr = if self.config.anneal_lr {
+            frac * self.config.learning_rate
+        } else {
+            self.config.learning_rate
+        };
+        self.opt.lr
+    }
+
+    /// One step of every environment with the current policy, pushed to
+    /// `buffer`; the episodes it ends go to `stats`.
+    fn rollout_step(
+        &mut self,
+        env: &mut dyn VecEnvironment,
+        buffer: &mut RolloutBuffer,
+        stats: &mut IterationStats,
+    ) -> R<()> {
+        let (n, ad) = (self.num_envs, self.action_dim);
+        if self.config.normalize_obs {
+            self.progress.obs_stats.update(&self.obs);
+        }
+        let log_std = self.log_std().to_vec();
+        let obs_norm = self.normalized(&self.obs);
+        let mean = self.means(&obs_norm);
+        let noise = rand_distr_normal(&mut self.progress.rng, n * ad);
+        let action: Vec<f32> = (0..n * ad)
+            .map(|k| mean[k] + (log_std[k % ad] as f64).exp() as f32 * noise[k] as f32)
+            .collect();
+        let logp: Vec<f32> = (0..n)
+            .map(|i| {
+                (0..ad)
+                    .map(|j| {
+                        let z = noise[i * ad + j];
+                        -0.5 * z * z - log_std[j] as f64 - 0.5 * std::f64::consts::TAU.ln()
+                    })
+                    .sum::<f64>() as f32
+            })
+            .collect();
+        let values = self.values(&obs_norm);
+        let tr = env.step(&action)?;
+        self.progress.global_step += n as u64;
+        let rewards = self.scaled_rewards(&tr.rewards);
+        let mut truncation_values = vec![0f32; n];
+        for (i, value) in truncation_values.iter_mut().enumerate() {
+            if tr.terminated[i] || tr.truncated[i] {
+                self.progress.discounted_returns[i] = 0.0;
+            }
+            if tr.truncated[i] && !tr.terminated[i] {
+                let final_obs = tr.final_obs[i].as_ref().ok_or_else(|| {
+                    RlError::Env("truncated episode without a final observation".into())
+                })?;
+                *value = self.values(&self.normalized(final_obs))[0];
+            }
+        }
+        buffer.push(Step {
+            obs: &obs_norm,
+            actions: &action,
+            logp: &logp,
+            values: &values,
+            rewards: &rewards,
+            terminated: &tr.terminated,
+            truncated: &tr.truncated,
+            truncation_values: &truncation_values,
+        });
+        stats.episodes.extend(tr.episodes.iter().copied());
+        self.obs = tr.obs;
+        Ok(())
+    }
+
+    /// The rewards as the update sees them: with `normalize_rewards`,
+    /// divided by the running std of the discounted return (updated here)
+    /// and clipped to +-10.
+    fn scaled_rewards(&mut self, raw: &[f32]) -> Vec<f32> {
+        let mut rewards = raw.to_vec();
+        if self.config.normalize_rewards {
+            for (i, r) in rewards.iter_mut().enumerate() {
+                self.progress.discounted_returns[i] =
+                    self.progress.discounted_returns[i] * self.config.gamma + *r as f64;
+            }
+            let returns: Vec<f32> = self
+                .progress
+                .discounted_returns
+                .iter()
+                .map(|&x| x as f32)
+                .collect();
+            self.progress.return_stats.update(&returns);
+            let scale = (self.progress.return_stats.var[0] + 1e-8).sqrt();
+            for r in rewards.iter_mut() {
+                *r = ((*r as f64) / scale).clamp(-10.0, 10.0) as f32;
+            }
+        }
+        rewards
     }
 }
