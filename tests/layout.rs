@@ -138,3 +138,193 @@ fn no_module_imports_one_that_imports_it_back_within_a_folder() {
     // its siblings.
     assert!(edges["experiment/trainer"].contains_key("experiment/records"));
 }
+
+/// Each `fn` with a body in `code` (comments, strings and characters
+/// skipped): its name, first line (from 1) and length in lines, header to
+/// closing brace.
+fn functions(code: &str) -> Vec<(String, usize, usize)> {
+    // The code with every comment, string and character literal blanked
+    // (newlines kept), so that braces and `fn` are code's own.
+    let src: Vec<char> = code.chars().collect();
+    let mut bare = String::with_capacity(code.len());
+    let mut i = 0;
+    while i < src.len() {
+        let c = src[i];
+        let next = src.get(i + 1).copied();
+        if c == '/' && next == Some('/') {
+            while i < src.len() && src[i] != '\n' {
+                i += 1;
+            }
+        } else if c == '/' && next == Some('*') {
+            while i + 1 < src.len() && !(src[i] == '*' && src[i + 1] == '/') {
+                bare.push(if src[i] == '\n' { '\n' } else { ' ' });
+                i += 1;
+            }
+            i += 2;
+        } else if c == 'r' && (next == Some('"') || next == Some('#')) && {
+            let hashes = src[i + 1..].iter().take_while(|&&h| h == '#').count();
+            src.get(i + 1 + hashes) == Some(&'"')
+        } {
+            let hashes = src[i + 1..].iter().take_while(|&&h| h == '#').count();
+            i += 2 + hashes;
+            let close: Vec<char> = std::iter::once('"')
+                .chain(std::iter::repeat_n('#', hashes))
+                .collect();
+            while i < src.len() && src[i..].iter().take(close.len()).ne(close.iter()) {
+                bare.push(if src[i] == '\n' { '\n' } else { ' ' });
+                i += 1;
+            }
+            i += close.len();
+        } else if c == '"' {
+            i += 1;
+            while i < src.len() && src[i] != '"' {
+                if src[i] == '\\' {
+                    i += 1;
+                }
+                if src.get(i) == Some(&'\n') {
+                    bare.push('\n');
+                }
+                i += 1;
+            }
+            i += 1;
+        } else if c == '\'' && (src.get(i + 2) == Some(&'\'') || next == Some('\\')) {
+            // A character literal ('x', '\n', '\u{..}'); a lifetime stays.
+            i += 1;
+            while i < src.len() && src[i] != '\'' {
+                if src[i] == '\\' {
+                    i += 1;
+                }
+                i += 1;
+            }
+            i += 1;
+        } else {
+            bare.push(c);
+            i += 1;
+        }
+    }
+    let lines: Vec<&str> = bare.lines().collect();
+    let mut out = Vec::new();
+    for (n, line) in lines.iter().enumerate() {
+        let words: Vec<&str> = line.split_whitespace().collect();
+        let Some(at) = words.iter().position(|w| *w == "fn") else {
+            continue;
+        };
+        let Some(name) = words.get(at + 1).map(|w| {
+            w.split(|c: char| !(c.is_alphanumeric() || c == '_'))
+                .next()
+                .unwrap_or("")
+        }) else {
+            continue;
+        };
+        if name.is_empty() {
+            continue;
+        }
+        // The body: from the first `{` to its match, unless a `;` ends the
+        // declaration first (a trait method without a body).
+        let (mut depth, mut opened) = (0usize, false);
+        'scan: for (k, l) in lines.iter().enumerate().skip(n) {
+            let from = if k == n {
+                line.find("fn").unwrap_or(0)
+            } else {
+                0
+            };
+            for ch in l[from..].chars() {
+                match ch {
+                    ';' if !opened => break 'scan,
+                    '{' => {
+                        depth += 1;
+                        opened = true;
+                    }
+                    '}' => {
+                        depth = depth.saturating_sub(1);
+                        if opened && depth == 0 {
+                            out.push((name.to_string(), n + 1, k - n + 1));
+                            break 'scan;
+                        }
+                    }
+                    _ => {}
+                }
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn the_function_scan_measures_bodies_and_skips_braces_in_text() {
+    let code = "fn a() {\n    let s = \"}{ fn x() {\";\n    let c = '}';\n    // }\n}\n\
+                trait T { fn b(&self); }\n\
+                pub(crate) fn c<'a>(x: &'a str) -> &'a str {\n    let r = r#\"{\"#;\n    x\n}\n";
+    let found = functions(code);
+    assert_eq!(
+        found,
+        vec![("a".to_string(), 1, 5), ("c".to_string(), 7, 4)],
+        "{found:?}"
+    );
+}
+
+#[test]
+fn no_library_function_runs_over_80_lines() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let mut files = vec![root.clone()];
+    let mut long = Vec::new();
+    let mut seen = 0;
+    while let Some(p) = files.pop() {
+        if p.is_dir() {
+            files.extend(std::fs::read_dir(&p).unwrap().map(|e| e.unwrap().path()));
+            continue;
+        }
+        if p.extension().is_none_or(|x| x != "rs") {
+            continue;
+        }
+        let text = std::fs::read_to_string(&p).unwrap();
+        // Unit tests are not library code.
+        let text = match text.find("#[cfg(test)]\nmod tests") {
+            Some(i) => &text[..i],
+            None => &text,
+        };
+        for (name, line, length) in functions(text) {
+            seen += 1;
+            if length > 80 {
+                long.push(format!("{}:{line} {name}: {length} lines", p.display()));
+            }
+        }
+    }
+    // The scan reads the tree at all: gaitlab has hundreds of functions.
+    assert!(seen > 500, "only {seen} functions found");
+    assert!(
+        long.is_empty(),
+        "functions over 80 lines:\n{}",
+        long.join("\n")
+    );
+}
+
+#[test]
+fn library_errors_are_typed_not_strings() {
+    // `Result<_, String>` stays only at the edge: clap's value parsers in
+    // src/cli/ (their signature) and main.
+    let mods = modules();
+    let stringly: Vec<&String> = mods
+        .iter()
+        .filter(|(m, _)| !m.starts_with("cli") && *m != "main")
+        .filter(|(_, text)| {
+            text.split("Result<").skip(1).any(|rest| {
+                // The parameters at the top level of `Result<...>`.
+                let (mut depth, mut parts) = (1, vec![String::new()]);
+                for c in rest.chars() {
+                    depth += (c == '<') as i32 - (c == '>') as i32;
+                    match c {
+                        _ if depth == 0 => break,
+                        ',' if depth == 1 => parts.push(String::new()),
+                        _ => parts.last_mut().unwrap().push(c),
+                    }
+                }
+                parts.len() == 2 && parts[1].trim() == "String"
+            })
+        })
+        .map(|(m, _)| m)
+        .collect();
+    assert!(stringly.is_empty(), "Result<_, String> in {stringly:?}");
+    // The check sees the edge's own (else it proves nothing).
+    assert!(mods["cli"].contains("Result<usize, String>"));
+}

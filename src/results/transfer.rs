@@ -395,7 +395,7 @@ fn read_rows(path: &Path, episodes: usize, episode_steps: usize) -> Result<Vec<E
     let text = crate::io::read_record(path).map_err(|e| ExperimentError::at(path, e))?;
     let mut lines = text.lines();
     let header: Vec<&str> = lines.next().unwrap_or("").split(',').collect();
-    let columns = Columns::of(&header).map_err(refused)?;
+    let columns = Columns::of(&header, path)?;
     let mut out: Vec<Episode> = (0..episodes)
         .map(|_| Episode {
             start_x: f64::NAN,
@@ -447,12 +447,12 @@ struct Columns {
 }
 
 impl Columns {
-    fn of(header: &[&str]) -> std::result::Result<Self, String> {
+    /// The columns of play.py's rows (`path`, for the error) by name.
+    fn of(header: &[&str], path: &Path) -> Result<Self> {
         let col = |name: &str| {
-            header
-                .iter()
-                .position(|h| *h == name)
-                .ok_or_else(|| format!("no column `{name}`"))
+            header.iter().position(|h| *h == name).ok_or_else(|| {
+                ExperimentError::file("MetaGym rows", path, format!("no column `{name}`"))
+            })
         };
         Ok(Self {
             episode: col("episode")?,
