@@ -243,7 +243,7 @@ pub fn load(dir: &Path) -> Result<Vec<JobResults>> {
         .iter()
         .map(|sd| load_job(sd, episode_steps, min_speed))
         .collect::<Result<Vec<_>>>()?;
-    out.sort_by_key(|j| (order(&j.algorithm), j.seed));
+    out.sort_by_key(|j| (presentation_rank(&j.algorithm), j.seed));
     same_schedule_per_arm(&out)?;
     Ok(out)
 }
@@ -340,7 +340,7 @@ fn same_schedule_per_arm(out: &[JobResults]) -> Result<()> {
 /// listed them, then every other arm in the registry's order
 /// (`Algorithm::all`), one rank per arm, so that no two arms share a row.
 /// `load` admits only arms gaitlab has.
-pub(crate) fn order(alg: &str) -> usize {
+pub(crate) fn presentation_rank(alg: &str) -> usize {
     const PAPER_ORDER: [&str; 6] = [
         "eeppo",
         "eeppo_reuse",
@@ -418,4 +418,54 @@ pub fn trots(j: &JobResults) -> bool {
             .held_out
             .trot_success_rate
             .is_some_and(seed_succeeds)
+}
+
+/// Jobs made up for the readers' unit tests.
+#[cfg(test)]
+pub(crate) mod fixture {
+    use super::{EpisodeRow, JobResults};
+    use crate::experiment::evaluation::HeldOutSummary;
+    use crate::experiment::job_dir::FinalRecord;
+    use std::path::PathBuf;
+
+    /// A job whose held-out episodes have these (success, roll std) pairs;
+    /// the other angles are fixed multiples of the roll std.
+    pub(crate) fn job(algorithm: &str, seed: u64, episodes: &[(bool, f64)]) -> JobResults {
+        let succeeded = episodes.iter().filter(|e| e.0).count();
+        JobResults {
+            dir: PathBuf::new(),
+            algorithm: algorithm.into(),
+            seed,
+            record: FinalRecord {
+                algorithm: algorithm.into(),
+                seed,
+                learner_steps: 0,
+                es_steps: 0,
+                es_steps_reused: 0,
+                held_out: HeldOutSummary {
+                    episodes: episodes.len(),
+                    success_rate: succeeded as f64 / episodes.len() as f64,
+                    ..HeldOutSummary::default()
+                },
+                evaluation: Default::default(),
+                provenance: None,
+            },
+            eval: Vec::new(),
+            trajectory: Vec::new(),
+            episodes: episodes
+                .iter()
+                .map(|&(success, r)| EpisodeRow {
+                    success,
+                    trot_success: None,
+                    roll_std: r,
+                    roll_max: 3.0 * r,
+                    pitch_std: 0.5 * r,
+                    pitch_max: 2.0 * r,
+                })
+                .collect(),
+            wall_seconds: Some(60.0 * seed as f64),
+            episode_steps: 600,
+            min_speed: 0.5,
+        }
+    }
 }

@@ -14,8 +14,10 @@
 pub mod arms;
 pub mod cells;
 pub mod comparison;
+pub mod compute;
 pub mod es_phases;
 pub mod export;
+pub mod figures;
 pub mod footfalls;
 pub mod heldout;
 pub mod job_results;
@@ -29,6 +31,7 @@ pub mod sensitivity;
 pub mod stats;
 pub mod steadiness;
 pub mod table;
+pub mod table1;
 pub mod tables;
 pub mod transfer;
 pub mod verify;

@@ -205,3 +205,50 @@ fn between(tested: &[&Arm]) -> Table {
     }
     t
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::results::job_results::fixture::job;
+    use crate::results::job_results::presentation_rank;
+
+    #[test]
+    fn steadiness_counts_walking_seeds_and_their_walking_episodes_only() {
+        let jobs = [
+            // Medians over succeeded episodes: 0.02, 0.04; the fall (1.0)
+            // is left out.
+            job("eeppo", 1, &[(true, 0.01), (true, 0.03), (false, 1.0)]),
+            job("eeppo", 2, &[(true, 0.04), (true, 0.04), (false, 1.0)]),
+            // Succeeds on 1 of 3 starts: not a walking seed.
+            job("eeppo", 3, &[(true, 0.5), (false, 1.0), (false, 1.0)]),
+            job("sac", 1, &[(true, 0.10), (true, 0.10), (true, 0.10)]),
+            job("sac", 2, &[(true, 0.12), (true, 0.12), (false, 1.0)]),
+        ];
+        let mut by_alg: BTreeMap<usize, Vec<&JobResults>> = BTreeMap::new();
+        for j in &jobs {
+            by_alg
+                .entry(presentation_rank(&j.algorithm))
+                .or_default()
+                .push(j);
+        }
+        let (md, csv) = tables(&by_alg, Outcome::Walk);
+        assert!(md.contains("| eeppo | 2 of 3 | 0.0300 ["), "{md}");
+        assert!(md.contains("| sac | 2 of 2 | 0.1100 ["), "{md}");
+        // roll max is 3x, pitch std 0.5x, pitch max 2x the roll std.
+        let eeppo_row = csv.lines().find(|l| l.starts_with("eeppo,")).unwrap();
+        let mean_of = |k: usize| {
+            eeppo_row
+                .split(',')
+                .nth(2 + 3 * k)
+                .unwrap()
+                .parse::<f64>()
+                .unwrap()
+        };
+        for (k, factor) in [(0, 1.0), (1, 3.0), (2, 0.5), (3, 2.0)] {
+            assert!((mean_of(k) - 0.03 * factor).abs() < 1e-9, "{eeppo_row}");
+        }
+        // Two seeds against two: every split of the four is one of 6, the
+        // observed one the most extreme pair of them (p = 2/6).
+        assert!(md.contains("| eeppo | sac | 0.333 |"), "{md}");
+    }
+}

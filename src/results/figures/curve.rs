@@ -1,0 +1,72 @@
+//! A held-out or eval.csv column over training, per arm: the mean over
+//! seeds with its bootstrap band, and what a figure's title says of it.
+
+use std::collections::BTreeMap;
+
+use crate::plot::{Band, Line};
+use crate::results::cells::{interval, SMALL_N};
+use crate::results::job_results::{EvalRow, JobResults};
+use crate::results::stats;
+
+/// An eval.csv column, when the row has it.
+pub(super) type EvalColumn = fn(&EvalRow) -> Option<f64>;
+
+/// Mean over seeds with a bootstrap 95 % band (none for one seed), at the
+/// evaluations all seeds of the group have, of `value` against `x`; None
+/// unless every one of those rows has both.
+pub(super) fn curve(
+    group: &[&JobResults],
+    value: EvalColumn,
+    x: EvalColumn,
+) -> Option<(Line, Option<Band>)> {
+    let n = group.iter().map(|j| j.eval.len()).min().unwrap_or(0);
+    let has = |j: &&JobResults| {
+        j.eval[..n]
+            .iter()
+            .all(|r| value(r).is_some() && x(r).is_some())
+    };
+    if n == 0 || !group.iter().all(has) {
+        return None;
+    }
+    let at = |j: &&JobResults, k: usize, column: EvalColumn| column(&j.eval[k]).unwrap_or(f64::NAN);
+    let pts: Vec<(f64, f64, f64, f64)> = (0..n)
+        .map(|k| {
+            let v: Vec<f64> = group.iter().map(|j| at(j, k, value)).collect();
+            let x = stats::mean(&group.iter().map(|j| at(j, k, x)).collect::<Vec<_>>());
+            let (lo, hi) = interval(&v, stats::mean);
+            (x, stats::mean(&v), lo, hi)
+        })
+        .collect();
+    let seeds = match group.len() {
+        1 => "1 seed".to_string(),
+        n => format!("{n} seeds"),
+    };
+    Some((
+        Line {
+            label: format!("{} ({seeds})", group[0].algorithm),
+            points: pts.iter().map(|p| (p.0, p.1)).collect(),
+        },
+        (group.len() > 1).then(|| Band {
+            points: pts.iter().map(|p| (p.0, p.2, p.3)).collect(),
+        }),
+    ))
+}
+
+/// What a curve figure's title says of its band: a 95 % bootstrap band
+/// over seeds, and which arms have none (one seed).
+pub(super) fn band_note(by_alg: &BTreeMap<usize, Vec<&JobResults>>) -> &'static str {
+    let few = by_alg.values().any(|g| (2..SMALL_N).contains(&g.len()));
+    if by_alg.values().all(|g| g.len() == 1) {
+        "one seed: no band"
+    } else if by_alg.values().all(|g| g.len() > 1) {
+        if few {
+            "mean, bootstrap band over seeds (under 5 seeds: a range, not 95 %)"
+        } else {
+            "mean, 95 % bootstrap band over seeds"
+        }
+    } else if few {
+        "mean, bootstrap band (under 5 seeds: a range, not 95 %); none for one-seed arms"
+    } else {
+        "mean, 95 % bootstrap band; none for one-seed arms"
+    }
+}
