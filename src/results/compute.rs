@@ -2,30 +2,28 @@
 //! per arm, from each job's timing.csv.
 
 use std::collections::BTreeMap;
-use std::fmt::Write as _;
 
 use super::job_results::JobResults;
 use super::stats;
+use super::table::{Cell, Column, Table};
 
 /// The compute the finished jobs used: wall-clock time per arm from each
 /// job's timing.csv (Markdown, CSV).
 pub fn tables(by_alg: &BTreeMap<usize, Vec<&JobResults>>) -> (String, String) {
-    let mut md = String::from(
-        "# Compute used: wall-clock training time of the finished jobs\n\n\
-         From each job's timing.csv (the seconds of each stretch of training up to its last \
-         checkpoint, added up over the stretches; evaluations and ES phases included, work \
-         redone after a kill not). Each job ran on the cores its run gave it (`--threads`), \
-         beside whatever else the machine ran, so these are costs on that machine, not \
-         benchmarks.\n\n\
-         | algorithm | jobs | learner steps per job | ES steps per job, mean | hours, all jobs | minutes per job, median [min, max] |\n\
-         |---|---:|---:|---:|---:|---|\n",
-    );
-    let mut csv = String::from(
-        "algorithm,jobs,learner_steps,es_steps_mean,hours,minutes_median,minutes_min,minutes_max\n",
-    );
+    let mut table = Table::new(vec![
+        Column::text("algorithm", "algorithm"),
+        Column::number("jobs", "jobs"),
+        Column::number("learner_steps", "learner steps per job"),
+        Column::number("es_steps_mean", "ES steps per job, mean"),
+        Column::number("hours", "hours, all jobs"),
+        Column::split(
+            &["minutes_median", "minutes_min", "minutes_max"],
+            "minutes per job, median [min, max]",
+            false,
+        ),
+    ]);
     let mut total = 0.0;
     for group in by_alg.values() {
-        let alg = &group[0].algorithm;
         let minutes: Vec<f64> = group
             .iter()
             .filter_map(|j| j.wall_seconds)
@@ -54,20 +52,31 @@ pub fn tables(by_alg: &BTreeMap<usize, Vec<&JobResults>>) -> (String, String) {
                 (a.min(m), b.max(m))
             });
         let med = stats::median(minutes.clone());
-        let _ = writeln!(
-            md,
-            "| {alg} | {} | {steps:.0} | {es:.0} | {hours:.2} | {med:.1} [{lo:.1}, {hi:.1}] |",
-            minutes.len()
-        );
-        let _ = writeln!(
-            csv,
-            "{alg},{},{steps:.0},{es:.0},{hours:.4},{med:.2},{lo:.2},{hi:.2}",
-            minutes.len()
-        );
+        table.push(vec![
+            Cell::text(group[0].algorithm.as_str()),
+            Cell::count(minutes.len()),
+            Cell::text(format!("{steps:.0}")),
+            Cell::text(format!("{es:.0}")),
+            Cell::both(format!("{hours:.4}"), format!("{hours:.2}")),
+            Cell::split(
+                vec![format!("{med:.2}"), format!("{lo:.2}"), format!("{hi:.2}")],
+                format!("{med:.1} [{lo:.1}, {hi:.1}]"),
+            ),
+        ]);
     }
-    let _ = writeln!(md, "\nAll arms: {total:.1} hours.");
-    (md, csv)
+    let md = format!(
+        "{PREAMBLE}{}\nAll arms: {total:.1} hours.\n",
+        table.markdown()
+    );
+    (md, table.csv())
 }
+
+const PREAMBLE: &str = "# Compute used: wall-clock training time of the finished jobs\n\n\
+    From each job's timing.csv (the seconds of each stretch of training up to its last \
+    checkpoint, added up over the stretches; evaluations and ES phases included, work \
+    redone after a kill not). Each job ran on the cores its run gave it (`--threads`), \
+    beside whatever else the machine ran, so these are costs on that machine, not \
+    benchmarks.\n\n";
 
 #[cfg(test)]
 mod tests {
