@@ -336,6 +336,19 @@ fn same_schedule_per_arm(out: &[JobResults]) -> Result<()> {
     Ok(())
 }
 
+/// The jobs grouped by arm, the arms in their presentation order
+/// (`presentation_rank`), each arm's jobs in the order given.
+pub fn by_arm(jobs: &[JobResults]) -> std::collections::BTreeMap<usize, Vec<&JobResults>> {
+    let mut by_alg = std::collections::BTreeMap::<usize, Vec<&JobResults>>::new();
+    for j in jobs {
+        by_alg
+            .entry(presentation_rank(&j.algorithm))
+            .or_default()
+            .push(j);
+    }
+    by_alg
+}
+
 /// The rows' order: the paper's arms first, as the tables have always
 /// listed them, then every other arm in the registry's order
 /// (`Algorithm::all`), one rank per arm, so that no two arms share a row.

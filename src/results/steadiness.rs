@@ -209,8 +209,8 @@ fn between(tested: &[&Arm]) -> Table {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::results::job_results::by_arm;
     use crate::results::job_results::fixture::job;
-    use crate::results::job_results::presentation_rank;
 
     #[test]
     fn steadiness_counts_walking_seeds_and_their_walking_episodes_only() {
@@ -224,13 +224,7 @@ mod tests {
             job("sac", 1, &[(true, 0.10), (true, 0.10), (true, 0.10)]),
             job("sac", 2, &[(true, 0.12), (true, 0.12), (false, 1.0)]),
         ];
-        let mut by_alg: BTreeMap<usize, Vec<&JobResults>> = BTreeMap::new();
-        for j in &jobs {
-            by_alg
-                .entry(presentation_rank(&j.algorithm))
-                .or_default()
-                .push(j);
-        }
+        let by_alg = by_arm(&jobs);
         let (md, csv) = tables(&by_alg, Outcome::Walk);
         assert!(md.contains("| eeppo | 2 of 3 | 0.0300 ["), "{md}");
         assert!(md.contains("| sac | 2 of 2 | 0.1100 ["), "{md}");

@@ -3,10 +3,9 @@
 //! twice gives identical files.
 
 use crate::experiment::error::{ExperimentError, Result};
-use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use super::job_results::presentation_rank;
+use super::job_results::by_arm;
 pub use super::job_results::{
     load, nominal_success, steps_to_convergence, success, trots, EpisodeRow, EvalRow, JobResults,
     TrajectoryRow, FEET,
@@ -43,13 +42,7 @@ pub fn write_all(dir: &Path) -> Result<Vec<PathBuf>> {
         written.push(path);
         Ok(())
     };
-    let mut by_alg: BTreeMap<usize, Vec<&JobResults>> = BTreeMap::new();
-    for j in &jobs {
-        by_alg
-            .entry(presentation_rank(&j.algorithm))
-            .or_default()
-            .push(j);
-    }
+    let by_alg = by_arm(&jobs);
     for (name, (md, csv)) in [
         ("table1", super::table1::tables(&jobs)),
         ("comparison", super::comparison::tables(&by_alg)),
