@@ -130,6 +130,21 @@ pub(super) fn peak_rss() -> anyhow::Result<u64> {
     Ok(kb * 1024)
 }
 
+/// Prints a benchmark's report and, with `out`, writes it there too.
+pub fn publish(report: &str, out: Option<&std::path::Path>) -> anyhow::Result<()> {
+    print!("{report}");
+    write_report(report, out)
+}
+
+/// Writes a benchmark's report to `out`, if given.
+pub fn write_report(report: &str, out: Option<&std::path::Path>) -> anyhow::Result<()> {
+    if let Some(path) = out {
+        crate::io::write_user_path(path, report.as_bytes())
+            .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::keep_best;

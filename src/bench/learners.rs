@@ -186,12 +186,7 @@ pub fn bench_learners(
     if let Some(v) = torch_version {
         report.push_str(&format!("\ntorch {v}.\n"));
     }
-    print!("{report}");
-    if let Some(path) = out {
-        crate::io::write_user_path(path, report.as_bytes())
-            .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
-    }
-    Ok(())
+    super::harness::publish(&report, out)
 }
 
 /// `repeats` rounds on `threads`, alternating gaitlab and torch, one

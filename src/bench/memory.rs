@@ -136,10 +136,5 @@ pub fn bench_memory(rows: usize, out: Option<&Path>) -> anyhow::Result<()> {
             v["peak_rss"].as_f64().unwrap_or(f64::NAN) / bound
         );
     }
-    print!("{report}");
-    if let Some(out) = out {
-        crate::io::write_user_path(out, report.as_bytes())
-            .map_err(|e| anyhow::anyhow!("{}: {e}", out.display()))?;
-    }
-    Ok(())
+    super::harness::publish(&report, out)
 }

@@ -63,12 +63,7 @@ pub fn bench_scaling(
     let _ = std::fs::remove_dir_all(&root);
     result?;
     report.push_str(&advice(&rates));
-    print!("{report}");
-    if let Some(path) = out {
-        crate::io::write_user_path(path, report.as_bytes())
-            .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
-    }
-    Ok(())
+    super::harness::publish(&report, out)
 }
 
 /// Runs one layout's jobs on `threads` each; its wall-clock seconds and

@@ -150,9 +150,8 @@ pub fn bench_engines(
         );
         report.push_str(&format!("| {name} | {b:.0} | {m:.0} | {:.2}x |\n", m / b));
     }
+    super::harness::write_report(&report, out)?;
     if let Some(path) = out {
-        crate::io::write_user_path(path, report.as_bytes())
-            .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
         println!("wrote {}", path.display());
     }
     Ok(())

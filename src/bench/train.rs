@@ -141,12 +141,7 @@ pub fn bench_train(
     if let Some(v) = versions {
         report.push_str(&format!("\n{v}.\n"));
     }
-    print!("{report}");
-    if let Some(path) = out {
-        crate::io::write_user_path(path, report.as_bytes())
-            .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
-    }
-    Ok(())
+    super::harness::publish(&report, out)
 }
 
 /// The step counts both sides of `bench train` run.
