@@ -1,4 +1,4 @@
-# gaitlab 0.1.0 (commit 675a577212a39135f9046cc9c4a59a9daa16e3c6, dirty: true), binary fnv1a64 832c8a7d105c109d, AMD EPYC x 2, 1 threads
+# gaitlab 0.1.0 (commit 8033c06ee237ce4b15a052fa4426feb727a6bef4, dirty: false), binary fnv1a64 1b38c37b914d38e6, AMD EPYC x 2, 1 threads
 name: sweep_mujoco
 results: results
 archive: docs/results/sweep_mujoco
