@@ -109,8 +109,10 @@ impl Ppo {
             ..IterationStats::default()
         };
         let mut buffer = RolloutBuffer::new(t, n, od, ad);
+        // The policy's std does not change within a rollout.
+        let log_std = self.log_std().to_vec();
         for _ in 0..t {
-            self.rollout_step(env, &mut buffer, &mut stats)?;
+            self.rollout_step(env, &log_std, &mut buffer, &mut stats)?;
         }
         let last_values = self.values(&self.normalized(&self.obs));
         let mut rollout = buffer.finish(&last_values, self.config.gamma, self.config.gae_lambda);
@@ -143,11 +145,13 @@ impl Ppo {
         self.opt.lr
     }
 
-    /// One step of every environment with the current policy, pushed to
-    /// `buffer`; the episodes it ends go to `stats`.
+    /// One step of every environment with the current policy (its action
+    /// log-std `log_std`), pushed to `buffer`; the episodes it ends go to
+    /// `stats`.
     fn rollout_step(
         &mut self,
         env: &mut dyn VecEnvironment,
+        log_std: &[f32],
         buffer: &mut RolloutBuffer,
         stats: &mut IterationStats,
     ) -> R<()> {
@@ -155,7 +159,6 @@ impl Ppo {
         if self.config.normalize_obs {
             self.progress.obs_stats.update(&self.obs);
         }
-        let log_std = self.log_std().to_vec();
         let obs_norm = self.normalized(&self.obs);
         let mean = self.means(&obs_norm);
         let noise = rand_distr_normal(&mut self.progress.rng, n * ad);
