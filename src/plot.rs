@@ -77,6 +77,9 @@ pub struct Panel {
     pub lines: Vec<Line>,
     /// Bands by line index (empty: none).
     pub bands: Vec<Option<Band>>,
+    /// What the shaded bands are, a row of the legend of its own (none: no
+    /// bands, or the lines' labels say it).
+    pub band_note: Option<String>,
     pub log_y: bool,
     pub floor: f64,
 }
@@ -90,6 +93,7 @@ impl Panel {
             y_label: y_label.into(),
             lines,
             bands: vec![],
+            band_note: None,
             log_y: false,
             floor: 0.0,
         }
@@ -132,15 +136,16 @@ fn draw_panel<DB: DrawingBackend>(
     // The legend gets a strip of its own under the chart: never on the data.
     let (width, height) = area.dim_in_pixel();
     let per_row = ((width as usize).saturating_sub(60) / 170).max(1);
-    let legend_rows = panel.lines.len().div_ceil(per_row);
+    let legend_rows = panel.lines.len().div_ceil(per_row) + usize::from(panel.band_note.is_some());
     let strip = if legend_rows > 0 {
         18 * legend_rows as u32 + 6
     } else {
         0
     };
     let (area, legend) = area.split_vertically(height.saturating_sub(strip));
+    let title_size = title_size(&area, &panel.title).map_err(|e| err(e.to_string()))?;
     let mut chart = ChartBuilder::on(&area)
-        .caption(&panel.title, ("sans-serif", 18))
+        .caption(&panel.title, ("sans-serif", title_size))
         .margin(8)
         .x_label_area_size(36)
         .y_label_area_size(56)
@@ -169,6 +174,33 @@ fn draw_panel<DB: DrawingBackend>(
     let py = (y1 + pad - (y0 - pad)) / plot_h.max(1) as f64;
     draw_lines(&mut chart, panel, raster, (px, py)).map_err(|e| err(e.to_string()))?;
     draw_legend(&legend, panel, per_row)
+}
+
+/// The largest title size, from 18 down to 9, at which the title fits the
+/// panel's width with a margin each side; the smallest when none does.
+fn title_size<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    title: &str,
+) -> Result<f64, DrawingAreaErrorKind<DB::ErrorType>> {
+    let room = area.dim_in_pixel().0.saturating_sub(2 * 8);
+    fitted_size(area, title, (18, 9), room)
+}
+
+/// The largest font size from `largest` down to `smallest` at which `text`
+/// is at most `room` pixels wide on `area`; `smallest` when none is.
+fn fitted_size<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    text: &str,
+    (largest, smallest): (u32, u32),
+    room: u32,
+) -> Result<f64, DrawingAreaErrorKind<DB::ErrorType>> {
+    for size in (smallest..=largest).rev() {
+        let style = ("sans-serif", size as f64).into_text_style(area);
+        if area.estimate_text_size(text, &style)?.0 <= room {
+            return Ok(size as f64);
+        }
+    }
+    Ok(smallest as f64)
 }
 
 /// The chart a panel draws on.
@@ -283,13 +315,33 @@ fn axis_ranges(panel: &Panel) -> Result<(f64, f64, f64, f64), PlotError> {
     Ok((x0, x1, y0, y1))
 }
 
-/// The legend strip under the chart: a swatch and a label per line.
+/// The legend strip under the chart: a swatch and a label per line, then
+/// the band note on a row of its own beside a shaded swatch.
 fn draw_legend<DB: DrawingBackend>(
     legend: &DrawingArea<DB, Shift>,
     panel: &Panel,
     per_row: usize,
 ) -> PlotResult {
     let err = |e: String| PlotError(format!("plot '{}': {e}", panel.title));
+    if let Some(note) = &panel.band_note {
+        let (x, y) = (60, 4 + 18 * panel.lines.len().div_ceil(per_row) as i32);
+        legend
+            .draw(&Rectangle::new(
+                [(x, y + 2), (x + 18, y + 12)],
+                palette(7).mix(0.3).filled(),
+            ))
+            .map_err(|e| err(e.to_string()))?;
+        let text = format!("shaded: {note}");
+        let room = legend.dim_in_pixel().0.saturating_sub(x as u32 + 24 + 8);
+        let size = fitted_size(legend, &text, (12, 7), room).map_err(|e| err(e.to_string()))?;
+        legend
+            .draw(&Text::new(
+                text,
+                (x + 24, y),
+                ("sans-serif", size).into_font(),
+            ))
+            .map_err(|e| err(e.to_string()))?;
+    }
     for (i, line) in panel.lines.iter().enumerate() {
         let (x, y) = (
             60 + 170 * (i % per_row) as i32,
@@ -440,6 +492,50 @@ mod tests {
             outside.len(),
             &outside[..outside.len().min(5)]
         );
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn a_title_and_band_note_wider_than_their_panel_are_drawn_smaller_and_whole() {
+        let long = "a title much longer than the panel it sits over, which a fixed size \
+                    would centre past both of the panel's edges";
+        let mut panel = Panel::lines(
+            long,
+            "x",
+            "y",
+            vec![Line {
+                label: "data".into(),
+                points: vec![(0.0, 0.0), (1.0, 1.0)],
+            }],
+        );
+        panel.bands = vec![Some(Band {
+            points: vec![(0.0, -0.5, 0.5), (1.0, 0.5, 1.5)],
+        })];
+        panel.band_note = Some(long.into());
+        let dir = std::env::temp_dir().join(format!("gaitlab-plot-title-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        save_panels(&dir.join("fig"), &[panel], 1).unwrap();
+        let png = image::open(dir.join("fig.png")).unwrap().to_rgb8();
+        let (w, h) = png.dimensions();
+        // Text is the only black drawn in the title's rows and in the
+        // legend's last row (the band note's).
+        let inked = |rows: std::ops::Range<u32>| -> Vec<u32> {
+            (0..w)
+                .filter(|&x| {
+                    rows.clone()
+                        .any(|y| png.get_pixel(x, y).0.iter().all(|&c| c < 90))
+                })
+                .collect()
+        };
+        for (what, rows) in [("title", 0..30), ("band note", h - 20..h)] {
+            let columns = inked(rows);
+            assert!(!columns.is_empty(), "no {what} drawn");
+            let (left, right) = (columns[0], *columns.last().unwrap());
+            assert!(
+                left >= 4 && right + 4 < w,
+                "the {what} reaches the panel's edge: columns {left}..{right} of {w}"
+            );
+        }
         let _ = std::fs::remove_dir_all(&dir);
     }
 

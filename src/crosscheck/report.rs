@@ -239,6 +239,7 @@ fn divergence_panels(results: &[ComparisonResult]) -> Vec<Panel> {
                 })
                 .collect(),
             bands: vec![],
+            band_note: None,
             log_y: true,
             floor: 1e-16,
         })

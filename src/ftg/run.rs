@@ -36,6 +36,7 @@ pub fn foot_trajectory_panels(ftgs: &[(&str, &Ftg)], robot: &Quadruped) -> Vec<P
                 })
                 .collect(),
             bands: vec![],
+            band_note: None,
             log_y: false,
             floor: 0.0,
         })

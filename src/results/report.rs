@@ -16,7 +16,7 @@ use crate::experiment::ExperimentConfig;
 const FIGURES: [(&str, &str); 8] = [
     (
         "held_out_success",
-        "Held-out success per arm over training: the mean over seeds, with the bootstrap band its title describes",
+        "Held-out success per arm over training: the mean over seeds, with the bootstrap band its legend describes",
     ),
     (
         "performance_profile",

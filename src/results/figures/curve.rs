@@ -52,21 +52,21 @@ pub(super) fn curve(
     ))
 }
 
-/// What a curve figure's title says of its band: a 95 % bootstrap band
-/// over seeds, and which arms have none (one seed).
-pub(super) fn band_note(by_alg: &BTreeMap<usize, Vec<&JobResults>>) -> &'static str {
+/// What a curve figure's shading is, for its legend: a 95 % bootstrap band
+/// of the mean over seeds, and which arms have none (one seed); None when
+/// no arm has a band.
+pub(super) fn band_note(by_alg: &BTreeMap<usize, Vec<&JobResults>>) -> Option<&'static str> {
     let few = by_alg.values().any(|g| (2..SMALL_N).contains(&g.len()));
+    let every_arm = by_alg.values().all(|g| g.len() > 1);
     if by_alg.values().all(|g| g.len() == 1) {
-        "one seed: no band"
-    } else if by_alg.values().all(|g| g.len() > 1) {
-        if few {
-            "mean, bootstrap band over seeds (under 5 seeds: a range, not 95 %)"
-        } else {
-            "mean, 95 % bootstrap band over seeds"
-        }
+        None
+    } else if every_arm && !few {
+        Some("95 % bootstrap band of the mean over seeds")
+    } else if every_arm {
+        Some("bootstrap band of the mean over seeds; under 5 seeds about their range, not 95 %")
     } else if few {
-        "mean, bootstrap band (under 5 seeds: a range, not 95 %); none for one-seed arms"
+        Some("bootstrap band of the mean; under 5 seeds about their range, not 95 %; one seed none")
     } else {
-        "mean, 95 % bootstrap band; none for one-seed arms"
+        Some("95 % bootstrap band of the mean over seeds; one-seed arms none")
     }
 }

@@ -44,10 +44,11 @@ fn learning_curves(
             by_alg.values().filter_map(|g| curve(g, value, x)).unzip();
         let mut p = Panel::lines(title, x_label, y_label, lines);
         p.bands = bands;
+        p.band_note = band_note(by_alg).map(String::from);
         p
     };
     let fig3 = panel(
-        &format!("Fig. 3: nominal-start return ({})", band_note(by_alg)),
+        "Fig. 3: nominal-start return against learner steps",
         "learner steps",
         "episode return",
         |r| Some(r.ret),
@@ -89,7 +90,7 @@ fn held_out_figures(
     let over_steps = |what: &str, y_label: &str, value: EvalColumn| {
         vec![
             panel(
-                &format!("{what} ({})", band_note(by_alg)),
+                &format!("{what} against learner steps"),
                 "learner steps",
                 y_label,
                 value,
