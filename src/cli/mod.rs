@@ -8,6 +8,7 @@ use clap::{Parser, Subcommand};
 use gaitlab::robot::SimSetup;
 
 mod bench;
+mod compare;
 mod crosscheck;
 mod evaluate;
 mod experiment;
@@ -51,6 +52,11 @@ enum Command {
     Experiment(experiment::Args),
     /// Regenerate the tables and figures of an experiment from its stored results.
     Tables(tables::Args),
+    /// Tests arms of different experiments against each other, each pair
+    /// on one held-out protocol (the runs' `evaluation` sections equal),
+    /// read at the final evaluation or at a learner-step count: the
+    /// comparisons file's OUT.md and OUT.csv.
+    Compare(compare::Args),
     /// One self-contained page (DIR/index.html) with an experiment's
     /// tables, figures and the 3-D render of each arm's best seed (rendered
     /// first where missing).
@@ -103,6 +109,7 @@ impl Cli {
             Command::Ftg(a) => done(a.run()),
             Command::Experiment(a) => done(a.run()),
             Command::Tables(a) => done(a.run()),
+            Command::Compare(a) => done(a.run()),
             Command::Report(a) => done(a.run()),
             Command::Sensitivity(a) => done(a.run()),
             Command::Render(a) => done(a.run()),

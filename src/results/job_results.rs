@@ -40,6 +40,8 @@ pub struct EvalRow {
     pub held_out_success_rate: Option<f64>,
     /// Share that are trot successes (absent in runs before gaits).
     pub held_out_trot_success_rate: Option<f64>,
+    /// Mean return over the held-out starts (absent in older runs).
+    pub held_out_return: Option<f64>,
 }
 
 /// One control step of final_trajectory.csv.
@@ -167,12 +169,14 @@ fn eval_rows(path: &Path) -> Result<Vec<EvalRow>> {
     let total = csv.optional("total_env_steps");
     let success = csv.optional("held_out_success_rate");
     let trot = csv.optional("held_out_trot_success_rate");
+    let held_out_return = csv.optional("held_out_return");
     csv.typed(|at| EvalRow {
         learner_steps: at(steps),
         ret: at(ret),
         total_env_steps: total.map(at),
         held_out_success_rate: success.map(at),
         held_out_trot_success_rate: trot.map(at).filter(|v| v.is_finite()),
+        held_out_return: held_out_return.map(at),
     })
 }
 

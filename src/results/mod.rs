@@ -8,6 +8,8 @@
 //!   protocol, its records completed with what later versions measure (the
 //!   gait of every held-out episode), after checking that the evaluation
 //!   reproduces every number already recorded;
+//! - `verdicts`: arms of different experiments tested against each other,
+//!   each pair on one held-out protocol (`gaitlab compare`);
 //! - `verify`: a results tree's integrity (manifests, settings and robot
 //!   files against each job's `job_config.json`).
 
@@ -34,6 +36,7 @@ pub mod table;
 pub mod table1;
 pub mod tables;
 pub mod transfer;
+pub mod verdicts;
 pub mod verify;
 pub mod video;
 

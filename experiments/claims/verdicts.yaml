@@ -1,0 +1,39 @@
+# Issue 26's verdicts across experiments: each row sets one run's arm
+# against another's, on one held-out protocol (`gaitlab compare` refuses
+# two runs whose `evaluation` sections differ), read at the same point:
+# the final held-out evaluation, or `at_steps` (the first evaluation at or
+# after it). Regenerate with
+#   cargo run --release -- compare experiments/claims/verdicts.yaml
+# REPRODUCTION.md's claims table cites docs/results/claims/verdicts.md.
+out: docs/results/claims/verdicts
+comparisons:
+  # Block e: the ES scored on 4 starts (sweep_es_starts) against the
+  # sweep's one start; the same seeds, the same older protocol (the last ES
+  # phase before the final evaluation on both sides).
+  - question: "e: does scoring the ES on 4 starts let EEPPO walk?"
+    a: {run: docs/results/sweep_es_starts, arm: eeppo}
+    b: {run: docs/results/sweep, arm: eeppo}
+  # Block a: the learning rate not annealed, against the sweep's annealed
+  # one, per arm (block a keeps the ES out of the last 50 k steps; the
+  # fixed FTG has no ES, so for it the protocols are one).
+  - question: "a: does EEPPO walk when PPO's learning rate is not annealed away?"
+    a: {run: docs/results/claims/a_no_anneal, arm: eeppo}
+    b: {run: docs/results/sweep, arm: eeppo}
+  - question: "a: and the fixed FTG?"
+    a: {run: docs/results/claims/a_no_anneal, arm: ppo_fixed_ftg}
+    b: {run: docs/results/sweep, arm: ppo_fixed_ftg}
+  - question: "a: without annealing, does the ES raise the chance of a gait over the fixed FTG?"
+    a: {run: docs/results/claims/a_no_anneal, arm: eeppo}
+    b: {run: docs/results/claims/a_no_anneal, arm: ppo_fixed_ftg}
+  # Block a's control: the fixed FTG trained from the held-out start
+  # distribution, as the ES sees perturbed starts.
+  - question: "a, control: does the fixed FTG trained from perturbed starts still beat EEPPO?"
+    a: {run: docs/results/claims/a_no_anneal, arm: eeppo}
+    b: {run: docs/results/claims/a_control_starts, arm: ppo_fixed_ftg}
+  - question: "a, control: do perturbed training starts change the fixed FTG?"
+    a: {run: docs/results/claims/a_control_starts, arm: ppo_fixed_ftg}
+    b: {run: docs/results/claims/a_no_anneal, arm: ppo_fixed_ftg}
+  # The sweep's own verdict, for the claims table's row beside these.
+  - question: "sweep: does the FTG with ES raise the chance of a gait over the fixed FTG (x5, 1 M)?"
+    a: {run: docs/results/sweep, arm: eeppo}
+    b: {run: docs/results/sweep, arm: ppo_fixed_ftg}
