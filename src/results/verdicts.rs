@@ -25,6 +25,20 @@ pub struct ComparisonsFile {
     /// The tables' path without extension: `OUT.md` and `OUT.csv`.
     pub out: PathBuf,
     pub comparisons: Vec<Comparison>,
+    /// ES arms whose PPO stretches after each ES phase are set against a
+    /// fixed-FTG arm's over the same steps (`es_phases`), across runs.
+    #[serde(default)]
+    pub phases: Vec<PhasesComparison>,
+}
+
+/// An ES arm's stretches after its ES phases against a fixed-FTG arm's
+/// over the same learner steps, paired by seed.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PhasesComparison {
+    pub question: String,
+    pub es: Side,
+    pub fixed: Side,
 }
 
 /// One arm against another.
@@ -87,10 +101,20 @@ pub fn write(file: &ComparisonsFile) -> Result<Vec<PathBuf>> {
         let b = scores(&c.b, c.at_steps)?;
         table.push(row(c, &a, &b));
     }
-    let md = format!("{}{}", preamble(), table.markdown());
+    let mut md = format!("{}{}", preamble(), table.markdown());
+    let mut outputs = vec![(file.out.with_extension("csv"), table.csv())];
+    if !file.phases.is_empty() {
+        let (phases_md, phases_csv) = phases(&file.phases)?;
+        md.push_str(&phases_md);
+        let stem = file.out.file_name().unwrap_or_default().to_string_lossy();
+        outputs.push((
+            file.out.with_file_name(format!("{stem}_phases.csv")),
+            phases_csv,
+        ));
+    }
+    outputs.insert(0, (file.out.with_extension("md"), md));
     let mut written = Vec::new();
-    for (ext, text) in [("md", md), ("csv", table.csv())] {
-        let path = file.out.with_extension(ext);
+    for (path, text) in outputs {
         if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
             crate::io::create_dir(dir).map_err(|e| ExperimentError::at(dir, e))?;
         }
@@ -99,6 +123,46 @@ pub fn write(file: &ComparisonsFile) -> Result<Vec<PathBuf>> {
         written.push(path);
     }
     Ok(written)
+}
+
+/// The phases section of the Markdown page, and its CSV (a line per seed).
+fn phases(list: &[PhasesComparison]) -> Result<(String, String)> {
+    use super::es_phases;
+    let mut md = format!(
+        "\n## Each ES phase against a fixed FTG of another run\n\n\
+         As `tables/es_phases.md` within a run (the PPO stretch after each ES phase, the \
+         held-out mean episode length's change, against the fixed-FTG seed's over the same \
+         learner steps), here across runs, paired by seed. {}",
+        es_phases::MOVED_TEXT
+    );
+    let mut csv = String::from(es_phases::CSV_HEADER);
+    for c in list {
+        same_protocol(&c.es.run, &c.fixed.run)?;
+        let (es_dir, fixed_dir) = (c.es.run.join(&c.es.arm), c.fixed.run.join(&c.fixed.arm));
+        let seeds = es_phases::seeds_of(&es_dir, &fixed_dir)?;
+        if seeds.is_empty() {
+            return Err(ExperimentError::Invalid(format!(
+                "{} against {}: no seed finished in both with an ES phase and a stretch after it",
+                es_dir.display(),
+                fixed_dir.display()
+            )));
+        }
+        let (a, b) = (label(&c.es), label(&c.fixed));
+        csv.push_str(&es_phases::csv_lines(
+            &c.es.run.join(&c.es.arm).display().to_string(),
+            &c.fixed.run.join(&c.fixed.arm).display().to_string(),
+            &seeds,
+        ));
+        md.push_str(&format!(
+            "### {}\n\n{}{}\n{}{}\n",
+            c.question,
+            es_phases::ALL_HEADER,
+            es_phases::all_row(&a, &b, &seeds),
+            es_phases::MOVED_HEADER,
+            es_phases::moved_row(&a, &b, &seeds)
+        ));
+    }
+    Ok((md, csv))
 }
 
 fn preamble() -> String {
