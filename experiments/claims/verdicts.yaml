@@ -37,3 +37,11 @@ comparisons:
   - question: "sweep: does the FTG with ES raise the chance of a gait over the fixed FTG (x5, 1 M)?"
     a: {run: docs/results/sweep, arm: eeppo}
     b: {run: docs/results/sweep, arm: ppo_fixed_ftg}
+# Each ES phase's PPO stretch against a fixed FTG of another run over the
+# same learner steps (the same seed's fixed FTG learns what the ES arm
+# learns until its first ES phase), split by whether the phase moved the
+# generator.
+phases:
+  - question: "e: with the ES scored on 4 starts, does the PPO stretch after a phase still lose ground, and more after a move?"
+    es: {run: docs/results/sweep_es_starts, arm: eeppo}
+    fixed: {run: docs/results/sweep, arm: ppo_fixed_ftg}
