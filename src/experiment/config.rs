@@ -273,7 +273,11 @@ pub struct ExperimentSettings {
     /// Evaluation (the held-out protocol, `evaluation`) every this many
     /// learner steps, and at the end.
     pub eval_every: u64,
-    /// Checkpoint every this many learner steps.
+    /// Checkpoint every this many learner steps. Part of what a run
+    /// computes, not only of how it is kept: after every checkpoint the
+    /// environments restart (so that a resumed run computes exactly what an
+    /// uninterrupted one does), so two runs that differ only in
+    /// `checkpoint_every` give different numbers.
     pub checkpoint_every: u64,
     #[serde(default)]
     pub env: EnvConfig,
