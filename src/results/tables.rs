@@ -15,6 +15,14 @@ use crate::io::write_atomic;
 
 /// Writes tables and figures; returns the files written.
 pub fn write_all(dir: &Path) -> Result<Vec<PathBuf>> {
+    write_to(dir, dir)
+}
+
+/// Writes the tables and figures of the run directory `dir` under `out`
+/// (`out/tables`, `out/figures`); returns the files written. `out = dir`
+/// is `write_all`; another `out` leaves `dir` as it is (the check that
+/// committed tables regenerate to their bytes).
+pub fn write_to(dir: &Path, out: &Path) -> Result<Vec<PathBuf>> {
     if dir.join(FINAL).is_file() || dir.join(crate::experiment::job_dir::CHECKPOINT).is_dir() {
         let run_dir = dir
             .parent()
@@ -35,7 +43,7 @@ pub fn write_all(dir: &Path) -> Result<Vec<PathBuf>> {
             dir.display()
         )));
     }
-    let tdir = dir.join("tables");
+    let tdir = out.join("tables");
     let mut written = Vec::new();
     let mut put = |path: PathBuf, text: String| -> Result<()> {
         write_atomic(&path, text.as_bytes()).map_err(|e| ExperimentError::at(&path, e))?;
@@ -67,6 +75,6 @@ pub fn write_all(dir: &Path) -> Result<Vec<PathBuf>> {
         put(tdir.join("es_phases.md"), md)?;
         put(tdir.join("es_phases.csv"), csv)?;
     }
-    written.extend(super::figures::write(&by_alg, &dir.join("figures"))?);
+    written.extend(super::figures::write(&by_alg, &out.join("figures"))?);
     Ok(written)
 }

@@ -1,0 +1,93 @@
+//! The committed tables and figures are what `gaitlab tables` and
+//! `gaitlab compare` make of the committed records: regenerated into a
+//! scratch directory, every file is byte-identical to its committed copy
+//! (issue 26: "`gaitlab tables` over every results directory leaves `git
+//! status` clean").
+
+use std::path::{Path, PathBuf};
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// Every run directory under docs/results: an experiment.yaml beside its
+/// tables.
+fn run_dirs(dir: &Path, out: &mut Vec<PathBuf>) {
+    if dir.join("experiment.yaml").is_file() && dir.join("tables").is_dir() {
+        out.push(dir.to_path_buf());
+        return;
+    }
+    let mut entries: Vec<PathBuf> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.is_dir())
+        .collect();
+    entries.sort();
+    for e in entries {
+        run_dirs(&e, out);
+    }
+}
+
+/// The files written under `scratch` that differ from their copies under
+/// `committed` (or have none), by path relative to both.
+fn differing(written: &[PathBuf], scratch: &Path, committed: &Path) -> Vec<String> {
+    written
+        .iter()
+        .filter_map(|w| {
+            let rel = w.strip_prefix(scratch).unwrap();
+            let theirs = std::fs::read(committed.join(rel)).ok();
+            (theirs.as_deref() != Some(&std::fs::read(w).unwrap()[..]))
+                .then(|| committed.join(rel).display().to_string())
+        })
+        .collect()
+}
+
+#[test]
+fn every_committed_table_and_figure_regenerates_to_its_committed_bytes() {
+    let mut runs = Vec::new();
+    run_dirs(&root().join("docs/results"), &mut runs);
+    assert!(
+        runs.len() >= 10,
+        "found only {} run directories",
+        runs.len()
+    );
+    let scratch = std::env::temp_dir().join(format!("gaitlab-committed-{}", std::process::id()));
+    let mut stale = Vec::new();
+    for (k, run) in runs.iter().enumerate() {
+        let out = scratch.join(k.to_string());
+        let written = gaitlab::results::tables::write_to(run, &out)
+            .unwrap_or_else(|e| panic!("{}: {e}", run.display()));
+        stale.extend(differing(&written, &out, run));
+    }
+    let _ = std::fs::remove_dir_all(&scratch);
+    assert!(
+        stale.is_empty(),
+        "committed files that `gaitlab tables` would change (regenerate them and commit): {stale:#?}"
+    );
+}
+
+#[test]
+fn the_committed_verdicts_regenerate_to_their_committed_bytes() {
+    let root = root();
+    let mut file =
+        gaitlab::results::verdicts::read(&root.join("experiments/claims/verdicts.yaml")).unwrap();
+    // The runs are named relative to the project directory, where cargo
+    // runs the tests.
+    let committed = root.join(&file.out);
+    let scratch = std::env::temp_dir().join(format!("gaitlab-verdicts-{}", std::process::id()));
+    file.out = scratch.join("verdicts");
+    let written = gaitlab::results::verdicts::write(&file).unwrap();
+    let stale: Vec<String> = written
+        .iter()
+        .filter(|w| {
+            let name = w.file_name().unwrap();
+            std::fs::read(committed.with_file_name(name)).ok() != std::fs::read(w).ok()
+        })
+        .map(|w| w.display().to_string())
+        .collect();
+    let _ = std::fs::remove_dir_all(&scratch);
+    assert!(
+        stale.is_empty(),
+        "verdicts that `gaitlab compare experiments/claims/verdicts.yaml` would change: {stale:?}"
+    );
+}
