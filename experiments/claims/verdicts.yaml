@@ -37,6 +37,26 @@ comparisons:
   - question: "sweep: does the FTG with ES raise the chance of a gait over the fixed FTG (x5, 1 M)?"
     a: {run: docs/results/sweep, arm: eeppo}
     b: {run: docs/results/sweep, arm: ppo_fixed_ftg}
+  # Block f, the mechanism (issue 26, deliverable 3), in progress: EEPPO
+  # at the sweep's settings with issue 26's protocol and a change to its
+  # ES. Against the sweep's EEPPO at 950 k learner steps, where both have
+  # had ES phases at 100 k-900 k and 50 k PPO steps since the last (the
+  # sweep's final evaluation follows an ES phase, f's does not); against
+  # the sweep's fixed FTG at the end (it has no ES: one protocol).
+  - question: "f, random: does a generator moved as far but at random lose as much as the ES?"
+    a: {run: docs/results/claims/f_random, arm: eeppo}
+    b: {run: docs/results/sweep, arm: eeppo}
+    at_steps: 950000
+  - question: "f, margin: does a 10 % acceptance margin over 4 starts do better than the ES?"
+    a: {run: docs/results/claims/f_margin, arm: eeppo}
+    b: {run: docs/results/sweep, arm: eeppo}
+    at_steps: 950000
+  - question: "f, random: against the fixed FTG"
+    a: {run: docs/results/claims/f_random, arm: eeppo}
+    b: {run: docs/results/sweep, arm: ppo_fixed_ftg}
+  - question: "f, margin: does EEPPO with the margin match the fixed FTG?"
+    a: {run: docs/results/claims/f_margin, arm: eeppo}
+    b: {run: docs/results/sweep, arm: ppo_fixed_ftg}
 # Each ES phase's PPO stretch against a fixed FTG of another run over the
 # same learner steps (the same seed's fixed FTG learns what the ES arm
 # learns until its first ES phase), split by whether the phase moved the
@@ -44,4 +64,10 @@ comparisons:
 phases:
   - question: "e: with the ES scored on 4 starts, does the PPO stretch after a phase still lose ground, and more after a move?"
     es: {run: docs/results/sweep_es_starts, arm: eeppo}
+    fixed: {run: docs/results/sweep, arm: ppo_fixed_ftg}
+  - question: "f, random: does the stretch after a random move lose ground?"
+    es: {run: docs/results/claims/f_random, arm: eeppo}
+    fixed: {run: docs/results/sweep, arm: ppo_fixed_ftg}
+  - question: "f, margin: and after a move the margin let through, against a phase that moved nothing?"
+    es: {run: docs/results/claims/f_margin, arm: eeppo}
     fixed: {run: docs/results/sweep, arm: ppo_fixed_ftg}
