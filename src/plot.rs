@@ -135,7 +135,9 @@ fn draw_panel<DB: DrawingBackend>(
     let err = |e: String| PlotError(format!("plot '{}': {e}", panel.title));
     // The legend gets a strip of its own under the chart: never on the data.
     let (width, height) = area.dim_in_pixel();
-    let per_row = ((width as usize).saturating_sub(60) / 170).max(1);
+    // Legend columns as wide as the longest label needs (at least 170 px).
+    let column = legend_column(area, panel).map_err(|e| err(e.to_string()))?;
+    let per_row = ((width as usize).saturating_sub(60) / column as usize).max(1);
     let legend_rows = panel.lines.len().div_ceil(per_row) + usize::from(panel.band_note.is_some());
     let strip = if legend_rows > 0 {
         18 * legend_rows as u32 + 6
@@ -173,7 +175,7 @@ fn draw_panel<DB: DrawingBackend>(
     let px = (x1.max(x0 + 1e-9) - x0) / plot_w.max(1) as f64;
     let py = (y1 + pad - (y0 - pad)) / plot_h.max(1) as f64;
     draw_lines(&mut chart, panel, raster, (px, py)).map_err(|e| err(e.to_string()))?;
-    draw_legend(&legend, panel, per_row)
+    draw_legend(&legend, panel, per_row, column)
 }
 
 /// The largest title size, from 18 down to 9, at which the title fits the
@@ -201,6 +203,20 @@ fn fitted_size<DB: DrawingBackend>(
         }
     }
     Ok(smallest as f64)
+}
+
+/// A legend column's width: a swatch, a gap and the longest label, at
+/// least 170 px.
+fn legend_column<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    panel: &Panel,
+) -> Result<u32, DrawingAreaErrorKind<DB::ErrorType>> {
+    let style = ("sans-serif", 12.0).into_text_style(area);
+    let mut widest = 0;
+    for line in &panel.lines {
+        widest = widest.max(area.estimate_text_size(&line.label, &style)?.0);
+    }
+    Ok((widest + 24 + 16).max(170))
 }
 
 /// The chart a panel draws on.
@@ -321,6 +337,7 @@ fn draw_legend<DB: DrawingBackend>(
     legend: &DrawingArea<DB, Shift>,
     panel: &Panel,
     per_row: usize,
+    column: u32,
 ) -> PlotResult {
     let err = |e: String| PlotError(format!("plot '{}': {e}", panel.title));
     if let Some(note) = &panel.band_note {
@@ -344,7 +361,7 @@ fn draw_legend<DB: DrawingBackend>(
     }
     for (i, line) in panel.lines.iter().enumerate() {
         let (x, y) = (
-            60 + 170 * (i % per_row) as i32,
+            60 + column as i32 * (i % per_row) as i32,
             4 + 18 * (i / per_row) as i32,
         );
         legend

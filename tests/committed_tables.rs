@@ -28,6 +28,18 @@ fn run_dirs(dir: &Path, out: &mut Vec<PathBuf>) {
     }
 }
 
+/// The files written, with the PNG beside each SVG (the writers name the
+/// SVG only).
+fn with_pngs(mut written: Vec<PathBuf>) -> Vec<PathBuf> {
+    let pngs: Vec<PathBuf> = written
+        .iter()
+        .filter(|w| w.extension().is_some_and(|e| e == "svg"))
+        .map(|w| w.with_extension("png"))
+        .collect();
+    written.extend(pngs);
+    written
+}
+
 /// The files written under `scratch` that differ from their copies under
 /// `committed` (or have none), by path relative to both.
 fn differing(written: &[PathBuf], scratch: &Path, committed: &Path) -> Vec<String> {
@@ -55,8 +67,10 @@ fn every_committed_table_and_figure_regenerates_to_its_committed_bytes() {
     let mut stale = Vec::new();
     for (k, run) in runs.iter().enumerate() {
         let out = scratch.join(k.to_string());
-        let written = gaitlab::results::tables::write_to(run, &out)
-            .unwrap_or_else(|e| panic!("{}: {e}", run.display()));
+        let written = with_pngs(
+            gaitlab::results::tables::write_to(run, &out)
+                .unwrap_or_else(|e| panic!("{}: {e}", run.display())),
+        );
         stale.extend(differing(&written, &out, run));
     }
     let _ = std::fs::remove_dir_all(&scratch);
@@ -73,18 +87,11 @@ fn the_committed_verdicts_regenerate_to_their_committed_bytes() {
         gaitlab::results::verdicts::read(&root.join("experiments/claims/verdicts.yaml")).unwrap();
     // The runs are named relative to the project directory, where cargo
     // runs the tests.
-    let committed = root.join(&file.out);
+    let committed = root.join(&file.out).parent().unwrap().to_path_buf();
     let scratch = std::env::temp_dir().join(format!("gaitlab-verdicts-{}", std::process::id()));
     file.out = scratch.join("verdicts");
-    let written = gaitlab::results::verdicts::write(&file).unwrap();
-    let stale: Vec<String> = written
-        .iter()
-        .filter(|w| {
-            let name = w.file_name().unwrap();
-            std::fs::read(committed.with_file_name(name)).ok() != std::fs::read(w).ok()
-        })
-        .map(|w| w.display().to_string())
-        .collect();
+    let written = with_pngs(gaitlab::results::verdicts::write(&file).unwrap());
+    let stale = differing(&written, &scratch, &committed);
     let _ = std::fs::remove_dir_all(&scratch);
     assert!(
         stale.is_empty(),

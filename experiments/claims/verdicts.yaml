@@ -51,11 +51,18 @@ comparisons:
     a: {run: docs/results/claims/f_margin, arm: eeppo}
     b: {run: docs/results/sweep, arm: eeppo}
     at_steps: 950000
+  - question: "f, stop: does stopping the ES once half the held-out starts succeed do better than the ES?"
+    a: {run: docs/results/claims/f_stop, arm: eeppo}
+    b: {run: docs/results/sweep, arm: eeppo}
+    at_steps: 950000
   - question: "f, random: against the fixed FTG"
     a: {run: docs/results/claims/f_random, arm: eeppo}
     b: {run: docs/results/sweep, arm: ppo_fixed_ftg}
   - question: "f, margin: does EEPPO with the margin match the fixed FTG?"
     a: {run: docs/results/claims/f_margin, arm: eeppo}
+    b: {run: docs/results/sweep, arm: ppo_fixed_ftg}
+  - question: "f, stop: does EEPPO with the ES stopped at success match the fixed FTG?"
+    a: {run: docs/results/claims/f_stop, arm: eeppo}
     b: {run: docs/results/sweep, arm: ppo_fixed_ftg}
 # Each ES phase's PPO stretch against a fixed FTG of another run over the
 # same learner steps (the same seed's fixed FTG learns what the ES arm
@@ -71,3 +78,16 @@ phases:
   - question: "f, margin: and after a move the margin let through, against a phase that moved nothing?"
     es: {run: docs/results/claims/f_margin, arm: eeppo}
     fixed: {run: docs/results/sweep, arm: ppo_fixed_ftg}
+  - question: "f, stop: the stretches while the ES still runs"
+    es: {run: docs/results/claims/f_stop, arm: eeppo}
+    fixed: {run: docs/results/sweep, arm: ppo_fixed_ftg}
+# Held-out success over training, a line per arm (docs/results/claims/figures/).
+curves:
+  - name: f_mechanism
+    title: "Block f: EEPPO's ES changed, against the sweep's EEPPO and fixed FTG"
+    lines:
+      - {label: "sweep eeppo", run: docs/results/sweep, arm: eeppo}
+      - {label: "sweep ppo_fixed_ftg", run: docs/results/sweep, arm: ppo_fixed_ftg}
+      - {label: "f_random eeppo", run: docs/results/claims/f_random, arm: eeppo}
+      - {label: "f_margin eeppo", run: docs/results/claims/f_margin, arm: eeppo}
+      - {label: "f_stop eeppo", run: docs/results/claims/f_stop, arm: eeppo}

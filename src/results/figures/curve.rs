@@ -56,9 +56,14 @@ pub(super) fn curve(
 /// of the mean over seeds, and which arms have none (one seed); None when
 /// no arm has a band.
 pub(super) fn band_note(by_alg: &BTreeMap<usize, Vec<&JobResults>>) -> Option<&'static str> {
-    let few = by_alg.values().any(|g| (2..SMALL_N).contains(&g.len()));
-    let every_arm = by_alg.values().all(|g| g.len() > 1);
-    if by_alg.values().all(|g| g.len() == 1) {
+    band_note_of(&by_alg.values().map(Vec::len).collect::<Vec<_>>())
+}
+
+/// `band_note` for groups of these many seeds.
+pub(super) fn band_note_of(seeds: &[usize]) -> Option<&'static str> {
+    let few = seeds.iter().any(|n| (2..SMALL_N).contains(n));
+    let every_arm = seeds.iter().all(|&n| n > 1);
+    if seeds.iter().all(|&n| n == 1) {
         None
     } else if every_arm && !few {
         Some("95 % bootstrap band of the mean over seeds")

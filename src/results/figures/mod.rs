@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 use crate::experiment::error::{ExperimentError, Result};
 use crate::plot::{save_panels, Band, Line, Panel};
 use crate::results::job_results::JobResults;
-use curve::{band_note, curve, EvalColumn};
+use curve::{band_note, band_note_of, curve, EvalColumn};
 use final_policy::final_policy_figures;
 use rliable::{interval_estimates, performance_profile};
 
@@ -134,4 +134,36 @@ fn held_out_figures(
         written.push(fdir.join("held_out_trot_success.svg"));
     }
     Ok(written)
+}
+
+/// Held-out success against learner steps, a line per group of seeds
+/// (its label, and the seeds' records: one arm of one run), with its
+/// bootstrap band: `stem.svg` and `stem.png`. None when some group has no
+/// held-out success in its eval.csv (records older than the protocol).
+pub fn held_out_curves(
+    groups: &[(String, Vec<&JobResults>)],
+    title: &str,
+    stem: &Path,
+) -> Result<Option<PathBuf>> {
+    let mut lines = Vec::new();
+    let mut bands = Vec::new();
+    for (label, jobs) in groups {
+        let Some((mut line, band)) =
+            curve(jobs, |r| r.held_out_success_rate, |r| Some(r.learner_steps))
+        else {
+            return Ok(None);
+        };
+        line.label = match jobs.len() {
+            1 => format!("{label} (1 seed)"),
+            n => format!("{label} ({n} seeds)"),
+        };
+        lines.push(line);
+        bands.push(band);
+    }
+    let mut panel = Panel::lines(title, "learner steps", "success probability", lines);
+    panel.bands = bands;
+    panel.band_note =
+        band_note_of(&groups.iter().map(|(_, j)| j.len()).collect::<Vec<_>>()).map(String::from);
+    save_panels(stem, &[panel], 1).map_err(|e| ExperimentError::at(stem, e))?;
+    Ok(Some(stem.with_extension("svg")))
 }
