@@ -25,6 +25,7 @@ pub mod heldout;
 pub mod job_results;
 pub mod npz;
 pub mod onnx;
+pub mod rates;
 pub mod render;
 pub mod report;
 pub mod rescore;

@@ -67,6 +67,7 @@ pub fn write_to(dir: &Path, out: &Path) -> Result<Vec<PathBuf>> {
             super::steadiness::tables(&by_alg, super::steadiness::Outcome::Trot),
         ),
         ("compute", super::compute::tables(&by_alg)),
+        ("rates", super::rates::tables(&by_alg)),
     ] {
         put(tdir.join(format!("{name}.md")), md)?;
         put(tdir.join(format!("{name}.csv")), csv)?;
