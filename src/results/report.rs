@@ -13,10 +13,14 @@ use super::tables::{self, JobResults};
 use crate::experiment::ExperimentConfig;
 
 /// The figures `gaitlab tables` writes, in the order the page shows them.
-const FIGURES: [(&str, &str); 8] = [
+const FIGURES: [(&str, &str); 9] = [
     (
         "held_out_success",
         "Held-out success per arm over training: the mean over seeds, with the bootstrap band its legend describes",
+    ),
+    (
+        "held_out_trot_success",
+        "Held-out trot success per arm over training (a success whose gait is a trot): the mean over seeds, with the bootstrap band its legend describes",
     ),
     (
         "performance_profile",
@@ -32,7 +36,7 @@ const FIGURES: [(&str, &str); 8] = [
         "fig6_roll_pitch",
         "Fig. 6: roll and pitch of the final policy",
     ),
-    ("fig7_rates", "Fig. 7: roll and pitch rates"),
+    ("fig7_rates", "Fig. 7: roll and pitch rates (in numbers: the rates table)"),
     (
         "fig8_foot_trajectories",
         "Fig. 8: foot trajectories in the body xOz plane",
@@ -40,11 +44,12 @@ const FIGURES: [(&str, &str); 8] = [
 ];
 
 /// The markdown files shown, relative to the experiment directory.
-const TABLES: [&str; 7] = [
+const TABLES: [&str; 8] = [
     "tables/heldout.md",
     "tables/steadiness.md",
     "tables/table1.md",
     "tables/comparison.md",
+    "tables/rates.md",
     "sensitivity/sensitivity.md",
     "sensitivity/gait.md",
     "tables/compute.md",
