@@ -102,9 +102,30 @@ fn inline(s: &str) -> String {
     out
 }
 
-fn cells(line: &str) -> Vec<&str> {
-    let t = line.trim().trim_start_matches('|').trim_end_matches('|');
-    t.split('|').map(str::trim).collect()
+/// A table row's cells: split at each `|` that is not escaped (`\|` is a
+/// pipe inside a cell, as GitHub reads it), each cell unescaped.
+fn cells(line: &str) -> Vec<String> {
+    let t = line.trim();
+    let t = t.strip_prefix('|').unwrap_or(t);
+    let t = match t.strip_suffix('|') {
+        Some(inner) if !inner.ends_with('\\') => inner,
+        _ => t,
+    };
+    let mut out = Vec::new();
+    let mut cell = String::new();
+    let mut chars = t.chars().peekable();
+    while let Some(c) = chars.next() {
+        match c {
+            '\\' if chars.peek() == Some(&'|') => {
+                cell.push('|');
+                chars.next();
+            }
+            '|' => out.push(std::mem::take(&mut cell).trim().to_string()),
+            c => cell.push(c),
+        }
+    }
+    out.push(cell.trim().to_string());
+    out
 }
 
 /// The markdown gaitlab writes (headings, paragraphs, pipe tables, lists)
@@ -134,7 +155,7 @@ pub fn markdown(text: &str, level: usize) -> String {
                 if !separator {
                     let tag = if first { "th" } else { "td" };
                     html.push_str("<tr>");
-                    for c in row {
+                    for c in &row {
                         let _ = write!(html, "<{tag}>{}</{tag}>", inline(c));
                     }
                     html.push_str("</tr>\n");
@@ -261,10 +282,13 @@ fn heading(dir: &Path, cfg: &ExperimentConfig, jobs: &[JobResults]) -> String {
     let arms = cfg
         .algorithms
         .iter()
-        .map(|a| {
-            let n = jobs.iter().filter(|j| j.algorithm == a.name()).count();
-            format!("{} ({n} seeds)", a.name())
-        })
+        .map(
+            |a| match jobs.iter().filter(|j| j.algorithm == a.name()).count() {
+                0 => format!("{} (none finished yet)", a.name()),
+                1 => format!("{} (1 seed)", a.name()),
+                n => format!("{} ({n} seeds)", a.name()),
+            },
+        )
         .collect::<Vec<_>>()
         .join(", ");
     format!(
@@ -408,5 +432,8 @@ mod tests {
             "{html}"
         );
         assert!(!html.contains("---"), "{html}");
+        // An escaped pipe is a pipe inside its cell, as GitHub reads it.
+        let html = markdown("| x \\|y\\| | z |\n|---|---|\n| 1 | 2 |\n", 1);
+        assert!(html.contains("<tr><th>x |y|</th><th>z</th></tr>"), "{html}");
     }
 }
