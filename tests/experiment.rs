@@ -625,12 +625,17 @@ fn another_robot_trains_from_its_spec_alone() {
 fn every_committed_experiment_file_is_valid_and_the_smoke_run_writes_its_outputs() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     // experiments/*.yaml and the blocks' folders (experiments/claims/);
-    // experiments/sim/ holds world profiles, not experiments, and
-    // experiments/sensitivity*.yaml sensitivity files (checked as such).
+    // experiments/sim/ holds world profiles, not experiments,
+    // experiments/sensitivity*.yaml sensitivity files and
+    // experiments/claims/verdicts.yaml a comparisons file (each checked as
+    // such).
     let sensitivity = |p: &Path| {
         p.file_name()
             .is_some_and(|n| n.to_string_lossy().starts_with("sensitivity"))
     };
+    let verdicts = root.join("experiments/claims/verdicts.yaml");
+    gaitlab::results::verdicts::read(&verdicts)
+        .unwrap_or_else(|e| panic!("{}: {e}", verdicts.display()));
     let all_yaml = |dir: PathBuf| -> Vec<PathBuf> {
         std::fs::read_dir(dir)
             .unwrap()
@@ -650,7 +655,7 @@ fn every_committed_experiment_file_is_valid_and_the_smoke_run_writes_its_outputs
     let yaml_in = |dir: PathBuf| -> Vec<PathBuf> {
         all_yaml(dir)
             .into_iter()
-            .filter(|p| !sensitivity(p))
+            .filter(|p| !sensitivity(p) && *p != verdicts)
             .collect()
     };
     let mut files = yaml_in(root.join("experiments"));
