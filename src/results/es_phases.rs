@@ -63,13 +63,12 @@ fn rows(path: &Path) -> Result<Option<Vec<Row>>> {
         .map(Some)
 }
 
-/// One PPO stretch after an ES phase: the phase's learner steps, the
-/// change of the held-out mean length over the stretch for the ES arm and
-/// for the fixed FTG over the same steps, and whether the phase moved the
-/// generator (an iteration adopted a sample; None: no es.csv to tell).
+/// One PPO stretch after an ES phase: the change of the held-out mean
+/// length over the stretch for the ES arm and for the fixed FTG over the
+/// same steps, and whether the phase moved the generator (an iteration
+/// adopted a sample; None: no es.csv to tell).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Stretch {
-    pub at: u64,
     pub es_arm: f64,
     pub fixed: f64,
     pub moved: Option<bool>,
@@ -118,29 +117,18 @@ pub fn moved_phases(path: &Path) -> Result<Option<BTreeSet<u64>>> {
     if !path.is_file() {
         return Ok(None);
     }
-    let text = crate::io::read_record(path).map_err(|e| ExperimentError::at(path, e))?;
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines.next().unwrap_or("").split(',').collect();
-    let (Some(s), Some(a)) = (
-        header.iter().position(|h| *h == "learner_steps"),
-        header.iter().position(|h| *h == "adopted"),
-    ) else {
+    let csv = crate::results::job_results::Csv::read(path, &[])?;
+    let Some(adopted) = csv.optional("adopted") else {
         return Ok(None);
     };
-    let mut moved = BTreeSet::new();
-    for (i, line) in lines.enumerate() {
-        let cells: Vec<&str> = line.split(',').collect();
-        let bad = || ExperimentError::at(path, format!("line {}", i + 2));
-        let steps: u64 = cells.get(s).ok_or_else(bad)?.parse().map_err(|_| bad())?;
-        match cells.get(a).copied() {
-            Some("true") => {
-                moved.insert(steps);
-            }
-            Some("false") => {}
-            _ => return Err(bad()),
-        }
-    }
-    Ok(Some(moved))
+    let steps = csv.required("learner_steps")?;
+    let rows = csv.typed(|at| (at(steps) as u64, at(adopted) == 1.0))?;
+    Ok(Some(
+        rows.into_iter()
+            .filter(|(_, adopted)| *adopted)
+            .map(|(steps, _)| steps)
+            .collect(),
+    ))
 }
 
 /// The comparison of one seed's two eval.csv; `moved`: the phases that
@@ -170,7 +158,6 @@ pub fn compare(
             continue;
         }
         stretches.push(Stretch {
-            at: now.0,
             es_arm: next.2 - now.2,
             fixed: delta_fixed(now.0, next.0)?,
             moved: moved.map(|m| m.contains(&now.0)),

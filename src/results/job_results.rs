@@ -75,14 +75,14 @@ pub const FEET: [&str; 4] = ["FR", "FL", "RR", "RL"];
 
 /// A CSV file's rows of numbers (true/false read as 1/0) under its header;
 /// the columns named in `text` are not read (NaN in the rows).
-struct Csv {
+pub(crate) struct Csv {
     path: PathBuf,
     header: Vec<String>,
     rows: Vec<Vec<f64>>,
 }
 
 impl Csv {
-    fn read(path: &Path, text: &[&str]) -> Result<Self> {
+    pub(crate) fn read(path: &Path, text: &[&str]) -> Result<Self> {
         let content = crate::io::read_record(path).map_err(|e| ExperimentError::at(path, e))?;
         let mut lines = content.lines();
         let header: Vec<String> = lines
@@ -130,18 +130,18 @@ impl Csv {
     }
 
     /// Where `name` is in each row, if the file has it.
-    fn optional(&self, name: &str) -> Option<usize> {
+    pub(crate) fn optional(&self, name: &str) -> Option<usize> {
         self.header.iter().position(|h| h == name)
     }
 
     /// Where `name` is in each row; an error naming file and column if absent.
-    fn required(&self, name: &str) -> Result<usize> {
+    pub(crate) fn required(&self, name: &str) -> Result<usize> {
         self.optional(name)
             .ok_or_else(|| ExperimentError::at(&self.path, format!("no column '{name}'")))
     }
 
     /// Each row as `T`, built by `make` from a reader of the row's columns.
-    fn typed<T>(&self, make: impl Fn(&dyn Fn(usize) -> f64) -> T) -> Result<Vec<T>> {
+    pub(crate) fn typed<T>(&self, make: impl Fn(&dyn Fn(usize) -> f64) -> T) -> Result<Vec<T>> {
         self.rows
             .iter()
             .enumerate()
