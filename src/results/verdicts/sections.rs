@@ -84,8 +84,8 @@ pub(super) fn phases(list: &[PhasesComparison]) -> Result<(String, String)> {
         }
         let (a, b) = (label(&c.es), label(&c.fixed));
         csv.push_str(&es_phases::csv_lines(
-            &c.es.run.join(&c.es.arm).display().to_string(),
-            &c.fixed.run.join(&c.fixed.arm).display().to_string(),
+            &es_dir.display().to_string(),
+            &fixed_dir.display().to_string(),
             &seeds,
         ));
         md.push_str(&format!(
