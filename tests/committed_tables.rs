@@ -1,5 +1,6 @@
-//! The committed tables and figures are what `gaitlab tables` and
-//! `gaitlab compare` make of the committed records: regenerated into a
+//! The committed tables and figures (the sensitivity tables among them)
+//! are what `gaitlab tables` and `gaitlab compare` make of the committed
+//! records: regenerated into a
 //! scratch directory, every file is byte-identical to its committed copy
 //! (issue 26: "`gaitlab tables` over every results directory leaves `git
 //! status` clean").

@@ -141,6 +141,29 @@ fn sensitivity_repeats_the_final_evaluation_and_names_a_bad_variant() {
     std::fs::write(&trained, old.to_string()).unwrap();
     sensitivity();
     assert_eq!(std::fs::read_to_string(&trained).unwrap(), fresh);
+    // The sensitivity file is kept beside the records, and `gaitlab tables`
+    // remakes the tables from the two alone (here after the tables are gone).
+    assert_eq!(
+        std::fs::read_to_string(exp.join("sensitivity/sensitivity.yaml")).unwrap(),
+        std::fs::read_to_string(&variants).unwrap()
+    );
+    let md_path = exp.join("sensitivity/sensitivity.md");
+    std::fs::remove_file(&md_path).unwrap();
+    let out = gaitlab().arg("tables").arg(&exp).output().unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_eq!(std::fs::read_to_string(&md_path).unwrap(), md);
+    // A kept file that no longer parses is named, not skipped.
+    std::fs::write(exp.join("sensitivity/sensitivity.yaml"), "starts: [\n").unwrap();
+    let out = gaitlab().arg("tables").arg(&exp).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success() && err.contains("sensitivity/sensitivity.yaml"),
+        "{err}"
+    );
     // A variant that names a key the environment does not have.
     std::fs::write(
         &variants,

@@ -12,7 +12,9 @@ pub struct Args {
 
 impl Args {
     pub fn run(self) -> anyhow::Result<()> {
-        let out = self.out.unwrap_or_else(|| self.run_dir.join("sensitivity"));
+        let out = self
+            .out
+            .unwrap_or_else(|| self.run_dir.join(gaitlab::results::tables::SENSITIVITY));
         let files = gaitlab::results::sensitivity::run(&self.run_dir, &self.file, &out)?;
         super::print_written(&files);
         Ok(())

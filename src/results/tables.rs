@@ -1,6 +1,7 @@
 //! `gaitlab tables DIR`: the paper's tables and figures, from stored results
-//! alone (whatever jobs exist), as Markdown, CSV, SVG and PNG. Running it
-//! twice gives identical files.
+//! alone (whatever jobs exist), as Markdown, CSV, SVG and PNG, and
+//! `gaitlab sensitivity`'s tables from its records. Running it twice gives
+//! identical files.
 
 use crate::experiment::error::{ExperimentError, Result};
 use std::path::{Path, PathBuf};
@@ -77,5 +78,18 @@ pub fn write_to(dir: &Path, out: &Path) -> Result<Vec<PathBuf>> {
         put(tdir.join("es_phases.csv"), csv)?;
     }
     written.extend(super::figures::write(&by_alg, &out.join("figures"))?);
+    // `gaitlab sensitivity`'s tables, remade from its records and the
+    // sensitivity file it kept beside them.
+    let sensitivity = dir.join(SENSITIVITY);
+    if let Some(cfg) = super::sensitivity::recorded(&sensitivity)? {
+        written.extend(super::sensitivity::write_tables_to(
+            &cfg,
+            &sensitivity,
+            &out.join(SENSITIVITY),
+        )?);
+    }
     Ok(written)
 }
+
+/// `gaitlab sensitivity`'s default output directory under a run directory.
+pub const SENSITIVITY: &str = "sensitivity";

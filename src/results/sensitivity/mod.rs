@@ -8,7 +8,9 @@
 //! between arms keep their direction and significance in each variant.
 //!
 //! Resumable: one record per job and variant under `OUT/rows/`, written
-//! atomically; the tables are made from the records alone. A record of an
+//! atomically; the tables are made from the records and the sensitivity
+//! file alone, and the file is kept beside them (`OUT/sensitivity.yaml`),
+//! so `gaitlab tables RUN_DIR` remakes them without a run. A record of an
 //! older format (before trot success) is recomputed, never read as one
 //! without trots.
 
@@ -16,6 +18,9 @@
 pub const DEFAULT_FILE: &str = "experiments/sensitivity.yaml";
 /// Its text, embedded.
 const BUNDLED_DEFAULT: &str = include_str!("../../../experiments/sensitivity.yaml");
+/// The sensitivity file a run used, copied into its output directory
+/// beside `rows/`: what the tables are made from.
+pub const RECORD: &str = "sensitivity.yaml";
 
 use crate::experiment::error::{ExperimentError, Result};
 use std::collections::BTreeMap;
@@ -25,7 +30,7 @@ use serde::{Deserialize, Serialize};
 
 mod sim_to_sim;
 mod tables;
-pub use tables::write_tables;
+pub use tables::{write_tables, write_tables_to};
 
 use super::render::StoredJob;
 use crate::env::{EndReason, EnvConfig};
@@ -117,13 +122,22 @@ fn read_row(path: &Path) -> Option<Row> {
 
 impl SensitivityConfig {
     pub fn from_file(path: &Path) -> Result<Self> {
-        // The default file is embedded too, for gaitlab run from elsewhere.
-        let text = if path == Path::new(DEFAULT_FILE) && !path.exists() {
-            BUNDLED_DEFAULT.to_string()
+        Self::from_text(&Self::text(path)?, path)
+    }
+
+    /// The file's text; the default file is embedded too, for gaitlab run
+    /// from elsewhere.
+    fn text(path: &Path) -> Result<String> {
+        if path == Path::new(DEFAULT_FILE) && !path.exists() {
+            Ok(BUNDLED_DEFAULT.to_string())
         } else {
-            crate::io::read_yaml(path, "sensitivity file")?
-        };
-        let cfg: Self = serde_yaml_ng::from_str(&text)
+            Ok(crate::io::read_yaml(path, "sensitivity file")?)
+        }
+    }
+
+    /// Parses and checks `text`, read from `path` (named in errors).
+    fn from_text(text: &str, path: &Path) -> Result<Self> {
+        let cfg: Self = serde_yaml_ng::from_str(text)
             .map_err(|e| ExperimentError::file("sensitivity file", path, e))?;
         if cfg.starts == 0 || cfg.variants.is_empty() {
             return Err(ExperimentError::Invalid(format!(
@@ -237,7 +251,8 @@ fn run_one(job: &StoredJob, variant: &Variant, starts: usize, threads: usize) ->
 /// Runs every job of `run_dir` in every variant (records already in
 /// `out/rows/` are kept), then writes the tables; returns the files written.
 pub fn run(run_dir: &Path, file: &Path, out: &Path) -> Result<Vec<PathBuf>> {
-    let cfg = SensitivityConfig::from_file(file)?;
+    let text = SensitivityConfig::text(file)?;
+    let cfg = SensitivityConfig::from_text(&text, file)?;
     let jobs = job_dirs(run_dir)?;
     if jobs.is_empty() {
         return Err(ExperimentError::Invalid(format!(
@@ -247,6 +262,9 @@ pub fn run(run_dir: &Path, file: &Path, out: &Path) -> Result<Vec<PathBuf>> {
     }
     let rows_dir = out.join("rows");
     std::fs::create_dir_all(&rows_dir).map_err(|e| ExperimentError::at(&rows_dir, e))?;
+    let record = out.join(RECORD);
+    crate::io::write_atomic(&record, text.as_bytes())
+        .map_err(|e| ExperimentError::at(&record, e))?;
     let threads = crate::experiment::runner::available_cores();
     let bar = indicatif::ProgressBar::new((jobs.len() * cfg.variants.len()) as u64);
     bar.set_style(
@@ -292,12 +310,25 @@ pub fn run(run_dir: &Path, file: &Path, out: &Path) -> Result<Vec<PathBuf>> {
         }
     }
     bar.finish_and_clear();
-    write_tables(&cfg, out)
+    let mut written = vec![record];
+    written.extend(write_tables(&cfg, out)?);
+    Ok(written)
 }
 
-/// Reads every record under `out/rows/`.
-fn read_rows(out: &Path) -> Result<Vec<Row>> {
-    let dir = out.join("rows");
+/// The sensitivity file recorded in `out` (a run's output directory), or
+/// None when there is none (an output of a gaitlab that did not record it).
+pub fn recorded(out: &Path) -> Result<Option<SensitivityConfig>> {
+    let path = out.join(RECORD);
+    if !path.is_file() {
+        return Ok(None);
+    }
+    let text = crate::io::read_yaml(&path, "sensitivity file")?;
+    SensitivityConfig::from_text(&text, &path).map(Some)
+}
+
+/// Reads every record under `from/rows/`.
+fn read_rows(from: &Path) -> Result<Vec<Row>> {
+    let dir = from.join("rows");
     let mut paths: Vec<PathBuf> = std::fs::read_dir(&dir)
         .map_err(|e| ExperimentError::at(&dir, e))?
         .filter_map(|e| e.ok().map(|e| e.path()))

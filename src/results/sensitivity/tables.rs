@@ -62,9 +62,15 @@ fn trotted(rs: &[&Row]) -> usize {
 }
 
 /// sensitivity.md and sensitivity.csv (and gait.md from the first
-/// variant, the world the policies were trained in) from the records.
+/// variant, the world the policies were trained in) from the records under
+/// `out/rows/`, into `out`.
 pub fn write_tables(cfg: &SensitivityConfig, out: &Path) -> Result<Vec<PathBuf>> {
-    let rows = read_rows(out)?;
+    write_tables_to(cfg, out, out)
+}
+
+/// The tables of the records under `from/rows/`, written into `out`.
+pub fn write_tables_to(cfg: &SensitivityConfig, from: &Path, out: &Path) -> Result<Vec<PathBuf>> {
+    let rows = read_rows(from)?;
     let mut arms: Vec<String> = rows.iter().map(|r| r.algorithm.clone()).collect();
     arms.sort();
     arms.dedup();
