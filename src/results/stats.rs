@@ -36,6 +36,17 @@ pub fn wilson(k: usize, n: usize, z: f64) -> (f64, f64) {
     ((centre - half).max(0.0), (centre + half).min(1.0))
 }
 
+/// "k of n [lo, hi]": a share of seeds with Wilson's 95 % interval (z =
+/// 1.96), or "k of 1 (n = 1: no interval)": one seed is an observation.
+pub fn seeds_of(k: usize, n: usize) -> String {
+    if n == 1 {
+        format!("{k} of 1 (n = 1: no interval)")
+    } else {
+        let (lo, hi) = wilson(k, n, 1.96);
+        format!("{k} of {n} [{lo:.2}, {hi:.2}]")
+    }
+}
+
 pub fn mean(x: &[f64]) -> f64 {
     x.iter().sum::<f64>() / x.len().max(1) as f64
 }

@@ -10,7 +10,7 @@ use std::collections::BTreeMap;
 
 use super::{Row, SensitivityConfig, OTHER_ENGINE, TRAINED};
 use crate::experiment::evaluation::seed_succeeds;
-use crate::results::stats::{mean, sign_flip_test, wilson};
+use crate::results::stats::{mean, seeds_of, sign_flip_test};
 use crate::results::table::{Cell, Column, Table};
 
 /// The arm's seeds present in both variants, paired by seed.
@@ -28,15 +28,9 @@ fn pairs<'a>(rows: &'a [Row], arm: &str, other: &str) -> Vec<(&'a Row, &'a Row)>
         .collect()
 }
 
-/// "k of n [lo, hi]", an observation for one seed.
+/// Seeds walking (trotting): the count in the CSV, `seeds_of` in Markdown.
 fn seeds(k: usize, n: usize) -> Cell {
-    let md = if n == 1 {
-        format!("{k} of 1 (n = 1, an observation)")
-    } else {
-        let (lo, hi) = wilson(k, n, 1.96);
-        format!("{k} of {n} [{lo:.2}, {hi:.2}]")
-    };
-    Cell::split(vec![k.to_string()], md)
+    Cell::split(vec![k.to_string()], seeds_of(k, n))
 }
 
 fn ends(rows: &[&Row]) -> String {

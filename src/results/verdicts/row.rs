@@ -64,11 +64,6 @@ fn at_cell(a: &[SeedScore], b: &[SeedScore]) -> String {
 /// Seeds at or above half: a count, with Wilson's interval when n > 1.
 fn seeds_cell(k: usize, n: usize) -> Cell {
     let (lo, hi) = stats::wilson(k, n, 1.96);
-    let text = if n == 1 {
-        format!("{k} of 1 (n = 1: no interval)")
-    } else {
-        format!("{k} of {n} [{lo:.2}, {hi:.2}]")
-    };
     Cell::split(
         vec![
             k.to_string(),
@@ -76,7 +71,7 @@ fn seeds_cell(k: usize, n: usize) -> Cell {
             format!("{lo:.6}"),
             format!("{hi:.6}"),
         ],
-        text,
+        stats::seeds_of(k, n),
     )
 }
 
