@@ -175,3 +175,89 @@ fn the_es_reaches_ppo_only_through_the_generator_and_its_remedies_take() {
     );
     let _ = std::fs::remove_dir_all(&d);
 }
+
+/// Issue 26's third remedy: `es_schedule.refit_critic` refits the critic
+/// under the new generator after every ES phase. One row per phase in
+/// critic_refit.csv, its steps not learner steps (train.csv's steps are the
+/// plain EEPPO's), the learning changed by it, and a run killed after a
+/// checkpoint resumes to the same numbers. An off-policy arm with an ES
+/// would have no critic to refit: refused by name.
+#[test]
+fn a_critic_refit_after_each_es_phase_is_logged_changes_learning_and_resumes_exactly() {
+    let d = temp("refit");
+    let file = |name: &str, extra: &str| -> PathBuf {
+        let path = d.join(format!("{name}.yaml"));
+        let text = tiny(&d.join(name), 4096, 512)
+            .replace("[eeppo, sac, eeppo_reuse]", "[eeppo]")
+            .replace("  iterations: 1\n", &format!("  iterations: 1\n{extra}"));
+        std::fs::write(&path, text).unwrap();
+        path
+    };
+    let read = |p: PathBuf| std::fs::read_to_string(p).unwrap();
+    let column = |text: &str, name: &str| -> Vec<String> {
+        let mut lines = text.lines();
+        let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+        let col = header.iter().position(|h| *h == name).unwrap();
+        lines
+            .map(|l| l.split(',').nth(col).unwrap().to_string())
+            .collect()
+    };
+    run(&file("plain", ""));
+    let straight = file("straight", "  refit_critic: 1\n");
+    run(&straight);
+    let job = |run: &str| d.join(run).join("tiny/eeppo/seed3");
+    let refits = read(job("straight").join("critic_refit.csv"));
+    let mut phases = column(&read(job("straight").join("es.csv")), "learner_steps");
+    phases.dedup();
+    assert_eq!(column(&refits, "learner_steps"), phases, "{refits}");
+    // num_steps 64 on 2 environments, one rollout per refit.
+    assert!(column(&refits, "env_steps").iter().all(|s| s == "128"));
+    let record: serde_json::Value =
+        serde_json::from_str(&read(job("straight").join("final.json"))).unwrap();
+    assert_eq!(record["critic_refit_steps"], 128 * phases.len() as u64);
+    let plain_train = read(job("plain").join("train.csv"));
+    let refit_train = read(job("straight").join("train.csv"));
+    assert_eq!(
+        column(&refit_train, "learner_steps"),
+        column(&plain_train, "learner_steps")
+    );
+    assert_ne!(refit_train, plain_train, "the refit changed nothing");
+    assert!(!job("plain").join("critic_refit.csv").exists());
+    assert!(!read(job("plain").join("final.json")).contains("critic_refit_steps"));
+    // Killed after its first checkpoint, resumed: the same numbers.
+    let killed = file("killed", "  refit_critic: 1\n");
+    let mut child = gaitlab()
+        .arg("experiment")
+        .arg(&killed)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    wait_for_checkpoint(&job("killed").join("checkpoint/state.json"));
+    child.kill().unwrap();
+    child.wait().unwrap();
+    run(&killed);
+    same_numbers(
+        &d.join("straight/tiny"),
+        &d.join("killed/tiny"),
+        &["eeppo/seed3"],
+        "a refitting run killed and resumed",
+    );
+    assert_eq!(read(job("killed").join("critic_refit.csv")), refits);
+    // SAC with the ES (sac_etg): refused, naming the key and the arm.
+    let sac = d.join("sac.yaml");
+    std::fs::write(
+        &sac,
+        read(straight.clone()).replace("algorithms: [eeppo]", "algorithms: [eeppo, sac_etg]"),
+    )
+    .unwrap();
+    let out = gaitlab().arg("experiment").arg(&sac).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success()
+            && err.contains("es_schedule.refit_critic")
+            && err.contains("sac_etg"),
+        "{err}"
+    );
+    let _ = std::fs::remove_dir_all(&d);
+}

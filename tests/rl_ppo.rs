@@ -343,3 +343,50 @@ fn a_diverged_update_is_an_error_naming_the_update() {
         "{err}"
     );
 }
+
+/// Issue 26's critic refit: value-only passes on rollouts of the current
+/// policy. The policy is left exactly as it was (the actor, its log-std,
+/// the observation and return statistics), no learner step is counted,
+/// the critic moves, and its loss on the refit's data falls.
+#[test]
+fn a_critic_refit_moves_the_critic_alone_and_counts_no_learner_step() {
+    let mut env = PointMass::new(4);
+    let cfg = PpoConfig {
+        num_steps: 64,
+        minibatch_size: 64,
+        update_epochs: 4,
+        ..point_mass_config()
+    };
+    let mut ppo = Ppo::new(cfg, env.obs_dim(), env.action_dim(), 4, 5).unwrap();
+    ppo.begin(&mut env, 5).unwrap();
+    ppo.iterate(&mut env).unwrap();
+    let before = ppo.params().clone();
+    let (steps, iteration) = (ppo.progress.global_step, ppo.progress.iteration);
+    let stats = |p: &Ppo| {
+        (
+            p.progress.obs_stats.clone(),
+            p.progress.return_stats.clone(),
+        )
+    };
+    let stats_before = stats(&ppo);
+    let refit = ppo.refit_critic(&mut env, 2).unwrap();
+    assert_eq!(refit.env_steps, 2 * 64 * 4);
+    assert_eq!(ppo.progress.global_step, steps, "no learner step counted");
+    assert_eq!(ppo.progress.iteration, iteration);
+    assert_eq!(stats(&ppo), stats_before, "the normalising statistics");
+    let after = ppo.params();
+    for e in &before.entries {
+        let (old, new) = (&before.data[e.range()], &after.data[e.range()]);
+        if e.name.starts_with("critic.") {
+            assert_ne!(old, new, "{} did not move", e.name);
+        } else {
+            assert_eq!(old, new, "{} moved", e.name);
+        }
+    }
+    assert!(
+        refit.last_value_loss < refit.first_value_loss,
+        "value loss {} -> {}",
+        refit.first_value_loss,
+        refit.last_value_loss
+    );
+}

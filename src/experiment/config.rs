@@ -44,6 +44,19 @@ pub struct EsSchedule {
     /// policy that walks); absent: the ES runs to the end.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub stop_at_success: Option<f64>,
+    /// After every ES phase, before PPO resumes: this many rollouts of
+    /// `ppo.num_steps` per environment with the current policy under the
+    /// new generator, each followed by `ppo.update_epochs` value-only
+    /// passes (issue 26's remedy for a critic left with the old
+    /// generator's values; the issue's own example). The policy, its
+    /// normalising statistics and the learner-step count are untouched. 0
+    /// (the default, and every block before it): none.
+    #[serde(skip_serializing_if = "is_zero_usize")]
+    pub refit_critic: usize,
+}
+
+fn is_zero_usize(v: &usize) -> bool {
+    *v == 0
 }
 
 fn is_zero(v: &u64) -> bool {
@@ -77,6 +90,7 @@ impl Default for EsSchedule {
             final_ppo_steps: 0,
             apply: true,
             stop_at_success: None,
+            refit_critic: 0,
         }
     }
 }
@@ -521,6 +535,19 @@ impl ExperimentConfig {
             if !(0.0..=1.0).contains(&t) {
                 return Err(ExperimentError::Invalid(format!(
                     "es_schedule.stop_at_success must be in [0, 1] (a held-out success rate), got {t}"
+                )));
+            }
+        }
+        if self.es_schedule.refit_critic > 0 {
+            let off_policy = self
+                .algorithms
+                .iter()
+                .find(|a| a.uses_es() && !a.learner().on_policy);
+            if let Some(a) = off_policy {
+                return Err(ExperimentError::Invalid(format!(
+                    "es_schedule.refit_critic with {}: only an on-policy learner's critic \
+                     is refitted after an ES phase",
+                    a.name()
                 )));
             }
         }

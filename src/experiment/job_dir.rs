@@ -34,6 +34,8 @@ pub const TRAIN: &str = "train.csv";
 pub const TIMING: &str = "timing.csv";
 /// The ES's iterations.
 pub const ES_LOG: &str = "es.csv";
+/// The critic refits after ES phases (`es_schedule.refit_critic`).
+pub const REFIT_LOG: &str = "critic_refit.csv";
 /// The final generator.
 pub const FTG: &str = "ftg.yaml";
 /// The job's effective configuration (`guard`).
@@ -44,7 +46,7 @@ pub const CHECKPOINT: &str = "checkpoint";
 pub const POLICY: &str = "final_policy";
 
 /// The files of a finished job that the archive keeps (and [`POLICY`]).
-pub const ARCHIVED: [&str; 12] = [
+pub const ARCHIVED: [&str; 13] = [
     FINAL,
     FOOTFALLS,
     JOB_CONFIG,
@@ -57,6 +59,7 @@ pub const ARCHIVED: [&str; 12] = [
     FINAL_TRAJECTORY,
     FTG,
     ES_LOG,
+    REFIT_LOG,
 ];
 
 /// The final record of a finished job: its presence marks the job done.
@@ -69,6 +72,10 @@ pub struct FinalRecord {
     /// ES transitions that joined PPO updates (eeppo_reuse; 0 otherwise).
     #[serde(default)]
     pub es_steps_reused: u64,
+    /// Environment steps of the critic refits after ES phases
+    /// (`es_schedule.refit_critic`; none otherwise, and not written).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub critic_refit_steps: u64,
     /// The final held-out evaluation (the primary result).
     #[serde(default)]
     pub held_out: HeldOutSummary,
@@ -79,6 +86,10 @@ pub struct FinalRecord {
     /// none).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub provenance: Option<crate::provenance::Provenance>,
+}
+
+fn is_zero(v: &u64) -> bool {
+    *v == 0
 }
 
 /// One algorithm on one seed.

@@ -60,6 +60,10 @@ pub struct JobState {
     /// compact final policies, have 0).
     #[serde(default, skip_serializing_if = "is_zero")]
     pub events_bytes: u64,
+    /// One row per critic refit (`es_schedule.refit_critic`;
+    /// critic_refit.csv); none without.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub refit_rows: Vec<RefitRow>,
 }
 
 fn is_zero(v: &u64) -> bool {
@@ -81,6 +85,18 @@ pub struct EsRow {
     pub env_steps: usize,
     /// Largest |offset| of a key point from the prior, m.
     pub max_offset: f64,
+}
+
+/// One critic refit after an ES phase: its environment steps (not learner
+/// steps), and PPO's value loss over its first and its last value-only
+/// pass: how far the critic was from the new generator's returns, and how
+/// far the refit brought it.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct RefitRow {
+    pub learner_steps: u64,
+    pub env_steps: u64,
+    pub first_value_loss: f64,
+    pub last_value_loss: f64,
 }
 
 impl EsRow {
@@ -113,6 +129,7 @@ impl JobState {
             train_rows: Vec::new(),
             es_rows: Vec::new(),
             events_bytes: 0,
+            refit_rows: Vec::new(),
             ..self.clone()
         }
     }

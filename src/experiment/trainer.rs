@@ -11,7 +11,7 @@
 use super::error::{ExperimentError, Result};
 use super::events::EventWriter;
 use super::job_dir::{FinalRecord, FINAL, FINAL_TERMS, FOOTFALLS, TIMING};
-use super::records::{EsRow, EvalRow, JobState, TrainRow};
+use super::records::{EsRow, EvalRow, JobState, RefitRow, TrainRow};
 use crate::rl::RlError;
 use crate::robot::MOTORS;
 use std::path::{Path, PathBuf};
@@ -382,14 +382,30 @@ impl<'a> JobRun<'a> {
                 winner = episode;
             }
         }
-        // The last iteration's winner rolled the FTG PPO continues with.
+        self.env.set_generator(generator(&state.ftg));
+        // The remedy for a critic left with the old generator's values:
+        // refit it under the new one before PPO resumes (its episodes are
+        // not training's: train.csv does not count them).
+        let rollouts = cfg.es_schedule.refit_critic;
+        if rollouts > 0 {
+            let finished = self.env.finished.len();
+            let r = self.learner.refit_critic(&mut self.env, rollouts)?;
+            self.env.finished.truncate(finished);
+            self.state.refit_rows.push(RefitRow {
+                learner_steps: steps,
+                env_steps: r.env_steps,
+                first_value_loss: r.first_value_loss,
+                last_value_loss: r.last_value_loss,
+            });
+        }
+        // The last iteration's winner rolled the FTG PPO continues with
+        // (its values from the critic PPO resumes with).
         if reuse {
             if let Some(ep) = &winner {
                 self.learner.add_external_episode(&external_episode(ep))?;
-                state.es_steps_reused += ep.rewards.len() as u64;
+                self.state.es_steps_reused += ep.rewards.len() as u64;
             }
         }
-        self.env.set_generator(generator(&state.ftg));
         Ok(())
     }
 
@@ -497,6 +513,7 @@ impl<'a> JobRun<'a> {
             learner_steps: self.learner.steps(),
             es_steps: self.state.es_steps,
             es_steps_reused: self.state.es_steps_reused,
+            critic_refit_steps: self.state.refit_rows.iter().map(|r| r.env_steps).sum(),
             held_out: e.summary,
             evaluation: summary,
             provenance: Some(crate::provenance::Provenance::current(self.threads)),
@@ -536,6 +553,7 @@ fn start(cfg: &ExperimentConfig, job: Job) -> Result<(Box<dyn Learner>, JobState
         train_rows: Vec::new(),
         es_rows: Vec::new(),
         events_bytes: 0,
+        refit_rows: Vec::new(),
     };
     Ok((learner, state))
 }
@@ -580,21 +598,24 @@ fn clear_job_dir(dir: &Path) -> Result<()> {
     Ok(())
 }
 
-/// eval.csv and train.csv from the in-memory rows (rewritten whole, so a
-/// resumed run never duplicates or loses a row).
 /// A log file of the job directory, written whole and atomically.
 fn write_log(dir: &Path, name: &str, text: &str) -> Result<()> {
     let path = dir.join(name);
     write_atomic(&path, text.as_bytes()).map_err(|e| ExperimentError::at(&path, e))
 }
 
+/// The logs from the in-memory rows (rewritten whole, so a resumed run
+/// never duplicates or loses a row).
 fn write_logs(dir: &Path, state: &JobState, min_speed: f64) -> Result<()> {
-    use crate::experiment::job_dir::{ES_LOG, EVAL, EVAL_EPISODES, TRAIN};
+    use crate::experiment::job_dir::{ES_LOG, EVAL, EVAL_EPISODES, REFIT_LOG, TRAIN};
     write_log(dir, EVAL_EPISODES, &eval_episodes_csv(state, min_speed))?;
     write_log(dir, EVAL, &eval_csv(state))?;
     write_log(dir, TRAIN, &train_csv(state))?;
     if !state.es_rows.is_empty() {
         write_log(dir, ES_LOG, &es_csv(state))?;
+    }
+    if !state.refit_rows.is_empty() {
+        write_log(dir, REFIT_LOG, &refit_csv(state))?;
     }
     Ok(())
 }
@@ -704,7 +725,18 @@ fn es_csv(state: &JobState) -> String {
     es
 }
 
-/// Where a job keeps its resumable state.
+/// Every critic refit.
+fn refit_csv(state: &JobState) -> String {
+    let mut csv = String::from("learner_steps,env_steps,first_value_loss,last_value_loss\n");
+    for r in &state.refit_rows {
+        csv.push_str(&format!(
+            "{},{},{:.6},{:.6}\n",
+            r.learner_steps, r.env_steps, r.first_value_loss, r.last_value_loss
+        ));
+    }
+    csv
+}
+
 /// What a killed run left in a job directory: a checkpoint caught between
 /// its two renames is put back in place (the newest complete copy), and
 /// the temporaries of unfinished writes are removed. Runs under the job's
@@ -727,6 +759,7 @@ pub(crate) fn recover_job_dir(dir: &Path) -> Result<()> {
     Ok(())
 }
 
+/// Where a job keeps its resumable state.
 pub fn checkpoint_dir(job_dir: &Path) -> PathBuf {
     job_dir.join(crate::experiment::job_dir::CHECKPOINT)
 }

@@ -459,6 +459,7 @@ pub(crate) mod fixture {
                 learner_steps: 0,
                 es_steps: 0,
                 es_steps_reused: 0,
+                critic_refit_steps: 0,
                 held_out: HeldOutSummary {
                     episodes: episodes.len(),
                     success_rate: succeeded as f64 / episodes.len() as f64,

@@ -45,6 +45,12 @@ pub trait Learner: Send + Sync {
     fn add_external_episode(&mut self, _episode: &ExternalEpisode) -> R<()> {
         Err(self.unsupported("outside episodes (ES experience reuse)"))
     }
+    /// Refits the value function to `rollouts` rollouts of the current
+    /// policy, leaving the policy as it is and counting no learner steps
+    /// (after an ES phase moved the generator); on-policy learners only.
+    fn refit_critic(&mut self, _env: &mut dyn VecEnvironment, _rollouts: usize) -> R<CriticRefit> {
+        Err(self.unsupported("refitting a critic"))
+    }
     /// Writes a checkpoint (atomically) with the caller's `extra` state.
     fn save(&self, dir: &Path, extra: serde_json::Value) -> R<()>;
     /// Writes what acting needs and nothing more (no optimiser moments, no
@@ -60,6 +66,15 @@ pub trait Learner: Send + Sync {
     fn unsupported(&self, what: &str) -> RlError {
         RlError::Shape(format!("{}: {what} is not supported", self.kind()))
     }
+}
+
+/// What a critic refit did: its environment steps, and the value loss
+/// over its first and its last pass.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CriticRefit {
+    pub env_steps: u64,
+    pub first_value_loss: f64,
+    pub last_value_loss: f64,
 }
 
 /// A loaded learner and the caller's `extra` state saved with it.

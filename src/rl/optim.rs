@@ -23,14 +23,20 @@ impl Adam {
     /// Adam over `params` (PyTorch defaults: betas 0.9, 0.999; eps 1e-8;
     /// CleanRL's PPO uses eps 1e-5).
     pub fn new(params: &ParamSet, lr: f64, eps: f64) -> Self {
+        Self::of_len(params.len(), lr, eps)
+    }
+
+    /// Adam over `len` parameters from zero moments (a part of a
+    /// `ParamSet`, stepped on its span of the buffer).
+    pub fn of_len(len: usize, lr: f64, eps: f64) -> Self {
         Self {
             lr,
             beta1: 0.9,
             beta2: 0.999,
             eps,
             step: 0,
-            m: vec![0.0; params.len()],
-            v: vec![0.0; params.len()],
+            m: vec![0.0; len],
+            v: vec![0.0; len],
         }
     }
 

@@ -6,6 +6,7 @@
 //! observation normalisation and return-based reward scaling.
 
 mod config;
+mod refit;
 mod rollout;
 mod state;
 mod update;
@@ -66,6 +67,13 @@ impl Learner for Ppo {
     }
     fn add_external_episode(&mut self, episode: &ExternalEpisode) -> R<()> {
         Ppo::add_external_episode(self, episode)
+    }
+    fn refit_critic(
+        &mut self,
+        env: &mut dyn VecEnvironment,
+        rollouts: usize,
+    ) -> R<super::learner::CriticRefit> {
+        Ppo::refit_critic(self, env, rollouts)
     }
     fn save(&self, dir: &Path, extra: serde_json::Value) -> R<()> {
         Ppo::save(self, dir, extra)

@@ -8,6 +8,14 @@ use crate::rl::storage::{ExternalEpisode, Rollout, RolloutBuffer, Step};
 use crate::rl::vec_env::{check_sizes, VecEnvironment};
 use crate::rl::{RlError, R};
 
+/// Whether a rollout step's observations and returns update the running
+/// statistics that normalise them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum Statistics {
+    Update,
+    Frozen,
+}
+
 impl Ppo {
     /// Queues an episode collected with the current policy (`sample_action`)
     /// to join the next update as on-policy data: observations normalised
@@ -112,7 +120,7 @@ impl Ppo {
         // The policy's std does not change within a rollout.
         let log_std = self.log_std().to_vec();
         for _ in 0..t {
-            self.rollout_step(env, &log_std, &mut buffer, &mut stats)?;
+            self.rollout_step(env, &log_std, &mut buffer, &mut stats, Statistics::Update)?;
         }
         let last_values = self.values(&self.normalized(&self.obs));
         let mut rollout = buffer.finish(&last_values, self.config.gamma, self.config.gae_lambda);
@@ -147,16 +155,20 @@ impl Ppo {
 
     /// One step of every environment with the current policy (its action
     /// log-std `log_std`), pushed to `buffer`; the episodes it ends go to
-    /// `stats`.
-    fn rollout_step(
+    /// `stats`. `statistics`: whether the observation and return
+    /// statistics learn from the step (not in a critic refit, which leaves
+    /// the policy as it is).
+    pub(super) fn rollout_step(
         &mut self,
         env: &mut dyn VecEnvironment,
         log_std: &[f32],
         buffer: &mut RolloutBuffer,
         stats: &mut IterationStats,
+        statistics: Statistics,
     ) -> R<()> {
         let (n, ad) = (self.num_envs, self.action_dim);
-        if self.config.normalize_obs {
+        let learn = statistics == Statistics::Update;
+        if self.config.normalize_obs && learn {
             self.progress.obs_stats.update(&self.obs);
         }
         let obs_norm = self.normalized(&self.obs);
@@ -178,7 +190,7 @@ impl Ppo {
         let values = self.values(&obs_norm);
         let tr = env.step(&action)?;
         self.progress.global_step += n as u64;
-        let rewards = self.scaled_rewards(&tr.rewards);
+        let rewards = self.scaled_rewards(&tr.rewards, learn);
         let mut truncation_values = vec![0f32; n];
         for (i, value) in truncation_values.iter_mut().enumerate() {
             if tr.terminated[i] || tr.truncated[i] {
@@ -207,9 +219,9 @@ impl Ppo {
     }
 
     /// The rewards as the update sees them: with `normalize_rewards`,
-    /// divided by the running std of the discounted return (updated here)
-    /// and clipped to +-10.
-    fn scaled_rewards(&mut self, raw: &[f32]) -> Vec<f32> {
+    /// divided by the running std of the discounted return (updated here
+    /// when `learn`) and clipped to +-10.
+    fn scaled_rewards(&mut self, raw: &[f32], learn: bool) -> Vec<f32> {
         let mut rewards = raw.to_vec();
         if self.config.normalize_rewards {
             for (i, r) in rewards.iter_mut().enumerate() {
@@ -222,7 +234,9 @@ impl Ppo {
                 .iter()
                 .map(|&x| x as f32)
                 .collect();
-            self.progress.return_stats.update(&returns);
+            if learn {
+                self.progress.return_stats.update(&returns);
+            }
             let scale = (self.progress.return_stats.var[0] + 1e-8).sqrt();
             for r in rewards.iter_mut() {
                 *r = ((*r as f64) / scale).clamp(-10.0, 10.0) as f32;

@@ -36,7 +36,7 @@ struct MinibatchLosses {
 
 /// One minibatch, gathered from the rollout.
 #[derive(Default)]
-struct Minibatch {
+pub(super) struct Minibatch {
     rows: usize,
     obs: Vec<f32>,
     actions: Vec<f32>,
@@ -47,7 +47,7 @@ struct Minibatch {
 }
 
 impl Minibatch {
-    fn gather(&mut self, r: &Rollout, index: &[u32], od: usize, ad: usize, norm_adv: bool) {
+    pub(super) fn gather(&mut self, r: &Rollout, index: &[u32], od: usize, ad: usize, norm_adv: bool) {
         self.rows = index.len();
         for v in [
             &mut self.obs,
@@ -137,7 +137,7 @@ fn actor_minibatch(
 /// The critic's half: the (clipped) value loss, 0.5 mean(max(unclipped,
 /// clipped)), backward through the critic scaled by `vf_coef`. Returns the
 /// value loss.
-fn critic_minibatch(
+pub(super) fn critic_minibatch(
     critic: &Mlp,
     params: &[f32],
     mb: &Minibatch,
