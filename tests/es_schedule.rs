@@ -223,6 +223,11 @@ fn a_critic_refit_after_each_es_phase_is_logged_changes_learning_and_resumes_exa
     );
     assert_ne!(refit_train, plain_train, "the refit changed nothing");
     assert!(!job("plain").join("critic_refit.csv").exists());
+    // The run's tables split the refits by whether the phase moved the
+    // generator, one row per seed; a run without refits has no such table.
+    let table = read(d.join("straight/tiny/tables/critic_refit.csv"));
+    assert_eq!(column(&table, "seed"), ["3"], "{table}");
+    assert!(!d.join("plain/tiny/tables/critic_refit.csv").exists());
     assert!(!read(job("plain").join("final.json")).contains("critic_refit_steps"));
     // Killed after its first checkpoint, resumed: the same numbers.
     let killed = file("killed", "  refit_critic: 1\n");

@@ -4,6 +4,8 @@
 //! - `es_phases`: each ES phase against the same seed without ES (the
 //!   suspected mechanism, on the logs);
 //! - `footfalls`: a job's footfall diagram (stance bars of the four feet);
+//! - `refits`: the critic refits after ES phases, split by whether the
+//!   phase moved the generator;
 //! - `rescore`: a finished job's final policy evaluated again under its own
 //!   protocol, its records completed with what later versions measure (the
 //!   gait of every held-out episode), after checking that the evaluation
@@ -26,6 +28,7 @@ pub mod job_results;
 pub mod npz;
 pub mod onnx;
 pub mod rates;
+pub mod refits;
 pub mod render;
 pub mod report;
 pub mod rescore;

@@ -77,6 +77,10 @@ pub fn write_to(dir: &Path, out: &Path) -> Result<Vec<PathBuf>> {
         put(tdir.join("es_phases.md"), md)?;
         put(tdir.join("es_phases.csv"), csv)?;
     }
+    if let Some((md, csv)) = crate::results::refits::tables(dir)? {
+        put(tdir.join("critic_refit.md"), md)?;
+        put(tdir.join("critic_refit.csv"), csv)?;
+    }
     written.extend(super::figures::write(&by_alg, &out.join("figures"))?);
     // `gaitlab sensitivity`'s tables, remade from its records and the
     // sensitivity file it kept beside them.
