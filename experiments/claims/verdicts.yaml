@@ -39,7 +39,7 @@ comparisons:
     b: {run: docs/results/sweep, arm: ppo_fixed_ftg}
   # Block f, the mechanism (issue 26, deliverable 3), in progress: EEPPO
   # at the sweep's settings with issue 26's protocol and a change to its
-  # ES. Against the sweep's EEPPO at 950 k learner steps, where both have
+  # ES (or, f_refit, to what follows each phase). Against the sweep's EEPPO at 950 k learner steps, where both have
   # had ES phases at 100 k-900 k and 50 k PPO steps since the last (the
   # sweep's final evaluation follows an ES phase, f's does not); against
   # the sweep's fixed FTG at the end (it has no ES: one protocol).
@@ -55,6 +55,10 @@ comparisons:
     a: {run: docs/results/claims/f_stop, arm: eeppo}
     b: {run: docs/results/sweep, arm: eeppo}
     at_steps: 950000
+  - question: "f, refit: does refitting the critic after each phase do better than the ES?"
+    a: {run: docs/results/claims/f_refit, arm: eeppo}
+    b: {run: docs/results/sweep, arm: eeppo}
+    at_steps: 950000
   - question: "f, random: against the fixed FTG"
     a: {run: docs/results/claims/f_random, arm: eeppo}
     b: {run: docs/results/sweep, arm: ppo_fixed_ftg}
@@ -63,6 +67,9 @@ comparisons:
     b: {run: docs/results/sweep, arm: ppo_fixed_ftg}
   - question: "f, stop: does EEPPO with the ES stopped at success match the fixed FTG?"
     a: {run: docs/results/claims/f_stop, arm: eeppo}
+    b: {run: docs/results/sweep, arm: ppo_fixed_ftg}
+  - question: "f, refit: does EEPPO with the critic refitted match the fixed FTG?"
+    a: {run: docs/results/claims/f_refit, arm: eeppo}
     b: {run: docs/results/sweep, arm: ppo_fixed_ftg}
 # Each ES phase's PPO stretch against a fixed FTG of another run over the
 # same learner steps (the same seed's fixed FTG learns what the ES arm
@@ -81,6 +88,9 @@ phases:
   - question: "f, stop: the stretches while the ES still runs"
     es: {run: docs/results/claims/f_stop, arm: eeppo}
     fixed: {run: docs/results/sweep, arm: ppo_fixed_ftg}
+  - question: "f, refit: with the critic refitted after each phase, does the stretch after it still lose ground?"
+    es: {run: docs/results/claims/f_refit, arm: eeppo}
+    fixed: {run: docs/results/sweep, arm: ppo_fixed_ftg}
 # Held-out success over training, a line per arm (docs/results/claims/figures/).
 curves:
   - name: f_mechanism
@@ -91,3 +101,4 @@ curves:
       - {label: "f_random eeppo", run: docs/results/claims/f_random, arm: eeppo}
       - {label: "f_margin eeppo", run: docs/results/claims/f_margin, arm: eeppo}
       - {label: "f_stop eeppo", run: docs/results/claims/f_stop, arm: eeppo}
+      - {label: "f_refit eeppo", run: docs/results/claims/f_refit, arm: eeppo}
