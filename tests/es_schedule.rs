@@ -212,6 +212,16 @@ fn a_critic_refit_after_each_es_phase_is_logged_changes_learning_and_resumes_exa
     assert_eq!(column(&refits, "learner_steps"), phases, "{refits}");
     // num_steps 64 on 2 environments, one rollout per refit.
     assert!(column(&refits, "env_steps").iter().all(|s| s == "128"));
+    // PPO's value loss before each phase and the refit's on its first
+    // rollout, the like-for-like pair, are recorded.
+    for c in ["ppo_value_loss_before", "first_rollout_value_loss"] {
+        assert!(
+            column(&refits, c)
+                .iter()
+                .all(|v| v.parse::<f64>().is_ok_and(|v| v > 0.0)),
+            "{c}: {refits}"
+        );
+    }
     let record: serde_json::Value =
         serde_json::from_str(&read(job("straight").join("final.json"))).unwrap();
     assert_eq!(record["critic_refit_steps"], 128 * phases.len() as u64);

@@ -383,6 +383,13 @@ fn a_critic_refit_moves_the_critic_alone_and_counts_no_learner_step() {
             assert_eq!(old, new, "{} moved", e.name);
         }
     }
+    // Over the first rollout's passes: between its first pass and its
+    // last (the loss falls pass by pass here).
+    assert!(
+        refit.first_rollout_value_loss < refit.first_value_loss
+            && refit.first_rollout_value_loss > refit.last_value_loss,
+        "{refit:?}"
+    );
     assert!(
         refit.last_value_loss < refit.first_value_loss,
         "value loss {} -> {}",

@@ -90,13 +90,21 @@ pub struct EsRow {
 /// One critic refit after an ES phase: its environment steps (not learner
 /// steps), and PPO's value loss over its first and its last value-only
 /// pass: how far the critic was from the new generator's returns, and how
-/// far the refit brought it.
+/// far the refit brought it. Beside them the like-for-like pair that
+/// measures the staleness: PPO's value loss over its last update before
+/// the phase (old generator) and the refit's over its passes on its first
+/// rollout (new generator), the same critic, policy and procedure (records
+/// of gaitlab-8a4bb45 have neither).
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct RefitRow {
     pub learner_steps: u64,
     pub env_steps: u64,
     pub first_value_loss: f64,
     pub last_value_loss: f64,
+    #[serde(default)]
+    pub ppo_value_loss_before: Option<f64>,
+    #[serde(default)]
+    pub first_rollout_value_loss: Option<f64>,
 }
 
 impl EsRow {

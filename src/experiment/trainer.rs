@@ -388,6 +388,13 @@ impl<'a> JobRun<'a> {
         // not training's: train.csv does not count them).
         let rollouts = cfg.es_schedule.refit_critic;
         if rollouts > 0 {
+            // PPO's value loss over its last update, the one just before
+            // this phase (the job's loop runs an update before every phase).
+            let before = self
+                .metrics
+                .iter()
+                .find(|(tag, _)| *tag == "ppo/value_loss")
+                .map(|(_, v)| *v);
             let finished = self.env.finished.len();
             let r = self.learner.refit_critic(&mut self.env, rollouts)?;
             self.env.finished.truncate(finished);
@@ -396,6 +403,8 @@ impl<'a> JobRun<'a> {
                 env_steps: r.env_steps,
                 first_value_loss: r.first_value_loss,
                 last_value_loss: r.last_value_loss,
+                ppo_value_loss_before: before,
+                first_rollout_value_loss: Some(r.first_rollout_value_loss),
             });
         }
         // The last iteration's winner rolled the FTG PPO continues with
@@ -727,11 +736,19 @@ fn es_csv(state: &JobState) -> String {
 
 /// Every critic refit.
 fn refit_csv(state: &JobState) -> String {
-    let mut csv = String::from("learner_steps,env_steps,first_value_loss,last_value_loss\n");
+    let mut csv = String::from(
+        "learner_steps,env_steps,first_value_loss,last_value_loss,ppo_value_loss_before,first_rollout_value_loss\n",
+    );
+    let opt = |v: Option<f64>| v.map_or(String::new(), |v| format!("{v:.6}"));
     for r in &state.refit_rows {
         csv.push_str(&format!(
-            "{},{},{:.6},{:.6}\n",
-            r.learner_steps, r.env_steps, r.first_value_loss, r.last_value_loss
+            "{},{},{:.6},{:.6},{},{}\n",
+            r.learner_steps,
+            r.env_steps,
+            r.first_value_loss,
+            r.last_value_loss,
+            opt(r.ppo_value_loss_before),
+            opt(r.first_rollout_value_loss)
         ));
     }
     csv

@@ -1,14 +1,14 @@
 //! `tables/critic_refit.{md,csv}`: what the critic refits after ES phases
-//! (`es_schedule.refit_critic`) measured, per job with a critic_refit.csv:
-//! PPO's value loss over each refit's first value-only pass (the critic as
-//! the phase left it, on rollouts under the new generator) and over its
-//! last, split by whether the phase moved the generator (its es.csv's
-//! `adopted`). If the critic is what the non-stationarity breaks, its loss
-//! on the first pass is higher after a move than after a phase that moved
-//! nothing. Observational: which phases move is the ES's choice, and the
-//! later phases, where returns are larger, move less often.
+//! (`es_schedule.refit_critic`) measured, per job with a critic_refit.csv.
+//! The staleness itself: PPO's value loss over its last update before the
+//! phase (the old generator) against the refit's over its passes on its
+//! first rollout (the new one), the same critic, policy and procedure. If
+//! the generator's move leaves the critic with the old generator's
+//! values, the second is the higher. Beside it the refit's first and last
+//! pass (how far the refit brought it), and the split by whether the phase
+//! moved the generator (es.csv's `adopted`): a phase that moved nothing is
+//! the control, its two losses differing by the new rollout alone.
 
-use std::collections::BTreeSet;
 use std::path::Path;
 
 use super::es_phases::moved_phases;
@@ -21,21 +21,28 @@ use crate::experiment::job_dir::{ES_LOG, FINAL, REFIT_LOG};
 const PREAMBLE: &str = "# The critic refits after ES phases\n\n\
      From each job's critic_refit.csv (es_schedule.refit_critic: after every ES phase, rollouts \
      of the current policy under the new generator, each followed by PPO's value-only passes; \
-     the policy and the learner steps untouched). First pass: PPO's value loss over the refit's \
-     first value-only pass, the critic as the ES phase left it; last pass: over its last. Per \
-     seed the means over its refits after a phase that moved the generator (an ES iteration \
-     adopted a sample, es.csv) and after one that did not. Over seeds with both kinds: how \
-     many have the higher first-pass loss after a move, and the exact two-sided sign-flip test \
-     of the mean difference (after a move less after none). Observational: which phases move \
-     is the ES's choice.\n\n";
+     the policy and the learner steps untouched) and es.csv. Before: PPO's value loss over its \
+     last update before the phase (`ppo/value_loss`: the mean over its passes on one rollout, \
+     under the old generator). After: the refit's over its passes on its first rollout (the \
+     same critic and policy, the new generator). First and last pass: the refit's value loss \
+     over its first and its last value-only pass. Per seed the means over its refits, all of \
+     them and those after a phase that moved nothing (no ES iteration adopted a sample: the \
+     control). Over seeds: how many have After above Before, and the exact two-sided \
+     sign-flip test of the mean of After - Before. Records of gaitlab-8a4bb45 have no Before \
+     and After (empty cells, left out of the test).\n\n";
 
-/// One refit: after the ES phase at `learner_steps`, the value loss over
-/// its first and last pass, and whether the phase moved the generator.
+/// One refit: after the ES phase at `learner_steps`, the value losses,
+/// and whether the phase moved the generator.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RefitRow {
     pub learner_steps: u64,
     pub first: f64,
     pub last: f64,
+    /// PPO's value loss over its last update before the phase (NaN when
+    /// not recorded).
+    pub before: f64,
+    /// The refit's over its first rollout's passes (NaN when not recorded).
+    pub after: f64,
     pub moved: bool,
 }
 
@@ -55,72 +62,103 @@ pub fn job_refits(job: &Path) -> Result<Option<Vec<RefitRow>>> {
         csv.required("first_value_loss")?,
         csv.required("last_value_loss")?,
     );
-    let rows = csv.typed(|at| (at(s) as u64, at(f), at(l)))?;
+    let (b, a) = (
+        csv.optional("ppo_value_loss_before"),
+        csv.optional("first_rollout_value_loss"),
+    );
+    let rows = csv.typed(|at| {
+        let maybe = |c: Option<usize>| c.map_or(f64::NAN, at);
+        (at(s) as u64, at(f), at(l), maybe(b), maybe(a))
+    })?;
     Ok(Some(
         rows.into_iter()
-            .map(|(learner_steps, first, last)| RefitRow {
+            .map(|(learner_steps, first, last, before, after)| RefitRow {
                 learner_steps,
                 first,
                 last,
+                before,
+                after,
                 moved: moved.contains(&learner_steps),
             })
             .collect(),
     ))
 }
 
-/// Means over one kind of refit: how many, first pass, last pass.
-fn kind(rows: &[RefitRow], moved: bool) -> Option<(usize, f64, f64)> {
-    let of: Vec<&RefitRow> = rows.iter().filter(|r| r.moved == moved).collect();
-    let mean = |f: fn(&RefitRow) -> f64| stats::mean(&of.iter().map(|r| f(r)).collect::<Vec<_>>());
-    (!of.is_empty()).then(|| (of.len(), mean(|r| r.first), mean(|r| r.last)))
+/// Means over `rows`: (before, after, first pass, last pass); NaN where
+/// there is none.
+fn means(rows: &[&RefitRow]) -> [f64; 4] {
+    let m = |f: fn(&RefitRow) -> f64| {
+        let v: Vec<f64> = rows
+            .iter()
+            .map(|r| f(r))
+            .filter(|v| v.is_finite())
+            .collect();
+        if v.is_empty() {
+            f64::NAN
+        } else {
+            stats::mean(&v)
+        }
+    };
+    [
+        m(|r| r.before),
+        m(|r| r.after),
+        m(|r| r.first),
+        m(|r| r.last),
+    ]
 }
 
 fn columns() -> Vec<Column> {
-    let mut c = vec![
+    vec![
         Column::text("algorithm", "arm"),
         Column::number("seed", "seed"),
-    ];
-    for (csv, md) in [("moved", "after a move"), ("unmoved", "after none")] {
-        c.push(Column::number(
-            &format!("{csv}_refits"),
-            &format!("refits {md}"),
-        ));
-        c.push(Column::number(
-            &format!("{csv}_first_value_loss"),
-            &format!("first pass, {md}"),
-        ));
-        c.push(Column::number(
-            &format!("{csv}_last_value_loss"),
-            &format!("last pass, {md}"),
-        ));
-    }
-    c
+        Column::number("refits", "refits"),
+        Column::number("refits_unmoved", "after a phase that moved nothing"),
+        Column::number("before", "Before"),
+        Column::number("after", "After"),
+        Column::number("first_pass", "first pass"),
+        Column::number("last_pass", "last pass"),
+        Column::number("unmoved_before", "Before, nothing moved"),
+        Column::number("unmoved_after", "After, nothing moved"),
+    ]
 }
 
-fn cells(rows: &[RefitRow], moved: bool) -> [Cell; 3] {
-    match kind(rows, moved) {
-        Some((n, first, last)) => [
-            Cell::count(n),
-            Cell::number(first, 4),
-            Cell::number(last, 4),
-        ],
-        None => [Cell::count(0), Cell::text(""), Cell::text("")],
-    }
+/// After - Before over a seed's refits of one kind (None: not recorded).
+fn excess(rows: &[&RefitRow]) -> Option<f64> {
+    let [before, after, ..] = means(rows);
+    (before.is_finite() && after.is_finite()).then_some(after - before)
+}
+
+/// The test line over seeds' excesses.
+fn test_line(what: &str, d: &[f64]) -> String {
+    let test = if d.len() < 2 {
+        format!("n = {}: no test", d.len())
+    } else {
+        format!("sign-flip p = {:.4}", stats::sign_flip_test(d))
+    };
+    format!(
+        "After above Before {what} in {} of {} seeds (mean After - Before {}; {test}).",
+        d.iter().filter(|x| **x > 0.0).count(),
+        d.len(),
+        if d.is_empty() {
+            "-".to_string()
+        } else {
+            format!("{:.4}", stats::mean(d))
+        }
+    )
 }
 
 /// The tables of a run directory (None when no finished job has refits):
-/// a row per seed; below the Markdown, the test over seeds per arm.
+/// a row per seed; below the Markdown, the tests over seeds per arm.
 pub fn tables(run_dir: &Path) -> Result<Option<(String, String)>> {
     let mut table = Table::new(columns());
     let mut summary = String::new();
-    let jobs = crate::experiment::job_dir::finished_job_dirs(run_dir)?;
-    let arms: BTreeSet<String> = jobs
+    let mut arms: Vec<String> = crate::experiment::job_dir::finished_job_dirs(run_dir)?
         .iter()
         .filter_map(|j| Some(j.parent()?.file_name()?.to_string_lossy().to_string()))
         .collect();
-    let mut any = false;
+    arms.dedup();
     for arm in arms {
-        let (mut diffs, mut seeds) = (Vec::new(), 0);
+        let (mut all, mut unmoved, mut seeds) = (Vec::new(), Vec::new(), 0);
         for seed in 1..=1000u64 {
             let job = run_dir.join(&arm).join(format!("seed{seed}"));
             if !job.join(FINAL).is_file() {
@@ -130,39 +168,35 @@ pub fn tables(run_dir: &Path) -> Result<Option<(String, String)>> {
                 continue;
             };
             seeds += 1;
-            let [a, b, c] = cells(&rows, true);
-            let [d, e, f] = cells(&rows, false);
+            let every: Vec<&RefitRow> = rows.iter().collect();
+            let still: Vec<&RefitRow> = rows.iter().filter(|r| !r.moved).collect();
+            let [b, a, f, l] = means(&every);
+            let [ub, ua, ..] = means(&still);
             table.push(vec![
                 Cell::text(arm.clone()),
                 Cell::count(seed as usize),
-                a,
-                b,
-                c,
-                d,
-                e,
-                f,
+                Cell::count(every.len()),
+                Cell::count(still.len()),
+                Cell::number(b, 4),
+                Cell::number(a, 4),
+                Cell::number(f, 4),
+                Cell::number(l, 4),
+                Cell::number(ub, 4),
+                Cell::number(ua, 4),
             ]);
-            if let (Some(m), Some(u)) = (kind(&rows, true), kind(&rows, false)) {
-                diffs.push(m.1 - u.1);
-            }
+            all.extend(excess(&every));
+            unmoved.extend(excess(&still));
         }
         if seeds == 0 {
             continue;
         }
-        any = true;
-        let test = if diffs.len() < 2 {
-            format!("n = {}: no test", diffs.len())
-        } else {
-            format!("sign-flip p = {:.4}", stats::sign_flip_test(&diffs))
-        };
         summary.push_str(&format!(
-            "\n{arm}: first-pass value loss higher after a move than after none in {} of {} seeds \
-             with both kinds ({test}).\n",
-            diffs.iter().filter(|d| **d > 0.0).count(),
-            diffs.len()
+            "\n{arm}: {} {}\n",
+            test_line("over all refits", &all),
+            test_line("after phases that moved nothing", &unmoved)
         ));
     }
-    if !any {
+    if summary.is_empty() {
         return Ok(None);
     }
     Ok(Some((
@@ -176,11 +210,12 @@ mod tests {
     use super::*;
 
     #[test]
-    fn refits_split_by_move_and_tested_over_seeds() {
+    fn refits_measure_the_staleness_against_the_phase_that_moved_nothing() {
         let dir = std::env::temp_dir().join(format!("gaitlab-refits-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&dir);
-        // Two seeds: after a move the first pass is higher in both.
-        for (seed, loss) in [(1, [0.3, 0.1, 0.2]), (2, [0.5, 0.2, 0.4])] {
+        // Two seeds, phases at 100 (moved), 200 (nothing moved), 300
+        // (moved); After above Before by 0.1 after a move, by 0 after none.
+        for (seed, base) in [(1, 0.2), (2, 0.4)] {
             let job = dir.join(format!("eeppo/seed{seed}"));
             std::fs::create_dir_all(&job).unwrap();
             std::fs::write(job.join(FINAL), "{}").unwrap();
@@ -189,12 +224,15 @@ mod tests {
                 "learner_steps,iteration,adopted\n100,0,true\n100,1,false\n200,0,false\n300,0,true\n",
             )
             .unwrap();
+            let after = |moved: bool| base + if moved { 0.1 } else { 0.0 };
             std::fs::write(
                 job.join(REFIT_LOG),
                 format!(
-                    "learner_steps,env_steps,first_value_loss,last_value_loss\n\
-                     100,16,{},0.05\n200,16,{},0.05\n300,16,{},0.05\n",
-                    loss[0], loss[1], loss[2]
+                    "learner_steps,env_steps,first_value_loss,last_value_loss,ppo_value_loss_before,first_rollout_value_loss\n\
+                     100,16,0.5,0.05,{base},{}\n200,16,0.5,0.05,{base},{}\n300,16,0.5,0.05,{base},{}\n",
+                    after(true),
+                    after(false),
+                    after(true)
                 ),
             )
             .unwrap();
@@ -204,17 +242,30 @@ mod tests {
             rows.iter().map(|r| r.moved).collect::<Vec<_>>(),
             [true, false, true]
         );
-        assert_eq!(kind(&rows, true), Some((2, 0.25, 0.05)));
         let (md, csv) = tables(&dir).unwrap().unwrap();
+        let line: Vec<&str> = csv.lines().nth(1).unwrap().split(',').collect();
+        assert_eq!(&line[..4], ["eeppo", "1", "3", "1"], "{csv}");
+        let num = |k: usize| line[k].parse::<f64>().unwrap();
+        assert!((num(5) - num(4) - 0.2 / 3.0).abs() < 1e-12, "{csv}");
+        assert!((num(9) - num(8)).abs() < 1e-12, "{csv}");
         assert!(
-            csv.lines()
-                .nth(1)
-                .unwrap()
-                .starts_with("eeppo,1,2,0.25,0.05,1,0.1,"),
-            "{csv}"
+            md.contains("After above Before over all refits in 2 of 2 seeds")
+                && md.contains("after phases that moved nothing in 0 of 2 seeds"),
+            "{md}"
         );
+        // An older record (no Before and After): a row, empty cells, no test.
+        let old = dir.join("old/eeppo/seed1");
+        std::fs::create_dir_all(&old).unwrap();
+        std::fs::write(old.join(FINAL), "{}").unwrap();
+        std::fs::copy(dir.join("eeppo/seed1").join(ES_LOG), old.join(ES_LOG)).unwrap();
+        std::fs::write(
+            old.join(REFIT_LOG),
+            "learner_steps,env_steps,first_value_loss,last_value_loss\n100,16,0.5,0.05\n",
+        )
+        .unwrap();
+        let (md, _) = tables(&dir.join("old")).unwrap().unwrap();
         assert!(
-            md.contains("higher after a move than after none in 2 of 2 seeds with both kinds (sign-flip p = 0.5000)"),
+            md.contains("in 0 of 0 seeds (mean After - Before -; n = 0: no test)"),
             "{md}"
         );
         // A job without refits has no table.

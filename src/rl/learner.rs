@@ -69,12 +69,15 @@ pub trait Learner: Send + Sync {
 }
 
 /// What a critic refit did: its environment steps, and the value loss
-/// over its first and its last pass.
+/// over its first pass, over its last, and over every pass on its first
+/// rollout (the measure PPO's update reports, `ppo/value_loss`: the mean
+/// over its passes on one rollout).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CriticRefit {
     pub env_steps: u64,
     pub first_value_loss: f64,
     pub last_value_loss: f64,
+    pub first_rollout_value_loss: f64,
 }
 
 /// A loaded learner and the caller's `extra` state saved with it.

@@ -85,10 +85,16 @@ impl Ppo {
         // Not learner steps: the budget and the schedule go on from here.
         let env_steps = self.progress.global_step - steps_before;
         self.progress.global_step = steps_before;
+        let epochs = self.config.update_epochs.min(losses.len());
         Ok(CriticRefit {
             env_steps,
             first_value_loss: losses.first().copied().unwrap_or(f64::NAN),
             last_value_loss: losses.last().copied().unwrap_or(f64::NAN),
+            first_rollout_value_loss: if epochs == 0 {
+                f64::NAN
+            } else {
+                losses[..epochs].iter().sum::<f64>() / epochs as f64
+            },
         })
     }
 }
