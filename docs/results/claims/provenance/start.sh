@@ -11,7 +11,7 @@ here=$(cd "$(dirname "$0")" && pwd)
 root=$(cd "$here/../../../.." && pwd)
 bins=$(readlink -f "${1:-/work/sweepbin}")
 # The queues that still have jobs: frozen binary's commit, queue file.
-QUEUES="b2cf078:queue-3.txt 8a4bb45:queue-4.txt"
+QUEUES="b2cf078:queue-3.txt d87aca8:queue-5.txt"
 log() { echo "$(date -u +%F' '%T) $*" | tee -a "$here/machine.log"; }
 cd "$root"
 bash .ci/setup
