@@ -1,4 +1,4 @@
-# gaitlab 0.1.0 (commit 8a4bb4576e360a5c1dd47860888ab7f07c16a841, dirty: false), binary fnv1a64 d75d75a8500edb5d, AMD EPYC x 2, 1 threads
+# gaitlab 0.1.0 (commit d87aca8a82751728785974a81231dc81d4e5e7f3, dirty: false), binary fnv1a64 8301662a3e54e8d8, AMD EPYC x 2, 1 threads
 name: claims_f_refit
 results: results
 archive: docs/results/claims/f_refit
