@@ -383,30 +383,7 @@ impl<'a> JobRun<'a> {
             }
         }
         self.env.set_generator(generator(&state.ftg));
-        // The remedy for a critic left with the old generator's values:
-        // refit it under the new one before PPO resumes (its episodes are
-        // not training's: train.csv does not count them).
-        let rollouts = cfg.es_schedule.refit_critic;
-        if rollouts > 0 {
-            // PPO's value loss over its last update, the one just before
-            // this phase (the job's loop runs an update before every phase).
-            let before = self
-                .metrics
-                .iter()
-                .find(|(tag, _)| *tag == "ppo/value_loss")
-                .map(|(_, v)| *v);
-            let finished = self.env.finished.len();
-            let r = self.learner.refit_critic(&mut self.env, rollouts)?;
-            self.env.finished.truncate(finished);
-            self.state.refit_rows.push(RefitRow {
-                learner_steps: steps,
-                env_steps: r.env_steps,
-                first_value_loss: r.first_value_loss,
-                last_value_loss: r.last_value_loss,
-                ppo_value_loss_before: before,
-                first_rollout_value_loss: Some(r.first_rollout_value_loss),
-            });
-        }
+        self.refit_critic(steps)?;
         // The last iteration's winner rolled the FTG PPO continues with
         // (its values from the critic PPO resumes with).
         if reuse {
@@ -415,6 +392,36 @@ impl<'a> JobRun<'a> {
                 self.state.es_steps_reused += ep.rewards.len() as u64;
             }
         }
+        Ok(())
+    }
+
+    /// After an ES phase at `steps`, the remedy for a critic left with the
+    /// old generator's values (`es_schedule.refit_critic`): refit it under
+    /// the new one before PPO resumes. Its episodes are not training's:
+    /// train.csv does not count them.
+    fn refit_critic(&mut self, steps: u64) -> Result<()> {
+        let rollouts = self.cfg.es_schedule.refit_critic;
+        if rollouts == 0 {
+            return Ok(());
+        }
+        // PPO's value loss over its last update, the one just before this
+        // phase (the job's loop runs an update before every phase).
+        let before = self
+            .metrics
+            .iter()
+            .find(|(tag, _)| *tag == "ppo/value_loss")
+            .map(|(_, v)| *v);
+        let finished = self.env.finished.len();
+        let r = self.learner.refit_critic(&mut self.env, rollouts)?;
+        self.env.finished.truncate(finished);
+        self.state.refit_rows.push(RefitRow {
+            learner_steps: steps,
+            env_steps: r.env_steps,
+            first_value_loss: r.first_value_loss,
+            last_value_loss: r.last_value_loss,
+            ppo_value_loss_before: before,
+            first_rollout_value_loss: Some(r.first_rollout_value_loss),
+        });
         Ok(())
     }
 
