@@ -647,6 +647,14 @@ pub mod non_finite {
     }
 }
 
+/// For `#[serde(skip_serializing_if = "crate::io::is_default")]`: a
+/// record's field left out while it holds its default, so that records
+/// written before the field existed and those written since without it are
+/// the same bytes.
+pub fn is_default<T: Default + PartialEq>(v: &T) -> bool {
+    *v == T::default()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

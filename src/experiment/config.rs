@@ -31,7 +31,7 @@ pub struct EsSchedule {
     /// default, and what every block before issue 26 ran): phases up to the
     /// end, the last one just before the final evaluation (ETG-RL's ES has
     /// no end).
-    #[serde(skip_serializing_if = "is_zero")]
+    #[serde(skip_serializing_if = "crate::io::is_default")]
     pub final_ppo_steps: u64,
     /// Whether an ES phase's generator replaces the one PPO trains with
     /// (true, the paper's). false is the placebo of issue 26's mechanism
@@ -51,16 +51,8 @@ pub struct EsSchedule {
     /// generator's values; the issue's own example). The policy, its
     /// normalising statistics and the learner-step count are untouched. 0
     /// (the default, and every block before it): none.
-    #[serde(skip_serializing_if = "is_zero_usize")]
+    #[serde(skip_serializing_if = "crate::io::is_default")]
     pub refit_critic: usize,
-}
-
-fn is_zero_usize(v: &usize) -> bool {
-    *v == 0
-}
-
-fn is_zero(v: &u64) -> bool {
-    *v == 0
 }
 
 fn is_true(v: &bool) -> bool {

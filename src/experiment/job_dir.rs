@@ -74,7 +74,7 @@ pub struct FinalRecord {
     pub es_steps_reused: u64,
     /// Environment steps of the critic refits after ES phases
     /// (`es_schedule.refit_critic`; none otherwise, and not written).
-    #[serde(default, skip_serializing_if = "is_zero")]
+    #[serde(default, skip_serializing_if = "crate::io::is_default")]
     pub critic_refit_steps: u64,
     /// The final held-out evaluation (the primary result).
     #[serde(default)]
@@ -86,10 +86,6 @@ pub struct FinalRecord {
     /// none).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub provenance: Option<crate::provenance::Provenance>,
-}
-
-fn is_zero(v: &u64) -> bool {
-    *v == 0
 }
 
 /// One algorithm on one seed.

@@ -58,16 +58,12 @@ pub struct JobState {
     /// The length of the event file (`events::EVENTS`) at this checkpoint:
     /// a resumed job cuts it back to this (jobs before 2026-12-18, and
     /// compact final policies, have 0).
-    #[serde(default, skip_serializing_if = "is_zero")]
+    #[serde(default, skip_serializing_if = "crate::io::is_default")]
     pub events_bytes: u64,
     /// One row per critic refit (`es_schedule.refit_critic`;
     /// critic_refit.csv); none without.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub refit_rows: Vec<RefitRow>,
-}
-
-fn is_zero(v: &u64) -> bool {
-    *v == 0
 }
 
 /// One ES iteration as logged: what the candidates scored against the

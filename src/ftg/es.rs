@@ -61,16 +61,12 @@ pub struct EsConfig {
     /// `best` adopts a sample only when it beats the current generator by
     /// this share of the current score's magnitude (issue 26's remedy;
     /// paper and ETG-RL: 0, any improvement).
-    #[serde(default, skip_serializing_if = "is_zero")]
+    #[serde(default, skip_serializing_if = "crate::io::is_default")]
     pub margin: f64,
 }
 
 fn one() -> usize {
     1
-}
-
-fn is_zero(v: &f64) -> bool {
-    *v == 0.0
 }
 
 impl Default for EsConfig {
