@@ -11,7 +11,8 @@ here=$(cd "$(dirname "$0")" && pwd)
 root=$(cd "$here/../../../.." && pwd)
 bins=$(readlink -f "${1:-/work/sweepbin}")
 # The queues that still have jobs: frozen binary's commit, queue file.
-QUEUES="b2cf078:queue-3.txt d87aca8:queue-5.txt"
+# (queue-7.txt, gaitlab-d87aca8, is started by hand after queue-6.txt's b and c.)
+QUEUES="b2cf078:queue-6.txt"
 log() { echo "$(date -u +%F' '%T) $*" | tee -a "$here/machine.log"; }
 cd "$root"
 bash .ci/setup
