@@ -222,6 +222,63 @@ fn a_critic_refit_after_each_es_phase_is_logged_changes_learning_and_resumes_exa
             "{c}: {refits}"
         );
     }
+    // TensorBoard's file has each phase's ES scores and each refit's
+    // losses at the phase's learner step, the values of the CSV files.
+    let events = gaitlab::experiment::events::decode(
+        &std::fs::read(job("straight").join(gaitlab::experiment::events::EVENTS)).unwrap(),
+    )
+    .unwrap();
+    let logged = |tag: &str| -> Vec<(String, f32)> {
+        events
+            .iter()
+            .flat_map(|e| {
+                e.values
+                    .iter()
+                    .filter(|(t, _)| t == tag)
+                    .map(move |(_, v)| (e.step.to_string(), *v))
+            })
+            .collect()
+    };
+    let csv_as_f32 = |text: &str, name: &str| -> Vec<(String, f32)> {
+        column(text, "learner_steps")
+            .into_iter()
+            .zip(
+                column(text, name)
+                    .iter()
+                    .map(|v| v.parse::<f64>().unwrap() as f32),
+            )
+            .collect()
+    };
+    for (tag, name) in [
+        ("refit/first_value_loss", "first_value_loss"),
+        ("refit/last_value_loss", "last_value_loss"),
+        ("refit/first_rollout_value_loss", "first_rollout_value_loss"),
+    ] {
+        // critic_refit.csv rounds to 6 decimals; the event keeps an f32.
+        let (got, want) = (logged(tag), csv_as_f32(&refits, name));
+        assert_eq!(got.len(), want.len(), "{tag}");
+        for ((gs, gv), (ws, wv)) in got.iter().zip(&want) {
+            assert!(
+                gs == ws && (gv - wv).abs() <= 1e-6 + 1e-5 * wv.abs(),
+                "{tag}: {got:?} against {want:?}"
+            );
+        }
+    }
+    // One ES event per phase: its last iteration's scores (es.csv's last
+    // row at that step).
+    let es = read(job("straight").join("es.csv"));
+    let mut last_of_phase = csv_as_f32(&es, "best_sample");
+    last_of_phase.reverse();
+    last_of_phase.dedup_by(|later, earlier| later.0 == earlier.0);
+    last_of_phase.reverse();
+    let got = logged("es/best_sample_return");
+    assert_eq!(got.len(), phases.len(), "{got:?}");
+    for ((gs, gv), (ws, wv)) in got.iter().zip(&last_of_phase) {
+        assert!(
+            gs == ws && (gv - wv).abs() <= 1e-3 + 1e-5 * wv.abs(),
+            "{got:?} against {last_of_phase:?}"
+        );
+    }
     let record: serde_json::Value =
         serde_json::from_str(&read(job("straight").join("final.json"))).unwrap();
     assert_eq!(record["critic_refit_steps"], 128 * phases.len() as u64);

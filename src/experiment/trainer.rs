@@ -383,6 +383,7 @@ impl<'a> JobRun<'a> {
             }
         }
         self.env.set_generator(generator(&state.ftg));
+        self.es_scalars(steps)?;
         self.refit_critic(steps)?;
         // The last iteration's winner rolled the FTG PPO continues with
         // (its values from the critic PPO resumes with).
@@ -393,6 +394,29 @@ impl<'a> JobRun<'a> {
             }
         }
         Ok(())
+    }
+
+    /// The ES phase just run at `steps`, for TensorBoard: its last
+    /// iteration's scores, step size and key-point offset, and how many of
+    /// its iterations adopted a sample (es.csv has every iteration).
+    fn es_scalars(&mut self, steps: u64) -> Result<()> {
+        let rows = &self.state.es_rows;
+        let phase: Vec<&EsRow> = rows.iter().filter(|r| r.learner_steps == steps).collect();
+        let Some(last) = phase.last() else {
+            return Ok(());
+        };
+        let adopted = phase.iter().filter(|r| r.adopted).count();
+        self.events.scalars(
+            steps,
+            &[
+                ("es/current_return", last.current),
+                ("es/best_sample_return", last.best_sample),
+                ("es/mean_sample_return", last.mean_sample),
+                ("es/sigma", last.sigma),
+                ("es/max_offset", last.max_offset),
+                ("es/adopted_iterations", adopted as f64),
+            ],
+        )
     }
 
     /// After an ES phase at `steps`, the remedy for a critic left with the
@@ -414,6 +438,14 @@ impl<'a> JobRun<'a> {
         let finished = self.env.finished.len();
         let r = self.learner.refit_critic(&mut self.env, rollouts)?;
         self.env.finished.truncate(finished);
+        self.events.scalars(
+            steps,
+            &[
+                ("refit/first_value_loss", r.first_value_loss),
+                ("refit/last_value_loss", r.last_value_loss),
+                ("refit/first_rollout_value_loss", r.first_rollout_value_loss),
+            ],
+        )?;
         self.state.refit_rows.push(RefitRow {
             learner_steps: steps,
             env_steps: r.env_steps,
