@@ -112,7 +112,9 @@ impl SeedPhases {
 
 /// The learner steps of the ES phases that moved the generator (an
 /// iteration adopted a sample), from an es.csv; None when the job has no
-/// es.csv or it has no `adopted` column (older records).
+/// es.csv or it has no `adopted` column (older records). A job with the
+/// ES's placebo (`es_schedule.apply: false` in the job_config.json beside
+/// it) adopts samples that PPO never gets: no phase moved its generator.
 pub fn moved_phases(path: &Path) -> Result<Option<BTreeSet<u64>>> {
     if !path.is_file() {
         return Ok(None);
@@ -121,6 +123,15 @@ pub fn moved_phases(path: &Path) -> Result<Option<BTreeSet<u64>>> {
     let Some(adopted) = csv.optional("adopted") else {
         return Ok(None);
     };
+    let job = path.parent().unwrap_or(Path::new("."));
+    let config = crate::experiment::guard::stored_config(job)?;
+    let applied = config
+        .as_ref()
+        .and_then(|c| c.pointer("/es_schedule/apply"))
+        .and_then(|a| a.as_bool());
+    if applied == Some(false) {
+        return Ok(Some(BTreeSet::new()));
+    }
     let steps = csv.required("learner_steps")?;
     let rows = csv.typed(|at| (at(steps) as u64, at(adopted) == 1.0))?;
     Ok(Some(

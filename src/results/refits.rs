@@ -6,8 +6,9 @@
 //! the generator's move leaves the critic with the old generator's
 //! values, the second is the higher. Beside it the refit's first and last
 //! pass (how far the refit brought it), and the split by whether the phase
-//! moved the generator (es.csv's `adopted`): a phase that moved nothing is
-//! the control, its two losses differing by the new rollout alone.
+//! moved the generator (es.csv's `adopted`; none did under the ES's
+//! placebo): a phase that moved nothing is the control, its two losses
+//! differing by the new rollout alone.
 
 use std::path::Path;
 
@@ -26,8 +27,8 @@ const PREAMBLE: &str = "# The critic refits after ES phases\n\n\
      under the old generator). After: the refit's over its passes on its first rollout (the \
      same critic and policy, the new generator). First and last pass: the refit's value loss \
      over its first and its last value-only pass. Per seed the means over its refits, all of \
-     them and those after a phase that moved nothing (no ES iteration adopted a sample: the \
-     control). Over seeds: how many have After above Before, and the exact two-sided \
+     them and those after a phase that moved nothing (no ES iteration adopted a sample, or \
+     every phase of a job with the ES's placebo, `es_schedule.apply: false`: the control). Over seeds: how many have After above Before, and the exact two-sided \
      sign-flip test of the mean of After - Before. Records of gaitlab-8a4bb45 have no Before \
      and After (empty cells, left out of the test).\n\n";
 
@@ -253,6 +254,22 @@ mod tests {
                 && md.contains("after phases that moved nothing in 0 of 2 seeds"),
             "{md}"
         );
+        // The ES's placebo (es_schedule.apply: false): its adopted samples
+        // never reach PPO, so every phase is one that moved nothing.
+        std::fs::write(
+            dir.join("eeppo/seed2/job_config.json"),
+            r#"{"es_schedule": {"apply": false, "refit_critic": 4}}"#,
+        )
+        .unwrap();
+        let placebo = job_refits(&dir.join("eeppo/seed2")).unwrap().unwrap();
+        assert!(placebo.iter().all(|r| !r.moved), "{placebo:?}");
+        std::fs::write(
+            dir.join("eeppo/seed2/job_config.json"),
+            r#"{"es_schedule": {"refit_critic": 4}}"#,
+        )
+        .unwrap();
+        let applied = job_refits(&dir.join("eeppo/seed2")).unwrap().unwrap();
+        assert_eq!(applied.iter().filter(|r| r.moved).count(), 2);
         // An older record (no Before and After): a row, empty cells, no test.
         let old = dir.join("old/eeppo/seed1");
         std::fs::create_dir_all(&old).unwrap();
