@@ -12,7 +12,7 @@ root=$(cd "$here/../../../.." && pwd)
 bins=$(readlink -f "${1:-/work/sweepbin}")
 # The queues that still have jobs: frozen binary's commit, queue file.
 # (queue-7.txt, gaitlab-d87aca8, is started by hand after queue-6.txt's b and c.)
-QUEUES="b2cf078:queue-6.txt"
+QUEUES="b2cf078:queue-6.txt d87aca8:queue-8.txt"
 log() { echo "$(date -u +%F' '%T) $*" | tee -a "$here/machine.log"; }
 cd "$root"
 bash .ci/setup
