@@ -7,11 +7,13 @@
 # phase at all); here each of 9 phases per seed is one. The jobs are
 # f_refit's to the first phase (learner step 102 400) bit for bit, so the
 # first refit is paired: the same critic and policy, PPO's same loss
-# before it, the generator moved (f_refit) or not (here). Seeds 1-3.
+# before it, the generator moved (f_refit) or not (here). Seeds 1-5
+# (f_refit's first five, the pairs; 5 the fewest for which an exact
+# sign-flip test can reach 0.0625).
 name: claims_f_refit_placebo
 archive: docs/results/claims/f_refit_placebo
 algorithms: [eeppo]
-seeds: [1, 2, 3]
+seeds: [1, 2, 3, 4, 5]
 total_steps: 1000000
 num_envs: 8
 parallel_jobs: 2
