@@ -124,7 +124,7 @@ fn columns() -> Vec<Column> {
 }
 
 /// After - Before over a seed's refits of one kind (None: not recorded).
-fn excess(rows: &[&RefitRow]) -> Option<f64> {
+pub(crate) fn excess(rows: &[&RefitRow]) -> Option<f64> {
     let [before, after, ..] = means(rows);
     (before.is_finite() && after.is_finite()).then_some(after - before)
 }

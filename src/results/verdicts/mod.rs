@@ -7,6 +7,7 @@
 //! twice gives identical files.
 
 mod protocol;
+mod refit_pairs;
 mod row;
 mod scores;
 mod sections;
@@ -33,9 +34,24 @@ pub struct ComparisonsFile {
     /// fixed-FTG arm's over the same steps (`es_phases`), across runs.
     #[serde(default)]
     pub phases: Vec<PhasesComparison>,
+    /// Runs whose ES moves the generator against their placebo, both
+    /// refitting the critic after each phase: the staleness after a move
+    /// against after none (`refit_pairs`), paired by seed.
+    #[serde(default)]
+    pub refits: Vec<RefitsComparison>,
     /// Figures of held-out success over training, a line per arm of a run.
     #[serde(default)]
     pub curves: Vec<Curves>,
+}
+
+/// A refitting arm whose ES moves the generator against the same arm with
+/// the ES's placebo (`es_schedule.apply: false`).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RefitsComparison {
+    pub question: String,
+    pub moved: Side,
+    pub unmoved: Side,
 }
 
 /// One figure: held-out success against learner steps, a line per side.
@@ -139,14 +155,20 @@ pub fn write(file: &ComparisonsFile) -> Result<Vec<PathBuf>> {
     }
     let mut md = format!("{}{}", preamble(), table.markdown());
     let mut outputs = vec![(file.out.with_extension("csv"), table.csv())];
+    // A section's CSV beside OUT.csv: OUT_SECTION.csv.
+    let sibling = |section: &str| {
+        let stem = file.out.file_name().unwrap_or_default().to_string_lossy();
+        file.out.with_file_name(format!("{stem}_{section}.csv"))
+    };
     if !file.phases.is_empty() {
         let (phases_md, phases_csv) = sections::phases(&file.phases)?;
         md.push_str(&phases_md);
-        let stem = file.out.file_name().unwrap_or_default().to_string_lossy();
-        outputs.push((
-            file.out.with_file_name(format!("{stem}_phases.csv")),
-            phases_csv,
-        ));
+        outputs.push((sibling("phases"), phases_csv));
+    }
+    if !file.refits.is_empty() {
+        let (refits_md, refits_csv) = refit_pairs::section(&file.refits)?;
+        md.push_str(&refits_md);
+        outputs.push((sibling("refits"), refits_csv));
     }
     let mut written = Vec::new();
     if !file.curves.is_empty() {
