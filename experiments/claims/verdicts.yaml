@@ -33,6 +33,12 @@ comparisons:
   - question: "a, control: do perturbed training starts change the fixed FTG?"
     a: {run: docs/results/claims/a_control_starts, arm: ppo_fixed_ftg}
     b: {run: docs/results/claims/a_no_anneal, arm: ppo_fixed_ftg}
+  # Block b: the paper's eq. 5-8 reward at 1 M (the sweep's eq. 5-8 block
+  # ran 300 k), EEPPO against the fixed FTG in one run (issue 26's
+  # protocol: the ES out of the last 50 k steps).
+  - question: "b: on eq. 5-8 at 1 M, does the ES raise the chance of a gait over the fixed FTG?"
+    a: {run: docs/results/claims/b_paper_1m, arm: eeppo}
+    b: {run: docs/results/claims/b_paper_1m, arm: ppo_fixed_ftg}
   # The sweep's own verdict, for the claims table's row beside these.
   - question: "sweep: does the FTG with ES raise the chance of a gait over the fixed FTG (x5, 1 M)?"
     a: {run: docs/results/sweep, arm: eeppo}
