@@ -25,11 +25,23 @@ run_one() {
   echo "$(stamp) end rc=$? $file $job" >>"$log"
 }
 mkdir -p results
+running() { pgrep -fc '/gaitlab-[0-9a-f]+ experiment ' || true; }
+# One queue at a time counts and starts (the lock on results/.queue.lock),
+# holding the lock until its job's process is there to be counted, so that
+# two queues never take one free slot together. The jobs do not inherit it.
+exec 9>results/.queue.lock
 grep -v '^\s*#' "$queue" | grep -v '^\s*$' | while read -r file job; do
   # Slots are counted over every queue's jobs (frozen binaries are named
   # gaitlab-COMMIT), so a second queue waits for the first one's jobs.
-  while [ "$(pgrep -fc '/gaitlab-[0-9a-f]+ experiment ')" -ge "$slots" ]; do sleep 20; done
-  run_one "$file" "$job" &
+  flock 9
+  while [ "$(running)" -ge "$slots" ]; do sleep 20; done
+  before=$(running)
+  run_one "$file" "$job" 9>&- &
+  for _ in $(seq 100); do
+    { [ "$(running)" -gt "$before" ] || ! kill -0 $! 2>/dev/null; } && break
+    sleep 0.2
+  done
+  flock -u 9
   sleep 2
 done
 wait
