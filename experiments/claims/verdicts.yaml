@@ -97,6 +97,14 @@ phases:
   - question: "f, refit: with the critic refitted after each phase, does the stretch after it still lose ground?"
     es: {run: docs/results/claims/f_refit, arm: eeppo}
     fixed: {run: docs/results/sweep, arm: ppo_fixed_ftg}
+# The critic's staleness after an ES phase that moved the generator
+# against after one that moved nothing: f_refit against the same jobs with
+# the ES's placebo (f_refit_placebo), both refitting after every phase,
+# paired by seed (the first phase matched: the jobs are one to there).
+refits:
+  - question: "f, refit: does a phase that moves the generator leave the critic staler than one that moves nothing?"
+    moved: {run: docs/results/claims/f_refit, arm: eeppo}
+    unmoved: {run: docs/results/claims/f_refit_placebo, arm: eeppo}
 # Held-out success over training, a line per arm (docs/results/claims/figures/).
 curves:
   - name: f_mechanism
