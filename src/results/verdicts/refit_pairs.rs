@@ -15,12 +15,21 @@ use super::RefitsComparison;
 use crate::experiment::error::{ExperimentError, Result};
 use crate::results::refits::{excess, job_refits, RefitRow};
 use crate::results::stats;
+use crate::results::table::{Cell, Column, Table};
 
-const HEADER: &str = "| seed | first phase at | Before, moved | Before, unmoved | After, moved | After, unmoved | excess over all phases, moved | unmoved |\n\
-     |---:|---:|---:|---:|---:|---:|---:|---:|\n";
-
-/// The CSV's header (a line per question and seed).
-pub const CSV_HEADER: &str = "question,seed,first_phase_steps,before_moved,before_unmoved,after_moved,after_unmoved,excess_moved,excess_unmoved\n";
+fn columns() -> Vec<Column> {
+    vec![
+        Column::csv_only(&["question"]),
+        Column::number("seed", "seed"),
+        Column::number("first_phase_steps", "first phase at"),
+        Column::number("before_moved", "Before, moved"),
+        Column::number("before_unmoved", "Before, unmoved"),
+        Column::number("after_moved", "After, moved"),
+        Column::number("after_unmoved", "After, unmoved"),
+        Column::number("excess_moved", "excess over all phases, moved"),
+        Column::number("excess_unmoved", "unmoved"),
+    ]
+}
 
 /// One seed's pair: the two jobs' first refits and their excesses over all
 /// phases.
@@ -122,7 +131,7 @@ pub(super) fn section(list: &[RefitsComparison]) -> Result<(String, String)> {
          part. Over seeds, the exact two-sided sign-flip test of the moved side's excess less the \
          unmoved side's, at the first phase and over all phases (means per seed).\n\n",
     );
-    let mut csv = String::from(CSV_HEADER);
+    let mut csv = String::new();
     for c in list {
         let pairs = pairs(c)?;
         if pairs.is_empty() {
@@ -132,38 +141,37 @@ pub(super) fn section(list: &[RefitsComparison]) -> Result<(String, String)> {
                 label(&c.unmoved)
             )));
         }
-        md.push_str(&format!(
-            "### {}\n\nMoved: {}; unmoved: {}.\n\n{HEADER}",
-            c.question,
-            label(&c.moved),
-            label(&c.unmoved)
-        ));
+        let mut table = Table::new(columns());
         for p in &pairs {
             let (m, u) = (&p.first_moved, &p.first_unmoved);
-            md.push_str(&format!(
-                "| {} | {} | {:.4} | {:.4} | {:.4} | {:.4} | {:.4} | {:.4} |\n",
-                p.seed,
-                m.learner_steps,
+            let mut row = vec![
+                Cell::csv_only(vec![c.question.clone()]),
+                Cell::count(p.seed as usize),
+                Cell::count(m.learner_steps as usize),
+            ];
+            for v in [
                 m.before,
                 u.before,
                 m.after,
                 u.after,
                 p.excess_moved,
-                p.excess_unmoved
-            ));
-            csv.push_str(&format!(
-                "\"{}\",{},{},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6}\n",
-                c.question.replace('"', "\"\""),
-                p.seed,
-                m.learner_steps,
-                m.before,
-                u.before,
-                m.after,
-                u.after,
-                p.excess_moved,
-                p.excess_unmoved
-            ));
+                p.excess_unmoved,
+            ] {
+                row.push(Cell::number(v, 4));
+            }
+            table.push(row);
         }
+        let lines = table.csv();
+        // One header over every question's rows.
+        let skip = if csv.is_empty() { 0 } else { 1 };
+        csv.extend(lines.lines().skip(skip).map(|l| format!("{l}\n")));
+        md.push_str(&format!(
+            "### {}\n\nMoved: {}; unmoved: {}.\n\n{}",
+            c.question,
+            label(&c.moved),
+            label(&c.unmoved),
+            table.markdown()
+        ));
         let same = pairs
             .iter()
             .filter(|p| p.first_moved.before == p.first_unmoved.before)
