@@ -77,6 +77,14 @@ comparisons:
   - question: "f, refit: does EEPPO with the critic refitted match the fixed FTG?"
     a: {run: docs/results/claims/f_refit, arm: eeppo}
     b: {run: docs/results/sweep, arm: ppo_fixed_ftg}
+  # f_refit's control: the same jobs with the ES's placebo (nothing moves;
+  # without the refit the placebo learns bit for bit the fixed FTG's).
+  - question: "f, refit placebo: does the refit alone cost the fixed FTG its walk?"
+    a: {run: docs/results/claims/f_refit_placebo, arm: eeppo}
+    b: {run: docs/results/sweep, arm: ppo_fixed_ftg}
+  - question: "f, refit against its placebo: with the critic refitted, does the moving ES cost the walk?"
+    a: {run: docs/results/claims/f_refit, arm: eeppo}
+    b: {run: docs/results/claims/f_refit_placebo, arm: eeppo}
 # Each ES phase's PPO stretch against a fixed FTG of another run over the
 # same learner steps (the same seed's fixed FTG learns what the ES arm
 # learns until its first ES phase), split by whether the phase moved the
@@ -116,3 +124,4 @@ curves:
       - {label: "f_margin eeppo", run: docs/results/claims/f_margin, arm: eeppo}
       - {label: "f_stop eeppo", run: docs/results/claims/f_stop, arm: eeppo}
       - {label: "f_refit eeppo", run: docs/results/claims/f_refit, arm: eeppo}
+      - {label: "f_refit_placebo eeppo", run: docs/results/claims/f_refit_placebo, arm: eeppo}
