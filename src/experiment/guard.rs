@@ -142,6 +142,13 @@ pub fn stored_config(dir: &Path) -> Result<Option<serde_json::Value>> {
         .map_err(|e| ExperimentError::at(&path, e))
 }
 
+/// One setting of a job's stored config, by JSON pointer
+/// (`/es_schedule/apply`); None when the job has no config or the config
+/// leaves the setting at its default (defaults are not stored).
+pub fn stored_setting(dir: &Path, pointer: &str) -> Result<Option<serde_json::Value>> {
+    Ok(stored_config(dir)?.and_then(|c| c.pointer(pointer).cloned()))
+}
+
 /// The changes between a job's stored config and `now` that can change
 /// its numbers (robot checksums only where the job recorded them).
 pub fn relevant_changes(

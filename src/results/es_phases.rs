@@ -124,12 +124,8 @@ pub fn moved_phases(path: &Path) -> Result<Option<BTreeSet<u64>>> {
         return Ok(None);
     };
     let job = path.parent().unwrap_or(Path::new("."));
-    let config = crate::experiment::guard::stored_config(job)?;
-    let applied = config
-        .as_ref()
-        .and_then(|c| c.pointer("/es_schedule/apply"))
-        .and_then(|a| a.as_bool());
-    if applied == Some(false) {
+    let applied = crate::experiment::guard::stored_setting(job, "/es_schedule/apply")?;
+    if applied.and_then(|a| a.as_bool()) == Some(false) {
         return Ok(Some(BTreeSet::new()));
     }
     let steps = csv.required("learner_steps")?;

@@ -28,8 +28,9 @@ const PREAMBLE: &str = "# The critic refits after ES phases\n\n\
      same critic and policy, the new generator). First and last pass: the refit's value loss \
      over its first and its last value-only pass. Per seed the means over its refits, all of \
      them and those after a phase that moved nothing (no ES iteration adopted a sample, or \
-     every phase of a job with the ES's placebo, `es_schedule.apply: false`: the control). Over seeds: how many have After above Before, and the exact two-sided \
-     sign-flip test of the mean of After - Before. Records of gaitlab-8a4bb45 have no Before \
+     every phase of a job with the ES's placebo, `es_schedule.apply: false`: the control). \
+     Over seeds: how many have After above Before, and the exact two-sided sign-flip test of \
+     the mean of After - Before. Records of gaitlab-8a4bb45 have no Before \
      and After (empty cells, left out of the test).\n\n";
 
 /// One refit: after the ES phase at `learner_steps`, the value losses,
@@ -129,22 +130,32 @@ pub(crate) fn excess(rows: &[&RefitRow]) -> Option<f64> {
     (before.is_finite() && after.is_finite()).then_some(after - before)
 }
 
-/// The test line over seeds' excesses.
-fn test_line(what: &str, d: &[f64]) -> String {
+/// "k of n seeds (mean LABEL m; sign-flip p)": how many of the per-seed
+/// differences `d` are positive, their mean, and the exact two-sided
+/// sign-flip test over seeds.
+pub(crate) fn over_seeds(d: &[f64], mean_label: &str) -> String {
     let test = if d.len() < 2 {
         format!("n = {}: no test", d.len())
     } else {
         format!("sign-flip p = {:.4}", stats::sign_flip_test(d))
     };
+    let mean = if d.is_empty() {
+        "-".to_string()
+    } else {
+        format!("{:.4}", stats::mean(d))
+    };
     format!(
-        "After above Before {what} in {} of {} seeds (mean After - Before {}; {test}).",
+        "{} of {} seeds (mean {mean_label} {mean}; {test})",
         d.iter().filter(|x| **x > 0.0).count(),
-        d.len(),
-        if d.is_empty() {
-            "-".to_string()
-        } else {
-            format!("{:.4}", stats::mean(d))
-        }
+        d.len()
+    )
+}
+
+/// The test line over seeds' excesses.
+fn test_line(what: &str, d: &[f64]) -> String {
+    format!(
+        "After above Before {what} in {}.",
+        over_seeds(d, "After - Before")
     )
 }
 

@@ -13,8 +13,7 @@ use std::path::Path;
 use super::row::label;
 use super::RefitsComparison;
 use crate::experiment::error::{ExperimentError, Result};
-use crate::results::refits::{excess, job_refits, RefitRow};
-use crate::results::stats;
+use crate::results::refits::{excess, job_refits, over_seeds, RefitRow};
 use crate::results::table::{Cell, Column, Table};
 
 fn columns() -> Vec<Column> {
@@ -41,13 +40,6 @@ struct Pair {
     excess_unmoved: f64,
 }
 
-/// The refit-critic setting of a job (its job_config.json), to check that
-/// both sides refit alike.
-fn refit_setting(job: &Path) -> Result<Option<serde_json::Value>> {
-    Ok(crate::experiment::guard::stored_config(job)?
-        .and_then(|c| c.pointer("/es_schedule/refit_critic").cloned()))
-}
-
 /// The seeds both sides finished with recorded Before and After.
 fn pairs(c: &RefitsComparison) -> Result<Vec<Pair>> {
     let (moved_dir, unmoved_dir) = (
@@ -67,7 +59,9 @@ fn pairs(c: &RefitsComparison) -> Result<Vec<Pair>> {
         let (Some(rm), Some(ru)) = (job_refits(&jm)?, job_refits(&ju)?) else {
             continue;
         };
-        let (sm, su) = (refit_setting(&jm)?, refit_setting(&ju)?);
+        let setting =
+            |j: &Path| crate::experiment::guard::stored_setting(j, "/es_schedule/refit_critic");
+        let (sm, su) = (setting(&jm)?, setting(&ju)?);
         if sm != su {
             return Err(ExperimentError::Invalid(format!(
                 "{} and {}: the critic is refitted differently (es_schedule.refit_critic {} against {}); \
@@ -98,25 +92,6 @@ fn pairs(c: &RefitsComparison) -> Result<Vec<Pair>> {
         });
     }
     Ok(out)
-}
-
-/// "k of n seeds (mean d; sign-flip p)" for per-seed differences `d`.
-fn over_seeds(d: &[f64]) -> String {
-    let test = if d.len() < 2 {
-        format!("n = {}: no test", d.len())
-    } else {
-        format!("sign-flip p = {:.4}", stats::sign_flip_test(d))
-    };
-    let mean = if d.is_empty() {
-        "-".to_string()
-    } else {
-        format!("{:.4}", stats::mean(d))
-    };
-    format!(
-        "{} of {} seeds (mean difference {mean}; {test})",
-        d.iter().filter(|x| **x > 0.0).count(),
-        d.len()
-    )
 }
 
 /// The section of the Markdown page, and its CSV.
@@ -190,8 +165,8 @@ pub(super) fn section(list: &[RefitsComparison]) -> Result<(String, String)> {
         md.push_str(&format!(
             "\nBefore the first phase the same on both sides in {same} of {n} seeds. The moved side's \
              excess above the unmoved side's at the first phase in {}; over all phases in {}.\n\n",
-            over_seeds(&first),
-            over_seeds(&all),
+            over_seeds(&first, "difference"),
+            over_seeds(&all, "difference"),
             n = pairs.len()
         ));
     }
