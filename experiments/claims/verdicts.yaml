@@ -39,6 +39,11 @@ comparisons:
   - question: "b: on eq. 5-8 at 1 M, does the ES raise the chance of a gait over the fixed FTG?"
     a: {run: docs/results/claims/b_paper_1m, arm: eeppo}
     b: {run: docs/results/claims/b_paper_1m, arm: ppo_fixed_ftg}
+  # Block d: the paper's budget, 8 M learner steps, in one run (seeds 1-4
+  # queued; issue 26's protocol).
+  - question: "d: at the paper's 8 M, does the ES raise the chance of a gait over the fixed FTG?"
+    a: {run: docs/results/claims/d_long, arm: eeppo}
+    b: {run: docs/results/claims/d_long, arm: ppo_fixed_ftg}
   # The sweep's own verdict, for the claims table's row beside these.
   - question: "sweep: does the FTG with ES raise the chance of a gait over the fixed FTG (x5, 1 M)?"
     a: {run: docs/results/sweep, arm: eeppo}
