@@ -292,12 +292,13 @@ pub fn seeds_of(es_arm: &Path, fixed: &Path) -> Result<Vec<SeedPhases>> {
     Ok(seeds)
 }
 
-/// A sign-flip test's cell, or why there is none.
-fn sign_flip_cell(d: &[f64]) -> String {
+/// The exact sign-flip test's p over `d`, after `label`, or why there is
+/// none (fewer than two differences).
+pub(crate) fn sign_flip_cell(d: &[f64], label: &str) -> String {
     if d.len() < 2 {
         format!("n = {}: no test", d.len())
     } else {
-        format!("{:.4}", stats::sign_flip_test(d))
+        format!("{label}{:.4}", stats::sign_flip_test(d))
     }
 }
 
@@ -323,11 +324,11 @@ pub fn all_row(arm: &str, against: &str, seeds: &[SeedPhases]) -> String {
         m(&|s| s.es_arm()),
         m(&|s| s.fixed()),
         diff.iter().filter(|d| **d < 0.0).count(),
-        sign_flip_cell(&diff),
+        sign_flip_cell(&diff, ""),
         m(&|s| s.first_es_arm),
         m(&|s| s.first_fixed),
         first.iter().filter(|d| **d > 0.0).count(),
-        sign_flip_cell(&first),
+        sign_flip_cell(&first, ""),
     )
 }
 
@@ -366,7 +367,7 @@ pub fn moved_row(arm: &str, against: &str, seeds: &[SeedPhases]) -> String {
         "| {arm} | {against} | {nm}, {nu} | {em} | {fm} | {eu} | {fu} | {both} of {} | {} of {both} | {} |\n",
         seeds.len(),
         d.iter().filter(|x| **x < 0.0).count(),
-        sign_flip_cell(&d),
+        sign_flip_cell(&d, ""),
     )
 }
 

@@ -134,11 +134,7 @@ pub(crate) fn excess(rows: &[&RefitRow]) -> Option<f64> {
 /// differences `d` are positive, their mean, and the exact two-sided
 /// sign-flip test over seeds.
 pub(crate) fn over_seeds(d: &[f64], mean_label: &str) -> String {
-    let test = if d.len() < 2 {
-        format!("n = {}: no test", d.len())
-    } else {
-        format!("sign-flip p = {:.4}", stats::sign_flip_test(d))
-    };
+    let test = super::es_phases::sign_flip_cell(d, "sign-flip p = ");
     let mean = if d.is_empty() {
         "-".to_string()
     } else {
