@@ -1,6 +1,7 @@
-//! gaitlab's statistics against the reference implementations, scipy and
-//! rliable from the package index (`tests/stats/reference.py`), on fixed
-//! inputs. `bash .ci/setup` installs both.
+//! gaitlab's statistics against the reference implementations, scipy,
+//! rliable and statsmodels from the package index
+//! (`tests/stats/reference.py`), on fixed inputs. `bash .ci/setup` installs
+//! them.
 
 use std::process::Command;
 
@@ -8,7 +9,7 @@ use gaitlab::results::stats;
 use serde_json::{json, Value};
 
 #[test]
-fn intervals_and_tests_agree_with_scipy_and_rliable() {
+fn intervals_and_tests_agree_with_scipy_rliable_and_statsmodels() {
     let proportions = [(0, 4), (1, 4), (3, 5), (20, 20), (7, 20), (13, 27)];
     let samples: Vec<Vec<f64>> = vec![
         vec![0.1, 0.5, 0.9, 0.95],
@@ -21,7 +22,17 @@ fn intervals_and_tests_agree_with_scipy_and_rliable() {
         (vec![0.5, 0.5, 0.6], vec![0.5, 0.4, 0.7, 0.5]),
         (vec![1.0, 2.0, 3.0, 4.0, 5.0], vec![2.5, 3.5, 1.5, 0.5, 6.0]),
     ];
-    let tables = [(4, 4, 0, 4), (2, 5, 0, 4), (1, 5, 1, 4), (12, 27, 5, 27)];
+    // The last three: Newcombe's (1998) examples (a) and (b), and a 10 of 10
+    // against 0 of 10, the verdicts' extreme.
+    let tables = [
+        (4, 4, 0, 4),
+        (2, 5, 0, 4),
+        (1, 5, 1, 4),
+        (12, 27, 5, 27),
+        (56, 70, 48, 80),
+        (9, 10, 3, 10),
+        (10, 10, 0, 10),
+    ];
     let reps = 20_000;
     let inputs = json!({
         "proportions": proportions,
@@ -89,6 +100,12 @@ fn intervals_and_tests_agree_with_scipy_and_rliable() {
         assert!(
             (p - rp).abs() < 1e-9,
             "Fisher {a}/{n_a} vs {b}/{n_b}: {p} vs scipy {rp}"
+        );
+        let (lo, hi) = stats::newcombe_difference(a, n_a, b, n_b, stats::Z95);
+        let (rlo, rhi) = pair(&r["newcombe"][i]);
+        assert!(
+            (lo - rlo).abs() < 1e-9 && (hi - rhi).abs() < 1e-9,
+            "Newcombe {a}/{n_a} - {b}/{n_b}: ({lo}, {hi}) vs statsmodels ({rlo}, {rhi})"
         );
     }
     let _ = std::fs::remove_file(path);

@@ -15,6 +15,9 @@
 //! - a two-sided permutation test on the difference of means, exact for up
 //!   to 20 000 splits, Monte Carlo beyond (scipy's `permutation_test`,
 //!   `permutation_type="independent"`);
+//! - Newcombe's hybrid score interval for a difference of two proportions
+//!   (Newcombe 1998, method 10; statsmodels'
+//!   `confint_proportions_2indep(method="newcomb")`);
 //! - the sample standard deviation (n - 1).
 
 use rand::seq::SliceRandom;
@@ -34,6 +37,20 @@ pub fn wilson(k: usize, n: usize, z: f64) -> (f64, f64) {
     let centre = (p + z2 / (2.0 * n)) / (1.0 + z2 / n);
     let half = z / (1.0 + z2 / n) * (p * (1.0 - p) / n + z2 / (4.0 * n * n)).sqrt();
     ((centre - half).max(0.0), (centre + half).min(1.0))
+}
+
+/// Newcombe's hybrid score interval (1998, method 10) for the difference
+/// k_a/n_a - k_b/n_b of two independent proportions, from each side's
+/// Wilson interval: it stays within [-1, 1] and is not degenerate at 0 or
+/// n, where the Wald interval is.
+pub fn newcombe_difference(k_a: usize, n_a: usize, k_b: usize, n_b: usize, z: f64) -> (f64, f64) {
+    let (pa, pb) = (k_a as f64 / n_a as f64, k_b as f64 / n_b as f64);
+    let ((la, ua), (lb, ub)) = (wilson(k_a, n_a, z), wilson(k_b, n_b, z));
+    let d = pa - pb;
+    (
+        d - ((pa - la).powi(2) + (ub - pb).powi(2)).sqrt(),
+        d + ((ua - pa).powi(2) + (pb - lb).powi(2)).sqrt(),
+    )
 }
 
 /// "k of n [lo, hi]": a share of seeds with Wilson's 95 % interval (z =

@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Reference values for gaitlab's statistics (src/results/stats.rs), from
-scipy and rliable as installed from the package index. Reads a JSON file of
+scipy, rliable and statsmodels (arch's dependency) as installed from the package index. Reads a JSON file of
 fixed inputs, prints a JSON object of results.
 
     python3 tests/stats/reference.py INPUTS.json
@@ -10,6 +10,7 @@ import sys
 
 import numpy as np
 import scipy.stats
+from statsmodels.stats.proportion import confint_proportions_2indep
 from rliable import library as rly
 from rliable import metrics
 
@@ -17,7 +18,8 @@ from rliable import metrics
 def main():
     with open(sys.argv[1]) as f:
         cases = json.load(f)
-    out = {"wilson": [], "iqm": [], "iqm_interval": [], "poi": [], "fisher": [], "permutation": []}
+    out = {"wilson": [], "iqm": [], "iqm_interval": [], "poi": [], "fisher": [], "permutation": [],
+           "newcombe": []}
     for k, n in cases["proportions"]:
         ci = scipy.stats.binomtest(k, n).proportion_ci(confidence_level=0.95, method="wilson")
         out["wilson"].append([ci.low, ci.high])
@@ -37,6 +39,8 @@ def main():
         out["permutation"].append(float(res.pvalue))
     for a, n_a, b, n_b in cases["tables"]:
         out["fisher"].append(float(scipy.stats.fisher_exact([[a, n_a - a], [b, n_b - b]])[1]))
+        low, high = confint_proportions_2indep(a, n_a, b, n_b, method="newcomb", compare="diff")
+        out["newcombe"].append([float(low), float(high)])
     print(json.dumps(out))
 
 

@@ -194,7 +194,7 @@ fn preamble() -> String {
      same point: the final held-out evaluation (final.json), or the first evaluation at or after \
      the learner steps in the \"at\" column (eval.csv; the steps each side read are shown). A \
      seed walks (trots) when at least half of its held-out starts are successes (trot \
-     successes). Intervals: Wilson's 95 % for the share of seeds. Tests, all two-sided: Fisher's \
+     successes). Intervals: Wilson's 95 % for the share of seeds, and Newcombe's (1998, method 10, from the two Wilson intervals) for the difference of the shares, A - B. Tests, all two-sided: Fisher's \
      exact test on seeds walking and on seeds trotting; the permutation test on the difference \
      of mean success probability over seeds and of mean held-out return, exact (every split \
      enumerated) up to 10^6 splits, else marked (MC); when both sides ran the same seeds, the \

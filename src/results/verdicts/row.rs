@@ -1,5 +1,6 @@
 //! A comparison's row: each side's seeds walking and trotting, with
-//! Wilson's intervals, and the exact tests between the sides.
+//! Wilson's intervals, the difference of the shares with Newcombe's, and the
+//! exact tests between the sides.
 
 use super::{Comparison, SeedScore, Side};
 use crate::experiment::evaluation::seed_succeeds;
@@ -23,8 +24,26 @@ pub(super) fn columns() -> Vec<Column> {
             "B: seeds walk [95 % CI]",
             false,
         ),
+        Column::split(
+            &[
+                "walk_difference",
+                "walk_difference_low",
+                "walk_difference_high",
+            ],
+            "seeds walk, A - B [95 % CI]",
+            false,
+        ),
         Column::number("fisher_walk", "Fisher p, walk"),
         Column::split(&["a_trots", "b_trots"], "seeds trot, A against B", false),
+        Column::split(
+            &[
+                "trot_difference",
+                "trot_difference_low",
+                "trot_difference_high",
+            ],
+            "seeds trot, A - B [95 % CI]",
+            false,
+        ),
         Column::number("fisher_trot", "Fisher p, trot"),
         Column::split(
             &["a_success_mean", "b_success_mean"],
@@ -87,11 +106,12 @@ impl Pair<'_> {
         self.a.len() > 1 && self.b.len() > 1
     }
 
+    fn no_test_text(&self) -> String {
+        format!("n = {} against n = {}: no test", self.a.len(), self.b.len())
+    }
+
     fn no_test(&self) -> Cell {
-        Cell::both(
-            "",
-            format!("n = {} against n = {}: no test", self.a.len(), self.b.len()),
-        )
+        Cell::both("", self.no_test_text())
     }
 
     /// A p-value's cell, or why there is none.
@@ -112,8 +132,24 @@ impl Pair<'_> {
         }
     }
 
-    /// Seeds trotting on each side and Fisher's test, when both are scored.
-    fn trot_cells(&self) -> (Cell, Cell) {
+    /// The difference of the shares of seeds, k_a/n_a - k_b/n_b, with
+    /// Newcombe's 95 % interval, or why there is none.
+    fn difference(&self, k_a: usize, k_b: usize) -> Cell {
+        if !self.tested() {
+            return Cell::split(vec![String::new(); 3], self.no_test_text());
+        }
+        let (na, nb) = (self.a.len(), self.b.len());
+        let d = k_a as f64 / na as f64 - k_b as f64 / nb as f64;
+        let (lo, hi) = stats::newcombe_difference(k_a, na, k_b, nb, stats::Z95);
+        Cell::split(
+            vec![format!("{d:.6}"), format!("{lo:.6}"), format!("{hi:.6}")],
+            format!("{d:+.2} [{lo:.2}, {hi:.2}]"),
+        )
+    }
+
+    /// Seeds trotting on each side, their difference and Fisher's test,
+    /// when both are scored.
+    fn trot_cells(&self) -> (Cell, Cell, Cell) {
         let trots = |s: &[SeedScore]| -> Option<usize> {
             s.iter()
                 .map(|x| x.trot.map(seed_succeeds))
@@ -127,10 +163,12 @@ impl Pair<'_> {
                     vec![x.to_string(), y.to_string()],
                     format!("{x} of {na} against {y} of {nb}"),
                 ),
+                self.difference(x, y),
                 self.test(stats::fisher_exact(x, na, y, nb)),
             ),
             _ => (
                 Cell::split(vec![String::new(); 2], "not scored"),
+                Cell::split(vec![String::new(); 3], "not scored"),
                 Cell::both("", "not scored"),
             ),
         }
@@ -172,7 +210,7 @@ pub fn row(c: &Comparison, a: &[SeedScore], b: &[SeedScore]) -> Vec<Cell> {
     let returns = |s: &[SeedScore]| s.iter().map(|x| x.ret).collect::<Option<Vec<f64>>>();
     let (na, nb) = (a.len(), b.len());
     let (sa, sb) = (success(a), success(b));
-    let (trot_text, fisher_trot) = pair.trot_cells();
+    let (trot_text, trot_difference, fisher_trot) = pair.trot_cells();
     let return_test = match (returns(a), returns(b)) {
         (Some(x), Some(y)) => pair.permutation(&x, &y),
         _ => Cell::both("", "not recorded"),
@@ -185,8 +223,10 @@ pub fn row(c: &Comparison, a: &[SeedScore], b: &[SeedScore]) -> Vec<Cell> {
         Cell::text(at_cell(a, b)),
         seeds_cell(walks(a), na),
         seeds_cell(walks(b), nb),
+        pair.difference(walks(a), walks(b)),
         pair.test(stats::fisher_exact(walks(a), na, walks(b), nb)),
         trot_text,
+        trot_difference,
         fisher_trot,
         Cell::split(
             vec![format!("{ma:.6}"), format!("{mb:.6}")],
@@ -264,6 +304,10 @@ mod tests {
         );
         // Success 1.0 trots at 0.5 (a seed trots at half), 0.0 does not.
         assert_eq!(same["seeds trot, A against B"], "10 of 10 against 0 of 10");
+        // Newcombe's interval of 10 of 10 against 0 of 10 (statsmodels:
+        // 0.6075 to 1; tests/stats.rs checks the function itself).
+        assert_eq!(same["seeds walk, A - B [95 % CI]"], "+1.00 [0.61, 1.00]");
+        assert_eq!(same["seeds trot, A - B [95 % CI]"], "+1.00 [0.61, 1.00]");
         let other: Vec<u64> = (11..=20).collect();
         let b = seeds(&other, &[0.0; 10]);
         let differ = cells(row(&comparison(), &a, &b));
@@ -281,6 +325,8 @@ mod tests {
         let r = cells(row(&comparison(), &a, &b));
         assert_eq!(r["A: seeds walk [95 % CI]"], "1 of 1 (n = 1: no interval)");
         for test in [
+            "seeds walk, A - B [95 % CI]",
+            "seeds trot, A - B [95 % CI]",
             "Fisher p, walk",
             "Fisher p, trot",
             "permutation p, success",
@@ -298,6 +344,7 @@ mod tests {
         let b = seeds(&[1, 2], &[0.0, 0.0]);
         let r = cells(row(&comparison(), &a, &b));
         assert_eq!(r["seeds trot, A against B"], "not scored");
+        assert_eq!(r["seeds trot, A - B [95 % CI]"], "not scored");
         assert_eq!(r["Fisher p, trot"], "not scored");
     }
 }
