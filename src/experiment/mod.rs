@@ -11,6 +11,7 @@ pub mod evaluation;
 pub mod events;
 pub mod guard;
 pub mod job_dir;
+mod logs;
 pub mod records;
 pub mod runner;
 pub mod stop;
