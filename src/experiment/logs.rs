@@ -117,44 +117,130 @@ fn train_csv(state: &JobState) -> String {
     train
 }
 
+/// A CSV: `header`, then one line per row.
+fn csv<R>(header: &str, rows: &[R], line: impl Fn(&R) -> String) -> String {
+    let mut out = format!("{header}\n");
+    for r in rows {
+        out.push_str(&line(r));
+        out.push('\n');
+    }
+    out
+}
+
 /// Every ES iteration.
 fn es_csv(state: &JobState) -> String {
-    let mut es = String::from(
-        "learner_steps,iteration,current,best_sample,mean_sample,adopted,sigma,env_steps,max_offset\n",
-    );
-    for r in &state.es_rows {
-        es.push_str(&format!(
-            "{},{},{:.6},{:.6},{:.6},{},{:.6},{},{:.6}\n",
-            r.learner_steps,
-            r.iteration,
-            r.current,
-            r.best_sample,
-            r.mean_sample,
-            r.adopted,
-            r.sigma,
-            r.env_steps,
-            r.max_offset
-        ));
-    }
-    es
+    csv(
+        "learner_steps,iteration,current,best_sample,mean_sample,adopted,sigma,env_steps,max_offset",
+        &state.es_rows,
+        |r| {
+            let (current, best, mean) = (r.current, r.best_sample, r.mean_sample);
+            format!(
+                "{},{},{current:.6},{best:.6},{mean:.6},{},{:.6},{},{:.6}",
+                r.learner_steps, r.iteration, r.adopted, r.sigma, r.env_steps, r.max_offset
+            )
+        },
+    )
 }
 
 /// Every critic refit.
 fn refit_csv(state: &JobState) -> String {
-    let mut csv = String::from(
-        "learner_steps,env_steps,first_value_loss,last_value_loss,ppo_value_loss_before,first_rollout_value_loss\n",
-    );
     let opt = |v: Option<f64>| v.map_or(String::new(), |v| format!("{v:.6}"));
-    for r in &state.refit_rows {
-        csv.push_str(&format!(
-            "{},{},{:.6},{:.6},{},{}\n",
-            r.learner_steps,
-            r.env_steps,
-            r.first_value_loss,
-            r.last_value_loss,
-            opt(r.ppo_value_loss_before),
-            opt(r.first_rollout_value_loss)
-        ));
+    csv(
+        "learner_steps,env_steps,first_value_loss,last_value_loss,ppo_value_loss_before,first_rollout_value_loss",
+        &state.refit_rows,
+        |r| {
+            format!(
+                "{},{},{:.6},{:.6},{},{}",
+                r.learner_steps,
+                r.env_steps,
+                r.first_value_loss,
+                r.last_value_loss,
+                opt(r.ppo_value_loss_before),
+                opt(r.first_rollout_value_loss)
+            )
+        },
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::experiment::job_dir::{ES_LOG, EVAL, REFIT_LOG, TRAIN};
+    use crate::experiment::records::{EsRow, RefitRow};
+
+    fn state(es_rows: Vec<EsRow>, refit_rows: Vec<RefitRow>) -> JobState {
+        JobState {
+            boundary: 0,
+            es_steps: 0,
+            es_steps_reused: 0,
+            next_eval: 0,
+            next_es: 0,
+            next_checkpoint: 0,
+            ftg: None,
+            es: None,
+            eval_rows: Vec::new(),
+            train_rows: Vec::new(),
+            es_rows,
+            events_bytes: 0,
+            refit_rows,
+        }
     }
-    csv
+
+    fn es_row(learner_steps: u64, adopted: bool) -> EsRow {
+        EsRow {
+            learner_steps,
+            iteration: 0,
+            current: 10.0,
+            best_sample: 12.5,
+            mean_sample: 9.0,
+            adopted,
+            sigma: 0.01,
+            env_steps: 600,
+            max_offset: 0.002,
+        }
+    }
+
+    fn refit_row(learner_steps: u64, before: Option<f64>) -> RefitRow {
+        RefitRow {
+            learner_steps,
+            env_steps: 16_384,
+            first_value_loss: 0.061,
+            last_value_loss: 0.032,
+            ppo_value_loss_before: before,
+            first_rollout_value_loss: before.map(|b| 2.0 * b),
+        }
+    }
+
+    #[test]
+    fn what_a_job_writes_the_results_reader_reads_back_row_by_row() {
+        let dir = std::env::temp_dir().join(format!("gaitlab-logs-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        // A phase that moved the generator at 100 k, one that did not at
+        // 150 k; the second refit predates the like-for-like pair.
+        let s = state(
+            vec![es_row(100_000, true), es_row(150_000, false)],
+            vec![refit_row(100_000, Some(0.024)), refit_row(150_000, None)],
+        );
+        write_logs(&dir, &s, 0.5).unwrap();
+        let moved = crate::results::es_phases::moved_phases(&dir.join(ES_LOG))
+            .unwrap()
+            .unwrap();
+        assert_eq!(moved.into_iter().collect::<Vec<_>>(), vec![100_000]);
+        let refits = crate::results::refits::job_refits(&dir).unwrap().unwrap();
+        assert_eq!(refits.len(), 2);
+        let (r0, r1) = (&refits[0], &refits[1]);
+        assert_eq!((r0.learner_steps, r0.moved), (100_000, true));
+        assert_eq!((r1.learner_steps, r1.moved), (150_000, false));
+        assert!((r0.first - 0.061).abs() < 1e-9 && (r0.last - 0.032).abs() < 1e-9);
+        assert!((r0.before - 0.024).abs() < 1e-9 && (r0.after - 0.048).abs() < 1e-9);
+        // Not recorded is an empty field, read back as not a number.
+        assert!(r1.before.is_nan() && r1.after.is_nan());
+        // Every line has the header's fields, the empty ones included.
+        for name in [ES_LOG, REFIT_LOG, EVAL, TRAIN] {
+            let text = std::fs::read_to_string(dir.join(name)).unwrap();
+            let fields: Vec<usize> = text.lines().map(|l| l.split(',').count()).collect();
+            assert!(fields.iter().all(|f| *f == fields[0]), "{name}: {fields:?}");
+        }
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }
