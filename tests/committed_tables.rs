@@ -99,3 +99,59 @@ fn the_committed_verdicts_regenerate_to_their_committed_bytes() {
         "verdicts that `gaitlab compare experiments/claims/verdicts.yaml` would change: {stale:?}"
     );
 }
+
+/// Every job directory under `dir` with a footfall record.
+fn footfall_jobs(dir: &Path, out: &mut Vec<PathBuf>) {
+    if dir.join("final_footfalls.csv").is_file() {
+        out.push(dir.to_path_buf());
+    }
+    let mut entries: Vec<PathBuf> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.is_dir())
+        .collect();
+    entries.sort();
+    for e in entries {
+        footfall_jobs(&e, out);
+    }
+}
+
+/// A footfall diagram's caption joins two records, the contacts it draws
+/// (final_footfalls.csv) and the gait of held-out start 0
+/// (final_episodes.csv, row 0): they are one episode, so the contacts'
+/// rhythm gives that row's label and frequency.
+#[test]
+fn each_committed_footfall_record_is_the_episode_its_caption_names() {
+    use gaitlab::results::footfalls::{first_episode_gait, Footfalls};
+    let mut jobs = Vec::new();
+    footfall_jobs(&root().join("docs/results"), &mut jobs);
+    assert!(jobs.len() > 100, "{} footfall records", jobs.len());
+    let mut checked = 0;
+    for job in &jobs {
+        let Some((gait, hz, _)) = first_episode_gait(&job.join("final_episodes.csv")) else {
+            continue;
+        };
+        let f = Footfalls::read(&job.join("final_footfalls.csv")).unwrap();
+        let dt = f.t[1] - f.t[0];
+        let Some(r) = gaitlab::gait::episode_rhythm(&f.contacts, dt) else {
+            assert!(
+                gait.is_empty() || gait == "none",
+                "{}: too short for a gait, labelled {gait}",
+                job.display()
+            );
+            continue;
+        };
+        let label = gaitlab::gait::Gait::of(&r).name();
+        assert_eq!(label, gait, "{}", job.display());
+        if let Ok(hz) = hz.parse::<f64>() {
+            assert!(
+                (r.frequency - hz).abs() < 1e-3,
+                "{}: {} against {hz}",
+                job.display(),
+                r.frequency
+            );
+        }
+        checked += 1;
+    }
+    assert!(checked > 100, "{checked} of {} checked", jobs.len());
+}

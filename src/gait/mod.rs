@@ -63,14 +63,24 @@ impl GaitAnalysis {
     }
 }
 
+/// Where the analysed part of an episode of `len` samples `dt` seconds
+/// apart begins (after `SETTLE_S`); None when less than `MIN_DURATION_S`
+/// is left after it.
+fn settled(len: usize, dt: f64) -> Option<usize> {
+    let skip = (SETTLE_S / dt).ceil() as usize;
+    (len >= skip + (MIN_DURATION_S / dt).ceil() as usize).then_some(skip)
+}
+
+/// The rhythm of an episode's contacts alone, as `analyse` reads them
+/// (from `SETTLE_S` on); None when it is too short.
+pub fn episode_rhythm(contacts: &[[bool; 4]], dt: f64) -> Option<Rhythm> {
+    Some(rhythm(&contacts[settled(contacts.len(), dt)?..], dt))
+}
+
 /// The gait of an episode sampled every `dt` seconds, from `SETTLE_S` on;
 /// `None` when less than `MIN_DURATION_S` is left after it.
 pub fn analyse(samples: &[FootSample], dt: f64) -> Option<GaitAnalysis> {
-    let skip = (SETTLE_S / dt).ceil() as usize;
-    if samples.len() < skip + (MIN_DURATION_S / dt).ceil() as usize {
-        return None;
-    }
-    let samples = &samples[skip..];
+    let samples = &samples[settled(samples.len(), dt)?..];
     let contacts: Vec<[bool; 4]> = samples.iter().map(|s| s.contacts).collect();
     let rhythm = rhythm(&contacts, dt);
     let feet = foot_motion(samples, dt);

@@ -93,6 +93,27 @@ impl Footfalls {
     }
 }
 
+/// Each foot's own stepping rate, Hz ("FR 2.12, FL 2.37, RR 4.17, RL 3.85";
+/// a foot that does not step: "none"), from the episode's contacts as the
+/// gait analysis reads them; None when the stepping feet share one rate
+/// (then the episode's frequency says it) or the episode is too short. It
+/// is what makes a periodic gait whose phases fit a template `other`.
+pub fn own_rates(footfalls: &Footfalls) -> Option<String> {
+    let r = crate::gait::episode_rhythm(&footfalls.contacts, footfalls.dt())?;
+    if r.feet_share_frequency() {
+        return None;
+    }
+    let rates: Vec<String> = FEET
+        .iter()
+        .enumerate()
+        .map(|(f, name)| match r.steps(f) {
+            true => format!("{name} {:.2}", r.foot_frequency[f]),
+            false => format!("{name} none"),
+        })
+        .collect();
+    Some(rates.join(", "))
+}
+
 /// The gait cells of a job's first held-out episode: label, frequency (Hz)
 /// and whether it is a trot success; None in records without gaits.
 pub fn first_episode_gait(episodes_csv: &Path) -> Option<(String, String, bool)> {
@@ -111,19 +132,26 @@ pub fn first_episode_gait(episodes_csv: &Path) -> Option<(String, String, bool)>
     ))
 }
 
+/// Height of the figure, px, and of the line a note adds under the caption.
+const HEIGHT: u32 = 260;
+const NOTE_LINE: u32 = 20;
+
 fn draw_on<DB: DrawingBackend>(
     root: DrawingArea<DB, plotters::coord::Shift>,
     footfalls: &Footfalls,
     title: &str,
     caption: &str,
+    note: Option<&str>,
 ) -> std::result::Result<(), PlotError> {
     let e = |e: DrawingAreaErrorKind<DB::ErrorType>| PlotError(e.to_string());
     root.fill(&WHITE).map_err(e)?;
     let window = footfalls.window();
+    let note_line = if note.is_some() { NOTE_LINE } else { 0 };
     let mut chart = ChartBuilder::on(&root)
         .caption(title, ("sans-serif", 16))
         .margin(10)
         .margin_left(48)
+        .margin_bottom(10 + note_line)
         .x_label_area_size(44)
         .y_label_area_size(4)
         .build_cartesian_2d(window.0..window.1, 0.0..4.0)
@@ -154,18 +182,27 @@ fn draw_on<DB: DrawingBackend>(
         ))
         .map_err(e)?;
     }
+    if let Some(note) = note {
+        let (w, h) = root.dim_in_pixel();
+        use plotters::style::text_anchor::{HPos, Pos, VPos};
+        let style = TextStyle::from(("sans-serif", 13).into_font())
+            .pos(Pos::new(HPos::Center, VPos::Bottom));
+        root.draw(&Text::new(note, (w as i32 / 2, h as i32 - 8), style))
+            .map_err(e)?;
+    }
     root.present().map_err(e)
 }
 
-/// Writes `stem.svg` and `stem.png`.
+/// Writes `stem.svg` and `stem.png`; a `note` is a line under the caption.
 pub fn draw(
     stem: &Path,
     footfalls: &Footfalls,
     title: &str,
     caption: &str,
+    note: Option<&str>,
 ) -> Result<Vec<PathBuf>> {
     crate::plot::register_fonts();
-    let size = (640, 260);
+    let size = (640, HEIGHT + if note.is_some() { NOTE_LINE } else { 0 });
     if let Some(dir) = stem.parent() {
         std::fs::create_dir_all(dir).map_err(|e| ExperimentError::at(dir, e))?;
     }
@@ -180,12 +217,14 @@ pub fn draw(
         footfalls,
         title,
         caption,
+        note,
     )?;
     draw_on(
         BitMapBackend::new(&png_tmp, size).into_drawing_area(),
         footfalls,
         title,
         caption,
+        note,
     )?;
     crate::io::commit_temporary(&svg_tmp, &svg).map_err(|e| ExperimentError::at(&svg, e))?;
     crate::io::commit_temporary(&png_tmp, &png).map_err(|e| ExperimentError::at(&png, e))?;
@@ -224,13 +263,58 @@ pub fn job_diagram(
             ),
             None => "time (s); bars: stance".to_string(),
         };
+    let note = own_rates(&footfalls).map(|r| format!("Each foot's own stepping rate: {r} Hz"));
     let stem = fdir.join("footfalls").join(format!("{alg}_seed{seed}"));
-    draw(&stem, &footfalls, &title, &caption).map(Some)
+    draw(&stem, &footfalls, &title, &caption, note.as_deref()).map(Some)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// 600 samples 0.026 s apart, foot i down while sin(2 pi (f_i t -
+    /// lag_i)) > cos(pi duty) (the gait module's synthetic definition).
+    fn episode(freq: [f64; 4], lag: [f64; 4], duty: f64) -> Footfalls {
+        let dt = 0.026;
+        let t: Vec<f64> = (1..=600).map(|k| k as f64 * dt).collect();
+        let pi = std::f64::consts::PI;
+        let contacts = t
+            .iter()
+            .map(|t| {
+                std::array::from_fn(|i| {
+                    (2.0 * pi * (freq[i] * t - lag[i])).sin() > (pi * duty).cos()
+                })
+            })
+            .collect();
+        Footfalls { t, contacts }
+    }
+
+    #[test]
+    fn each_foots_rate_is_given_only_when_the_feet_step_at_different_rates() {
+        // A trot at 4 Hz: one rate, which the episode's frequency says.
+        assert_eq!(
+            own_rates(&episode([4.0; 4], [0.0, 0.5, 0.5, 0.0], 0.4)),
+            None
+        );
+        // The hind feet hop together at 4 Hz, the fore feet alternate at
+        // 2 Hz each (block b's untemplated gait).
+        let rates = own_rates(&episode([2.0, 2.0, 4.0, 4.0], [0.0, 0.5, 0.0, 0.0], 0.3)).unwrap();
+        let hz: Vec<f64> = rates
+            .split(", ")
+            .map(|x| x.split(' ').nth(1).unwrap().parse().unwrap())
+            .collect();
+        assert!(
+            rates.starts_with("FR ") && rates.contains(", RL "),
+            "{rates}"
+        );
+        for (got, want) in hz.iter().zip([2.0, 2.0, 4.0, 4.0]) {
+            assert!((got - want).abs() <= 0.05, "{rates}");
+        }
+        // A foot that stays down does not step.
+        let mut three = episode([2.0, 2.0, 4.0, 4.0], [0.0, 0.5, 0.0, 0.0], 0.3);
+        three.contacts.iter_mut().for_each(|c| c[1] = true);
+        assert!(own_rates(&three).unwrap().contains("FL none"));
+    }
 
     #[test]
     fn stance_bars_cover_the_contact_samples_in_the_window() {
