@@ -4,7 +4,7 @@
 
 use std::collections::BTreeMap;
 
-use super::cells::{f, interval, paper, six, EXACT_SPLITS, PERMUTATION_DRAWS};
+use super::cells::{f, interval, paper, six, EXACT_SPLITS, PERMUTATION_DRAWS, SMALL_N};
 use super::job_results::{has_held_out, success, trots, EpisodeRow, JobResults};
 use super::stats;
 use super::table::{Cell, Column, Table};
@@ -53,7 +53,9 @@ impl Outcome {
 
 const METHOD: &str =
     "and largest excursion either way (max |angle|); then the mean over those seeds with a 95 % \
-     percentile-bootstrap interval (10 000 resamples). Between arms: two-sided exact \
+     percentile-bootstrap interval (10 000 resamples); over 2 to 4 seeds it is marked (n < 5): \
+     so few seeds have few distinct resamples, so read it as their range, not as 95 %. \
+     Between arms: two-sided exact \
      permutation test on the difference of the per-seed means, for arms with at least two \
      such seeds each. The paper's values: Table 1 for EEPPO (its std and the larger of \
      its max and -min), sec. 2.3 for SAC (std and max).\n\n";
@@ -160,9 +162,14 @@ fn stat_cell(v: &[f64]) -> Cell {
         );
     }
     let (lo, hi) = interval(v, stats::mean);
+    let few = if v.len() < SMALL_N {
+        format!(" (n < {SMALL_N})")
+    } else {
+        String::new()
+    };
     Cell::split(
         six(&[m, lo, hi]),
-        format!("{} [{}, {}]", f(m), f(lo), f(hi)),
+        format!("{} [{}, {}]{few}", f(m), f(lo), f(hi)),
     )
 }
 
@@ -228,6 +235,9 @@ mod tests {
         let (md, csv) = tables(&by_alg, Outcome::Walk);
         assert!(md.contains("| eeppo | 2 of 3 | 0.0300 ["), "{md}");
         assert!(md.contains("| sac | 2 of 2 | 0.1100 ["), "{md}");
+        // Two walking seeds give a range, not a 95 % interval.
+        let eeppo_md = md.lines().find(|l| l.starts_with("| eeppo | 2 of 3")).unwrap();
+        assert_eq!(eeppo_md.matches("] (n < 5)").count(), 4, "{eeppo_md}");
         // roll max is 3x, pitch std 0.5x, pitch max 2x the roll std.
         let eeppo_row = csv.lines().find(|l| l.starts_with("eeppo,")).unwrap();
         let mean_of = |k: usize| {
