@@ -11,11 +11,10 @@ fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
-/// Every run directory under docs/results: an experiment.yaml beside its
-/// tables.
-fn run_dirs(dir: &Path, out: &mut Vec<PathBuf>) {
-    if dir.join("experiment.yaml").is_file() && dir.join("tables").is_dir() {
-        out.push(dir.to_path_buf());
+/// Visits `dir` and, in name order, the directories under it; `visit`
+/// says whether to go below the one it is given.
+fn walk(dir: &Path, visit: &mut impl FnMut(&Path) -> bool) {
+    if !visit(dir) {
         return;
     }
     let mut entries: Vec<PathBuf> = std::fs::read_dir(dir)
@@ -25,8 +24,20 @@ fn run_dirs(dir: &Path, out: &mut Vec<PathBuf>) {
         .collect();
     entries.sort();
     for e in entries {
-        run_dirs(&e, out);
+        walk(&e, visit);
     }
+}
+
+/// Every run directory under docs/results: an experiment.yaml beside its
+/// tables.
+fn run_dirs(dir: &Path, out: &mut Vec<PathBuf>) {
+    walk(dir, &mut |d| {
+        let run = d.join("experiment.yaml").is_file() && d.join("tables").is_dir();
+        if run {
+            out.push(d.to_path_buf());
+        }
+        !run
+    });
 }
 
 /// The files written, with the PNG beside each SVG (the writers name the
@@ -102,18 +113,12 @@ fn the_committed_verdicts_regenerate_to_their_committed_bytes() {
 
 /// Every job directory under `dir` with a footfall record.
 fn footfall_jobs(dir: &Path, out: &mut Vec<PathBuf>) {
-    if dir.join("final_footfalls.csv").is_file() {
-        out.push(dir.to_path_buf());
-    }
-    let mut entries: Vec<PathBuf> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.is_dir())
-        .collect();
-    entries.sort();
-    for e in entries {
-        footfall_jobs(&e, out);
-    }
+    walk(dir, &mut |d| {
+        if d.join("final_footfalls.csv").is_file() {
+            out.push(d.to_path_buf());
+        }
+        true
+    });
 }
 
 /// A footfall diagram's caption joins two records, the contacts it draws

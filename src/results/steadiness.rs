@@ -236,7 +236,10 @@ mod tests {
         assert!(md.contains("| eeppo | 2 of 3 | 0.0300 ["), "{md}");
         assert!(md.contains("| sac | 2 of 2 | 0.1100 ["), "{md}");
         // Two walking seeds give a range, not a 95 % interval.
-        let eeppo_md = md.lines().find(|l| l.starts_with("| eeppo | 2 of 3")).unwrap();
+        let eeppo_md = md
+            .lines()
+            .find(|l| l.starts_with("| eeppo | 2 of 3"))
+            .unwrap();
         assert_eq!(eeppo_md.matches("] (n < 5)").count(), 4, "{eeppo_md}");
         // roll max is 3x, pitch std 0.5x, pitch max 2x the roll std.
         let eeppo_row = csv.lines().find(|l| l.starts_with("eeppo,")).unwrap();
