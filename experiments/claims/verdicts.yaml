@@ -39,6 +39,17 @@ comparisons:
   - question: "b: on eq. 5-8 at 1 M, does the ES raise the chance of a gait over the fixed FTG?"
     a: {run: docs/results/claims/b_paper_1m, arm: eeppo}
     b: {run: docs/results/claims/b_paper_1m, arm: ppo_fixed_ftg}
+  # Block c: ETG-RL's ES (its descent fit, the paper's 50 samples), against
+  # the sweep's ES at the same point of the schedule (950 k: ES phases at
+  # 100 k-900 k, 50 k PPO steps after the last) and against the sweep's
+  # fixed FTG at the end.
+  - question: "c: does ETG-RL's ES (descent fit, 50 samples) do better than the sweep's ES?"
+    a: {run: docs/results/claims/c_etg_es, arm: eeppo}
+    b: {run: docs/results/sweep, arm: eeppo}
+    at_steps: 950000
+  - question: "c: does EEPPO with ETG-RL's ES match the fixed FTG?"
+    a: {run: docs/results/claims/c_etg_es, arm: eeppo}
+    b: {run: docs/results/sweep, arm: ppo_fixed_ftg}
   # Block d: the paper's budget, 8 M learner steps, in one run (seeds 1-4
   # queued; issue 26's protocol).
   - question: "d: at the paper's 8 M, does the ES raise the chance of a gait over the fixed FTG?"
