@@ -10,9 +10,10 @@ set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 root=$(cd "$here/../../../.." && pwd)
 bins=$(readlink -f "${1:-/work/sweepbin}")
-# The queues that still have jobs: frozen binary's commit, queue file.
+# The queues that still have jobs: frozen binary's commit, queue file
+# (queue-8.txt, f_refit_placebo, finished in session 20).
 # (queue-7.txt, gaitlab-d87aca8, is started by hand after queue-6.txt's b and c.)
-QUEUES="b2cf078:queue-6.txt d87aca8:queue-8.txt"
+QUEUES="b2cf078:queue-6.txt"
 log() { echo "$(date -u +%F' '%T) $*" | tee -a "$here/machine.log"; }
 cd "$root"
 bash .ci/setup
