@@ -14,12 +14,13 @@ bins=$(readlink -f "${1:-/work/sweepbin}")
 # (queue-8.txt, f_refit_placebo, finished in session 20).
 # (queue-7.txt, gaitlab-d87aca8, is started by hand after queue-6.txt's b and c.)
 QUEUES="b2cf078:queue-6.txt"
+# The frozen binaries to have ready: the queues' and queue-7.txt's.
+BINARIES="b2cf078 d87aca8"
 log() { echo "$(date -u +%F' '%T) $*" | tee -a "$here/machine.log"; }
 cd "$root"
 bash .ci/setup
 mkdir -p "$bins"
-for q in $QUEUES; do
-  commit=${q%%:*}
+for commit in $BINARIES; do
   bin="$bins/gaitlab-$commit"
   if ! [ -x "$bin" ]; then
     tree="$bins/wt-$commit"
