@@ -133,10 +133,17 @@ fn es_csv(state: &JobState) -> String {
         "learner_steps,iteration,current,best_sample,mean_sample,adopted,sigma,env_steps,max_offset",
         &state.es_rows,
         |r| {
-            let (current, best, mean) = (r.current, r.best_sample, r.mean_sample);
             format!(
-                "{},{},{current:.6},{best:.6},{mean:.6},{},{:.6},{},{:.6}",
-                r.learner_steps, r.iteration, r.adopted, r.sigma, r.env_steps, r.max_offset
+                "{},{},{:.6},{:.6},{:.6},{},{:.6},{},{:.6}",
+                r.learner_steps,
+                r.iteration,
+                r.current,
+                r.best_sample,
+                r.mean_sample,
+                r.adopted,
+                r.sigma,
+                r.env_steps,
+                r.max_offset
             )
         },
     )

@@ -52,6 +52,16 @@ pub(crate) fn p_cell(p: f64) -> String {
     }
 }
 
+/// The exact sign-flip test's p over `d`, after `label`, or why there is
+/// none (fewer than two differences).
+pub(crate) fn sign_flip_cell(d: &[f64], label: &str) -> String {
+    if d.len() < 2 {
+        format!("n = {}: no test", d.len())
+    } else {
+        format!("{label}{:.4}", stats::sign_flip_test(d))
+    }
+}
+
 /// Two-sided permutation p-value of the difference of means, as a cell:
 /// exact when the splits can be enumerated, else marked "(MC)".
 pub(crate) fn permutation_cell(x: &[f64], y: &[f64]) -> String {

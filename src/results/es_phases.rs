@@ -14,6 +14,7 @@
 //! reported alone: L[k] - L[k - 1] across it (its 50 k PPO steps and the
 //! ES phase) against the fixed FTG's over the same steps.
 
+use super::cells::sign_flip_cell;
 use std::collections::{BTreeMap, BTreeSet};
 use std::fmt::Write as _;
 use std::path::Path;
@@ -290,16 +291,6 @@ pub fn seeds_of(es_arm: &Path, fixed: &Path) -> Result<Vec<SeedPhases>> {
         }
     }
     Ok(seeds)
-}
-
-/// The exact sign-flip test's p over `d`, after `label`, or why there is
-/// none (fewer than two differences).
-pub(crate) fn sign_flip_cell(d: &[f64], label: &str) -> String {
-    if d.len() < 2 {
-        format!("n = {}: no test", d.len())
-    } else {
-        format!("{label}{:.4}", stats::sign_flip_test(d))
-    }
 }
 
 /// One pair's Markdown row over every stretch: means over seeds, the seeds

@@ -134,7 +134,7 @@ pub(crate) fn excess(rows: &[&RefitRow]) -> Option<f64> {
 /// differences `d` are positive, their mean, and the exact two-sided
 /// sign-flip test over seeds.
 pub(crate) fn over_seeds(d: &[f64], mean_label: &str) -> String {
-    let test = super::es_phases::sign_flip_cell(d, "sign-flip p = ");
+    let test = super::cells::sign_flip_cell(d, "sign-flip p = ");
     let mean = if d.is_empty() {
         "-".to_string()
     } else {
