@@ -92,6 +92,21 @@ fn sensitivity_repeats_the_final_evaluation_and_names_a_bad_variant() {
     sensitivity();
     let csv = std::fs::read_to_string(exp.join("sensitivity/sensitivity.csv")).unwrap();
     assert_eq!(csv.lines().count(), 1 + 2 * 3, "{csv}");
+    // Off a terminal, each record computed is a line in the run's log.
+    let log_lines = || {
+        std::fs::read_to_string(exp.join("sensitivity/sensitivity.log"))
+            .unwrap()
+            .lines()
+            .map(String::from)
+            .collect::<Vec<_>>()
+    };
+    let logged = log_lines();
+    assert_eq!(logged.len(), 2 * 3, "{logged:?}");
+    assert!(
+        logged[0].contains("[1/6] ppo_fixed_ftg/seed3 trained: success ")
+            && logged[5].contains("[6/6] sac/seed3 old_world: success "),
+        "{logged:?}"
+    );
     // `trained` is the job's own final held-out evaluation, episode for episode.
     for alg in ["ppo_fixed_ftg", "sac"] {
         let record: serde_json::Value = serde_json::from_str(
@@ -141,6 +156,10 @@ fn sensitivity_repeats_the_final_evaluation_and_names_a_bad_variant() {
     std::fs::write(&trained, old.to_string()).unwrap();
     sensitivity();
     assert_eq!(std::fs::read_to_string(&trained).unwrap(), fresh);
+    // Only the record recomputed is logged again.
+    let logged = log_lines();
+    assert_eq!(logged.len(), 2 * 3 + 1, "{logged:?}");
+    assert!(logged[6].contains("[4/6] sac/seed3 trained:"), "{logged:?}");
     // The sensitivity file is kept beside the records, and `gaitlab tables`
     // remakes the tables from the two alone (here after the tables are gone).
     assert_eq!(

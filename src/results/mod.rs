@@ -32,6 +32,7 @@ pub mod refits;
 pub mod render;
 pub mod report;
 pub mod rescore;
+pub mod run_log;
 pub mod scene;
 pub mod sensitivity;
 pub mod stats;

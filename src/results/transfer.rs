@@ -32,6 +32,7 @@ use serde::{Deserialize, Serialize};
 
 use super::export::{export_job, Format};
 use super::render::StoredJob;
+use super::run_log::RunLog;
 use super::stats::{mean, sign_flip_test, wilson};
 use super::table::{Cell, Column, Table};
 use crate::env::Start;
@@ -151,7 +152,7 @@ pub const RECORD: &str = "transfer.json";
 /// Each policy's start and end are told on stderr and in `out/transfer.log`.
 pub fn run(run_dir: &Path, out: &Path, options: &Options) -> Result<Vec<PathBuf>> {
     crate::io::create_dir(out).map_err(|e| ExperimentError::at(out, e))?;
-    let log = Log(out.join("transfer.log"));
+    let log = RunLog::new(&out.join("transfer.log"));
     let mut records = Vec::new();
     let dirs = finished_job_dirs(run_dir)?;
     for (i, dir) in dirs.iter().enumerate() {
@@ -172,13 +173,16 @@ pub fn run(run_dir: &Path, out: &Path, options: &Options) -> Result<Vec<PathBuf>
             read_record(&path, options, wanted)?
         } else {
             let at = format!("[{}/{}] {}", i + 1, dirs.len(), job.id());
-            log.line(&format!("{at}: gaitlab and MetaGym"))?;
+            log.line(&format!("{at}: gaitlab and MetaGym"), None)?;
             let t = transfer_job(dir, &dest, options, held_out.trot_success_rate)?;
-            log.line(&format!(
-                "{at}: success gaitlab {:.2}, MetaGym {:.2}",
-                t.success(false),
-                t.success(true)
-            ))?;
+            log.line(
+                &format!(
+                    "{at}: success gaitlab {:.2}, MetaGym {:.2}",
+                    t.success(false),
+                    t.success(true)
+                ),
+                None,
+            )?;
             write_record(&dest, &t)?;
             t
         };
@@ -196,22 +200,6 @@ pub fn run(run_dir: &Path, out: &Path, options: &Options) -> Result<Vec<PathBuf>
     write(&md, &markdown(run_dir, &records, &table))?;
     write(&csv, &table.csv())?;
     Ok(vec![md, csv])
-}
-
-/// The run's log: each line on stderr and, time-stamped, in the file.
-struct Log(PathBuf);
-
-impl Log {
-    fn line(&self, line: &str) -> Result<()> {
-        use std::io::Write;
-        eprintln!("{line}");
-        std::fs::OpenOptions::new()
-            .create(true)
-            .append(true)
-            .open(&self.0)
-            .and_then(|mut f| writeln!(f, "{} {line}", utc_stamp()))
-            .map_err(|e| ExperimentError::at(&self.0, e))
-    }
 }
 
 /// A policy's record, refused unless made in the world and from the number
@@ -245,30 +233,6 @@ fn write_record(dest: &Path, t: &JobTransfer) -> Result<()> {
     }
     let json = serde_json::to_string_pretty(t).map_err(ExperimentError::internal)?;
     write(&dest.join(RECORD), &json)
-}
-
-/// Now as `YYYY-MM-DD HH:MM:SS` UTC (the civil date from days since 1970,
-/// Howard Hinnant's algorithm).
-fn utc_stamp() -> String {
-    let secs = std::time::SystemTime::now()
-        .duration_since(std::time::UNIX_EPOCH)
-        .map_or(0, |d| d.as_secs()) as i64;
-    let (days, rem) = (secs.div_euclid(86_400), secs.rem_euclid(86_400));
-    let z = days + 719_468;
-    let era = z.div_euclid(146_097);
-    let doe = z - era * 146_097;
-    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
-    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
-    let mp = (5 * doy + 2) / 153;
-    let day = doy - (153 * mp + 2) / 5 + 1;
-    let month = if mp < 10 { mp + 3 } else { mp - 9 };
-    let year = yoe + era * 400 + i64::from(month <= 2);
-    format!(
-        "{year:04}-{month:02}-{day:02} {:02}:{:02}:{:02}",
-        rem / 3600,
-        rem % 3600 / 60,
-        rem % 60
-    )
 }
 
 fn write(path: &Path, text: &str) -> Result<()> {

@@ -21,6 +21,9 @@ const BUNDLED_DEFAULT: &str = include_str!("../../../experiments/sensitivity.yam
 /// The sensitivity file a run used, copied into its output directory
 /// beside `rows/`: what the tables are made from.
 pub const RECORD: &str = "sensitivity.yaml";
+/// The run's log beside them: one time-stamped line per record computed
+/// (records already there are not computed again, nor logged).
+pub const LOG: &str = "sensitivity.log";
 
 use crate::experiment::error::{ExperimentError, Result};
 use std::collections::BTreeMap;
@@ -33,6 +36,7 @@ mod tables;
 pub use tables::{write_tables, write_tables_to};
 
 use super::render::StoredJob;
+use super::run_log::RunLog;
 use crate::env::{EndReason, EnvConfig};
 use crate::experiment::evaluation::{
     evaluate_from, held_out_starts, per_start, success, trot_success, EvalSummary,
@@ -266,7 +270,9 @@ pub fn run(run_dir: &Path, file: &Path, out: &Path) -> Result<Vec<PathBuf>> {
     crate::io::write_atomic(&record, text.as_bytes())
         .map_err(|e| ExperimentError::at(&record, e))?;
     let threads = crate::experiment::runner::available_cores();
-    let bar = indicatif::ProgressBar::new((jobs.len() * cfg.variants.len()) as u64);
+    let log = RunLog::new(&out.join(LOG));
+    let total = jobs.len() * cfg.variants.len();
+    let bar = indicatif::ProgressBar::new(total as u64);
     bar.set_style(
         indicatif::ProgressStyle::with_template(
             "sensitivity {bar:30} {pos}/{len} {msg} [{elapsed_precise} < {eta_precise}]",
@@ -305,6 +311,19 @@ pub fn run(run_dir: &Path, file: &Path, out: &Path) -> Result<Vec<PathBuf>> {
                 let json = serde_json::to_string_pretty(&row).map_err(ExperimentError::internal)?;
                 crate::io::write_atomic(&path, json.as_bytes())
                     .map_err(|e| ExperimentError::at(&path, e))?;
+                log.line(
+                    &format!(
+                        "[{}/{total}] {algorithm}/{seed_name} {}: success {:.2}, trot {:.2}, \
+                         {:.3} m/s over {} starts",
+                        bar.position() + 1,
+                        variant.name,
+                        row.success_rate,
+                        row.trot_success_rate,
+                        row.mean_speed,
+                        row.episodes
+                    ),
+                    Some(&bar),
+                )?;
             }
             bar.inc(1);
         }
