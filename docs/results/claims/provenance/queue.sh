@@ -22,7 +22,11 @@ run_one() {
   echo "$(stamp) start $file $job ($(basename "$bin"))" >>"$log"
   nice -n 19 "$bin" experiment "$file" --job "$job" --threads 1 \
     >"results/queue-$(echo "$file-$job" | tr '/' '_').log" 2>&1
-  echo "$(stamp) end rc=$? $file $job" >>"$log"
+  # The job's exit code, kept before $(stamp) runs: until session 21 the
+  # line read $? after it, so every "end rc=" in jobs.log before then is
+  # stamp's 0, a kill's too (the job's own log and final.json tell).
+  local rc=$?
+  echo "$(stamp) end rc=$rc $file $job" >>"$log"
 }
 mkdir -p results
 running() { pgrep -fc '/gaitlab-[0-9a-f]+ experiment ' || true; }
