@@ -13,8 +13,9 @@ bins=$(readlink -f "${1:-/work/sweepbin}")
 # The queues that still have jobs: frozen binary's commit, queue file
 # (queue-8.txt, f_refit_placebo, finished in session 20; queue-6.txt was
 # reordered into queue-9.txt in session 21, queue-9.txt into queue-10.txt, and that into queue-11.txt.)
-# (queue-7.txt, gaitlab-d87aca8, is started by hand after queue-11.txt's c.)
-QUEUES="b2cf078:queue-11.txt"
+# (queue-7.txt, f_refit's seeds 6-10 with gaitlab-d87aca8, joined after
+# queue-11.txt's block c finished in session 21; the two share the slots.)
+QUEUES="b2cf078:queue-11.txt d87aca8:queue-7.txt"
 # The frozen binaries to have ready: the queues' and queue-7.txt's.
 BINARIES="b2cf078 d87aca8"
 log() { echo "$(date -u +%F' '%T) $*" | tee -a "$here/machine.log"; }
