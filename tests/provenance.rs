@@ -37,17 +37,12 @@ fn the_queue_runs_every_job_and_logs_each_ones_own_exit_code() {
     .unwrap();
     // Slots far above what runs here, so that jobs of other queues on the
     // machine do not hold this one up.
-    let out = Command::new("bash")
-        .arg(&script)
-        .arg(&bin)
-        .arg(&queue)
-        .arg("64")
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    common::stdout_of(
+        Command::new("bash")
+            .arg(&script)
+            .arg(&bin)
+            .arg(&queue)
+            .arg("64"),
     );
     let log = std::fs::read_to_string(here.join("jobs.log")).unwrap();
     let lines: Vec<&str> = log.lines().collect();
